@@ -1,0 +1,105 @@
+//! Pinhole camera with Brown-Conrady distortion, in OpenCV's conventions.
+
+use nalgebra::{Point2, Point3};
+use serde::{Deserialize, Serialize};
+
+/// Intrinsics `fx, fy, cx, cy` (pixels) and distortion `k1 k2 p1 p2 k3` (OpenCV order).
+/// The camera frame is OpenCV's optical frame: x right, y down, z forward.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CameraModel {
+    pub width: u32,
+    pub height: u32,
+    pub fx: f64,
+    pub fy: f64,
+    pub cx: f64,
+    pub cy: f64,
+    /// `[k1, k2, p1, p2, k3]`.
+    pub distortion: [f64; 5],
+}
+
+impl CameraModel {
+    /// Applies the distortion to normalised coordinates `(x, y) = (X/Z, Y/Z)`:
+    /// `x' = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)`,
+    /// `y' = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y`.
+    pub fn distort(&self, x: f64, y: f64) -> (f64, f64) {
+        let [k1, k2, p1, p2, k3] = self.distortion;
+        let r2 = x * x + y * y;
+        let radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+        (
+            x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+            y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y,
+        )
+    }
+
+    /// Pixel of a point in the camera frame; `None` behind (or on) the image plane.
+    /// `u = fx x' + cx`, `v = fy y' + cy`.
+    pub fn project(&self, p: &Point3<f64>) -> Option<Point2<f64>> {
+        if !(p.z > 0.0) {
+            return None;
+        }
+        let (xd, yd) = self.distort(p.x / p.z, p.y / p.z);
+        Some(Point2::new(self.fx * xd + self.cx, self.fy * yd + self.cy))
+    }
+
+    /// Normalised undistorted coordinates of a pixel, by fixed-point iteration of the
+    /// distortion model (as OpenCV's `undistortPoints`, 20 iterations).
+    pub fn unproject(&self, pixel: &Point2<f64>) -> (f64, f64) {
+        let xd = (pixel.x - self.cx) / self.fx;
+        let yd = (pixel.y - self.cy) / self.fy;
+        let (mut x, mut y) = (xd, yd);
+        let [k1, k2, p1, p2, k3] = self.distortion;
+        for _ in 0..20 {
+            let r2 = x * x + y * y;
+            let radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+            let dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+            let dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+            x = (xd - dx) / radial;
+            y = (yd - dy) / radial;
+        }
+        (x, y)
+    }
+
+    /// True when the pixel lies inside the image.
+    pub fn contains(&self, pixel: &Point2<f64>) -> bool {
+        pixel.x >= 0.0
+            && pixel.y >= 0.0
+            && pixel.x < f64::from(self.width)
+            && pixel.y < f64::from(self.height)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam() -> CameraModel {
+        CameraModel {
+            width: 2048,
+            height: 1536,
+            fx: 1800.0,
+            fy: 1790.0,
+            cx: 1020.0,
+            cy: 770.0,
+            distortion: [-0.12, 0.05, 0.001, -0.0005, 0.0],
+        }
+    }
+
+    #[test]
+    fn principal_ray_lands_on_the_principal_point() {
+        let uv = cam().project(&Point3::new(0.0, 0.0, 3.0)).unwrap();
+        assert_eq!((uv.x, uv.y), (1020.0, 770.0));
+        assert!(cam().project(&Point3::new(0.0, 0.0, -1.0)).is_none());
+    }
+
+    #[test]
+    fn hand_computed_distortion_and_inverse() {
+        // x = 0.2, y = 0.1: r2 = 0.05, radial = 1 - 0.006 + 0.000125 = 0.994125,
+        // x' = 0.198825 + 2(0.001)(0.02) - 0.0005(0.05 + 0.08) = 0.1988.
+        let c = cam();
+        let (xd, _) = c.distort(0.2, 0.1);
+        assert!((xd - 0.198_8).abs() < 1e-12);
+        let uv = c.project(&Point3::new(0.4, 0.2, 2.0)).unwrap();
+        let (x, y) = c.unproject(&uv);
+        assert!((x - 0.2).abs() < 1e-9 && (y - 0.1).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,242 @@
+//! Named coordinate frames joined by static or timed transforms.
+
+use crate::{CoreError, Pose, PoseRecord, Result, Trajectory};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The transform from a child frame into its parent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrameTransform {
+    /// A fixed `T_parent_child` (an extrinsic calibration).
+    Static(PoseRecord),
+    /// `T_parent_child` over time (a platform moving in the map).
+    Timed(Trajectory),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Edge {
+    parent: String,
+    transform: FrameTransform,
+}
+
+/// A forest of named frames. Each frame has at most one parent; [`FrameTree::lookup`] composes
+/// transforms through the nearest common ancestor, so any two connected frames can be related.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrameTree {
+    /// Every known frame; roots map to `None`.
+    frames: BTreeMap<String, Option<Edge>>,
+}
+
+impl FrameTree {
+    /// An empty tree.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a frame without a parent (e.g. `map`). Adding a frame that exists already is a no-op.
+    pub fn add_root(&mut self, name: &str) {
+        self.frames.entry(name.to_owned()).or_insert(None);
+    }
+
+    /// Adds `T_parent_child` as a static transform. See [`FrameTree::add`].
+    pub fn add_static(&mut self, parent: &str, child: &str, t_parent_child: Pose) -> Result<()> {
+        self.add(
+            parent,
+            child,
+            FrameTransform::Static(PoseRecord::from(&t_parent_child)),
+        )
+    }
+
+    /// Joins `child` under `parent` (the parent is created as a root if new). Refused when the
+    /// child already has a parent, when the two are the same frame, or when the child is an
+    /// ancestor of the parent (that would close a cycle).
+    pub fn add(&mut self, parent: &str, child: &str, transform: FrameTransform) -> Result<()> {
+        if parent == child {
+            return Err(CoreError::FrameTree(format!(
+                "frame '{child}' cannot be its own parent"
+            )));
+        }
+        if let FrameTransform::Static(rec) = &transform
+            && rec.to_pose().is_none()
+        {
+            return Err(CoreError::FrameTree(format!(
+                "transform {parent} -> {child} is not a finite rigid pose"
+            )));
+        }
+        if let Some(Some(edge)) = self.frames.get(child) {
+            return Err(CoreError::FrameTree(format!(
+                "frame '{child}' already has parent '{}'",
+                edge.parent
+            )));
+        }
+        if self.chain_to_root(parent).iter().any(|f| f == child) {
+            return Err(CoreError::FrameTree(format!(
+                "adding {parent} -> {child} would make a cycle"
+            )));
+        }
+        self.add_root(parent);
+        self.frames.insert(
+            child.to_owned(),
+            Some(Edge {
+                parent: parent.to_owned(),
+                transform,
+            }),
+        );
+        Ok(())
+    }
+
+    /// True when the frame is known.
+    pub fn contains(&self, name: &str) -> bool {
+        self.frames.contains_key(name)
+    }
+
+    /// All frame names, sorted.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.frames.keys().map(String::as_str)
+    }
+
+    /// The parent of a frame and its transform, `None` for a root or an unknown frame.
+    pub fn parent(&self, name: &str) -> Option<(&str, &FrameTransform)> {
+        self.frames
+            .get(name)
+            .and_then(|e| e.as_ref())
+            .map(|e| (e.parent.as_str(), &e.transform))
+    }
+
+    /// Frames from `name` up to its root, `name` first (empty for an unknown frame).
+    fn chain_to_root(&self, name: &str) -> Vec<String> {
+        let mut chain = Vec::new();
+        let mut cur = name;
+        while self.frames.contains_key(cur) {
+            chain.push(cur.to_owned());
+            match self.parent(cur) {
+                Some((p, _)) => cur = p,
+                None => break,
+            }
+        }
+        chain
+    }
+
+    /// `T_ancestor_frame` along the chain, evaluating timed transforms at `stamp_ns`.
+    fn to_ancestor(&self, chain: &[String], stamp_ns: Option<u64>) -> Result<Pose> {
+        let mut t = Pose::identity();
+        for frame in &chain[..chain.len() - 1] {
+            let (_, tf) = self
+                .parent(frame)
+                .ok_or_else(|| CoreError::UnknownFrame(frame.clone()))?;
+            let step = match tf {
+                FrameTransform::Static(rec) => rec
+                    .to_pose()
+                    .ok_or_else(|| CoreError::FrameTree(format!("bad transform of '{frame}'")))?,
+                FrameTransform::Timed(traj) => {
+                    let at = stamp_ns.ok_or_else(|| CoreError::Timed {
+                        frame: frame.clone(),
+                        problem: "timed transform looked up without a time".into(),
+                    })?;
+                    traj.interpolate(at).map_err(|e| CoreError::Timed {
+                        frame: frame.clone(),
+                        problem: e.to_string(),
+                    })?
+                }
+            };
+            t = step * t;
+        }
+        Ok(t)
+    }
+
+    /// `T_a_b` (maps coordinates of frame `b` into frame `a`) between frames joined by static
+    /// transforms only.
+    pub fn lookup(&self, a: &str, b: &str) -> Result<Pose> {
+        self.lookup_at(a, b, None)
+    }
+
+    /// `T_a_b` at a time: timed transforms on the path are interpolated at `stamp_ns`.
+    /// Errors for unknown frames, frames in different trees, and timed transforms without a time.
+    pub fn lookup_at(&self, a: &str, b: &str, stamp_ns: Option<u64>) -> Result<Pose> {
+        for f in [a, b] {
+            if !self.contains(f) {
+                return Err(CoreError::UnknownFrame(f.to_owned()));
+            }
+        }
+        let chain_a = self.chain_to_root(a);
+        let chain_b = self.chain_to_root(b);
+        let common = chain_a
+            .iter()
+            .position(|f| chain_b.contains(f))
+            .ok_or_else(|| {
+                CoreError::FrameTree(format!("frames '{a}' and '{b}' are not connected"))
+            })?;
+        let ancestor = &chain_a[common];
+        let pos_b = chain_b.iter().position(|f| f == ancestor).unwrap_or(0);
+        let t_anc_a = self.to_ancestor(&chain_a[..=common], stamp_ns)?;
+        let t_anc_b = self.to_ancestor(&chain_b[..=pos_b], stamp_ns)?;
+        Ok(t_anc_a.inverse() * t_anc_b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector3};
+
+    fn tree() -> FrameTree {
+        let mut t = FrameTree::new();
+        t.add_static(
+            "map",
+            "base",
+            Pose::new(Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.5)),
+        )
+        .unwrap();
+        t.add_static("base", "lidar", Pose::translation(0.0, 0.0, 0.3))
+            .unwrap();
+        t.add_static(
+            "base",
+            "radar",
+            Pose::new(Vector3::new(0.2, 0.1, 0.0), Vector3::new(0.0, 0.1, 0.0)),
+        )
+        .unwrap();
+        t
+    }
+
+    #[test]
+    fn lookup_between_siblings_composes_through_the_parent() {
+        let t = tree();
+        let p_radar = Point3::new(0.5, -0.2, 1.0);
+        let expected = t.lookup("base", "lidar").unwrap().inverse()
+            * (t.lookup("base", "radar").unwrap() * p_radar);
+        let got = t.lookup("lidar", "radar").unwrap() * p_radar;
+        assert!((got - expected).norm() < 1e-12);
+        let round = t.lookup("radar", "map").unwrap() * t.lookup("map", "radar").unwrap();
+        assert!(round.translation.vector.norm() < 1e-12 && round.rotation.angle() < 1e-12);
+    }
+
+    #[test]
+    fn unknown_frames_cycles_and_second_parents_are_refused() {
+        let mut t = tree();
+        assert!(matches!(
+            t.lookup("map", "camera"),
+            Err(CoreError::UnknownFrame(f)) if f == "camera"
+        ));
+        assert!(t.add_static("lidar", "map", Pose::identity()).is_err());
+        assert!(t.add_static("map", "lidar", Pose::identity()).is_err());
+        assert!(t.add_static("x", "x", Pose::identity()).is_err());
+        t.add_root("elsewhere");
+        assert!(t.lookup("map", "elsewhere").is_err());
+    }
+
+    #[test]
+    fn timed_transforms_need_a_time_and_are_interpolated() {
+        let mut t = FrameTree::new();
+        let mut traj = Trajectory::new();
+        traj.push(0, Pose::translation(0.0, 0.0, 0.0)).unwrap();
+        traj.push(10, Pose::translation(2.0, 0.0, 0.0)).unwrap();
+        t.add("map", "base", FrameTransform::Timed(traj)).unwrap();
+        t.add_static("base", "radar", Pose::translation(0.0, 1.0, 0.0))
+            .unwrap();
+        assert!(t.lookup("map", "radar").is_err());
+        let p = t.lookup_at("map", "radar", Some(5)).unwrap();
+        assert!((p.translation.vector - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-12);
+        assert!(t.lookup_at("map", "radar", Some(11)).is_err());
+    }
+}

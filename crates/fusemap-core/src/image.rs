@@ -1,0 +1,152 @@
+//! Images from the RGB and multispectral cameras.
+
+use crate::{CoreError, Result};
+
+/// Pixel storage of an [`Image`], row-major, channels interleaved.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PixelData {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    F32(Vec<f32>),
+}
+
+impl PixelData {
+    fn len(&self) -> usize {
+        match self {
+            PixelData::U8(v) => v.len(),
+            PixelData::U16(v) => v.len(),
+            PixelData::F32(v) => v.len(),
+        }
+    }
+}
+
+/// A width x height x channels image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    width: usize,
+    height: usize,
+    channels: usize,
+    data: PixelData,
+}
+
+impl Image {
+    /// An image whose data length must be `width * height * channels`.
+    pub fn new(width: usize, height: usize, channels: usize, data: PixelData) -> Result<Self> {
+        let expected = width
+            .checked_mul(height)
+            .and_then(|v| v.checked_mul(channels))
+            .ok_or_else(|| CoreError::invalid("image", "dimensions overflow"))?;
+        if data.len() != expected || channels == 0 {
+            return Err(CoreError::length("image data", data.len(), expected));
+        }
+        Ok(Image {
+            width,
+            height,
+            channels,
+            data,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// The pixel data.
+    pub fn data(&self) -> &PixelData {
+        &self.data
+    }
+
+    /// Channel `c` of pixel `(x, y)` as f32 (`None` outside the image).
+    pub fn get(&self, x: usize, y: usize, c: usize) -> Option<f32> {
+        if x >= self.width || y >= self.height || c >= self.channels {
+            return None;
+        }
+        let i = (y * self.width + x) * self.channels + c;
+        Some(match &self.data {
+            PixelData::U8(v) => f32::from(v[i]),
+            PixelData::U16(v) => f32::from(v[i]),
+            PixelData::F32(v) => v[i],
+        })
+    }
+}
+
+/// A reflectance cube `H x W x B` (f32 in `[0, 1]` nominally), bands interleaved per pixel,
+/// with the centre wavelength of each band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralImage {
+    width: usize,
+    height: usize,
+    band_centres_nm: Vec<f64>,
+    data: Vec<f32>,
+}
+
+impl SpectralImage {
+    /// A cube whose data length must be `width * height * bands`.
+    pub fn new(
+        width: usize,
+        height: usize,
+        band_centres_nm: Vec<f64>,
+        data: Vec<f32>,
+    ) -> Result<Self> {
+        let expected = width
+            .checked_mul(height)
+            .and_then(|v| v.checked_mul(band_centres_nm.len()))
+            .ok_or_else(|| CoreError::invalid("spectral image", "dimensions overflow"))?;
+        if data.len() != expected || band_centres_nm.is_empty() {
+            return Err(CoreError::length("spectral image data", data.len(), expected));
+        }
+        Ok(SpectralImage {
+            width,
+            height,
+            band_centres_nm,
+            data,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Band centre wavelengths, nm.
+    pub fn band_centres_nm(&self) -> &[f64] {
+        &self.band_centres_nm
+    }
+
+    /// The spectrum of pixel `(x, y)`.
+    pub fn spectrum(&self, x: usize, y: usize) -> Option<&[f32]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
+        let b = self.band_centres_nm.len();
+        let i = (y * self.width + x) * b;
+        self.data.get(i..i + b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_checked() {
+        assert!(Image::new(2, 2, 3, PixelData::U8(vec![0; 11])).is_err());
+        let img = Image::new(2, 1, 1, PixelData::U16(vec![5, 7])).unwrap();
+        assert_eq!(img.get(1, 0, 0), Some(7.0));
+        assert_eq!(img.get(2, 0, 0), None);
+        let s = SpectralImage::new(1, 2, vec![633.0, 653.0], vec![0.1, 0.2, 0.3, 0.4]).unwrap();
+        assert_eq!(s.spectrum(0, 1), Some(&[0.3f32, 0.4][..]));
+        assert!(SpectralImage::new(1, 1, vec![], vec![]).is_err());
+    }
+}

@@ -1,0 +1,218 @@
+//! The labelled map that every plug-in feeds: points with geometry, colour, material, radar
+//! scattering and source sensor, plus the tables and frames that give those columns meaning.
+
+mod materials;
+mod mesh;
+mod points;
+mod provenance;
+mod scattering;
+mod sensors;
+
+pub use materials::{Material, MaterialTable};
+pub use mesh::Mesh;
+pub use points::{MapPoint, MapPoints, columns};
+pub use provenance::Provenance;
+pub use scattering::ScatteringCurve;
+pub use sensors::{Sensor, SensorTable};
+
+use crate::{CoreError, FrameTree, Result, Trajectory};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Everything about a map except its point and mesh arrays: small, and stored as JSON inside
+/// exported files (glTF `extras`, an MCAP metadata record) so that a map reads back whole.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapMetadata {
+    /// The frame the points and mesh are expressed in (normally `map`).
+    pub frame_id: String,
+    pub materials: MaterialTable,
+    pub sensors: SensorTable,
+    /// Sensor frames and their extrinsics, rooted at `frame_id`.
+    pub frames: FrameTree,
+    /// Named trajectories (e.g. `radar`, `lidar`) of a sensor frame in `frame_id`.
+    pub trajectories: BTreeMap<String, Trajectory>,
+    /// Per-material radar scattering against incidence angle.
+    pub scattering: Vec<ScatteringCurve>,
+    /// Which plug-in runs made this map, in order.
+    pub provenance: Vec<Provenance>,
+}
+
+impl Default for MapMetadata {
+    fn default() -> Self {
+        let mut frames = FrameTree::new();
+        frames.add_root("map");
+        MapMetadata {
+            frame_id: "map".into(),
+            materials: MaterialTable::default(),
+            sensors: SensorTable::default(),
+            frames,
+            trajectories: BTreeMap::new(),
+            scattering: Vec::new(),
+            provenance: Vec::new(),
+        }
+    }
+}
+
+/// The shared map. Build it with [`LabelledMap::new`] and check it with
+/// [`LabelledMap::validate`]; every writer and reader in `fusemap-io` validates.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LabelledMap {
+    pub points: MapPoints,
+    pub mesh: Option<Mesh>,
+    pub meta: MapMetadata,
+}
+
+impl LabelledMap {
+    /// A map of the given points with default tables; the result is validated.
+    pub fn new(points: MapPoints, meta: MapMetadata, source: &str) -> Result<Self> {
+        let map = LabelledMap {
+            points,
+            mesh: None,
+            meta,
+        };
+        map.validate(source)?;
+        Ok(map)
+    }
+
+    /// Checks every cross-reference: material and sensor ids exist in their tables, the mesh
+    /// indices are in range, scattering curves name known materials, and the map frame exists.
+    /// Column-level invariants (finite positions, value ranges) are checked by [`MapPoints`] and
+    /// [`Mesh`] again here so a map assembled by hand cannot slip through. `source` names the
+    /// input in the error.
+    pub fn validate(&self, source: &str) -> Result<()> {
+        self.points.validate(source)?;
+        let materials = &self.meta.materials;
+        if let Some((i, id)) = self
+            .points
+            .material()
+            .iter()
+            .enumerate()
+            .find(|(_, id)| !materials.contains(**id))
+        {
+            return Err(CoreError::invalid(
+                source,
+                format!("point {i} has material id {id}, which the material table lacks"),
+            ));
+        }
+        if let Some((i, id)) = self
+            .points
+            .sensor()
+            .iter()
+            .enumerate()
+            .find(|(_, id)| self.meta.sensors.get(**id).is_none())
+        {
+            return Err(CoreError::invalid(
+                source,
+                format!("point {i} has sensor id {id}, which the sensor table lacks"),
+            ));
+        }
+        if let Some(mesh) = &self.mesh {
+            mesh.validate(source)?;
+            if let Some(id) = mesh.material.iter().find(|id| !materials.contains(**id)) {
+                return Err(CoreError::invalid(
+                    source,
+                    format!("mesh uses material id {id}, which the material table lacks"),
+                ));
+            }
+        }
+        for curve in &self.meta.scattering {
+            curve.validate(source)?;
+            if !materials.contains(curve.material) {
+                return Err(CoreError::invalid(
+                    source,
+                    format!("scattering curve for unknown material id {}", curve.material),
+                ));
+            }
+        }
+        if !self.meta.frames.contains(&self.meta.frame_id) {
+            return Err(CoreError::invalid(
+                source,
+                format!("map frame '{}' is not in the frame tree", self.meta.frame_id),
+            ));
+        }
+        for s in self.meta.sensors.iter() {
+            if s.id != 0 && !self.meta.frames.contains(&s.frame) {
+                return Err(CoreError::invalid(
+                    source,
+                    format!("sensor '{}' names unknown frame '{}'", s.name, s.frame),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Axis-aligned bounds `(min, max)` of the points, `None` when there are none.
+    pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
+        bounds_of(self.points.positions())
+    }
+}
+
+/// Axis-aligned bounds of positions, `None` for an empty slice.
+pub fn bounds_of(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
+    let first = *positions.first()?;
+    Some(positions.iter().fold((first, first), |(mut lo, mut hi), p| {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+        (lo, hi)
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Pose;
+
+    fn small_map() -> LabelledMap {
+        let mut meta = MapMetadata::default();
+        meta.materials.add(1, "concrete", [150, 150, 150]).unwrap();
+        meta.frames.add_static("map", "lidar", Pose::identity()).unwrap();
+        meta.sensors.add(1, "lidar", "lidar").unwrap();
+        let mut points = MapPoints::default();
+        for i in 0..4 {
+            points
+                .push(MapPoint {
+                    position: [i as f32, 0.0, 0.0],
+                    material: 1,
+                    sensor: 1,
+                    ..MapPoint::default()
+                })
+                .unwrap();
+        }
+        LabelledMap::new(points, meta, "test").unwrap()
+    }
+
+    #[test]
+    fn cross_references_are_checked() {
+        let mut map = small_map();
+        assert_eq!(map.bounds().unwrap().1, [3.0, 0.0, 0.0]);
+        map.points.material_mut()[2] = 9;
+        let err = map.validate("room.ply").unwrap_err().to_string();
+        assert!(err.contains("room.ply") && err.contains("point 2"), "{err}");
+
+        let mut map = small_map();
+        map.points.sensor_mut()[0] = 4;
+        assert!(map.validate("x").is_err());
+
+        let mut map = small_map();
+        map.mesh = Some(Mesh {
+            vertices: vec![[0.0; 3]; 3],
+            triangles: vec![[0, 1, 3]],
+            material: vec![1; 3],
+        });
+        assert!(map.validate("x").is_err());
+
+        let mut map = small_map();
+        map.meta.frame_id = "world".into();
+        assert!(map.validate("x").is_err());
+    }
+
+    #[test]
+    fn metadata_serialises_and_reads_back() {
+        let map = small_map();
+        let text = serde_json::to_string(&map.meta).unwrap();
+        let back: MapMetadata = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, map.meta);
+    }
+}

@@ -1,0 +1,28 @@
+//! fusemap-core: the types and traits every fusemap crate and plug-in shares.
+//!
+//! Units are SI (metres, seconds, radians); frames are right-handed with Z up, x forward and y left
+//! (ROS REP 103); timestamps are `u64` nanoseconds. A pose named `T_parent_child` maps coordinates
+//! of the child frame into the parent frame. This crate knows no file formats: `fusemap-io` does.
+
+pub mod camera;
+pub mod error;
+pub mod frame_tree;
+pub mod image;
+pub mod labelled_map;
+pub mod plugin;
+pub mod point_cloud;
+pub mod pose;
+pub mod radar;
+pub mod registry;
+pub mod trajectory;
+
+pub use error::{CoreError, Result};
+pub use frame_tree::{FrameTransform, FrameTree};
+pub use labelled_map::{
+    LabelledMap, MapPoint, MapPoints, Material, MaterialTable, Mesh, Provenance, ScatteringCurve,
+    Sensor, SensorTable,
+};
+pub use point_cloud::{AttributeColumn, PointCloud};
+pub use pose::{Pose, PoseRecord};
+pub use registry::Registry;
+pub use trajectory::{Trajectory, TrajectorySample};

@@ -1,0 +1,66 @@
+//! Rigid poses and their plain, serialisable record form.
+
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+
+/// A rigid transform `T_parent_child`: `p_parent = T * p_child`.
+pub type Pose = Isometry3<f64>;
+
+/// A pose as it appears in manifests and file metadata: translation in metres and a unit
+/// quaternion in `[x, y, z, w]` order (the order of TUM files, ROS and Foxglove).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseRecord {
+    pub translation: [f64; 3],
+    pub rotation_xyzw: [f64; 4],
+}
+
+impl From<&Pose> for PoseRecord {
+    fn from(p: &Pose) -> Self {
+        let t = p.translation.vector;
+        let q = p.rotation.quaternion();
+        PoseRecord {
+            translation: [t.x, t.y, t.z],
+            rotation_xyzw: [q.i, q.j, q.k, q.w],
+        }
+    }
+}
+
+impl PoseRecord {
+    /// The pose; the quaternion is normalised, and a zero or non-finite one is refused.
+    pub fn to_pose(&self) -> Option<Pose> {
+        let [x, y, z, w] = self.rotation_xyzw;
+        let q = Quaternion::new(w, x, y, z);
+        let norm = q.norm();
+        if !(norm.is_finite() && norm > 1e-9) || self.translation.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let [tx, ty, tz] = self.translation;
+        Some(Isometry3::from_parts(
+            Translation3::new(tx, ty, tz),
+            UnitQuaternion::from_quaternion(q),
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn record_round_trip_keeps_the_pose() {
+        let pose = Pose::new(Vector3::new(1.0, -2.0, 0.5), Vector3::new(0.1, 0.2, -0.3));
+        let back = PoseRecord::from(&pose).to_pose().unwrap();
+        assert!((back.translation.vector - pose.translation.vector).norm() < 1e-12);
+        assert!(back.rotation.angle_to(&pose.rotation) < 1e-12);
+    }
+
+    #[test]
+    fn zero_quaternion_is_refused() {
+        let rec = PoseRecord {
+            translation: [0.0; 3],
+            rotation_xyzw: [0.0; 4],
+        };
+        assert!(rec.to_pose().is_none());
+    }
+}

@@ -1,0 +1,307 @@
+//! FMCW MIMO radar data: chirp settings, antenna layout, scan aperture, raw cubes, detections.
+
+use crate::{CoreError, Result};
+use nalgebra::Point3;
+use num_complex::Complex32;
+use serde::{Deserialize, Serialize};
+
+/// Speed of light in vacuum, m/s.
+pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
+
+/// One FMCW chirp as programmed into the radar (TI `profileCfg` terms).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChirpConfig {
+    /// Carrier at the start of the ramp, Hz (e.g. 77e9).
+    pub start_frequency_hz: f64,
+    /// Frequency slope S, Hz/s (e.g. 70e12 for 70 MHz/us).
+    pub slope_hz_per_s: f64,
+    /// ADC sample rate fs, samples/s.
+    pub sample_rate_hz: f64,
+    /// ADC samples per chirp N.
+    pub samples: usize,
+    /// Idle time between chirps, s.
+    pub idle_time_s: f64,
+    /// Ramp end time, s.
+    pub ramp_end_time_s: f64,
+    /// Delay from ramp start to the first ADC sample, s.
+    pub adc_start_time_s: f64,
+}
+
+impl ChirpConfig {
+    /// Checks that every quantity is finite and positive and that sampling fits in the ramp.
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("start_frequency_hz", self.start_frequency_hz),
+            ("slope_hz_per_s", self.slope_hz_per_s),
+            ("sample_rate_hz", self.sample_rate_hz),
+            ("ramp_end_time_s", self.ramp_end_time_s),
+        ];
+        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Err(CoreError::invalid(
+                "chirp config",
+                format!("{name} = {v} must be finite and > 0"),
+            ));
+        }
+        if self.samples == 0 || !(self.idle_time_s >= 0.0 && self.adc_start_time_s >= 0.0) {
+            return Err(CoreError::invalid(
+                "chirp config",
+                "samples must be > 0 and idle/ADC start times >= 0",
+            ));
+        }
+        if self.adc_start_time_s + self.sampling_time_s() > self.ramp_end_time_s {
+            return Err(CoreError::invalid(
+                "chirp config",
+                "ADC sampling runs past the end of the ramp",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Duration of the ADC sampling window, `N / fs`.
+    pub fn sampling_time_s(&self) -> f64 {
+        self.samples as f64 / self.sample_rate_hz
+    }
+
+    /// Swept bandwidth seen by the ADC, `B = S N / fs`.
+    pub fn bandwidth_hz(&self) -> f64 {
+        self.slope_hz_per_s * self.sampling_time_s()
+    }
+
+    /// Range resolution `c / 2B`.
+    pub fn range_resolution_m(&self) -> f64 {
+        SPEED_OF_LIGHT / (2.0 * self.bandwidth_hz())
+    }
+
+    /// Largest unambiguous range for complex sampling, `fs c / 2S`.
+    pub fn max_range_m(&self) -> f64 {
+        self.sample_rate_hz * SPEED_OF_LIGHT / (2.0 * self.slope_hz_per_s)
+    }
+
+    /// Wavelength at the centre of the sampled sweep.
+    pub fn centre_wavelength_m(&self) -> f64 {
+        let fc = self.start_frequency_hz
+            + self.slope_hz_per_s * (self.adc_start_time_s + 0.5 * self.sampling_time_s());
+        SPEED_OF_LIGHT / fc
+    }
+}
+
+/// TX and RX antenna phase centres, metres, in the radar frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArrayGeometry {
+    pub tx: Vec<Point3<f64>>,
+    pub rx: Vec<Point3<f64>>,
+}
+
+impl ArrayGeometry {
+    /// Virtual (monostatic-equivalent) channel positions, TX-major: element `t * rx + r` is the
+    /// midpoint of TX `t` and RX `r`, the usual far-field approximation of a bistatic pair.
+    pub fn virtual_channels(&self) -> Vec<Point3<f64>> {
+        self.tx
+            .iter()
+            .flat_map(|t| self.rx.iter().map(move |r| nalgebra::center(t, r)))
+            .collect()
+    }
+}
+
+/// Radar positions at which frames were recorded (a rail or stage scan), metres in the scan
+/// frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Aperture {
+    pub positions: Vec<Point3<f64>>,
+}
+
+/// How the axes of a [`RadarCube`] are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CubeLayout {
+    /// `[scan position][tx][rx][fast-time sample]` (SAR scans).
+    Scan {
+        positions: usize,
+        tx: usize,
+        rx: usize,
+        samples: usize,
+    },
+    /// `[frame][chirp][tx][rx][sample]` (a sequence of frames for Doppler processing).
+    Frames {
+        frames: usize,
+        chirps: usize,
+        tx: usize,
+        rx: usize,
+        samples: usize,
+    },
+}
+
+impl CubeLayout {
+    /// Number of complex values the layout holds (`None` on overflow).
+    pub fn len(&self) -> Option<usize> {
+        match *self {
+            CubeLayout::Scan {
+                positions,
+                tx,
+                rx,
+                samples,
+            } => [positions, tx, rx, samples]
+                .iter()
+                .try_fold(1usize, |a, &b| a.checked_mul(b)),
+            CubeLayout::Frames {
+                frames,
+                chirps,
+                tx,
+                rx,
+                samples,
+            } => [frames, chirps, tx, rx, samples]
+                .iter()
+                .try_fold(1usize, |a, &b| a.checked_mul(b)),
+        }
+    }
+}
+
+/// Raw complex baseband ADC samples, row-major in the order of its [`CubeLayout`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RadarCube {
+    layout: CubeLayout,
+    data: Vec<Complex32>,
+}
+
+impl RadarCube {
+    /// A cube whose data length must equal the layout's product of dimensions.
+    pub fn new(layout: CubeLayout, data: Vec<Complex32>) -> Result<Self> {
+        let expected = layout
+            .len()
+            .ok_or_else(|| CoreError::invalid("radar cube", "dimensions overflow"))?;
+        if data.len() != expected {
+            return Err(CoreError::length("radar cube data", data.len(), expected));
+        }
+        Ok(RadarCube { layout, data })
+    }
+
+    /// The axis layout.
+    pub fn layout(&self) -> CubeLayout {
+        self.layout
+    }
+
+    /// All samples, row-major.
+    pub fn data(&self) -> &[Complex32] {
+        &self.data
+    }
+
+    /// For a [`CubeLayout::Scan`] cube, the fast-time samples of one position, TX and RX.
+    pub fn scan_samples(&self, position: usize, tx: usize, rx: usize) -> Option<&[Complex32]> {
+        let CubeLayout::Scan {
+            positions,
+            tx: ntx,
+            rx: nrx,
+            samples,
+        } = self.layout
+        else {
+            return None;
+        };
+        if position >= positions || tx >= ntx || rx >= nrx {
+            return None;
+        }
+        let start = ((position * ntx + tx) * nrx + rx) * samples;
+        self.data.get(start..start + samples)
+    }
+}
+
+/// One detection of a radar point cloud.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Metres.
+    pub range: f64,
+    /// Radians, positive to the left (about +z).
+    pub azimuth: f64,
+    /// Radians, positive up.
+    pub elevation: f64,
+    /// m/s, positive moving away from the radar.
+    pub radial_velocity: f64,
+    /// Linear power.
+    pub intensity: f64,
+}
+
+impl Detection {
+    /// Cartesian position in the radar frame:
+    /// `(r cos(el) cos(az), r cos(el) sin(az), r sin(el))`.
+    pub fn position(&self) -> Point3<f64> {
+        let (se, ce) = self.elevation.sin_cos();
+        let (sa, ca) = self.azimuth.sin_cos();
+        Point3::new(
+            self.range * ce * ca,
+            self.range * ce * sa,
+            self.range * se,
+        )
+    }
+}
+
+/// One radar frame of detections.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RadarScan {
+    pub stamp_ns: u64,
+    pub frame_id: String,
+    pub detections: Vec<Detection>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn iwr6843_like() -> ChirpConfig {
+        ChirpConfig {
+            start_frequency_hz: 60e9,
+            slope_hz_per_s: 60e12,
+            sample_rate_hz: 10e6,
+            samples: 256,
+            idle_time_s: 7e-6,
+            ramp_end_time_s: 30e-6,
+            adc_start_time_s: 3e-6,
+        }
+    }
+
+    #[test]
+    fn resolution_follows_c_over_two_b() {
+        let c = iwr6843_like();
+        c.validate().unwrap();
+        // B = 60e12 * 25.6e-6 = 1.536 GHz -> c / 2B = 9.76 cm.
+        assert!((c.bandwidth_hz() - 1.536e9).abs() < 1.0);
+        assert!((c.range_resolution_m() - 0.097_587).abs() < 1e-5);
+        assert!((c.max_range_m() - 24.98).abs() < 0.01);
+        let bad = ChirpConfig {
+            samples: 1024,
+            ..c
+        };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn cube_checks_its_shape_and_indexes_row_major() {
+        let layout = CubeLayout::Scan {
+            positions: 2,
+            tx: 2,
+            rx: 3,
+            samples: 4,
+        };
+        assert!(RadarCube::new(layout, vec![Complex32::new(0.0, 0.0); 47]).is_err());
+        let data = (0..48).map(|i| Complex32::new(i as f32, 0.0)).collect();
+        let cube = RadarCube::new(layout, data).unwrap();
+        assert_eq!(cube.scan_samples(1, 0, 2).unwrap()[0].re, 32.0);
+        assert!(cube.scan_samples(2, 0, 0).is_none());
+    }
+
+    #[test]
+    fn virtual_channels_are_tx_rx_midpoints() {
+        let g = ArrayGeometry {
+            tx: vec![Point3::origin(), Point3::new(0.0, 0.01, 0.0)],
+            rx: vec![Point3::new(0.0, 0.002, 0.0)],
+        };
+        let v = g.virtual_channels();
+        assert_eq!(v.len(), 2);
+        assert!((v[1].y - 0.006).abs() < 1e-15);
+        let d = Detection {
+            range: 2.0,
+            azimuth: std::f64::consts::FRAC_PI_2,
+            elevation: 0.0,
+            radial_velocity: 0.0,
+            intensity: 1.0,
+        };
+        assert!((d.position() - Point3::new(0.0, 2.0, 0.0)).norm() < 1e-12);
+    }
+}

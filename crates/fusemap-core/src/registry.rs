@@ -1,0 +1,177 @@
+//! Finds plug-ins by role and name and builds them from their TOML table.
+
+use crate::plugin::Role;
+use crate::{CoreError, Result};
+use serde::de::DeserializeOwned;
+use std::any::{Any, TypeId};
+use std::collections::BTreeMap;
+
+/// Builds a plug-in of role `R` from its TOML parameter table.
+pub type Factory<R> =
+    Box<dyn Fn(&toml::Table) -> Result<Box<<R as Role>::Plugin>> + Send + Sync + 'static>;
+
+/// Maps `(role, name)` to a factory, so a pipeline config can pick an algorithm by name.
+///
+/// ```
+/// use fusemap_core::plugin::{ExtrinsicCalibrator, ExtrinsicCalibratorRole, SpatialMapping};
+/// use fusemap_core::{Registry, Result};
+/// use nalgebra::Point3;
+///
+/// struct Identity;
+/// impl SpatialMapping for Identity {
+///     fn apply(&self, p: &Point3<f64>) -> Point3<f64> { *p }
+///     fn kind(&self) -> &str { "identity" }
+/// }
+/// struct Fitter;
+/// impl ExtrinsicCalibrator for Fitter {
+///     fn fit(&self, _: &[Point3<f64>], _: &[Point3<f64>]) -> Result<Box<dyn SpatialMapping>> {
+///         Ok(Box::new(Identity))
+///     }
+/// }
+/// let mut reg = Registry::new();
+/// reg.register::<ExtrinsicCalibratorRole>("identity", Box::new(|_| Ok(Box::new(Fitter))));
+/// let fitter = reg.build::<ExtrinsicCalibratorRole>("identity", &toml::Table::new()).unwrap();
+/// assert_eq!(fitter.fit(&[], &[]).unwrap().kind(), "identity");
+/// ```
+#[derive(Default)]
+pub struct Registry {
+    factories: BTreeMap<(&'static str, String), (TypeId, Box<dyn Any + Send + Sync>)>,
+}
+
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Registers (or replaces) the factory of plug-in `name` for role `R`.
+    pub fn register<R: Role>(&mut self, name: &str, factory: Factory<R>) {
+        self.factories.insert(
+            (R::NAME, name.to_owned()),
+            (TypeId::of::<R>(), Box::new(factory)),
+        );
+    }
+
+    /// Names registered for role `R`, sorted.
+    pub fn names<R: Role>(&self) -> Vec<&str> {
+        self.factories
+            .keys()
+            .filter(|(role, _)| *role == R::NAME)
+            .map(|(_, name)| name.as_str())
+            .collect()
+    }
+
+    /// Builds plug-in `name` of role `R`; an unknown name is an error listing the known ones.
+    pub fn build<R: Role>(&self, name: &str, params: &toml::Table) -> Result<Box<R::Plugin>> {
+        let factory = self
+            .factories
+            .get(&(R::NAME, name.to_owned()))
+            .filter(|(id, _)| *id == TypeId::of::<R>())
+            .and_then(|(_, f)| f.downcast_ref::<Factory<R>>())
+            .ok_or_else(|| CoreError::UnknownPlugin {
+                role: R::NAME,
+                name: name.to_owned(),
+                known: {
+                    let names = self.names::<R>();
+                    if names.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        names.join(", ")
+                    }
+                },
+            })?;
+        factory(params)
+    }
+}
+
+/// Parses a plug-in's TOML table into its parameter struct (use `#[serde(deny_unknown_fields)]`
+/// on it so typos are caught); errors name the role and plug-in.
+pub fn parse_params<R: Role, P: DeserializeOwned>(name: &str, params: &toml::Table) -> Result<P> {
+    P::deserialize(toml::Value::Table(params.clone())).map_err(|e| CoreError::BadParameters {
+        role: R::NAME,
+        name: name.to_owned(),
+        problem: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plugin::{MaterialClassifier, MaterialClassifierRole, MaterialImage, OdometryRole};
+    use crate::image::SpectralImage;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct ThresholdParams {
+        threshold: f32,
+    }
+
+    /// Labels pixels whose first band exceeds a threshold as material 1.
+    struct Threshold(f32);
+
+    impl MaterialClassifier for Threshold {
+        fn classify(&self, img: &SpectralImage) -> Result<MaterialImage> {
+            let mut labels = Vec::new();
+            for y in 0..img.height() {
+                for x in 0..img.width() {
+                    let v = img.spectrum(x, y).map_or(0.0, |s| s[0]);
+                    labels.push(u16::from(v > self.0));
+                }
+            }
+            let n = labels.len();
+            Ok(MaterialImage {
+                width: img.width(),
+                height: img.height(),
+                labels,
+                confidence: vec![1.0; n],
+            })
+        }
+    }
+
+    fn registry() -> Registry {
+        let mut reg = Registry::new();
+        reg.register::<MaterialClassifierRole>(
+            "threshold",
+            Box::new(|t| {
+                let p: ThresholdParams = parse_params::<MaterialClassifierRole, _>("threshold", t)?;
+                Ok(Box::new(Threshold(p.threshold)))
+            }),
+        );
+        reg
+    }
+
+    #[test]
+    fn builds_by_name_with_parameters() {
+        let table: toml::Table = toml::from_str("threshold = 0.5").unwrap();
+        let c = registry()
+            .build::<MaterialClassifierRole>("threshold", &table)
+            .unwrap();
+        let img = SpectralImage::new(2, 1, vec![633.0], vec![0.2, 0.8]).unwrap();
+        assert_eq!(c.classify(&img).unwrap().labels, [0, 1]);
+    }
+
+    #[test]
+    fn unknown_names_and_bad_parameters_are_clear_errors() {
+        let reg = registry();
+        let e = reg
+            .build::<MaterialClassifierRole>("forest", &toml::Table::new())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("forest") && e.contains("threshold"), "{e}");
+        let e = reg
+            .build::<OdometryRole>("threshold", &toml::Table::new())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("radar.odometry") && e.contains("none"), "{e}");
+        let bad: toml::Table = toml::from_str("treshold = 0.5").unwrap();
+        let e = reg
+            .build::<MaterialClassifierRole>("threshold", &bad)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("bad parameters") && e.contains("treshold"), "{e}");
+    }
+}
