@@ -1,1 +1,15 @@
-//! placeholder
+//! fusemap-io: reading and writing the files fusemap meets.
+//!
+//! Every reader checks sizes taken from headers against the file length before allocating and
+//! reports malformed input as an [`IoError`] naming the file, the byte offset and the problem.
+//! Every writer is atomic ([`atomic::write_atomic`]).
+
+pub mod atomic;
+mod bytes_reader;
+pub mod error;
+pub mod pcd;
+pub mod ply;
+mod scalar;
+pub mod tum;
+
+pub use error::{IoError, Result};

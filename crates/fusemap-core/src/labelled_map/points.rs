@@ -246,8 +246,8 @@ impl MapPoints {
     }
 
     /// Map points from a generic cloud. Columns named as in [`columns`] fill the map schema
-    /// (any numeric type is accepted and converted); a PCL-style packed `rgb`/`rgba` column
-    /// fills the colour; missing columns take the defaults of [`MapPoint::default`].
+    /// (any numeric type is accepted; integer columns must hold integers in range); missing
+    /// columns take the defaults of [`MapPoint::default`].
     pub fn from_point_cloud(cloud: &PointCloud, source: &str) -> Result<Self> {
         let n = cloud.len();
         let f32_col = |name: &str, default: f32| -> Vec<f32> {
@@ -280,7 +280,7 @@ impl MapPoints {
             (Some(r), Some(g), Some(b)) => (0..n)
                 .map(|i| [r[i] as u8, g[i] as u8, b[i] as u8])
                 .collect(),
-            _ => packed_rgb(cloud).unwrap_or_else(|| vec![[128; 3]; n]),
+            _ => vec![[128; 3]; n],
         };
         let material = int_col(columns::MATERIAL, f64::from(u16::MAX))?
             .map_or_else(|| vec![0; n], |v| v.iter().map(|&x| x as u16).collect());
@@ -304,22 +304,6 @@ impl MapPoints {
             source,
         )
     }
-}
-
-/// Colour from a PCL-style packed column: `rgb`/`rgba` as u32 or as the same bits in an f32,
-/// `0x00RRGGBB`.
-fn packed_rgb(cloud: &PointCloud) -> Option<Vec<[u8; 3]>> {
-    let col = cloud.column("rgb").or_else(|| cloud.column("rgba"))?;
-    let bits: Vec<u32> = match col {
-        AttributeColumn::U32(v) => v.clone(),
-        AttributeColumn::F32(v) => v.iter().map(|f| f.to_bits()).collect(),
-        _ => return None,
-    };
-    Some(
-        bits.iter()
-            .map(|b| [(b >> 16) as u8, (b >> 8) as u8, *b as u8])
-            .collect(),
-    )
 }
 
 fn check_point(p: &MapPoint, i: usize, source: &str) -> Result<()> {
@@ -425,12 +409,10 @@ mod tests {
     }
 
     #[test]
-    fn packed_rgb_and_missing_columns_take_defaults() {
-        let cloud = PointCloud::new(vec![[0.0; 3]], "lidar", 0)
-            .with_column("rgb", AttributeColumn::F32(vec![f32::from_bits(0x00_11_22_33)]))
-            .unwrap();
+    fn missing_columns_take_defaults_and_bad_integers_are_refused() {
+        let cloud = PointCloud::new(vec![[0.0; 3]], "lidar", 0);
         let pts = MapPoints::from_point_cloud(&cloud, "t").unwrap();
-        assert_eq!(pts.rgb()[0], [0x11, 0x22, 0x33]);
+        assert_eq!(pts.rgb()[0], [128; 3]);
         assert!(pts.intensity()[0].is_nan());
         let bad = PointCloud::new(vec![[0.0; 3]], "lidar", 0)
             .with_column("material", AttributeColumn::F32(vec![1.5]))

@@ -1,0 +1,60 @@
+//! Atomic file writes: write a temporary file beside the target, then rename it into place,
+//! so a failed or interrupted write never leaves a half-written file under the target name.
+
+use crate::{IoError, Result};
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+/// Buffer size of the writers: large enough that multi-gigabyte maps stream at disk speed.
+const BUFFER: usize = 1 << 20;
+
+/// Runs `write` on a buffered temporary file in the target's directory and renames it to
+/// `path` once `write` succeeded and the data is flushed. On any error the temporary file is
+/// removed and an existing file at `path` is left untouched.
+pub fn write_atomic<F>(path: &Path, write: F) -> Result<()>
+where
+    F: FnOnce(&mut BufWriter<&mut std::fs::File>) -> Result<()>,
+{
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".fusemap-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| IoError::os(path, e))?;
+    {
+        let mut w = BufWriter::with_capacity(BUFFER, tmp.as_file_mut());
+        write(&mut w)?;
+        w.flush().map_err(|e| IoError::os(path, e))?;
+    }
+    tmp.as_file().sync_all().map_err(|e| IoError::os(path, e))?;
+    tmp.persist(path).map_err(|e| IoError::os(path, e.error))?;
+    Ok(())
+}
+
+/// Maps a `std::io::Error` of a write to `path` into an [`IoError`].
+pub(crate) fn os_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
+    move |e| IoError::os(path, e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.ply");
+        write_atomic(&path, |w| w.write_all(b"old").map_err(os_err(&path))).unwrap();
+        let err = write_atomic(&path, |w| {
+            w.write_all(b"half").map_err(os_err(&path))?;
+            Err(IoError::format(&path, "stopped"))
+        });
+        assert!(err.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
+        assert_eq!(leftovers, 1);
+    }
+}

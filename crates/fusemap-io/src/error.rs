@@ -1,0 +1,72 @@
+//! The error type of fusemap-io: every error names the file and, where it applies, the byte
+//! offset at which the problem was found.
+
+use std::path::{Path, PathBuf};
+
+/// What went wrong reading or writing a file.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// The operating system refused (missing file, permissions, full disk).
+    #[error("{}: {source}", file.display())]
+    Os {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file's content is malformed.
+    #[error("{}: {}{problem}", file.display(), offset.map(|o| format!("at byte {o}: ")).unwrap_or_default())]
+    Format {
+        file: PathBuf,
+        offset: Option<u64>,
+        problem: String,
+    },
+    /// The file parsed but its content breaks a map invariant.
+    #[error("{}: {source}", file.display())]
+    Content {
+        file: PathBuf,
+        #[source]
+        source: fusemap_core::CoreError,
+    },
+    /// The file name does not say which format to use.
+    #[error("{}: unknown format (expected one of {expected})", file.display())]
+    UnknownFormat { file: PathBuf, expected: String },
+}
+
+impl IoError {
+    /// A format error at a byte offset.
+    pub fn at(file: &Path, offset: u64, problem: impl Into<String>) -> Self {
+        IoError::Format {
+            file: file.to_owned(),
+            offset: Some(offset),
+            problem: problem.into(),
+        }
+    }
+
+    /// A format error not tied to one offset.
+    pub fn format(file: &Path, problem: impl Into<String>) -> Self {
+        IoError::Format {
+            file: file.to_owned(),
+            offset: None,
+            problem: problem.into(),
+        }
+    }
+
+    /// An operating-system error on a file.
+    pub fn os(file: &Path, source: std::io::Error) -> Self {
+        IoError::Os {
+            file: file.to_owned(),
+            source,
+        }
+    }
+
+    /// A map-invariant error found in a file.
+    pub fn content(file: &Path, source: fusemap_core::CoreError) -> Self {
+        IoError::Content {
+            file: file.to_owned(),
+            source,
+        }
+    }
+}
+
+/// Result with [`IoError`].
+pub type Result<T, E = IoError> = std::result::Result<T, E>;
