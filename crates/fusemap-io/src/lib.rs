@@ -7,9 +7,12 @@
 pub mod atomic;
 mod bytes_reader;
 pub mod error;
+pub mod glb;
 pub mod pcd;
 pub mod ply;
 mod scalar;
+#[cfg(test)]
+pub(crate) mod test_map;
 pub mod tum;
 
 pub use error::{IoError, Result};
