@@ -12,10 +12,6 @@ pub(crate) struct ByteReader<'a> {
 }
 
 impl<'a> ByteReader<'a> {
-    pub fn new(data: &'a [u8], file: &'a Path) -> Self {
-        ByteReader { data, pos: 0, file }
-    }
-
     pub fn at(data: &'a [u8], pos: usize, file: &'a Path) -> Self {
         ByteReader { data, pos, file }
     }

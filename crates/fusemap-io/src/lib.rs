@@ -7,7 +7,10 @@
 pub mod atomic;
 mod bytes_reader;
 pub mod error;
+pub mod format;
 pub mod glb;
+pub mod inspect;
+pub mod mcap_file;
 pub mod pcd;
 pub mod ply;
 mod scalar;
@@ -16,3 +19,5 @@ pub(crate) mod test_map;
 pub mod tum;
 
 pub use error::{IoError, Result};
+pub use format::{MapFormat, read_cloud, read_map, write_map};
+pub use inspect::{Inspection, inspect};

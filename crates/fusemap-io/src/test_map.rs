@@ -5,7 +5,7 @@ use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, Sca
 use nalgebra::Vector3;
 
 /// `n` points on a helix with every column varied, NaN radar values on every third point,
-/// normals, a two-triangle mesh, two sensor frames, a trajectory and a scattering curve.
+/// normals, a three-triangle mesh of two materials, two sensor frames, a trajectory and a scattering curve.
 pub fn test_map(n: usize) -> LabelledMap {
     let mut meta = MapMetadata::default();
     meta.materials.add(1, "concrete", [160, 160, 150]).unwrap();
@@ -53,9 +53,11 @@ pub fn test_map(n: usize) -> LabelledMap {
     }
     let mut map = LabelledMap::new(points, meta, "test map").unwrap();
     map.mesh = Some(Mesh {
-        vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-        material: vec![1, 1, 2, 2],
+        // A concrete quad and a metal triangle, vertices grouped by material as a mesher emits
+        // them, so that formats which group triangles by material keep the vertex order.
+        vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [2.0, 0.0, 1.0]],
+        triangles: vec![[0, 1, 2], [0, 2, 3], [4, 5, 6]],
+        material: vec![1, 1, 1, 1, 2, 2, 2],
     });
     map.validate("test map").unwrap();
     map

@@ -1,0 +1,151 @@
+//! A bounds-checked walk over the messages of an MCAP file.
+//!
+//! The `mcap` crate's message stream sizes buffers from lengths read out of decompressed chunk
+//! data before the chunk's CRC is checked, so a corrupted file can make it request exabytes and
+//! abort the process. fusemap reads its maps through this walker instead: every length is
+//! checked against the bytes that hold it, a chunk's uncompressed size is bounded by what its
+//! compressed bytes could produce, and the chunk CRC is verified before any record in it is used.
+//! (The `mcap` crate still reads the summary section, where it bounds lengths itself.)
+
+use crate::{IoError, Result};
+use std::collections::HashMap;
+use std::path::Path;
+
+const OP_FOOTER: u8 = 0x02;
+const OP_CHANNEL: u8 = 0x04;
+const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
+const OP_DATA_END: u8 = 0x0F;
+
+/// Largest expansion of a zstd stream: a 3-byte block header can stand for a whole 128 KiB
+/// block, so no chunk can decompress to more than about 44,000 times its stored size.
+const MAX_EXPANSION: u64 = 44_000;
+
+/// Little-endian reads that fail instead of panicking.
+struct Cursor<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Cursor<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let s = self.b.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(s)
+    }
+    fn u16(&mut self) -> Option<u16> {
+        Some(u16::from_le_bytes(self.take(2)?.try_into().ok()?))
+    }
+    fn u32(&mut self) -> Option<u32> {
+        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+    fn string(&mut self) -> Option<&'a str> {
+        let n = self.u32()? as usize;
+        std::str::from_utf8(self.take(n)?).ok()
+    }
+    /// Next record `(opcode, body)`, `None` at the end, `Err` when the length overruns.
+    fn record(&mut self) -> std::result::Result<Option<(u8, &'a [u8])>, String> {
+        if self.at >= self.b.len() {
+            return Ok(None);
+        }
+        let start = self.at;
+        let op = self.take(1).ok_or("record header runs past the end")?[0];
+        let len = self.u64().ok_or("record header runs past the end")?;
+        let body = usize::try_from(len)
+            .ok()
+            .and_then(|l| self.take(l))
+            .ok_or_else(|| format!("record at byte {start} declares {len} bytes, more than remain"))?;
+        Ok(Some((op, body)))
+    }
+}
+
+/// Calls `f(topic, payload)` for every message in file order.
+pub(super) fn for_each_message(
+    data: &[u8],
+    path: &Path,
+    mut f: impl FnMut(&str, u32, &[u8]) -> Result<()>,
+) -> Result<()> {
+    let mut channels: HashMap<u16, String> = HashMap::new();
+    let mut top = Cursor { b: data, at: mcap::MAGIC.len() };
+    loop {
+        let at = top.at as u64;
+        let bad = |p: String| IoError::at(path, at, p);
+        let Some((op, body)) = top.record().map_err(bad)? else { break };
+        match op {
+            OP_CHUNK => {
+                let records = decompress_chunk(body).map_err(bad)?;
+                let mut inner = Cursor { b: &records, at: 0 };
+                while let Some((op, rec)) = inner.record().map_err(|p| bad(format!("inside chunk: {p}")))? {
+                    handle(op, rec, &mut channels, &mut f).map_err(|p| bad(format!("inside chunk: {p}")))??;
+                }
+            }
+            OP_DATA_END | OP_FOOTER => break,
+            _ => handle(op, body, &mut channels, &mut f).map_err(bad)??,
+        }
+    }
+    Ok(())
+}
+
+/// Registers a channel or delivers a message; other records are skipped.
+fn handle<F: FnMut(&str, u32, &[u8]) -> Result<()>>(
+    op: u8,
+    body: &[u8],
+    channels: &mut HashMap<u16, String>,
+    f: &mut F,
+) -> std::result::Result<Result<()>, String> {
+    let mut c = Cursor { b: body, at: 0 };
+    match op {
+        OP_CHANNEL => {
+            let id = c.u16().ok_or("channel record is cut short")?;
+            let _schema = c.u16().ok_or("channel record is cut short")?;
+            let topic = c.string().ok_or("channel topic is cut short or not UTF-8")?;
+            channels.insert(id, topic.to_owned());
+            Ok(Ok(()))
+        }
+        OP_MESSAGE => {
+            let id = c.u16().ok_or("message record is cut short")?;
+            let sequence = c.u32().ok_or("message record is cut short")?;
+            c.take(16).ok_or("message record is cut short")?;
+            let topic = channels.get(&id).ok_or_else(|| format!("message on unknown channel {id}"))?;
+            Ok(f(topic, sequence, &body[c.at..]))
+        }
+        _ => Ok(Ok(())),
+    }
+}
+
+/// The records of a chunk, decompressed and CRC-checked.
+fn decompress_chunk(body: &[u8]) -> std::result::Result<Vec<u8>, String> {
+    let mut c = Cursor { b: body, at: 0 };
+    let short = || "chunk header is cut short".to_string();
+    c.take(16).ok_or_else(short)?;
+    let uncompressed = c.u64().ok_or_else(short)?;
+    let crc = c.u32().ok_or_else(short)?;
+    let compression = c.string().ok_or_else(short)?;
+    let stored_len = c.u64().ok_or_else(short)?;
+    let stored = usize::try_from(stored_len)
+        .ok()
+        .and_then(|n| c.take(n))
+        .ok_or_else(|| format!("chunk declares {stored_len} stored bytes, more than it holds"))?;
+    let records = match compression {
+        "" if uncompressed == stored_len => stored.to_vec(),
+        "zstd" if uncompressed <= stored_len.saturating_mul(MAX_EXPANSION) => {
+            zstd::bulk::decompress(stored, uncompressed as usize).map_err(|e| format!("zstd chunk: {e}"))?
+        }
+        "" | "zstd" => {
+            return Err(format!(
+                "chunk declares {uncompressed} uncompressed bytes from {stored_len} stored bytes, which cannot be"
+            ));
+        }
+        other => return Err(format!("chunks compressed with '{other}' are not supported (zstd or none)")),
+    };
+    if records.len() as u64 != uncompressed {
+        return Err(format!("chunk decompresses to {} bytes, {uncompressed} declared", records.len()));
+    }
+    if crc != 0 && crc32fast::hash(&records) != crc {
+        return Err("chunk CRC does not match its content".into());
+    }
+    Ok(records)
+}
