@@ -29,9 +29,27 @@ where
         write(&mut w)?;
         w.flush().map_err(|e| IoError::os(path, e))?;
     }
+    // Temporary files are created owner-only; give the result the permissions of the file it
+    // replaces, or the usual rw-r--r-- for a new file.
+    let permissions = match std::fs::metadata(path) {
+        Ok(m) => m.permissions(),
+        Err(_) => default_permissions(tmp.as_file()).map_err(|e| IoError::os(path, e))?,
+    };
+    tmp.as_file().set_permissions(permissions).map_err(|e| IoError::os(path, e))?;
     tmp.as_file().sync_all().map_err(|e| IoError::os(path, e))?;
     tmp.persist(path).map_err(|e| IoError::os(path, e.error))?;
     Ok(())
+}
+
+#[cfg(unix)]
+fn default_permissions(_: &std::fs::File) -> std::io::Result<std::fs::Permissions> {
+    use std::os::unix::fs::PermissionsExt;
+    Ok(std::fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn default_permissions(f: &std::fs::File) -> std::io::Result<std::fs::Permissions> {
+    Ok(f.metadata()?.permissions())
 }
 
 /// Maps a `std::io::Error` of a write to `path` into an [`IoError`].
@@ -56,5 +74,11 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), b"old");
         let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
         assert_eq!(leftovers, 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode, 0o644);
+        }
     }
 }

@@ -1,0 +1,122 @@
+//! `fusemap`: the command-line face of the fusemap libraries. Every subcommand parses its
+//! arguments and calls library code; nothing here computes.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Parser)]
+#[command(name = "fusemap", version, about = "Sensor-fusion mapping: geometric-physical room models and radar odometry")]
+struct Cli {
+    /// More log detail (-v info, -vv debug, -vvv trace).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    /// Only errors.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the main job on the bundled sample data and write map.glb, map.mcap, map.ply and
+    /// metrics.json into --out.
+    Demo {
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Map to start from (default: the bundled sample room).
+        #[arg(long)]
+        input: Option<PathBuf>,
+    },
+    /// Show what a .glb, .mcap, .ply or .pcd file holds.
+    Inspect {
+        /// The file to inspect.
+        file: PathBuf,
+    },
+    /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd), chosen by extension.
+    Convert {
+        /// Input file.
+        input: PathBuf,
+        /// Output file; an existing file is replaced only once the new one is complete.
+        output: PathBuf,
+    },
+}
+
+fn init_logging(verbose: u8, quiet: bool) {
+    let level = match (quiet, verbose) {
+        (true, _) => "error",
+        (false, 0) => "warn",
+        (false, 1) => "info",
+        (false, 2) => "debug",
+        _ => "trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_env("FUSEMAP_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+}
+
+/// A spinner on stderr; indicatif draws nothing when stderr is not a terminal.
+fn spinner(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(ProgressStyle::with_template("{spinner} {msg} ({elapsed})").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    bar.enable_steady_tick(Duration::from_millis(120));
+    bar
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Demo { out, input } => {
+            let input = input.unwrap_or_else(fusemap_pipeline::demo::default_sample);
+            let bar = spinner(cli.quiet);
+            let metrics = fusemap_pipeline::demo::run_demo(&input, &out, |f| bar.set_message(format!("writing {f}")))
+                .with_context(|| format!("demo failed (input {}, output {})", input.display(), out.display()))?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                println!("{} points, {} triangles from {}", metrics.point_count, metrics.triangle_count, input.display());
+                for o in &metrics.outputs {
+                    println!("  {:<10} {:>10} bytes  {:.3} s", o.file, o.bytes, o.write_seconds);
+                }
+                println!("  metrics.json\nwritten to {}", out.display());
+            }
+        }
+        Command::Inspect { file } => {
+            let summary = fusemap_io::inspect(&file).with_context(|| format!("cannot inspect {}", file.display()))?;
+            print!("{summary}");
+        }
+        Command::Convert { input, output } => {
+            let bar = spinner(cli.quiet);
+            bar.set_message(format!("reading {}", input.display()));
+            let map = fusemap_io::read_map(&input).with_context(|| format!("cannot read {}", input.display()))?;
+            bar.set_message(format!("writing {}", output.display()));
+            fusemap_io::write_map(&output, &map, None).with_context(|| format!("cannot write {}", output.display()))?;
+            bar.finish_and_clear();
+            let (from, to) = (fusemap_io::MapFormat::from_path(&input)?, fusemap_io::MapFormat::from_path(&output)?);
+            if from.keeps_metadata() && !to.keeps_metadata() {
+                tracing::warn!("{} keeps points only: mesh, frames and material names are not stored", output.display());
+            }
+            if !cli.quiet {
+                println!("{} points: {} -> {}", map.points.len(), input.display(), output.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    init_logging(cli.verbose, cli.quiet);
+    match run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fusemap: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! Radar reflectance of building materials from their ITU-R P.2040 electrical properties.
+
+use num_complex::Complex64;
+
+/// ITU-R P.2040-3 Table 3 coefficients: `eps' = a f^b`, `sigma = c f^d` (f in GHz, sigma in S/m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct P2040 {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+    pub d: f64,
+}
+
+impl P2040 {
+    pub const CONCRETE: P2040 = P2040 { a: 5.24, b: 0.0, c: 0.0462, d: 0.7822 };
+    pub const GLASS: P2040 = P2040 { a: 6.31, b: 0.0, c: 0.0036, d: 1.3394 };
+    pub const WOOD: P2040 = P2040 { a: 1.99, b: 0.0, c: 0.0047, d: 1.0718 };
+    pub const METAL: P2040 = P2040 { a: 1.0, b: 0.0, c: 1e7, d: 0.0 };
+    pub const PLASTERBOARD: P2040 = P2040 { a: 2.73, b: 0.0, c: 0.0085, d: 0.9395 };
+    pub const MARBLE: P2040 = P2040 { a: 7.074, b: 0.0, c: 0.0055, d: 0.9262 };
+
+    /// Complex relative permittivity `eps = eps' - j eps''` with `eps'' = 17.98 sigma / f`.
+    pub fn permittivity(&self, f_ghz: f64) -> Complex64 {
+        let real = self.a * f_ghz.powf(self.b);
+        let sigma = self.c * f_ghz.powf(self.d);
+        Complex64::new(real, -17.98 * sigma / f_ghz)
+    }
+
+    /// Power reflection coefficient at normal incidence, `|(1 - sqrt(eps)) / (1 + sqrt(eps))|^2`.
+    pub fn normal_reflectance(&self, f_ghz: f64) -> f64 {
+        let n = self.permittivity(f_ghz).sqrt();
+        ((1.0 - n) / (1.0 + n)).norm_sqr()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reflectance_matches_hand_values() {
+        // Concrete at 77 GHz: eps' = 5.24, sigma = 0.0462 * 77^0.7822 = 1.3812 S/m,
+        // eps'' = 17.98 * 1.3812 / 77 = 0.3225; sqrt(eps) = 2.2902 - 0.0704j,
+        // |(1 - n) / (1 + n)|^2 = 0.15415.
+        let r = P2040::CONCRETE.normal_reflectance(77.0);
+        assert!((r - 0.154_15).abs() < 1e-5, "{r}");
+        // A conductor: sqrt(eps) ~ 1080 (1 - j), so R ~ 1 - 4 Re(n) / |n|^2 = 0.998.
+        assert!((P2040::METAL.normal_reflectance(77.0) - 0.998).abs() < 5e-4);
+        assert!(P2040::WOOD.normal_reflectance(77.0) < r);
+    }
+}

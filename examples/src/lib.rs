@@ -1,0 +1,1 @@
+//! Runnable examples of the fusemap API: see `examples/`.
