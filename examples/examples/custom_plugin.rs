@@ -39,7 +39,12 @@ impl ExtrinsicCalibrator for TranslationFit {
         if from.len() != to.len() || from.len() < self.0.min_points.max(1) {
             return Err(CoreError::invalid(
                 "translation fit",
-                format!("{} and {} points; need equal counts of at least {}", from.len(), to.len(), self.0.min_points),
+                format!(
+                    "{} and {} points; need equal counts of at least {}",
+                    from.len(),
+                    to.len(),
+                    self.0.min_points
+                ),
             ));
         }
         let sum: Vector3<f64> = from.iter().zip(to).map(|(a, b)| b - a).sum();
@@ -51,14 +56,30 @@ fn main() -> anyhow::Result<()> {
     let mut registry = Registry::new();
     registry.register::<ExtrinsicCalibratorRole>(
         "translation",
-        Box::new(|table| Ok(Box::new(TranslationFit(parse_params::<ExtrinsicCalibratorRole, _>("translation", table)?)))),
+        Box::new(|table| {
+            Ok(Box::new(TranslationFit(parse_params::<
+                ExtrinsicCalibratorRole,
+                _,
+            >(
+                "translation", table
+            )?)))
+        }),
     );
     let config: toml::Table = toml::from_str("min_points = 3")?;
     let fitter = registry.build::<ExtrinsicCalibratorRole>("translation", &config)?;
-    let from = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+    let from = [
+        Point3::new(0.0, 0.0, 0.0),
+        Point3::new(1.0, 0.0, 0.0),
+        Point3::new(0.0, 1.0, 0.0),
+    ];
     let to = from.map(|p| p + Vector3::new(0.1, -0.2, 0.3));
     let mapping = fitter.fit(&from, &to)?;
-    println!("{} maps {} to {}", mapping.kind(), from[1], mapping.apply(&from[1]));
+    println!(
+        "{} maps {} to {}",
+        mapping.kind(),
+        from[1],
+        mapping.apply(&from[1])
+    );
     match registry.build::<ExtrinsicCalibratorRole>("tps", &config) {
         Err(e) => println!("as expected: {e}"),
         Ok(_) => anyhow::bail!("an unknown plug-in name was accepted"),

@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 #[derive(Parser)]
-#[command(name = "fusemap", version, about = "Sensor-fusion mapping: geometric-physical room models and radar odometry")]
+#[command(
+    name = "fusemap",
+    version,
+    about = "Sensor-fusion mapping: geometric-physical room models and radar odometry"
+)]
 struct Cli {
     /// More log detail (-v info, -vv debug, -vvv trace).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
@@ -56,7 +60,10 @@ fn init_logging(verbose: u8, quiet: bool) {
     };
     let filter = tracing_subscriber::EnvFilter::try_from_env("FUSEMAP_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
 }
 
 /// A spinner on stderr; indicatif draws nothing when stderr is not a terminal.
@@ -65,7 +72,10 @@ fn spinner(quiet: bool) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new_spinner();
-    bar.set_style(ProgressStyle::with_template("{spinner} {msg} ({elapsed})").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
     bar.enable_steady_tick(Duration::from_millis(120));
     bar
 }
@@ -75,34 +85,55 @@ fn run(cli: Cli) -> Result<()> {
         Command::Demo { out, input } => {
             let input = input.unwrap_or_else(fusemap_pipeline::demo::default_sample);
             let bar = spinner(cli.quiet);
-            let metrics = fusemap_pipeline::demo::run_demo(&input, &out, |f| bar.set_message(format!("writing {f}")))
-                .with_context(|| format!("demo failed (input {}, output {})", input.display(), out.display()))?;
+            let metrics = fusemap_pipeline::demo::run_demo(&input, &out, |f| {
+                bar.set_message(format!("writing {f}"))
+            })
+            .context("demo")?;
             bar.finish_and_clear();
             if !cli.quiet {
-                println!("{} points, {} triangles from {}", metrics.point_count, metrics.triangle_count, input.display());
+                println!(
+                    "{} points, {} triangles from {}",
+                    metrics.point_count,
+                    metrics.triangle_count,
+                    input.display()
+                );
                 for o in &metrics.outputs {
-                    println!("  {:<10} {:>10} bytes  {:.3} s", o.file, o.bytes, o.write_seconds);
+                    println!(
+                        "  {:<10} {:>10} bytes  {:.3} s",
+                        o.file, o.bytes, o.write_seconds
+                    );
                 }
                 println!("  metrics.json\nwritten to {}", out.display());
             }
         }
         Command::Inspect { file } => {
-            let summary = fusemap_io::inspect(&file).with_context(|| format!("cannot inspect {}", file.display()))?;
+            let summary = fusemap_io::inspect(&file).context("inspect")?;
             print!("{summary}");
         }
         Command::Convert { input, output } => {
             let bar = spinner(cli.quiet);
             bar.set_message(format!("reading {}", input.display()));
-            let map = fusemap_io::read_map(&input).with_context(|| format!("cannot read {}", input.display()))?;
+            let map = fusemap_io::read_map(&input).context("convert: reading")?;
             bar.set_message(format!("writing {}", output.display()));
-            fusemap_io::write_map(&output, &map, None).with_context(|| format!("cannot write {}", output.display()))?;
+            fusemap_io::write_map(&output, &map, None).context("convert: writing")?;
             bar.finish_and_clear();
-            let (from, to) = (fusemap_io::MapFormat::from_path(&input)?, fusemap_io::MapFormat::from_path(&output)?);
+            let (from, to) = (
+                fusemap_io::MapFormat::from_path(&input)?,
+                fusemap_io::MapFormat::from_path(&output)?,
+            );
             if from.keeps_metadata() && !to.keeps_metadata() {
-                tracing::warn!("{} keeps points only: mesh, frames and material names are not stored", output.display());
+                tracing::warn!(
+                    "{} keeps points only: mesh, frames and material names are not stored",
+                    output.display()
+                );
             }
             if !cli.quiet {
-                println!("{} points: {} -> {}", map.points.len(), input.display(), output.display());
+                println!(
+                    "{} points: {} -> {}",
+                    map.points.len(),
+                    input.display(),
+                    output.display()
+                );
             }
         }
     }

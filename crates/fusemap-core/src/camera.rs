@@ -34,7 +34,7 @@ impl CameraModel {
     /// Pixel of a point in the camera frame; `None` behind (or on) the image plane.
     /// `u = fx x' + cx`, `v = fy y' + cy`.
     pub fn project(&self, p: &Point3<f64>) -> Option<Point2<f64>> {
-        if !(p.z > 0.0) {
+        if p.z.is_nan() || p.z <= 0.0 {
             return None;
         }
         let (xd, yd) = self.distort(p.x / p.z, p.y / p.z);

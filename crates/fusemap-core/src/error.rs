@@ -21,7 +21,10 @@ pub enum CoreError {
     },
     /// A value that breaks an invariant, with the input it came from.
     #[error("{source_name}: {problem}")]
-    Invalid { source_name: String, problem: String },
+    Invalid {
+        source_name: String,
+        problem: String,
+    },
     /// A plug-in name the registry does not know for this role.
     #[error("no {role} plug-in named '{name}' (known: {known})")]
     UnknownPlugin {

@@ -101,7 +101,11 @@ impl SpectralImage {
             .and_then(|v| v.checked_mul(band_centres_nm.len()))
             .ok_or_else(|| CoreError::invalid("spectral image", "dimensions overflow"))?;
         if data.len() != expected || band_centres_nm.is_empty() {
-            return Err(CoreError::length("spectral image data", data.len(), expected));
+            return Err(CoreError::length(
+                "spectral image data",
+                data.len(),
+                expected,
+            ));
         }
         Ok(SpectralImage {
             width,

@@ -22,7 +22,7 @@ pub struct VoxelGrid {
 
 impl VoxelGrid {
     /// Number of voxels (`None` on overflow).
-    pub fn len(&self) -> Option<usize> {
+    pub fn voxel_count(&self) -> Option<usize> {
         self.dims.iter().try_fold(1usize, |a, &b| a.checked_mul(b))
     }
 
@@ -43,7 +43,7 @@ impl RadarVolume {
     /// A volume whose data length must equal the grid's voxel count.
     pub fn new(grid: VoxelGrid, data: Vec<Complex32>) -> Result<Self> {
         let n = grid
-            .len()
+            .voxel_count()
             .ok_or_else(|| CoreError::invalid("radar volume", "grid overflows"))?;
         if data.len() != n {
             return Err(CoreError::length("radar volume", data.len(), n));

@@ -157,8 +157,14 @@ mod tests {
         assert_eq!(cloud.column("intensity").unwrap().get_f64(2), Some(3.0));
         let mut c = cloud.clone();
         assert!(c.add_column("ring", AttributeColumn::U16(vec![1])).is_err());
-        assert!(c.add_column("intensity", AttributeColumn::F32(vec![0.0; 3])).is_err());
-        assert!(c.add_column("x", AttributeColumn::F32(vec![0.0; 3])).is_err());
+        assert!(
+            c.add_column("intensity", AttributeColumn::F32(vec![0.0; 3]))
+                .is_err()
+        );
+        assert!(
+            c.add_column("x", AttributeColumn::F32(vec![0.0; 3]))
+                .is_err()
+        );
         assert_eq!(c.take_column("intensity").map(|c| c.len()), Some(3));
         assert!(c.columns().is_empty());
     }

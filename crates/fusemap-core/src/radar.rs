@@ -132,7 +132,7 @@ pub enum CubeLayout {
 
 impl CubeLayout {
     /// Number of complex values the layout holds (`None` on overflow).
-    pub fn len(&self) -> Option<usize> {
+    pub fn value_count(&self) -> Option<usize> {
         match *self {
             CubeLayout::Scan {
                 positions,
@@ -166,7 +166,7 @@ impl RadarCube {
     /// A cube whose data length must equal the layout's product of dimensions.
     pub fn new(layout: CubeLayout, data: Vec<Complex32>) -> Result<Self> {
         let expected = layout
-            .len()
+            .value_count()
             .ok_or_else(|| CoreError::invalid("radar cube", "dimensions overflow"))?;
         if data.len() != expected {
             return Err(CoreError::length("radar cube data", data.len(), expected));
@@ -224,11 +224,7 @@ impl Detection {
     pub fn position(&self) -> Point3<f64> {
         let (se, ce) = self.elevation.sin_cos();
         let (sa, ca) = self.azimuth.sin_cos();
-        Point3::new(
-            self.range * ce * ca,
-            self.range * ce * sa,
-            self.range * se,
-        )
+        Point3::new(self.range * ce * ca, self.range * ce * sa, self.range * se)
     }
 }
 
@@ -264,10 +260,7 @@ mod tests {
         assert!((c.bandwidth_hz() - 1.536e9).abs() < 1.0);
         assert!((c.range_resolution_m() - 0.097_587).abs() < 1e-5);
         assert!((c.max_range_m() - 24.98).abs() < 0.01);
-        let bad = ChirpConfig {
-            samples: 1024,
-            ..c
-        };
+        let bad = ChirpConfig { samples: 1024, ..c };
         assert!(bad.validate().is_err());
     }
 

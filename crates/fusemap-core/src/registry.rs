@@ -10,6 +10,9 @@ use std::collections::BTreeMap;
 pub type Factory<R> =
     Box<dyn Fn(&toml::Table) -> Result<Box<<R as Role>::Plugin>> + Send + Sync + 'static>;
 
+/// A factory stored type-erased, with the role it was registered for.
+type Entry = (TypeId, Box<dyn Any + Send + Sync>);
+
 /// Maps `(role, name)` to a factory, so a pipeline config can pick an algorithm by name.
 ///
 /// ```
@@ -35,7 +38,7 @@ pub type Factory<R> =
 /// ```
 #[derive(Default)]
 pub struct Registry {
-    factories: BTreeMap<(&'static str, String), (TypeId, Box<dyn Any + Send + Sync>)>,
+    factories: BTreeMap<(&'static str, String), Entry>,
 }
 
 impl Registry {
@@ -97,8 +100,8 @@ pub fn parse_params<R: Role, P: DeserializeOwned>(name: &str, params: &toml::Tab
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plugin::{MaterialClassifier, MaterialClassifierRole, MaterialImage, OdometryRole};
     use crate::image::SpectralImage;
+    use crate::plugin::{MaterialClassifier, MaterialClassifierRole, MaterialImage, OdometryRole};
     use serde::Deserialize;
 
     #[derive(Deserialize)]
@@ -172,6 +175,9 @@ mod tests {
             .err()
             .unwrap()
             .to_string();
-        assert!(e.contains("bad parameters") && e.contains("treshold"), "{e}");
+        assert!(
+            e.contains("bad parameters") && e.contains("treshold"),
+            "{e}"
+        );
     }
 }

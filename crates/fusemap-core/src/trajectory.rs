@@ -15,7 +15,10 @@ pub struct TrajectorySample {
 /// Stamps are strictly increasing; [`Trajectory::push`] and [`Trajectory::from_samples`] refuse
 /// anything else, so interpolation never has to sort or guess.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "Vec<(u64, crate::PoseRecord)>", into = "Vec<(u64, crate::PoseRecord)>")]
+#[serde(
+    try_from = "Vec<(u64, crate::PoseRecord)>",
+    into = "Vec<(u64, crate::PoseRecord)>"
+)]
 pub struct Trajectory {
     samples: Vec<TrajectorySample>,
 }
@@ -84,7 +87,12 @@ impl Trajectory {
     pub fn interpolate(&self, stamp_ns: u64) -> Result<Pose> {
         let (first, last) = match (self.samples.first(), self.samples.last()) {
             (Some(f), Some(l)) => (f, l),
-            _ => return Err(CoreError::invalid("trajectory", "no samples to interpolate")),
+            _ => {
+                return Err(CoreError::invalid(
+                    "trajectory",
+                    "no samples to interpolate",
+                ));
+            }
         };
         if stamp_ns < first.stamp_ns || stamp_ns > last.stamp_ns {
             return Err(CoreError::invalid(
@@ -153,7 +161,10 @@ mod tests {
         let mid = t.interpolate(500).unwrap();
         assert!((mid.translation.x - 1.0).abs() < 1e-12);
         assert!((mid.rotation.angle() - FRAC_PI_2 / 2.0).abs() < 1e-12);
-        assert_eq!(t.interpolate(1_000).unwrap(), yaw([2.0, 0.0, 0.0], FRAC_PI_2));
+        assert_eq!(
+            t.interpolate(1_000).unwrap(),
+            yaw([2.0, 0.0, 0.0], FRAC_PI_2)
+        );
     }
 
     #[test]
@@ -173,6 +184,12 @@ mod tests {
         let text = serde_json::to_string(&t).unwrap();
         let back: Trajectory = serde_json::from_str(&text).unwrap();
         assert_eq!(back.len(), 2);
-        assert!(back.samples()[1].pose.rotation.angle_to(&t.samples()[1].pose.rotation) < 1e-12);
+        assert!(
+            back.samples()[1]
+                .pose
+                .rotation
+                .angle_to(&t.samples()[1].pose.rotation)
+                < 1e-12
+        );
     }
 }

@@ -35,7 +35,9 @@ where
         Ok(m) => m.permissions(),
         Err(_) => default_permissions(tmp.as_file()).map_err(|e| IoError::os(path, e))?,
     };
-    tmp.as_file().set_permissions(permissions).map_err(|e| IoError::os(path, e))?;
+    tmp.as_file()
+        .set_permissions(permissions)
+        .map_err(|e| IoError::os(path, e))?;
     tmp.as_file().sync_all().map_err(|e| IoError::os(path, e))?;
     tmp.persist(path).map_err(|e| IoError::os(path, e.error))?;
     Ok(())

@@ -7,11 +7,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// The operating system refused (missing file, permissions, full disk).
-    #[error("{}: {source}", file.display())]
+    #[error("{}: {error}", file.display())]
     Os {
         file: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file's content is malformed.
     #[error("{}: {}{problem}", file.display(), offset.map(|o| format!("at byte {o}: ")).unwrap_or_default())]
@@ -20,13 +19,9 @@ pub enum IoError {
         offset: Option<u64>,
         problem: String,
     },
-    /// The file parsed but its content breaks a map invariant.
-    #[error("{}: {source}", file.display())]
-    Content {
-        file: PathBuf,
-        #[source]
-        source: fusemap_core::CoreError,
-    },
+    /// The file parsed but its content breaks a map invariant; `problem` names the file.
+    #[error("{problem}")]
+    Content { file: PathBuf, problem: String },
     /// The file name does not say which format to use.
     #[error("{}: unknown format (expected one of {expected})", file.display())]
     UnknownFormat { file: PathBuf, expected: String },
@@ -52,18 +47,26 @@ impl IoError {
     }
 
     /// An operating-system error on a file.
-    pub fn os(file: &Path, source: std::io::Error) -> Self {
+    pub fn os(file: &Path, error: std::io::Error) -> Self {
         IoError::Os {
             file: file.to_owned(),
-            source,
+            error,
         }
     }
 
-    /// A map-invariant error found in a file.
+    /// A map-invariant error found in a file (the file is named once, however the core error
+    /// was phrased).
     pub fn content(file: &Path, source: fusemap_core::CoreError) -> Self {
+        let name = file.display().to_string();
+        let problem = source.to_string();
+        let problem = if problem.contains(&name) {
+            problem
+        } else {
+            format!("{name}: {problem}")
+        };
         IoError::Content {
             file: file.to_owned(),
-            source,
+            problem,
         }
     }
 }

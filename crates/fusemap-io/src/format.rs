@@ -62,7 +62,8 @@ pub fn read_cloud(path: &Path) -> Result<PointCloud> {
 /// table entries (`material_<id>`, `sensor_<id>`), since PLY and PCD carry no tables.
 pub fn map_from_cloud(cloud: &PointCloud, path: &Path) -> Result<LabelledMap> {
     let source = path.display().to_string();
-    let points = MapPoints::from_point_cloud(cloud, &source).map_err(|e| IoError::content(path, e))?;
+    let points =
+        MapPoints::from_point_cloud(cloud, &source).map_err(|e| IoError::content(path, e))?;
     let mut meta = MapMetadata {
         frame_id: cloud.frame_id.clone(),
         ..MapMetadata::default()
@@ -131,7 +132,11 @@ mod tests {
             for i in [0, 1, 199] {
                 let (a, b) = (map.points.get(i).unwrap(), back.points.get(i).unwrap());
                 assert_eq!(a.position, b.position, "{ext}");
-                assert_eq!((a.rgb, a.material, a.sensor), (b.rgb, b.material, b.sensor), "{ext}");
+                assert_eq!(
+                    (a.rgb, a.material, a.sensor),
+                    (b.rgb, b.material, b.sensor),
+                    "{ext}"
+                );
                 assert_eq!(a.intensity.to_bits(), b.intensity.to_bits(), "{ext}");
                 assert_eq!(a.normal, b.normal, "{ext}");
             }

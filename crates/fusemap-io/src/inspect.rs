@@ -26,10 +26,15 @@ pub struct Inspection {
     pub channels: Vec<(String, String, u64)>,
 }
 
-/// Reads a file and summarises it.
+/// Reads a file and summarises it. The file is read as a map, so everything a map refuses
+/// (non-finite positions, values out of range) is an error here too.
 pub fn inspect(path: &Path) -> Result<Inspection> {
     let format = MapFormat::from_path(path)?;
-    let cloud = read_cloud(path)?;
+    let map = read_map(path)?;
+    let cloud = match format {
+        MapFormat::Ply | MapFormat::Pcd => read_cloud(path)?,
+        MapFormat::Glb | MapFormat::Mcap => map.points.to_point_cloud(&map.meta.frame_id, 0),
+    };
     let mut out = Inspection {
         format,
         points: cloud.len(),
@@ -46,10 +51,19 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         channels: Vec::new(),
     };
     if format.keeps_metadata() {
-        let map = read_map(path)?;
-        out.materials = map.meta.materials.iter().map(|m| (m.id, m.name.clone())).collect();
+        out.materials = map
+            .meta
+            .materials
+            .iter()
+            .map(|m| (m.id, m.name.clone()))
+            .collect();
         out.frames = map.meta.frames.names().map(str::to_owned).collect();
-        out.trajectories = map.meta.trajectories.iter().map(|(n, t)| (n.clone(), t.len())).collect();
+        out.trajectories = map
+            .meta
+            .trajectories
+            .iter()
+            .map(|(n, t)| (n.clone(), t.len()))
+            .collect();
         out.triangles = map.mesh.as_ref().map_or(0, |m| m.triangles.len());
     }
     if format == MapFormat::Mcap {
@@ -57,13 +71,21 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         let summary = mcap::read::Summary::read(&data)
             .map_err(|e| IoError::format(path, format!("reading the summary: {e}")))?
             .ok_or_else(|| IoError::format(path, "no summary section"))?;
-        let counts = summary.stats.as_ref().map(|s| s.channel_message_counts.clone()).unwrap_or_default();
+        let counts = summary
+            .stats
+            .as_ref()
+            .map(|s| s.channel_message_counts.clone())
+            .unwrap_or_default();
         let mut channels: Vec<_> = summary
             .channels
             .values()
             .map(|c| {
                 let schema = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
-                (c.topic.clone(), schema, counts.get(&c.id).copied().unwrap_or(0))
+                (
+                    c.topic.clone(),
+                    schema,
+                    counts.get(&c.id).copied().unwrap_or(0),
+                )
             })
             .collect();
         channels.sort();
@@ -76,7 +98,11 @@ impl fmt::Display for Inspection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "format:       {:?}", self.format)?;
         writeln!(f, "points:       {}", self.points)?;
-        let attrs: Vec<String> = self.attributes.iter().map(|(n, t)| format!("{n}:{t}")).collect();
+        let attrs: Vec<String> = self
+            .attributes
+            .iter()
+            .map(|(n, t)| format!("{n}:{t}"))
+            .collect();
         writeln!(f, "attributes:   x y z {}", attrs.join(" "))?;
         match self.bounds {
             Some((lo, hi)) => writeln!(
@@ -87,7 +113,11 @@ impl fmt::Display for Inspection {
             None => writeln!(f, "bounds (m):   none (no points)")?,
         }
         if self.format.keeps_metadata() {
-            let mats: Vec<String> = self.materials.iter().map(|(id, n)| format!("{id}={n}")).collect();
+            let mats: Vec<String> = self
+                .materials
+                .iter()
+                .map(|(id, n)| format!("{id}={n}"))
+                .collect();
             writeln!(f, "materials:    {}", mats.join(" "))?;
             writeln!(f, "frames:       {}", self.frames.join(" "))?;
             writeln!(f, "mesh:         {} triangles", self.triangles)?;
@@ -116,8 +146,15 @@ mod tests {
         let i = inspect(&f).unwrap();
         assert_eq!(i.points, 30);
         assert_eq!(i.triangles, 3);
-        assert!(i.channels.iter().any(|(t, s, n)| t == "/map/points" && s == "foxglove.PointCloud" && *n == 1));
+        assert!(
+            i.channels
+                .iter()
+                .any(|(t, s, n)| t == "/map/points" && s == "foxglove.PointCloud" && *n == 1)
+        );
         let text = i.to_string();
-        assert!(text.contains("2=metal") && text.contains("material:u16"), "{text}");
+        assert!(
+            text.contains("2=metal") && text.contains("material:u16"),
+            "{text}"
+        );
     }
 }

@@ -48,26 +48,29 @@ fn parse_type(code: &str, size: &str) -> Option<Scalar> {
 /// The columns as written: `red green blue` replaced by a packed `rgb` column.
 fn columns_for_pcd(cloud: &PointCloud) -> Vec<(String, AttributeColumn)> {
     let rgb = match (cloud.column(RED), cloud.column(GREEN), cloud.column(BLUE)) {
-        (Some(AttributeColumn::U8(r)), Some(AttributeColumn::U8(g)), Some(AttributeColumn::U8(b))) => {
-            Some(
-                (0..cloud.len())
-                    .map(|i| {
-                        f32::from_bits(
-                            (u32::from(r[i]) << 16) | (u32::from(g[i]) << 8) | u32::from(b[i]),
-                        )
-                    })
-                    .collect::<Vec<f32>>(),
-            )
-        }
+        (
+            Some(AttributeColumn::U8(r)),
+            Some(AttributeColumn::U8(g)),
+            Some(AttributeColumn::U8(b)),
+        ) => Some(
+            (0..cloud.len())
+                .map(|i| {
+                    f32::from_bits(
+                        (u32::from(r[i]) << 16) | (u32::from(g[i]) << 8) | u32::from(b[i]),
+                    )
+                })
+                .collect::<Vec<f32>>(),
+        ),
         _ => None,
     };
     let mut out = Vec::new();
     for (name, col) in cloud.columns() {
         let is_colour = [RED, GREEN, BLUE].contains(&name.as_str());
         match (&rgb, is_colour) {
-            (Some(_), true) if name == RED => {
-                out.push(("rgb".to_owned(), AttributeColumn::F32(rgb.clone().unwrap_or_default())))
-            }
+            (Some(_), true) if name == RED => out.push((
+                "rgb".to_owned(),
+                AttributeColumn::F32(rgb.clone().unwrap_or_default()),
+            )),
             (Some(_), true) => {}
             _ => out.push((name.clone(), col.clone())),
         }
@@ -152,9 +155,10 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
     let (mut frame_id, mut stamp_ns) = ("lidar".to_owned(), 0u64);
     let encoding = loop {
         let rest = &data[pos..];
-        let len = rest.iter().position(|&b| b == b'\n').ok_or_else(|| {
-            IoError::at(path, pos as u64, "header ends without a DATA line")
-        })?;
+        let len = rest
+            .iter()
+            .position(|&b| b == b'\n')
+            .ok_or_else(|| IoError::at(path, pos as u64, "header ends without a DATA line"))?;
         let at = pos as u64;
         let line = std::str::from_utf8(&rest[..len])
             .map_err(|_| IoError::at(path, at, "header line is not text"))?
@@ -190,7 +194,11 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
         }
     };
     let counts = counts.unwrap_or_else(|| vec![1; names.len()]);
-    if names.is_empty() || sizes.len() != names.len() || types.len() != names.len() || counts.len() != names.len() {
+    if names.is_empty()
+        || sizes.len() != names.len()
+        || types.len() != names.len()
+        || counts.len() != names.len()
+    {
         return Err(IoError::format(
             path,
             "FIELDS, SIZE, TYPE and COUNT must list the same number of fields",
@@ -208,13 +216,22 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                     scalar,
                     count: c,
                 })
-                .ok_or_else(|| IoError::format(path, format!("field '{n}': unsupported TYPE {t} SIZE {s}")))
+                .ok_or_else(|| {
+                    IoError::format(path, format!("field '{n}': unsupported TYPE {t} SIZE {s}"))
+                })
         })
         .collect::<Result<Vec<_>>>()?;
     let n = match (points, width, height) {
         (Some(p), _, _) => p,
-        (None, Some(w), Some(h)) => w.checked_mul(h).ok_or_else(|| IoError::format(path, "WIDTH x HEIGHT overflows"))?,
-        _ => return Err(IoError::format(path, "header gives neither POINTS nor WIDTH and HEIGHT")),
+        (None, Some(w), Some(h)) => w
+            .checked_mul(h)
+            .ok_or_else(|| IoError::format(path, "WIDTH x HEIGHT overflows"))?,
+        _ => {
+            return Err(IoError::format(
+                path,
+                "header gives neither POINTS nor WIDTH and HEIGHT",
+            ));
+        }
     };
     let axis = |name: &str| -> Result<(usize, usize)> {
         let mut off = 0;
@@ -235,7 +252,9 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             if xyz.iter().any(|(i, _)| *i == k) {
                 Vec::new()
             } else {
-                (0..f.count).map(|_| ColumnBuilder::new(f.scalar, n.min(data.len()))).collect()
+                (0..f.count)
+                    .map(|_| ColumnBuilder::new(f.scalar, n.min(data.len())))
+                    .collect()
             }
         })
         .collect();
@@ -253,7 +272,11 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             let compressed = u32::from_le_bytes(r.array()?) as usize;
             let raw = u32::from_le_bytes(r.array()?) as usize;
             if raw != n * stride {
-                return Err(IoError::at(path, pos as u64, format!("uncompressed size {raw} != {n} points x {stride} bytes")));
+                return Err(IoError::at(
+                    path,
+                    pos as u64,
+                    format!("uncompressed size {raw} != {n} points x {stride} bytes"),
+                ));
             }
             let at = r.pos();
             let block = r.take(compressed)?;
@@ -279,8 +302,13 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             }
         }
         "ascii" => {
-            let text = std::str::from_utf8(&data[pos..])
-                .map_err(|e| IoError::at(path, (pos + e.valid_up_to()) as u64, "ASCII data is not text"))?;
+            let text = std::str::from_utf8(&data[pos..]).map_err(|e| {
+                IoError::at(
+                    path,
+                    (pos + e.valid_up_to()) as u64,
+                    "ASCII data is not text",
+                )
+            })?;
             let mut lines = text.lines().filter(|l| !l.trim().is_empty());
             for i in 0..n {
                 let line = lines.next().ok_or_else(|| {
@@ -289,26 +317,46 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                 let mut tokens = line.split_whitespace();
                 let mut p = [0f32; 3];
                 for (k, f) in fields.iter().enumerate() {
-                    for c in 0..f.count {
+                    let axis = xyz.iter().position(|(ik, _)| *ik == k);
+                    // A position field has no builder; every other field one per count.
+                    let slots = if axis.is_some() { 1 } else { builders[k].len() };
+                    for c in 0..slots {
                         let t = tokens.next().ok_or_else(|| {
                             IoError::format(path, format!("point {i}: too few values"))
                         })?;
-                        let bad = || IoError::format(path, format!("point {i}: '{t}' is not a valid {}", f.name));
-                        if let Some(a) = xyz.iter().position(|(ik, _)| *ik == k) {
-                            p[a] = t.parse::<f64>().map_err(|_| bad())? as f32;
-                        } else if f.name.starts_with("rgb") && f.scalar == Scalar::F32 {
+                        let bad = || {
+                            IoError::format(
+                                path,
+                                format!("point {i}: '{t}' is not a valid {}", f.name),
+                            )
+                        };
+                        let builder = builders[k].get_mut(c);
+                        match (axis, builder) {
+                            (Some(a), _) => p[a] = t.parse::<f64>().map_err(|_| bad())? as f32,
                             // PCL writes packed colour as an integer in ASCII files.
-                            let bits = t.parse::<u32>().or_else(|_| t.parse::<f32>().map(f32::to_bits)).map_err(|_| bad())?;
-                            builders[k][c].push_bytes(&bits.to_le_bytes(), false);
-                        } else {
-                            builders[k][c].push_text(t).ok_or_else(bad)?;
+                            (None, Some(b))
+                                if f.name.starts_with("rgb") && f.scalar == Scalar::F32 =>
+                            {
+                                let bits = t
+                                    .parse::<u32>()
+                                    .or_else(|_| t.parse::<f32>().map(f32::to_bits))
+                                    .map_err(|_| bad())?;
+                                b.push_bytes(&bits.to_le_bytes(), false);
+                            }
+                            (None, Some(b)) => b.push_text(t).ok_or_else(bad)?,
+                            (None, None) => {}
                         }
                     }
                 }
                 positions.push(p);
             }
         }
-        other => return Err(IoError::format(path, format!("unknown DATA encoding '{other}'"))),
+        other => {
+            return Err(IoError::format(
+                path,
+                format!("unknown DATA encoding '{other}'"),
+            ));
+        }
     }
     let mut cloud = PointCloud::new(positions, frame_id, stamp_ns);
     for (f, cols) in fields.iter().zip(builders) {
@@ -316,10 +364,14 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
         for (c, b) in cols.into_iter().enumerate() {
             let col = b.finish();
             let add = |cloud: &mut PointCloud, name: String, col| {
-                cloud.add_column(name, col).map_err(|e| IoError::content(path, e))
+                cloud
+                    .add_column(name, col)
+                    .map_err(|e| IoError::content(path, e))
             };
             match (&col, single && (f.name == "rgb" || f.name == "rgba")) {
-                (AttributeColumn::F32(v), true) => unpack_rgb(&mut cloud, v.iter().map(|x| x.to_bits()), path)?,
+                (AttributeColumn::F32(v), true) => {
+                    unpack_rgb(&mut cloud, v.iter().map(|x| x.to_bits()), path)?
+                }
                 (AttributeColumn::U32(v), true) => unpack_rgb(&mut cloud, v.iter().copied(), path)?,
                 _ if single => add(&mut cloud, f.name.clone(), col)?,
                 _ => add(&mut cloud, format!("{}_{c}", f.name), col)?,
@@ -351,10 +403,16 @@ fn push_row(
     }
 }
 
-fn unpack_rgb(cloud: &mut PointCloud, bits: impl Iterator<Item = u32> + Clone, path: &Path) -> Result<()> {
+fn unpack_rgb(
+    cloud: &mut PointCloud,
+    bits: impl Iterator<Item = u32> + Clone,
+    path: &Path,
+) -> Result<()> {
     for (name, shift) in [(RED, 16), (GREEN, 8), (BLUE, 0)] {
         let col = AttributeColumn::U8(bits.clone().map(|b| (b >> shift) as u8).collect());
-        cloud.add_column(name, col).map_err(|e| IoError::content(path, e))?;
+        cloud
+            .add_column(name, col)
+            .map_err(|e| IoError::content(path, e))?;
     }
     Ok(())
 }
@@ -383,7 +441,9 @@ fn lzf_decompress(input: &[u8], expected: usize) -> std::result::Result<Vec<u8>,
             let back = ((ctrl & 0x1f) << 8) + *input.get(i).ok_or_else(short)? as usize + 1;
             i += 1;
             if back > out.len() {
-                return Err(format!("LZF back-reference {back} reaches before the start"));
+                return Err(format!(
+                    "LZF back-reference {back} reaches before the start"
+                ));
             }
             let start = out.len() - back;
             for k in 0..len + 2 {
@@ -392,11 +452,16 @@ fn lzf_decompress(input: &[u8], expected: usize) -> std::result::Result<Vec<u8>,
             }
         }
         if out.len() > expected {
-            return Err(format!("LZF data expands past the declared {expected} bytes"));
+            return Err(format!(
+                "LZF data expands past the declared {expected} bytes"
+            ));
         }
     }
     if out.len() != expected {
-        return Err(format!("LZF data gives {} bytes, {expected} declared", out.len()));
+        return Err(format!(
+            "LZF data gives {} bytes, {expected} declared",
+            out.len()
+        ));
     }
     Ok(out)
 }
@@ -406,22 +471,29 @@ mod tests {
     use super::*;
 
     fn cloud() -> PointCloud {
-        PointCloud::new(vec![[1.0, 2.0, 3.0], [-4.5, 0.25, 1e-3], [0.0; 3]], "lidar", 9)
-            .with_column(RED, AttributeColumn::U8(vec![255, 0, 7]))
-            .unwrap()
-            .with_column(GREEN, AttributeColumn::U8(vec![1, 2, 3]))
-            .unwrap()
-            .with_column(BLUE, AttributeColumn::U8(vec![9, 8, 250]))
-            .unwrap()
-            .with_column("intensity", AttributeColumn::F32(vec![0.5, f32::NAN, 3.0]))
-            .unwrap()
-            .with_column("ring", AttributeColumn::U16(vec![1, 2, 3]))
-            .unwrap()
+        PointCloud::new(
+            vec![[1.0, 2.0, 3.0], [-4.5, 0.25, 1e-3], [0.0; 3]],
+            "lidar",
+            9,
+        )
+        .with_column(RED, AttributeColumn::U8(vec![255, 0, 7]))
+        .unwrap()
+        .with_column(GREEN, AttributeColumn::U8(vec![1, 2, 3]))
+        .unwrap()
+        .with_column(BLUE, AttributeColumn::U8(vec![9, 8, 250]))
+        .unwrap()
+        .with_column("intensity", AttributeColumn::F32(vec![0.5, f32::NAN, 3.0]))
+        .unwrap()
+        .with_column("ring", AttributeColumn::U16(vec![1, 2, 3]))
+        .unwrap()
     }
 
     fn assert_same(a: &PointCloud, b: &PointCloud) {
         assert_eq!(a.positions(), b.positions());
-        assert_eq!((a.frame_id.as_str(), a.stamp_ns), (b.frame_id.as_str(), b.stamp_ns));
+        assert_eq!(
+            (a.frame_id.as_str(), a.stamp_ns),
+            (b.frame_id.as_str(), b.stamp_ns)
+        );
         for (name, col) in a.columns() {
             let other = b.column(name).unwrap_or_else(|| panic!("missing {name}"));
             for i in 0..a.len() {
@@ -478,11 +550,23 @@ mod tests {
         let big = b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 100000000\nDATA binary\n";
         let e = parse_pcd(big, p).unwrap_err().to_string();
         assert!(e.contains("bad.pcd") && e.contains("100000000"), "{e}");
-        let e = parse_pcd(b"FIELDS x y\nSIZE 4 4\nTYPE F F\nPOINTS 0\nDATA ascii\n", p).unwrap_err().to_string();
+        let e = parse_pcd(b"FIELDS x y\nSIZE 4 4\nTYPE F F\nPOINTS 0\nDATA ascii\n", p)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no 'z' field"), "{e}");
-        let e = parse_pcd(b"FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nPOINTS 0\nDATA ascii\n", p).unwrap_err().to_string();
+        let e = parse_pcd(
+            b"FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nPOINTS 0\nDATA ascii\n",
+            p,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unsupported TYPE"), "{e}");
-        let e = parse_pcd(b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n", p).unwrap_err().to_string();
+        let e = parse_pcd(
+            b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n",
+            p,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("after 1 of 2"), "{e}");
         assert!(parse_pcd(b"\x00\x01garbage", p).is_err());
     }

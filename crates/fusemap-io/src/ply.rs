@@ -59,7 +59,8 @@ fn parse_scalar(name: &str) -> Option<Scalar> {
 
 /// Writes a cloud as binary little-endian PLY (atomically).
 pub fn write_ply(path: &Path, cloud: &PointCloud) -> Result<()> {
-    let mut header = String::from("ply\nformat binary_little_endian 1.0\ncomment written by fusemap\n");
+    let mut header =
+        String::from("ply\nformat binary_little_endian 1.0\ncomment written by fusemap\n");
     header += &format!("comment fusemap frame_id {}\n", cloud.frame_id);
     header += &format!("comment fusemap stamp_ns {}\n", cloud.stamp_ns);
     header += &format!("element vertex {}\n", cloud.len());
@@ -127,15 +128,21 @@ fn parse_header(data: &[u8], path: &Path) -> Result<Header> {
     if !data.starts_with(b"ply\n") && !data.starts_with(b"ply\r\n") {
         return Err(IoError::at(path, 0, "not a PLY file (no 'ply' magic line)"));
     }
-    let end = find(data, b"end_header")
-        .ok_or_else(|| IoError::format(path, "no 'end_header' line"))?;
+    let end =
+        find(data, b"end_header").ok_or_else(|| IoError::format(path, "no 'end_header' line"))?;
     let mut body = end + b"end_header".len();
     match data.get(body..body + 2) {
         Some([b'\r', b'\n']) => body += 2,
         Some([b'\n', _]) | Some([b'\n']) => body += 1,
         _ if data.len() == body + 1 && data[body] == b'\n' => body += 1,
         _ if data.len() == body => {}
-        _ => return Err(IoError::at(path, body as u64, "'end_header' is not followed by a newline")),
+        _ => {
+            return Err(IoError::at(
+                path,
+                body as u64,
+                "'end_header' is not followed by a newline",
+            ));
+        }
     }
     let text = std::str::from_utf8(&data[..end])
         .map_err(|e| IoError::at(path, e.valid_up_to() as u64, "header is not text"))?;
@@ -229,7 +236,10 @@ pub fn parse_ply(data: &[u8], path: &Path) -> Result<PointCloud> {
             Property::Scalar(n, _) if n == "y" => xyz[1] = Some(k),
             Property::Scalar(n, _) if n == "z" => xyz[2] = Some(k),
             Property::List { .. } => {
-                return Err(IoError::format(path, "list properties on vertices are not supported"));
+                return Err(IoError::format(
+                    path,
+                    "list properties on vertices are not supported",
+                ));
             }
             _ => {}
         }
@@ -380,7 +390,7 @@ impl<'a> Rows<'a> {
                             }
                             Property::List { count, item } => {
                                 let n = count.decode_f64(r.take(count.size())?, *big_endian);
-                                if !(n >= 0.0) {
+                                if n.is_nan() || n < 0.0 {
                                     return Err(IoError::at(
                                         r_path(r),
                                         r.pos() as u64,
@@ -404,15 +414,27 @@ fn r_path<'a>(r: &ByteReader<'a>) -> &'a Path {
 
 struct AsciiRows<'a> {
     text: &'a str,
+    /// Offset within `text`; `base + pos` is the offset in the file.
     pos: usize,
+    base: usize,
     path: &'a Path,
 }
 
 impl<'a> AsciiRows<'a> {
     fn new(data: &'a [u8], body: usize, path: &'a Path) -> Result<Self> {
-        let text = std::str::from_utf8(&data[body..])
-            .map_err(|e| IoError::at(path, (body + e.valid_up_to()) as u64, "ASCII body is not text"))?;
-        Ok(AsciiRows { text, pos: 0, path })
+        let text = std::str::from_utf8(&data[body..]).map_err(|e| {
+            IoError::at(
+                path,
+                (body + e.valid_up_to()) as u64,
+                "ASCII body is not text",
+            )
+        })?;
+        Ok(AsciiRows {
+            text,
+            pos: 0,
+            base: body,
+            path,
+        })
     }
 
     fn remaining(&self) -> usize {
@@ -422,11 +444,15 @@ impl<'a> AsciiRows<'a> {
     fn next_line(&mut self) -> Result<(usize, &'a str)> {
         loop {
             if self.pos >= self.text.len() {
-                return Err(IoError::at(self.path, self.pos as u64, "file ends before all rows were read"));
+                return Err(IoError::at(
+                    self.path,
+                    (self.base + self.pos) as u64,
+                    "file ends before all rows were read",
+                ));
             }
             let rest = &self.text[self.pos..];
             let len = rest.find('\n').unwrap_or(rest.len());
-            let at = self.pos;
+            let at = self.base + self.pos;
             self.pos += (len + 1).min(rest.len());
             let line = &rest[..len];
             if !line.trim().is_empty() {
@@ -441,9 +467,16 @@ pub fn write_ply_ascii(path: &Path, cloud: &PointCloud) -> Result<()> {
     write_atomic(path, |w| {
         let mut header = String::from("ply\nformat ascii 1.0\n");
         header += &format!("comment fusemap frame_id {}\n", cloud.frame_id);
-        header += &format!("element vertex {}\nproperty float x\nproperty float y\nproperty float z\n", cloud.len());
+        header += &format!(
+            "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
+            cloud.len()
+        );
         for (name, col) in cloud.columns() {
-            header += &format!("property {} {}\n", scalar_name(Scalar::of_column(col)), ply_name(name));
+            header += &format!(
+                "property {} {}\n",
+                scalar_name(Scalar::of_column(col)),
+                ply_name(name)
+            );
         }
         header += "end_header\n";
         w.write_all(header.as_bytes()).map_err(os_err(path))?;
@@ -483,7 +516,10 @@ mod tests {
             assert_eq!(col.type_name(), other.type_name());
             for i in 0..a.len() {
                 let (x, y) = (col.get_f64(i).unwrap(), other.get_f64(i).unwrap());
-                assert!(x == y || (x.is_nan() && y.is_nan()), "{name}[{i}]: {x} vs {y}");
+                assert!(
+                    x == y || (x.is_nan() && y.is_nan()),
+                    "{name}[{i}]: {x} vs {y}"
+                );
             }
         }
     }
@@ -527,9 +563,12 @@ mod tests {
         assert!(e.contains("bad.ply") && e.contains("1000000000"), "{e}");
         let e = parse_ply(b"PLY\n", p).unwrap_err().to_string();
         assert!(e.contains("magic"), "{e}");
-        let e = parse_ply(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nend_header\n", p)
-            .unwrap_err()
-            .to_string();
+        let e = parse_ply(
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nend_header\n",
+            p,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unknown property type"), "{e}");
         let e = parse_ply(b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n1 2\n", p)
             .unwrap_err()

@@ -1,7 +1,9 @@
 //! A small map touching every feature of the schema, for the codec tests.
 
 use fusemap_core::labelled_map::MapMetadata;
-use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, ScatteringCurve, Trajectory};
+use fusemap_core::{
+    LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, ScatteringCurve, Trajectory,
+};
 use nalgebra::Vector3;
 
 /// `n` points on a helix with every column varied, NaN radar values on every third point,
@@ -11,21 +13,36 @@ pub fn test_map(n: usize) -> LabelledMap {
     meta.materials.add(1, "concrete", [160, 160, 150]).unwrap();
     meta.materials.add(2, "metal", [200, 200, 220]).unwrap();
     meta.frames
-        .add_static("map", "base", Pose::new(Vector3::new(1.0, 2.0, 0.0), Vector3::new(0.0, 0.0, 0.3)))
+        .add_static(
+            "map",
+            "base",
+            Pose::new(Vector3::new(1.0, 2.0, 0.0), Vector3::new(0.0, 0.0, 0.3)),
+        )
         .unwrap();
-    meta.frames.add_static("base", "lidar", Pose::translation(0.0, 0.0, 0.4)).unwrap();
     meta.frames
-        .add_static("base", "radar", Pose::new(Vector3::new(0.1, 0.0, 0.2), Vector3::new(0.0, 0.05, 0.0)))
+        .add_static("base", "lidar", Pose::translation(0.0, 0.0, 0.4))
+        .unwrap();
+    meta.frames
+        .add_static(
+            "base",
+            "radar",
+            Pose::new(Vector3::new(0.1, 0.0, 0.2), Vector3::new(0.0, 0.05, 0.0)),
+        )
         .unwrap();
     meta.sensors.add(1, "lidar", "lidar").unwrap();
     meta.sensors.add(2, "radar", "radar").unwrap();
     let mut traj = Trajectory::new();
     for k in 0..5u64 {
-        traj.push(1_000_000_000 + k * 100_000_000, Pose::translation(k as f64 * 0.1, 0.0, 0.0)).unwrap();
+        traj.push(
+            1_000_000_000 + k * 100_000_000,
+            Pose::translation(k as f64 * 0.1, 0.0, 0.0),
+        )
+        .unwrap();
     }
     meta.trajectories.insert("radar".into(), traj);
     meta.scattering.push(
-        ScatteringCurve::from_samples(2, vec![0.0, 0.5, 1.0, 1.5], [(0.1, 2.0), (0.7, 1.0)]).unwrap(),
+        ScatteringCurve::from_samples(2, vec![0.0, 0.5, 1.0, 1.5], [(0.1, 2.0), (0.7, 1.0)])
+            .unwrap(),
     );
     meta.provenance.push(Provenance {
         name: "test".into(),
@@ -45,7 +62,11 @@ pub fn test_map(n: usize) -> LabelledMap {
                 material: (i % 3) as u16,
                 confidence: (i % 11) as f32 / 10.0,
                 intensity: if i % 3 == 0 { f32::NAN } else { i as f32 * 0.5 },
-                incidence: if i % 3 == 0 { f32::NAN } else { (i % 15) as f32 * 0.1 },
+                incidence: if i % 3 == 0 {
+                    f32::NAN
+                } else {
+                    (i % 15) as f32 * 0.1
+                },
                 sensor: (i % 3) as u8,
                 normal: Some([c, s, 0.0]),
             })
@@ -55,7 +76,15 @@ pub fn test_map(n: usize) -> LabelledMap {
     map.mesh = Some(Mesh {
         // A concrete quad and a metal triangle, vertices grouped by material as a mesher emits
         // them, so that formats which group triangles by material keep the vertex order.
-        vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [2.0, 0.0, 1.0]],
+        vertices: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [3.0, 0.0, 0.0],
+            [2.0, 0.0, 1.0],
+        ],
         triangles: vec![[0, 1, 2], [0, 2, 3], [4, 5, 6]],
         material: vec![1, 1, 1, 1, 2, 2, 2],
     });
@@ -78,5 +107,8 @@ pub fn assert_same_map(a: &LabelledMap, b: &LabelledMap) {
     }
     assert_eq!(a.mesh, b.mesh);
     // Through JSON, where NaN (an empty scattering bin) is null and compares equal.
-    assert_eq!(serde_json::to_value(&a.meta).unwrap(), serde_json::to_value(&b.meta).unwrap());
+    assert_eq!(
+        serde_json::to_value(&a.meta).unwrap(),
+        serde_json::to_value(&b.meta).unwrap()
+    );
 }

@@ -24,13 +24,20 @@ pub fn read_tum(path: &Path) -> Result<Trajectory> {
         let words: Vec<&str> = line.split_whitespace().collect();
         let v = words
             .iter()
-            .map(|w| w.parse::<f64>().map_err(|_| bad(format!("'{w}' is not a number"))))
+            .map(|w| {
+                w.parse::<f64>()
+                    .map_err(|_| bad(format!("'{w}' is not a number")))
+            })
             .collect::<Result<Vec<f64>>>()?;
         let [_, tx, ty, tz, qx, qy, qz, qw] = v[..] else {
             return Err(bad(format!("{} values, expected 8", v.len())));
         };
-        let stamp_ns = parse_stamp_ns(words[0])
-            .ok_or_else(|| bad(format!("timestamp '{}' is not a time we can hold", words[0])))?;
+        let stamp_ns = parse_stamp_ns(words[0]).ok_or_else(|| {
+            bad(format!(
+                "timestamp '{}' is not a time we can hold",
+                words[0]
+            ))
+        })?;
         let pose = PoseRecord {
             translation: [tx, ty, tz],
             rotation_xyzw: [qx, qy, qz, qw],
@@ -53,7 +60,11 @@ fn parse_stamp_ns(word: &str) -> Option<u64> {
     if !secs.bytes().all(|b| b.is_ascii_digit()) || !frac.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
-    let secs: u64 = if secs.is_empty() { 0 } else { secs.parse().ok()? };
+    let secs: u64 = if secs.is_empty() {
+        0
+    } else {
+        secs.parse().ok()?
+    };
     let mut digits: String = frac.chars().take(9).collect();
     while digits.len() < 9 {
         digits.push('0');
@@ -91,8 +102,11 @@ mod tests {
     #[test]
     fn round_trip_keeps_stamps_and_poses() {
         let mut t = Trajectory::new();
-        t.push(1_700_000_000_123_456_789, Pose::new(Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.1, -0.2, 0.3)))
-            .unwrap();
+        t.push(
+            1_700_000_000_123_456_789,
+            Pose::new(Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.1, -0.2, 0.3)),
+        )
+        .unwrap();
         t.push(1_700_000_000_223_456_789, Pose::identity()).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("t.txt");

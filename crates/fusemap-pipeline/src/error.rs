@@ -7,11 +7,10 @@ pub enum PipelineError {
     Io(#[from] fusemap_io::IoError),
     #[error(transparent)]
     Core(#[from] fusemap_core::CoreError),
-    #[error("{path}: {source}")]
+    #[error("{}: {error}", path.display())]
     Os {
         path: std::path::PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{0}")]
     Invalid(String),

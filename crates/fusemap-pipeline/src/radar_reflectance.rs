@@ -12,12 +12,42 @@ pub struct P2040 {
 }
 
 impl P2040 {
-    pub const CONCRETE: P2040 = P2040 { a: 5.24, b: 0.0, c: 0.0462, d: 0.7822 };
-    pub const GLASS: P2040 = P2040 { a: 6.31, b: 0.0, c: 0.0036, d: 1.3394 };
-    pub const WOOD: P2040 = P2040 { a: 1.99, b: 0.0, c: 0.0047, d: 1.0718 };
-    pub const METAL: P2040 = P2040 { a: 1.0, b: 0.0, c: 1e7, d: 0.0 };
-    pub const PLASTERBOARD: P2040 = P2040 { a: 2.73, b: 0.0, c: 0.0085, d: 0.9395 };
-    pub const MARBLE: P2040 = P2040 { a: 7.074, b: 0.0, c: 0.0055, d: 0.9262 };
+    pub const CONCRETE: P2040 = P2040 {
+        a: 5.24,
+        b: 0.0,
+        c: 0.0462,
+        d: 0.7822,
+    };
+    pub const GLASS: P2040 = P2040 {
+        a: 6.31,
+        b: 0.0,
+        c: 0.0036,
+        d: 1.3394,
+    };
+    pub const WOOD: P2040 = P2040 {
+        a: 1.99,
+        b: 0.0,
+        c: 0.0047,
+        d: 1.0718,
+    };
+    pub const METAL: P2040 = P2040 {
+        a: 1.0,
+        b: 0.0,
+        c: 1e7,
+        d: 0.0,
+    };
+    pub const PLASTERBOARD: P2040 = P2040 {
+        a: 2.73,
+        b: 0.0,
+        c: 0.0085,
+        d: 0.9395,
+    };
+    pub const MARBLE: P2040 = P2040 {
+        a: 7.074,
+        b: 0.0,
+        c: 0.0055,
+        d: 0.9262,
+    };
 
     /// Complex relative permittivity `eps = eps' - j eps''` with `eps'' = 17.98 sigma / f`.
     pub fn permittivity(&self, f_ghz: f64) -> Complex64 {

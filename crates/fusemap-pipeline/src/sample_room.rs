@@ -17,7 +17,9 @@
 
 use crate::radar_reflectance::P2040;
 use fusemap_core::labelled_map::MapMetadata;
-use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, Result, ScatteringCurve, Trajectory};
+use fusemap_core::{
+    LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, Result, ScatteringCurve, Trajectory,
+};
 use nalgebra::{Point3, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -43,13 +45,43 @@ struct RoomMaterial {
 }
 
 const MATERIALS: [RoomMaterial; 6] = [
-    RoomMaterial { id: 1, name: "concrete", colour: [150, 150, 145], radar: P2040::CONCRETE },
-    RoomMaterial { id: 2, name: "glass", colour: [140, 190, 220], radar: P2040::GLASS },
-    RoomMaterial { id: 3, name: "wood", colour: [140, 95, 55], radar: P2040::WOOD },
-    RoomMaterial { id: 4, name: "metal", colour: [200, 200, 210], radar: P2040::METAL },
+    RoomMaterial {
+        id: 1,
+        name: "concrete",
+        colour: [150, 150, 145],
+        radar: P2040::CONCRETE,
+    },
+    RoomMaterial {
+        id: 2,
+        name: "glass",
+        colour: [140, 190, 220],
+        radar: P2040::GLASS,
+    },
+    RoomMaterial {
+        id: 3,
+        name: "wood",
+        colour: [140, 95, 55],
+        radar: P2040::WOOD,
+    },
+    RoomMaterial {
+        id: 4,
+        name: "metal",
+        colour: [200, 200, 210],
+        radar: P2040::METAL,
+    },
     // P.2040 has no ceramic tile; marble is the nearest fired-mineral entry.
-    RoomMaterial { id: 5, name: "ceramic_tile", colour: [225, 220, 205], radar: P2040::MARBLE },
-    RoomMaterial { id: 6, name: "plasterboard", colour: [240, 240, 235], radar: P2040::PLASTERBOARD },
+    RoomMaterial {
+        id: 5,
+        name: "ceramic_tile",
+        colour: [225, 220, 205],
+        radar: P2040::MARBLE,
+    },
+    RoomMaterial {
+        id: 6,
+        name: "plasterboard",
+        colour: [240, 240, 235],
+        radar: P2040::PLASTERBOARD,
+    },
 ];
 
 /// A rectangle `[u0, u1] x [v0, v1]` (metres along a patch's edges) of another material.
@@ -92,7 +124,12 @@ fn room() -> Vec<Patch> {
     let x = Vector3::x();
     let y = Vector3::y();
     let z = Vector3::z();
-    let patch = |origin: Vector3<f64>, u: Vector3<f64>, v: Vector3<f64>, normal: Vector3<f64>, material, regions| Patch {
+    let patch = |origin: Vector3<f64>,
+                 u: Vector3<f64>,
+                 v: Vector3<f64>,
+                 normal: Vector3<f64>,
+                 material,
+                 regions| Patch {
         origin,
         u,
         v,
@@ -104,14 +141,50 @@ fn room() -> Vec<Patch> {
         patch(Vector3::zeros(), x * w, y * d, z, 5, vec![]),
         patch(z * h, x * w, y * d, -z, 6, vec![]),
         patch(Vector3::zeros(), x * w, z * h, y, 1, vec![]),
-        patch(y * d, x * w, z * h, -y, 1, vec![Region { u: [2.0, 3.5], v: [1.0, 2.2], material: 2 }]),
-        patch(Vector3::zeros(), y * d, z * h, x, 1, vec![Region { u: [1.0, 1.9], v: [0.0, 2.1], material: 3 }]),
-        patch(x * w, y * d, z * h, -x, 1, vec![Region { u: [1.6, 2.4], v: [1.0, 1.8], material: 4 }]),
+        patch(
+            y * d,
+            x * w,
+            z * h,
+            -y,
+            1,
+            vec![Region {
+                u: [2.0, 3.5],
+                v: [1.0, 2.2],
+                material: 2,
+            }],
+        ),
+        patch(
+            Vector3::zeros(),
+            y * d,
+            z * h,
+            x,
+            1,
+            vec![Region {
+                u: [1.0, 1.9],
+                v: [0.0, 2.1],
+                material: 3,
+            }],
+        ),
+        patch(
+            x * w,
+            y * d,
+            z * h,
+            -x,
+            1,
+            vec![Region {
+                u: [1.6, 2.4],
+                v: [1.0, 1.8],
+                material: 4,
+            }],
+        ),
     ]
 }
 
 fn material(id: u16) -> &'static RoomMaterial {
-    MATERIALS.iter().find(|m| m.id == id).unwrap_or(&MATERIALS[0])
+    MATERIALS
+        .iter()
+        .find(|m| m.id == id)
+        .unwrap_or(&MATERIALS[0])
 }
 
 /// The metadata of the sample room: materials, sensors and their frames, the radar's rail scan.
@@ -121,9 +194,12 @@ fn metadata() -> Result<MapMetadata> {
         meta.materials.add(m.id, m.name, m.colour)?;
     }
     let [sx, sy, sz] = SENSOR_POSITION;
-    meta.frames.add_static("map", "base", Pose::translation(sx, sy, 0.0))?;
-    meta.frames.add_static("base", "lidar", Pose::translation(0.0, 0.0, sz))?;
-    meta.frames.add_static("base", "radar", Pose::translation(0.0, 0.0, sz))?;
+    meta.frames
+        .add_static("map", "base", Pose::translation(sx, sy, 0.0))?;
+    meta.frames
+        .add_static("base", "lidar", Pose::translation(0.0, 0.0, sz))?;
+    meta.frames
+        .add_static("base", "radar", Pose::translation(0.0, 0.0, sz))?;
     meta.sensors.add(1, "lidar", "lidar")?;
     meta.sensors.add(2, "radar", "radar")?;
     // The radar's scan along a 0.5 m rail, 11 stops 0.1 s apart.
@@ -141,31 +217,48 @@ fn metadata() -> Result<MapMetadata> {
 fn mesh(patches: &[Patch]) -> Mesh {
     let mut quads: Vec<(u16, [Vector3<f64>; 4])> = Vec::new();
     for p in patches {
-        quads.push((p.material, [p.point(0.0, 0.0), p.point(p.u.norm(), 0.0), p.point(p.u.norm(), p.v.norm()), p.point(0.0, p.v.norm())]));
+        quads.push((
+            p.material,
+            [
+                p.point(0.0, 0.0),
+                p.point(p.u.norm(), 0.0),
+                p.point(p.u.norm(), p.v.norm()),
+                p.point(0.0, p.v.norm()),
+            ],
+        ));
         for r in &p.regions {
             let lift = p.normal * 0.002;
-            quads.push((r.material, [
-                p.point(r.u[0], r.v[0]) + lift,
-                p.point(r.u[1], r.v[0]) + lift,
-                p.point(r.u[1], r.v[1]) + lift,
-                p.point(r.u[0], r.v[1]) + lift,
-            ]));
+            quads.push((
+                r.material,
+                [
+                    p.point(r.u[0], r.v[0]) + lift,
+                    p.point(r.u[1], r.v[0]) + lift,
+                    p.point(r.u[1], r.v[1]) + lift,
+                    p.point(r.u[0], r.v[1]) + lift,
+                ],
+            ));
         }
     }
     quads.sort_by_key(|(m, _)| *m);
     let mut mesh = Mesh::default();
     for (m, corners) in quads {
         let base = mesh.vertices.len() as u32;
-        mesh.vertices.extend(corners.iter().map(|c| [c.x as f32, c.y as f32, c.z as f32]));
+        mesh.vertices
+            .extend(corners.iter().map(|c| [c.x as f32, c.y as f32, c.z as f32]));
         mesh.material.extend([m; 4]);
         // Counter-clockwise seen from inside when u x v points along the normal, else flipped.
         let e1 = corners[1] - corners[0];
         let e2 = corners[3] - corners[0];
-        let facing_in = e1.cross(&e2).dot(&(Vector3::from(SENSOR_POSITION) - corners[0])) > 0.0;
+        let facing_in = e1
+            .cross(&e2)
+            .dot(&(Vector3::from(SENSOR_POSITION) - corners[0]))
+            > 0.0;
         if facing_in {
-            mesh.triangles.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+            mesh.triangles
+                .extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
         } else {
-            mesh.triangles.extend([[base, base + 2, base + 1], [base, base + 3, base + 2]]);
+            mesh.triangles
+                .extend([[base, base + 2, base + 1], [base, base + 3, base + 2]]);
         }
     }
     mesh
@@ -183,14 +276,17 @@ pub fn generate(n: usize, seed: u64) -> Result<LabelledMap> {
         })
         .collect();
     let mut rng = StdRng::seed_from_u64(seed);
-    let range_noise = Normal::new(0.0, RANGE_NOISE_M).map_err(|e| fusemap_core::CoreError::Numerical(e.to_string()))?;
+    let range_noise = Normal::new(0.0, RANGE_NOISE_M)
+        .map_err(|e| fusemap_core::CoreError::Numerical(e.to_string()))?;
     let sensor = Point3::from(SENSOR_POSITION);
     let mut points = MapPoints::default();
     points.reserve(n);
     let mut samples: Vec<Vec<(f64, f64)>> = vec![Vec::new(); MATERIALS.len() + 1];
     for _ in 0..n {
         let pick: f64 = rng.r#gen();
-        let patch = &patches[cumulative.partition_point(|&c| c < pick).min(patches.len() - 1)];
+        let patch = &patches[cumulative
+            .partition_point(|&c| c < pick)
+            .min(patches.len() - 1)];
         let s = rng.gen_range(0.0..patch.u.norm());
         let t = rng.gen_range(0.0..patch.v.norm());
         let id = patch.material_at(s, t);
@@ -208,8 +304,14 @@ pub fn generate(n: usize, seed: u64) -> Result<LabelledMap> {
             f64::NAN
         };
         samples[id as usize].push((incidence, intensity));
-        let checker = if ((s / 0.25).floor() + (t / 0.25).floor()) as i64 % 2 == 0 { 1.0 } else { 0.9 };
-        let rgb = m.colour.map(|c| (f64::from(c) * checker + rng.gen_range(-6.0..6.0)).clamp(0.0, 255.0) as u8);
+        let checker = if ((s / 0.25).floor() + (t / 0.25).floor()) as i64 % 2 == 0 {
+            1.0
+        } else {
+            0.9
+        };
+        let rgb = m
+            .colour
+            .map(|c| (f64::from(c) * checker + rng.gen_range(-6.0..6.0)).clamp(0.0, 255.0) as u8);
         points.push(MapPoint {
             position: [p.x as f32, p.y as f32, p.z as f32],
             rgb,
@@ -218,13 +320,21 @@ pub fn generate(n: usize, seed: u64) -> Result<LabelledMap> {
             intensity: intensity as f32,
             incidence: incidence as f32,
             sensor: 1,
-            normal: Some([patch.normal.x as f32, patch.normal.y as f32, patch.normal.z as f32]),
+            normal: Some([
+                patch.normal.x as f32,
+                patch.normal.y as f32,
+                patch.normal.z as f32,
+            ]),
         })?;
     }
     let mut meta = metadata()?;
     let edges: Vec<f64> = (0..=9).map(|k| (k as f64 * 10.0).to_radians()).collect();
     for m in &MATERIALS {
-        meta.scattering.push(ScatteringCurve::from_samples(m.id, edges.clone(), samples[m.id as usize].iter().copied())?);
+        meta.scattering.push(ScatteringCurve::from_samples(
+            m.id,
+            edges.clone(),
+            samples[m.id as usize].iter().copied(),
+        )?);
     }
     meta.provenance.push(Provenance {
         name: "sample_room".into(),
@@ -251,7 +361,10 @@ mod tests {
         let tol = 6.0 * RANGE_NOISE_M;
         for p in map.points.positions() {
             let [x, y, z] = p.map(f64::from);
-            let dist = [x, w - x, y, d - y, z, h - z].into_iter().map(f64::abs).fold(f64::MAX, f64::min);
+            let dist = [x, w - x, y, d - y, z, h - z]
+                .into_iter()
+                .map(f64::abs)
+                .fold(f64::MAX, f64::min);
             assert!(dist < tol, "{p:?} is {dist} m from every wall");
         }
     }
@@ -266,7 +379,11 @@ mod tests {
         }
         // The metal plate is 0.64 m^2 of the 108 m^2 of surface: expect 118 +- 3 sigma.
         let expected = 20_000.0 * 0.64 / 108.0;
-        assert!((count[4] as f64 - expected).abs() < 3.0 * expected.sqrt(), "{}", count[4]);
+        assert!(
+            (count[4] as f64 - expected).abs() < 3.0 * expected.sqrt(),
+            "{}",
+            count[4]
+        );
         // Every return follows I r^2 / (R0 cos^2) = speckle in [0.9, 1.1]; r and theta are
         // recomputed from the noisy position, which moves them by ~1e-3 relative at most.
         let sensor = Vector3::from(SENSOR_POSITION);
@@ -276,11 +393,17 @@ mod tests {
                 continue;
             }
             let r = (Vector3::from(pts.positions()[i].map(f64::from)) - sensor).norm();
-            let r0 = material(pts.material()[i]).radar.normal_reflectance(RADAR_GHZ);
+            let r0 = material(pts.material()[i])
+                .radar
+                .normal_reflectance(RADAR_GHZ);
             let speckle = v * r * r / (r0 * inc.cos().powi(2));
             assert!((0.89..=1.11).contains(&speckle), "point {i}: {speckle}");
         }
-        let grazing = pts.incidence().iter().zip(pts.intensity()).filter(|(i, _)| i.to_degrees() > 65.1);
+        let grazing = pts
+            .incidence()
+            .iter()
+            .zip(pts.intensity())
+            .filter(|(i, _)| i.to_degrees() > 65.1);
         assert!(grazing.clone().count() > 0 && grazing.into_iter().all(|(_, v)| v.is_nan()));
     }
 
@@ -289,7 +412,14 @@ mod tests {
         let bits = |seed| {
             let m = generate(1_000, seed).unwrap();
             let p = &m.points;
-            (p.positions().to_vec(), p.rgb().to_vec(), p.intensity().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+            (
+                p.positions().to_vec(),
+                p.rgb().to_vec(),
+                p.intensity()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>(),
+            )
         };
         assert_eq!(bits(3), bits(3));
         assert_ne!(bits(3).0, bits(4).0);

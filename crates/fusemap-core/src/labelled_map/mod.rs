@@ -120,14 +120,20 @@ impl LabelledMap {
             if !materials.contains(curve.material) {
                 return Err(CoreError::invalid(
                     source,
-                    format!("scattering curve for unknown material id {}", curve.material),
+                    format!(
+                        "scattering curve for unknown material id {}",
+                        curve.material
+                    ),
                 ));
             }
         }
         if !self.meta.frames.contains(&self.meta.frame_id) {
             return Err(CoreError::invalid(
                 source,
-                format!("map frame '{}' is not in the frame tree", self.meta.frame_id),
+                format!(
+                    "map frame '{}' is not in the frame tree",
+                    self.meta.frame_id
+                ),
             ));
         }
         for s in self.meta.sensors.iter() {
@@ -150,13 +156,17 @@ impl LabelledMap {
 /// Axis-aligned bounds of positions, `None` for an empty slice.
 pub fn bounds_of(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
     let first = *positions.first()?;
-    Some(positions.iter().fold((first, first), |(mut lo, mut hi), p| {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-        (lo, hi)
-    }))
+    Some(
+        positions
+            .iter()
+            .fold((first, first), |(mut lo, mut hi), p| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+                (lo, hi)
+            }),
+    )
 }
 
 #[cfg(test)]
@@ -167,7 +177,9 @@ mod tests {
     fn small_map() -> LabelledMap {
         let mut meta = MapMetadata::default();
         meta.materials.add(1, "concrete", [150, 150, 150]).unwrap();
-        meta.frames.add_static("map", "lidar", Pose::identity()).unwrap();
+        meta.frames
+            .add_static("map", "lidar", Pose::identity())
+            .unwrap();
         meta.sensors.add(1, "lidar", "lidar").unwrap();
         let mut points = MapPoints::default();
         for i in 0..4 {

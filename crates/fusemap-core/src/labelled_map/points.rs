@@ -226,15 +226,30 @@ impl MapPoints {
             (columns::RED, AttributeColumn::U8(channel(0))),
             (columns::GREEN, AttributeColumn::U8(channel(1))),
             (columns::BLUE, AttributeColumn::U8(channel(2))),
-            (columns::MATERIAL, AttributeColumn::U16(self.material.clone())),
-            (columns::CONFIDENCE, AttributeColumn::F32(self.confidence.clone())),
-            (columns::INTENSITY, AttributeColumn::F32(self.intensity.clone())),
-            (columns::INCIDENCE, AttributeColumn::F32(self.incidence.clone())),
+            (
+                columns::MATERIAL,
+                AttributeColumn::U16(self.material.clone()),
+            ),
+            (
+                columns::CONFIDENCE,
+                AttributeColumn::F32(self.confidence.clone()),
+            ),
+            (
+                columns::INTENSITY,
+                AttributeColumn::F32(self.intensity.clone()),
+            ),
+            (
+                columns::INCIDENCE,
+                AttributeColumn::F32(self.incidence.clone()),
+            ),
             (columns::SENSOR, AttributeColumn::U8(self.sensor.clone())),
         ];
         if let Some(ns) = &self.normals {
             for (k, name) in columns::NORMAL.iter().enumerate() {
-                cols.push((name, AttributeColumn::F32(ns.iter().map(|v| v[k]).collect())));
+                cols.push((
+                    name,
+                    AttributeColumn::F32(ns.iter().map(|v| v[k]).collect()),
+                ));
             }
         }
         let mut cloud = PointCloud::new(self.positions.clone(), frame_id, stamp_ns);
@@ -267,7 +282,10 @@ impl MapPoints {
             {
                 return Err(CoreError::invalid(
                     source,
-                    format!("point {i}: '{name}' = {} is not an integer in 0..={max}", v[i]),
+                    format!(
+                        "point {i}: '{name}' = {} is not an integer in 0..={max}",
+                        v[i]
+                    ),
                 ));
             }
             Ok(Some(v))
@@ -320,8 +338,7 @@ fn check_point(p: &MapPoint, i: usize, source: &str) -> Result<()> {
             p.intensity
         ));
     }
-    if !p.incidence.is_nan() && !(0.0..=std::f32::consts::FRAC_PI_2 + 1e-4).contains(&p.incidence)
-    {
+    if !p.incidence.is_nan() && !(0.0..=std::f32::consts::FRAC_PI_2 + 1e-4).contains(&p.incidence) {
         return bad(format!(
             "incidence {} rad is outside [0, pi/2]",
             p.incidence
@@ -329,7 +346,7 @@ fn check_point(p: &MapPoint, i: usize, source: &str) -> Result<()> {
     }
     if let Some(n) = p.normal {
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        if !((len - 1.0).abs() <= UNIT_TOLERANCE) {
+        if len.is_nan() || (len - 1.0).abs() > UNIT_TOLERANCE {
             return bad(format!("normal {n:?} is not a unit vector"));
         }
     }
@@ -346,7 +363,7 @@ mod tests {
             rgb: [i as u8, 20, 30],
             material: 2,
             confidence: 0.5,
-            intensity: if i % 2 == 0 { 1.5 } else { f32::NAN },
+            intensity: if i.is_multiple_of(2) { 1.5 } else { f32::NAN },
             incidence: 0.3,
             sensor: 1,
             normal: Some([0.0, 0.0, 1.0]),

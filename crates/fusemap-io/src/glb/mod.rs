@@ -28,7 +28,12 @@ pub use write::write_glb;
 pub const NAN_SENTINEL: f32 = -1.0;
 
 /// Root-node rotation from Z-up (REP 103) to glTF's Y-up: -90 degrees about x, as xyzw.
-pub const Z_UP_TO_Y_UP: [f32; 4] = [-std::f32::consts::FRAC_1_SQRT_2, 0.0, 0.0, std::f32::consts::FRAC_1_SQRT_2];
+pub const Z_UP_TO_Y_UP: [f32; 4] = [
+    -std::f32::consts::FRAC_1_SQRT_2,
+    0.0,
+    0.0,
+    std::f32::consts::FRAC_1_SQRT_2,
+];
 
 /// Key of fusemap's record in the asset extras.
 const EXTRAS_KEY: &str = "fusemap";
@@ -61,25 +66,57 @@ mod tests {
         // An independent look at the JSON chunk, without fusemap's reader.
         let data = std::fs::read(&f).unwrap();
         assert_eq!(&data[..4], b"glTF");
-        assert_eq!(u32::from_le_bytes(data[8..12].try_into().unwrap()) as usize, data.len());
+        assert_eq!(
+            u32::from_le_bytes(data[8..12].try_into().unwrap()) as usize,
+            data.len()
+        );
         let json_len = u32::from_le_bytes(data[12..16].try_into().unwrap()) as usize;
         let doc: serde_json::Value = serde_json::from_slice(&data[20..20 + json_len]).unwrap();
         let root = &doc["nodes"][doc["scenes"][0]["nodes"][0].as_u64().unwrap() as usize];
         assert_eq!(root["name"], "fusemap");
-        assert!((root["rotation"][0].as_f64().unwrap() + 0.70710678).abs() < 1e-6);
-        let points = doc["meshes"].as_array().unwrap().iter().find(|m| m["name"] == "points").unwrap();
+        assert!(
+            (root["rotation"][0].as_f64().unwrap() + std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6
+        );
+        let points = doc["meshes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == "points")
+            .unwrap();
         let prim = &points["primitives"][0];
         assert_eq!(prim["mode"], 0);
-        for a in ["POSITION", "COLOR_0", "NORMAL", "_MATERIAL", "_CONFIDENCE", "_INTENSITY", "_INCIDENCE", "_SENSOR"] {
+        for a in [
+            "POSITION",
+            "COLOR_0",
+            "NORMAL",
+            "_MATERIAL",
+            "_CONFIDENCE",
+            "_INTENSITY",
+            "_INCIDENCE",
+            "_SENSOR",
+        ] {
             assert!(prim["attributes"][a].is_u64(), "missing {a}");
         }
         let mat = &doc["accessors"][prim["attributes"]["_MATERIAL"].as_u64().unwrap() as usize];
         assert_eq!(mat["componentType"], 5123);
-        assert_eq!(doc["bufferViews"][mat["bufferView"].as_u64().unwrap() as usize]["byteStride"], 4);
-        let modes: Vec<u64> = doc["meshes"].as_array().unwrap().iter().map(|m| m["primitives"][0]["mode"].as_u64().unwrap_or(4)).collect();
+        assert_eq!(
+            doc["bufferViews"][mat["bufferView"].as_u64().unwrap() as usize]["byteStride"],
+            4
+        );
+        let modes: Vec<u64> = doc["meshes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["primitives"][0]["mode"].as_u64().unwrap_or(4))
+            .collect();
         assert!(modes.contains(&3) && modes.contains(&4), "{modes:?}");
         assert!(doc["asset"]["extras"]["fusemap"]["meta"]["materials"].is_array());
-        let names: Vec<&str> = doc["nodes"].as_array().unwrap().iter().filter_map(|n| n["name"].as_str()).collect();
+        let names: Vec<&str> = doc["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|n| n["name"].as_str())
+            .collect();
         for frame in ["base", "lidar", "radar"] {
             assert!(names.contains(&frame), "{names:?}");
         }

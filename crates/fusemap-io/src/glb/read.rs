@@ -43,8 +43,18 @@ struct Doc<'a> {
 impl Doc<'_> {
     /// The components of accessor `index`, which must have component type `T` and `width`
     /// components per element; every offset is checked against the view and the blob.
-    fn read<T: Component>(&self, index: json::Index<json::Accessor>, width: usize, what: &str) -> Result<Vec<T>> {
-        let bad = |problem: String| IoError::format(self.path, format!("{what} (accessor {}): {problem}", index.value()));
+    fn read<T: Component>(
+        &self,
+        index: json::Index<json::Accessor>,
+        width: usize,
+        what: &str,
+    ) -> Result<Vec<T>> {
+        let bad = |problem: String| {
+            IoError::format(
+                self.path,
+                format!("{what} (accessor {}): {problem}", index.value()),
+            )
+        };
         let acc = self
             .root
             .accessors
@@ -65,7 +75,9 @@ impl Doc<'_> {
             )));
         }
         let count = acc.count.0 as usize;
-        let view_index = acc.buffer_view.ok_or_else(|| bad("no buffer view (sparse accessors are not read)".into()))?;
+        let view_index = acc
+            .buffer_view
+            .ok_or_else(|| bad("no buffer view (sparse accessors are not read)".into()))?;
         let view = self
             .root
             .buffer_views
@@ -84,7 +96,9 @@ impl Doc<'_> {
                 .ok_or_else(|| bad("size overflows".into()))?,
         };
         if stride < elem
-            || start.checked_add(span).is_none_or(|end| end > view_start + view_len || end > self.blob.len())
+            || start
+                .checked_add(span)
+                .is_none_or(|end| end > view_start + view_len || end > self.blob.len())
         {
             return Err(bad(format!(
                 "{count} elements of {elem} bytes (stride {stride}) at byte {start} run past the binary chunk of {} bytes",
@@ -108,16 +122,29 @@ impl Doc<'_> {
             .and_then(|m| m.primitives.first())
     }
 
-    fn attribute(&self, p: &json::mesh::Primitive, semantic: &Semantic) -> Option<json::Index<json::Accessor>> {
+    fn attribute(
+        &self,
+        p: &json::mesh::Primitive,
+        semantic: &Semantic,
+    ) -> Option<json::Index<json::Accessor>> {
         p.attributes
             .iter()
             .find(|(s, _)| matches!(s, Checked::Valid(x) if x == semantic))
             .map(|(_, a)| *a)
     }
 
-    fn required(&self, p: &json::mesh::Primitive, semantic: &Semantic, what: &str) -> Result<json::Index<json::Accessor>> {
-        self.attribute(p, semantic)
-            .ok_or_else(|| IoError::format(self.path, format!("{what}: attribute {semantic:?} is missing")))
+    fn required(
+        &self,
+        p: &json::mesh::Primitive,
+        semantic: &Semantic,
+        what: &str,
+    ) -> Result<json::Index<json::Accessor>> {
+        self.attribute(p, semantic).ok_or_else(|| {
+            IoError::format(
+                self.path,
+                format!("{what}: attribute {semantic:?} is missing"),
+            )
+        })
     }
 }
 
@@ -126,7 +153,9 @@ fn vec3(flat: Vec<f32>) -> Vec<[f32; 3]> {
 }
 
 fn unsentinel(v: Vec<f32>) -> Vec<f32> {
-    v.into_iter().map(|x| if x == NAN_SENTINEL { f32::NAN } else { x }).collect()
+    v.into_iter()
+        .map(|x| if x == NAN_SENTINEL { f32::NAN } else { x })
+        .collect()
 }
 
 /// Reads a `.glb` written by [`super::write_glb`]. Files from other tools are refused with an
@@ -134,7 +163,11 @@ fn unsentinel(v: Vec<f32>) -> Vec<f32> {
 pub fn read_glb(path: &Path) -> Result<LabelledMap> {
     let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
     if data.len() < 12 || &data[..4] != super::GLB_MAGIC {
-        return Err(IoError::at(path, 0, "not a binary glTF file (no 'glTF' magic)"));
+        return Err(IoError::at(
+            path,
+            0,
+            "not a binary glTF file (no 'glTF' magic)",
+        ));
     }
     // The gltf crate's validation pass indexes accessors without bounds checks and panics on
     // a dangling index, so it is skipped: every index this reader follows is checked by `Doc`.
@@ -142,33 +175,69 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
         .map_err(|e| IoError::format(path, format!("invalid glTF: {e}")))?;
     let blob = gltf.blob.clone().unwrap_or_default();
     let root = gltf.document.into_json();
-    let doc = Doc { root: &root, blob: &blob, path };
-    let extras = root
-        .asset
-        .extras
-        .as_ref()
-        .ok_or_else(|| IoError::format(path, "no fusemap metadata in the asset extras (not written by fusemap)"))?;
+    let doc = Doc {
+        root: &root,
+        blob: &blob,
+        path,
+    };
+    let extras = root.asset.extras.as_ref().ok_or_else(|| {
+        IoError::format(
+            path,
+            "no fusemap metadata in the asset extras (not written by fusemap)",
+        )
+    })?;
     let record: serde_json::Value = serde_json::from_str(extras.get())
         .map_err(|e| IoError::format(path, format!("asset extras are not JSON: {e}")))?;
     let meta: MapMetadata = record
         .get(EXTRAS_KEY)
         .and_then(|r| r.get("meta"))
-        .ok_or_else(|| IoError::format(path, "no fusemap metadata in the asset extras (not written by fusemap)"))
+        .ok_or_else(|| {
+            IoError::format(
+                path,
+                "no fusemap metadata in the asset extras (not written by fusemap)",
+            )
+        })
         .and_then(|m| {
-            serde_json::from_value(m.clone()).map_err(|e| IoError::format(path, format!("fusemap metadata: {e}")))
+            serde_json::from_value(m.clone())
+                .map_err(|e| IoError::format(path, format!("fusemap metadata: {e}")))
         })?;
     let source = path.display().to_string();
     let points = match doc.mesh("points") {
         None => MapPoints::default(),
         Some(p) => {
-            let positions = vec3(doc.read::<f32>(doc.required(p, &Semantic::Positions, "points")?, 3, "POSITION")?);
-            let rgba: Vec<u8> = doc.read(doc.required(p, &Semantic::Colors(0), "points")?, 4, "COLOR_0")?;
+            let positions = vec3(doc.read::<f32>(
+                doc.required(p, &Semantic::Positions, "points")?,
+                3,
+                "POSITION",
+            )?);
+            let rgba: Vec<u8> = doc.read(
+                doc.required(p, &Semantic::Colors(0), "points")?,
+                4,
+                "COLOR_0",
+            )?;
             let extra = |name: &str| Semantic::Extras(name.to_owned());
-            let material: Vec<u16> = doc.read(doc.required(p, &extra("MATERIAL"), "points")?, 1, "_MATERIAL")?;
-            let confidence: Vec<f32> = doc.read(doc.required(p, &extra("CONFIDENCE"), "points")?, 1, "_CONFIDENCE")?;
-            let intensity: Vec<f32> = doc.read(doc.required(p, &extra("INTENSITY"), "points")?, 1, "_INTENSITY")?;
-            let incidence: Vec<f32> = doc.read(doc.required(p, &extra("INCIDENCE"), "points")?, 1, "_INCIDENCE")?;
-            let sensor: Vec<u8> = doc.read(doc.required(p, &extra("SENSOR"), "points")?, 1, "_SENSOR")?;
+            let material: Vec<u16> = doc.read(
+                doc.required(p, &extra("MATERIAL"), "points")?,
+                1,
+                "_MATERIAL",
+            )?;
+            let confidence: Vec<f32> = doc.read(
+                doc.required(p, &extra("CONFIDENCE"), "points")?,
+                1,
+                "_CONFIDENCE",
+            )?;
+            let intensity: Vec<f32> = doc.read(
+                doc.required(p, &extra("INTENSITY"), "points")?,
+                1,
+                "_INTENSITY",
+            )?;
+            let incidence: Vec<f32> = doc.read(
+                doc.required(p, &extra("INCIDENCE"), "points")?,
+                1,
+                "_INCIDENCE",
+            )?;
+            let sensor: Vec<u8> =
+                doc.read(doc.required(p, &extra("SENSOR"), "points")?, 1, "_SENSOR")?;
             let normals = match doc.attribute(p, &Semantic::Normals) {
                 Some(a) => Some(vec3(doc.read::<f32>(a, 3, "NORMAL")?)),
                 None => None,
@@ -190,12 +259,25 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
     let mesh = match doc.mesh("mesh") {
         None => None,
         Some(p) => {
-            let vertices = vec3(doc.read::<f32>(doc.required(p, &Semantic::Positions, "mesh")?, 3, "mesh POSITION")?);
-            let material: Vec<u16> = doc.read(doc.required(p, &Semantic::Extras("MATERIAL".into()), "mesh")?, 1, "mesh _MATERIAL")?;
-            let idx = p.indices.ok_or_else(|| IoError::format(path, "mesh has no indices"))?;
+            let vertices = vec3(doc.read::<f32>(
+                doc.required(p, &Semantic::Positions, "mesh")?,
+                3,
+                "mesh POSITION",
+            )?);
+            let material: Vec<u16> = doc.read(
+                doc.required(p, &Semantic::Extras("MATERIAL".into()), "mesh")?,
+                1,
+                "mesh _MATERIAL",
+            )?;
+            let idx = p
+                .indices
+                .ok_or_else(|| IoError::format(path, "mesh has no indices"))?;
             let flat: Vec<u32> = doc.read(idx, 1, "mesh indices")?;
-            if flat.len() % 3 != 0 {
-                return Err(IoError::format(path, "mesh index count is not a multiple of 3"));
+            if !flat.len().is_multiple_of(3) {
+                return Err(IoError::format(
+                    path,
+                    "mesh index count is not a multiple of 3",
+                ));
             }
             Some(Mesh {
                 vertices,
@@ -205,6 +287,7 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
         }
     };
     let map = LabelledMap { points, mesh, meta };
-    map.validate(&source).map_err(|e| IoError::content(path, e))?;
+    map.validate(&source)
+        .map_err(|e| IoError::content(path, e))?;
     Ok(map)
 }

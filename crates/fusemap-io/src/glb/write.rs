@@ -158,11 +158,29 @@ impl<'a> Builder<'a> {
 
     fn vec3(&mut self, data: ViewData<'a>, positions: &[[f32; 3]]) -> json::Index<json::Accessor> {
         let bounds = fusemap_core::labelled_map::bounds_of(positions);
-        self.accessor(data, positions.len(), ComponentType::F32, Type::Vec3, false, None, Target::ArrayBuffer, bounds)
+        self.accessor(
+            data,
+            positions.len(),
+            ComponentType::F32,
+            Type::Vec3,
+            false,
+            None,
+            Target::ArrayBuffer,
+            bounds,
+        )
     }
 
     fn scalar_f32(&mut self, v: &'a [f32]) -> json::Index<json::Accessor> {
-        self.accessor(ViewData::F32(v), v.len(), ComponentType::F32, Type::Scalar, false, None, Target::ArrayBuffer, None)
+        self.accessor(
+            ViewData::F32(v),
+            v.len(),
+            ComponentType::F32,
+            Type::Scalar,
+            false,
+            None,
+            Target::ArrayBuffer,
+            None,
+        )
     }
 
     fn mesh_node(&mut self, name: &str, primitive: Primitive) -> json::Index<json::Node> {
@@ -205,7 +223,11 @@ fn extra(name: &str) -> Semantic {
 }
 
 /// Nodes for the frames below `parent` in the frame tree, nested as the tree is.
-fn frame_nodes(map: &LabelledMap, b: &mut Builder<'_>, parent: &str) -> Vec<json::Index<json::Node>> {
+fn frame_nodes(
+    map: &LabelledMap,
+    b: &mut Builder<'_>,
+    parent: &str,
+) -> Vec<json::Index<json::Node>> {
     let frames = &map.meta.frames;
     let children: Vec<String> = frames
         .names()
@@ -219,7 +241,9 @@ fn frame_nodes(map: &LabelledMap, b: &mut Builder<'_>, parent: &str) -> Vec<json
             let (translation, rotation) = match frames.parent(child).map(|(_, t)| t) {
                 Some(FrameTransform::Static(rec)) => (
                     Some(rec.translation.map(|v| v as f32)),
-                    Some(json::scene::UnitQuaternion(rec.rotation_xyzw.map(|v| v as f32))),
+                    Some(json::scene::UnitQuaternion(
+                        rec.rotation_xyzw.map(|v| v as f32),
+                    )),
                 ),
                 // A moving frame has no single pose; its trajectory is in the extras.
                 _ => (None, None),
@@ -245,27 +269,66 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
     if !pts.is_empty() {
         let n = pts.len();
         let mut attrs = vec![
-            (Semantic::Positions, b.vec3(ViewData::Vec3(pts.positions()), pts.positions())),
+            (
+                Semantic::Positions,
+                b.vec3(ViewData::Vec3(pts.positions()), pts.positions()),
+            ),
             (
                 Semantic::Colors(0),
-                b.accessor(ViewData::Rgba(pts.rgb()), n, ComponentType::U8, Type::Vec4, true, None, Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::Rgba(pts.rgb()),
+                    n,
+                    ComponentType::U8,
+                    Type::Vec4,
+                    true,
+                    None,
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ),
             (
                 extra("MATERIAL"),
-                b.accessor(ViewData::U16Padded(pts.material()), n, ComponentType::U16, Type::Scalar, false, Some(4), Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::U16Padded(pts.material()),
+                    n,
+                    ComponentType::U16,
+                    Type::Scalar,
+                    false,
+                    Some(4),
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ),
             (extra("CONFIDENCE"), b.scalar_f32(pts.confidence())),
             (extra("INTENSITY"), b.scalar_f32(pts.intensity())),
             (extra("INCIDENCE"), b.scalar_f32(pts.incidence())),
             (
                 extra("SENSOR"),
-                b.accessor(ViewData::U8Padded(pts.sensor()), n, ComponentType::U8, Type::Scalar, false, Some(4), Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::U8Padded(pts.sensor()),
+                    n,
+                    ComponentType::U8,
+                    Type::Scalar,
+                    false,
+                    Some(4),
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ),
         ];
         if let Some(normals) = pts.normals() {
             attrs.push((
                 Semantic::Normals,
-                b.accessor(ViewData::Vec3(normals), n, ComponentType::F32, Type::Vec3, false, None, Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::Vec3(normals),
+                    n,
+                    ComponentType::F32,
+                    Type::Vec3,
+                    false,
+                    None,
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ));
         }
         children.push(b.mesh_node("points", primitive(Mode::Points, attrs, None)));
@@ -273,14 +336,35 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
     if let Some(mesh) = map.mesh.as_ref().filter(|m| !m.triangles.is_empty()) {
         let n = mesh.vertices.len();
         let attrs = vec![
-            (Semantic::Positions, b.vec3(ViewData::Vec3(&mesh.vertices), &mesh.vertices)),
+            (
+                Semantic::Positions,
+                b.vec3(ViewData::Vec3(&mesh.vertices), &mesh.vertices),
+            ),
             (
                 Semantic::Colors(0),
-                b.accessor(ViewData::MaterialRgba(&mesh.material, &map.meta.materials), n, ComponentType::U8, Type::Vec4, true, None, Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::MaterialRgba(&mesh.material, &map.meta.materials),
+                    n,
+                    ComponentType::U8,
+                    Type::Vec4,
+                    true,
+                    None,
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ),
             (
                 extra("MATERIAL"),
-                b.accessor(ViewData::U16Padded(&mesh.material), n, ComponentType::U16, Type::Scalar, false, Some(4), Target::ArrayBuffer, None),
+                b.accessor(
+                    ViewData::U16Padded(&mesh.material),
+                    n,
+                    ComponentType::U16,
+                    Type::Scalar,
+                    false,
+                    Some(4),
+                    Target::ArrayBuffer,
+                    None,
+                ),
             ),
         ];
         let indices = b.accessor(
@@ -302,7 +386,10 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
             .map(|s| s.pose.translation.vector.map(|v| v as f32).into())
             .collect();
         let acc = b.vec3(ViewData::Owned(line.clone()), &line);
-        children.push(b.mesh_node(&format!("trajectory/{name}"), primitive(Mode::LineStrip, vec![(Semantic::Positions, acc)], None)));
+        children.push(b.mesh_node(
+            &format!("trajectory/{name}"),
+            primitive(Mode::LineStrip, vec![(Semantic::Positions, acc)], None),
+        ));
     }
     children.extend(frame_nodes(map, &mut b, &map.meta.frame_id));
     let root_node = b.root.push(json::Node {
@@ -345,14 +432,19 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
     }
     let bin_chunk = if bin_len > 0 { 8 + bin_len } else { 0 };
     let total = 12 + 8 + json_bytes.len() + bin_chunk;
-    let total = u32::try_from(total)
-        .map_err(|_| IoError::format(path, format!("{total} bytes exceed the 4 GiB limit of a .glb")))?;
+    let total = u32::try_from(total).map_err(|_| {
+        IoError::format(
+            path,
+            format!("{total} bytes exceed the 4 GiB limit of a .glb"),
+        )
+    })?;
     write_atomic(path, |w| {
         let e = os_err(path);
         w.write_all(GLB_MAGIC).map_err(&e)?;
         w.write_all(&2u32.to_le_bytes()).map_err(&e)?;
         w.write_all(&total.to_le_bytes()).map_err(&e)?;
-        w.write_all(&(json_bytes.len() as u32).to_le_bytes()).map_err(&e)?;
+        w.write_all(&(json_bytes.len() as u32).to_le_bytes())
+            .map_err(&e)?;
         w.write_all(&CHUNK_JSON.to_le_bytes()).map_err(&e)?;
         w.write_all(&json_bytes).map_err(&e)?;
         if bin_len > 0 {

@@ -53,7 +53,11 @@ const POINT_FIELDS: [(&str, u32, i32); 12] = [
     ("incidence", 28, 7),
 ];
 /// Normal fields, appended when the map carries normals.
-const NORMAL_FIELDS: [(&str, u32, i32); 3] = [("normal_x", 32, 7), ("normal_y", 36, 7), ("normal_z", 40, 7)];
+const NORMAL_FIELDS: [(&str, u32, i32); 3] = [
+    ("normal_x", 32, 7),
+    ("normal_y", 36, 7),
+    ("normal_z", 40, 7),
+];
 /// Point stride without and with normals.
 const STRIDE: u32 = 32;
 const STRIDE_WITH_NORMALS: u32 = 44;
@@ -95,7 +99,12 @@ mod tests {
                 ("/trajectory/radar".into(), "foxglove.PosesInFrame".into()),
             ]
         );
-        assert!(summary.chunk_indexes.iter().all(|c| c.compression == "zstd"));
+        assert!(
+            summary
+                .chunk_indexes
+                .iter()
+                .all(|c| c.compression == "zstd")
+        );
         let names: Vec<String> = summary
             .metadata_indexes
             .iter()
@@ -103,7 +112,10 @@ mod tests {
             .collect();
         assert!(names.contains(&"materials".into()) && names.contains(&"fusemap".into()));
         let att = mcap::read::attachment(&data, &summary.attachment_indexes[0]).unwrap();
-        assert_eq!((att.name.as_str(), &att.data[..]), ("config.toml", &b"a = 1\n"[..]));
+        assert_eq!(
+            (att.name.as_str(), &att.data[..]),
+            ("config.toml", &b"a = 1\n"[..])
+        );
     }
 
     #[test]
@@ -122,12 +134,19 @@ mod tests {
         write_mcap(&f, &test_map(300), None).unwrap();
         let good = std::fs::read(&f).unwrap();
         let bad = dir.path().join("bad.mcap");
-        for (i, bytes) in [b"\x89MCAX0\r\n".to_vec(), good[..good.len() / 2].to_vec(), Vec::new()]
-            .into_iter()
-            .enumerate()
+        for (i, bytes) in [
+            b"\x89MCAX0\r\n".to_vec(),
+            good[..good.len() / 2].to_vec(),
+            Vec::new(),
+        ]
+        .into_iter()
+        .enumerate()
         {
             std::fs::write(&bad, bytes).unwrap();
-            let e = read_mcap(&bad).err().map(|e| e.to_string()).unwrap_or_default();
+            let e = read_mcap(&bad)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
             assert!(e.contains("bad.mcap"), "case {i}: {e}");
         }
         // A flipped byte anywhere must give an error or a valid map, never a panic.

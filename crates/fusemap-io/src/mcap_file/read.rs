@@ -24,11 +24,22 @@ struct Columns {
 }
 
 /// Offset of a named field of a given numeric type, if present.
-fn field(msg: &PointCloud, name: &str, numeric: i32, width: usize, stride: usize) -> std::result::Result<Option<usize>, String> {
+fn field(
+    msg: &PointCloud,
+    name: &str,
+    numeric: i32,
+    width: usize,
+    stride: usize,
+) -> std::result::Result<Option<usize>, String> {
     match msg.fields.iter().find(|f| f.name == name) {
         None => Ok(None),
-        Some(f) if f.r#type != numeric => Err(format!("field '{name}' has numeric type {}, expected {numeric}", f.r#type)),
-        Some(f) if f.offset as usize + width > stride => Err(format!("field '{name}' lies outside the point stride {stride}")),
+        Some(f) if f.r#type != numeric => Err(format!(
+            "field '{name}' has numeric type {}, expected {numeric}",
+            f.r#type
+        )),
+        Some(f) if f.offset as usize + width > stride => Err(format!(
+            "field '{name}' lies outside the point stride {stride}"
+        )),
         Some(f) => Ok(Some(f.offset as usize)),
     }
 }
@@ -38,33 +49,52 @@ impl Columns {
     /// writers with the same field names read too.
     fn push(&mut self, msg: &PointCloud) -> std::result::Result<(), String> {
         let stride = msg.point_stride as usize;
-        if stride == 0 || msg.data.len() % stride != 0 {
-            return Err(format!("{} data bytes are not a whole number of {stride}-byte points", msg.data.len()));
+        if stride == 0 || !msg.data.len().is_multiple_of(stride) {
+            return Err(format!(
+                "{} data bytes are not a whole number of {stride}-byte points",
+                msg.data.len()
+            ));
         }
         let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
-        let need = |name: &str| field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"));
+        let need = |name: &str| {
+            field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"))
+        };
         let (x, y, z) = (need("x")?, need("y")?, need("z")?);
-        let rgb = [field(msg, "red", 1, 1, stride)?, field(msg, "green", 1, 1, stride)?, field(msg, "blue", 1, 1, stride)?];
+        let rgb = [
+            field(msg, "red", 1, 1, stride)?,
+            field(msg, "green", 1, 1, stride)?,
+            field(msg, "blue", 1, 1, stride)?,
+        ];
         let material = field(msg, "material", 3, 2, stride)?;
         let sensor = field(msg, "sensor", 1, 1, stride)?;
         let confidence = field(msg, "confidence", 7, 4, stride)?;
         let intensity = field(msg, "intensity", 7, 4, stride)?;
         let incidence = field(msg, "incidence", 7, 4, stride)?;
-        let normal = [field(msg, "normal_x", 7, 4, stride)?, field(msg, "normal_y", 7, 4, stride)?, field(msg, "normal_z", 7, 4, stride)?];
+        let normal = [
+            field(msg, "normal_x", 7, 4, stride)?,
+            field(msg, "normal_y", 7, 4, stride)?,
+            field(msg, "normal_z", 7, 4, stride)?,
+        ];
         let has_normals = normal.iter().all(Option::is_some);
         if *self.has_normals.get_or_insert(has_normals) != has_normals {
             return Err("point messages disagree on whether points carry normals".into());
         }
         for p in msg.data.chunks_exact(stride) {
-            self.positions.push([f32_at(p, x), f32_at(p, y), f32_at(p, z)]);
+            self.positions
+                .push([f32_at(p, x), f32_at(p, y), f32_at(p, z)]);
             self.rgb.push(rgb.map(|o| o.map_or(128, |o| p[o])));
-            self.material.push(material.map_or(0, |o| u16::from_le_bytes([p[o], p[o + 1]])));
+            self.material
+                .push(material.map_or(0, |o| u16::from_le_bytes([p[o], p[o + 1]])));
             self.sensor.push(sensor.map_or(0, |o| p[o]));
-            self.confidence.push(confidence.map_or(0.0, |o| f32_at(p, o)));
-            self.intensity.push(intensity.map_or(f32::NAN, |o| f32_at(p, o)));
-            self.incidence.push(incidence.map_or(f32::NAN, |o| f32_at(p, o)));
+            self.confidence
+                .push(confidence.map_or(0.0, |o| f32_at(p, o)));
+            self.intensity
+                .push(intensity.map_or(f32::NAN, |o| f32_at(p, o)));
+            self.incidence
+                .push(incidence.map_or(f32::NAN, |o| f32_at(p, o)));
             if has_normals {
-                self.normals.push(normal.map(|o| o.map_or(0.0, |o| f32_at(p, o))));
+                self.normals
+                    .push(normal.map(|o| o.map_or(0.0, |o| f32_at(p, o))));
             }
         }
         Ok(())
@@ -79,18 +109,38 @@ fn push_mesh(mesh: &mut Mesh, update: &SceneUpdate) -> std::result::Result<(), S
             .metadata
             .iter()
             .find(|kv| kv.key == "material_id")
-            .map(|kv| kv.value.parse::<u16>().map_err(|_| format!("entity '{}': bad material_id '{}'", e.id, kv.value)))
+            .map(|kv| {
+                kv.value
+                    .parse::<u16>()
+                    .map_err(|_| format!("entity '{}': bad material_id '{}'", e.id, kv.value))
+            })
             .transpose()?
             .unwrap_or(0);
         for t in &e.triangles {
             let base = mesh.vertices.len() as u64;
-            if t.indices.len() % 3 != 0 || t.indices.iter().any(|&i| i as usize >= t.points.len()) {
-                return Err(format!("entity '{}': triangle indices are not triples within its {} points", e.id, t.points.len()));
+            if !t.indices.len().is_multiple_of(3)
+                || t.indices.iter().any(|&i| i as usize >= t.points.len())
+            {
+                return Err(format!(
+                    "entity '{}': triangle indices are not triples within its {} points",
+                    e.id,
+                    t.points.len()
+                ));
             }
-            mesh.vertices.extend(t.points.iter().map(|p| [p.x as f32, p.y as f32, p.z as f32]));
-            mesh.material.extend(std::iter::repeat_n(id, t.points.len()));
-            let base = u32::try_from(base).map_err(|_| "mesh has more than 2^32 vertices".to_string())?;
-            mesh.triangles.extend(t.indices.chunks_exact(3).map(|c| [base + c[0], base + c[1], base + c[2]]));
+            mesh.vertices.extend(
+                t.points
+                    .iter()
+                    .map(|p| [p.x as f32, p.y as f32, p.z as f32]),
+            );
+            mesh.material
+                .extend(std::iter::repeat_n(id, t.points.len()));
+            let base =
+                u32::try_from(base).map_err(|_| "mesh has more than 2^32 vertices".to_string())?;
+            mesh.triangles.extend(
+                t.indices
+                    .chunks_exact(3)
+                    .map(|c| [base + c[0], base + c[1], base + c[2]]),
+            );
         }
     }
     Ok(())
@@ -111,7 +161,8 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         .iter()
         .find(|m| m.name == "fusemap")
         .ok_or_else(|| bad("no 'fusemap' metadata record (not written by fusemap)".into()))?;
-    let record = mcap::read::metadata(&data, index).map_err(|e| bad(format!("reading metadata: {e}")))?;
+    let record =
+        mcap::read::metadata(&data, index).map_err(|e| bad(format!("reading metadata: {e}")))?;
     let meta: MapMetadata = record
         .metadata
         .get("meta")
@@ -151,6 +202,7 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         mesh: (!mesh.triangles.is_empty()).then_some(mesh),
         meta,
     };
-    map.validate(&source).map_err(|e| IoError::content(path, e))?;
+    map.validate(&source)
+        .map_err(|e| IoError::content(path, e))?;
     Ok(map)
 }

@@ -57,7 +57,9 @@ impl<'a> Cursor<'a> {
         let body = usize::try_from(len)
             .ok()
             .and_then(|l| self.take(l))
-            .ok_or_else(|| format!("record at byte {start} declares {len} bytes, more than remain"))?;
+            .ok_or_else(|| {
+                format!("record at byte {start} declares {len} bytes, more than remain")
+            })?;
         Ok(Some((op, body)))
     }
 }
@@ -69,17 +71,26 @@ pub(super) fn for_each_message(
     mut f: impl FnMut(&str, u32, &[u8]) -> Result<()>,
 ) -> Result<()> {
     let mut channels: HashMap<u16, String> = HashMap::new();
-    let mut top = Cursor { b: data, at: mcap::MAGIC.len() };
+    let mut top = Cursor {
+        b: data,
+        at: mcap::MAGIC.len(),
+    };
     loop {
         let at = top.at as u64;
         let bad = |p: String| IoError::at(path, at, p);
-        let Some((op, body)) = top.record().map_err(bad)? else { break };
+        let Some((op, body)) = top.record().map_err(bad)? else {
+            break;
+        };
         match op {
             OP_CHUNK => {
                 let records = decompress_chunk(body).map_err(bad)?;
                 let mut inner = Cursor { b: &records, at: 0 };
-                while let Some((op, rec)) = inner.record().map_err(|p| bad(format!("inside chunk: {p}")))? {
-                    handle(op, rec, &mut channels, &mut f).map_err(|p| bad(format!("inside chunk: {p}")))??;
+                while let Some((op, rec)) = inner
+                    .record()
+                    .map_err(|p| bad(format!("inside chunk: {p}")))?
+                {
+                    handle(op, rec, &mut channels, &mut f)
+                        .map_err(|p| bad(format!("inside chunk: {p}")))??;
                 }
             }
             OP_DATA_END | OP_FOOTER => break,
@@ -101,7 +112,9 @@ fn handle<F: FnMut(&str, u32, &[u8]) -> Result<()>>(
         OP_CHANNEL => {
             let id = c.u16().ok_or("channel record is cut short")?;
             let _schema = c.u16().ok_or("channel record is cut short")?;
-            let topic = c.string().ok_or("channel topic is cut short or not UTF-8")?;
+            let topic = c
+                .string()
+                .ok_or("channel topic is cut short or not UTF-8")?;
             channels.insert(id, topic.to_owned());
             Ok(Ok(()))
         }
@@ -109,7 +122,9 @@ fn handle<F: FnMut(&str, u32, &[u8]) -> Result<()>>(
             let id = c.u16().ok_or("message record is cut short")?;
             let sequence = c.u32().ok_or("message record is cut short")?;
             c.take(16).ok_or("message record is cut short")?;
-            let topic = channels.get(&id).ok_or_else(|| format!("message on unknown channel {id}"))?;
+            let topic = channels
+                .get(&id)
+                .ok_or_else(|| format!("message on unknown channel {id}"))?;
             Ok(f(topic, sequence, &body[c.at..]))
         }
         _ => Ok(Ok(())),
@@ -132,17 +147,25 @@ fn decompress_chunk(body: &[u8]) -> std::result::Result<Vec<u8>, String> {
     let records = match compression {
         "" if uncompressed == stored_len => stored.to_vec(),
         "zstd" if uncompressed <= stored_len.saturating_mul(MAX_EXPANSION) => {
-            zstd::bulk::decompress(stored, uncompressed as usize).map_err(|e| format!("zstd chunk: {e}"))?
+            zstd::bulk::decompress(stored, uncompressed as usize)
+                .map_err(|e| format!("zstd chunk: {e}"))?
         }
         "" | "zstd" => {
             return Err(format!(
                 "chunk declares {uncompressed} uncompressed bytes from {stored_len} stored bytes, which cannot be"
             ));
         }
-        other => return Err(format!("chunks compressed with '{other}' are not supported (zstd or none)")),
+        other => {
+            return Err(format!(
+                "chunks compressed with '{other}' are not supported (zstd or none)"
+            ));
+        }
     };
     if records.len() as u64 != uncompressed {
-        return Err(format!("chunk decompresses to {} bytes, {uncompressed} declared", records.len()));
+        return Err(format!(
+            "chunk decompresses to {} bytes, {uncompressed} declared",
+            records.len()
+        ));
     }
     if crc != 0 && crc32fast::hash(&records) != crc {
         return Err("chunk CRC does not match its content".into());

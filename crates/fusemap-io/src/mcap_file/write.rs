@@ -1,12 +1,15 @@
 //! MCAP writer (see the module notes for the layout).
 
-use super::{NORMAL_FIELDS, POINT_FIELDS, STRIDE, STRIDE_WITH_NORMALS, TOPIC_MESH, TOPIC_POINTS, TOPIC_TF, TOPIC_TRAJECTORY_PREFIX};
+use super::{
+    NORMAL_FIELDS, POINT_FIELDS, STRIDE, STRIDE_WITH_NORMALS, TOPIC_MESH, TOPIC_POINTS, TOPIC_TF,
+    TOPIC_TRAJECTORY_PREFIX,
+};
 use crate::atomic::write_atomic;
 use crate::{IoError, Result};
 use foxglove::Encode;
 use foxglove::schemas::{
-    Color, FrameTransform, FrameTransforms, KeyValuePair, PackedElementField, PointCloud, Pose, PosesInFrame, Quaternion,
-    SceneEntity, SceneUpdate, Timestamp, TriangleListPrimitive, Vector3,
+    Color, FrameTransform, FrameTransforms, KeyValuePair, PackedElementField, PointCloud, Pose,
+    PosesInFrame, Quaternion, SceneEntity, SceneUpdate, Timestamp, TriangleListPrimitive, Vector3,
 };
 use fusemap_core::{FrameTransform as Edge, LabelledMap, PoseRecord};
 use std::borrow::Cow;
@@ -17,7 +20,12 @@ use std::path::Path;
 fn stamp(path: &Path, ns: u64) -> Result<Timestamp> {
     Timestamp::new_checked((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
         .filter(|_| ns / 1_000_000_000 <= u64::from(u32::MAX))
-        .ok_or_else(|| IoError::format(path, format!("time {ns} ns does not fit a Foxglove timestamp")))
+        .ok_or_else(|| {
+            IoError::format(
+                path,
+                format!("time {ns} ns does not fit a Foxglove timestamp"),
+            )
+        })
 }
 
 fn pose(r: &PoseRecord) -> Pose {
@@ -25,7 +33,12 @@ fn pose(r: &PoseRecord) -> Pose {
     let [qx, qy, qz, qw] = r.rotation_xyzw;
     Pose {
         position: Some(Vector3 { x, y, z }),
-        orientation: Some(Quaternion { x: qx, y: qy, z: qz, w: qw }),
+        orientation: Some(Quaternion {
+            x: qx,
+            y: qy,
+            z: qz,
+            w: qw,
+        }),
     }
 }
 
@@ -57,11 +70,19 @@ fn put_len_field(out: &mut Vec<u8>, tag: u32, len: usize) {
 fn encode_points(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<u8>> {
     let pts = &map.points;
     let normals = pts.normals();
-    let stride = if normals.is_some() { STRIDE_WITH_NORMALS } else { STRIDE };
+    let stride = if normals.is_some() {
+        STRIDE_WITH_NORMALS
+    } else {
+        STRIDE
+    };
     let fields = POINT_FIELDS
         .iter()
         .chain(normals.map_or(&[][..], |_| &NORMAL_FIELDS[..]))
-        .map(|&(name, offset, t)| PackedElementField { name: name.into(), offset, r#type: t })
+        .map(|&(name, offset, t)| PackedElementField {
+            name: name.into(),
+            offset,
+            r#type: t,
+        })
         .collect();
     let head = PointCloud {
         timestamp: Some(ts),
@@ -73,7 +94,8 @@ fn encode_points(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<u8
     };
     let data_len = pts.len() * stride as usize;
     let mut out = Vec::with_capacity(head.encoded_len().unwrap_or(256) + 16 + data_len);
-    head.encode(&mut out).map_err(|e| IoError::format(path, format!("encoding the point cloud: {e}")))?;
+    head.encode(&mut out)
+        .map_err(|e| IoError::format(path, format!("encoding the point cloud: {e}")))?;
     put_len_field(&mut out, 6, data_len);
     let mut pad = [0u8; 44];
     for i in 0..pts.len() {
@@ -102,7 +124,10 @@ fn mesh_update(map: &LabelledMap, ts: Timestamp) -> Option<SceneUpdate> {
     let mesh = map.mesh.as_ref().filter(|m| !m.triangles.is_empty())?;
     let mut by_material: BTreeMap<u16, Vec<[u32; 3]>> = BTreeMap::new();
     for t in &mesh.triangles {
-        by_material.entry(mesh.material[t[0] as usize]).or_default().push(*t);
+        by_material
+            .entry(mesh.material[t[0] as usize])
+            .or_default()
+            .push(*t);
     }
     let entities = by_material
         .into_iter()
@@ -111,19 +136,30 @@ fn mesh_update(map: &LabelledMap, ts: Timestamp) -> Option<SceneUpdate> {
             used.sort_unstable();
             used.dedup();
             let local = |v: u32| used.binary_search(&v).unwrap_or(0) as u32;
-            let name = map.meta.materials.get(id).map_or("unknown", |m| m.name.as_str());
+            let name = map
+                .meta
+                .materials
+                .get(id)
+                .map_or("unknown", |m| m.name.as_str());
             SceneEntity {
                 timestamp: Some(ts),
                 frame_id: map.meta.frame_id.clone(),
                 id: format!("mesh/{name}"),
-                metadata: vec![KeyValuePair { key: "material_id".into(), value: id.to_string() }],
+                metadata: vec![KeyValuePair {
+                    key: "material_id".into(),
+                    value: id.to_string(),
+                }],
                 triangles: vec![TriangleListPrimitive {
                     pose: Some(pose(&PoseRecord::from(&fusemap_core::Pose::identity()))),
                     points: used
                         .iter()
                         .map(|&v| {
                             let [x, y, z] = mesh.vertices[v as usize];
-                            foxglove::schemas::Point3 { x: f64::from(x), y: f64::from(y), z: f64::from(z) }
+                            foxglove::schemas::Point3 {
+                                x: f64::from(x),
+                                y: f64::from(y),
+                                z: f64::from(z),
+                            }
                         })
                         .collect(),
                     color: Some(colour(map.meta.materials.colour(id))),
@@ -134,11 +170,18 @@ fn mesh_update(map: &LabelledMap, ts: Timestamp) -> Option<SceneUpdate> {
             }
         })
         .collect();
-    Some(SceneUpdate { deletions: Vec::new(), entities })
+    Some(SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    })
 }
 
 /// Static transforms in one message, plus one message per sample of each moving frame.
-fn transforms(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<(u64, FrameTransforms)>> {
+fn transforms(
+    path: &Path,
+    map: &LabelledMap,
+    ts: Timestamp,
+) -> Result<Vec<(u64, FrameTransforms)>> {
     let frames = &map.meta.frames;
     let mut statics = Vec::new();
     let mut timed = Vec::new();
@@ -148,14 +191,21 @@ fn transforms(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<(u64,
             Some((parent, Edge::Timed(traj))) => {
                 for s in traj.samples() {
                     let rec = PoseRecord::from(&s.pose);
-                    let msg = FrameTransforms { transforms: vec![tf(parent, child, &rec, stamp(path, s.stamp_ns)?)] };
+                    let msg = FrameTransforms {
+                        transforms: vec![tf(parent, child, &rec, stamp(path, s.stamp_ns)?)],
+                    };
                     timed.push((s.stamp_ns, msg));
                 }
             }
             None => {}
         }
     }
-    let mut out = vec![(0, FrameTransforms { transforms: statics })];
+    let mut out = vec![(
+        0,
+        FrameTransforms {
+            transforms: statics,
+        },
+    )];
     out.extend(timed);
     Ok(out)
 }
@@ -183,8 +233,12 @@ impl<W: Write + Seek> Out<'_, W> {
     }
 
     fn channel<M: Encode>(&mut self, topic: &str) -> Result<u16> {
-        let schema = M::get_schema().ok_or_else(|| IoError::format(self.path, "message type without schema"))?;
-        let sid = self.w.add_schema(&schema.name, &schema.encoding, &schema.data).map_err(self.err())?;
+        let schema = M::get_schema()
+            .ok_or_else(|| IoError::format(self.path, "message type without schema"))?;
+        let sid = self
+            .w
+            .add_schema(&schema.name, &schema.encoding, &schema.data)
+            .map_err(self.err())?;
         self.w
             .add_channel(sid, topic, &M::get_message_encoding(), &BTreeMap::new())
             .map_err(self.err())
@@ -198,7 +252,9 @@ impl<W: Write + Seek> Out<'_, W> {
             log_time,
             publish_time: log_time,
         };
-        self.w.write_to_known_channel(&header, data).map_err(self.err())
+        self.w
+            .write_to_known_channel(&header, data)
+            .map_err(self.err())
     }
 
     fn encoded<M: Encode>(&mut self, channel_id: u16, log_time: u64, msg: &M) -> Result<()> {
@@ -229,7 +285,11 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
             .library(format!("fusemap {}", env!("CARGO_PKG_VERSION")))
             .create(file)
             .map_err(|e| IoError::format(path, format!("starting MCAP: {e}")))?;
-        let mut out = Out { w, path, sequence: 0 };
+        let mut out = Out {
+            w,
+            path,
+            sequence: 0,
+        };
         let tf_channel = out.channel::<FrameTransforms>(TOPIC_TF)?;
         for (t, msg) in transforms(path, map, ts)? {
             out.encoded(tf_channel, t.max(t0), &msg)?;
@@ -243,12 +303,18 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
             out.encoded(ch, t0, &update)?;
         }
         for (name, traj) in &map.meta.trajectories {
-            let Some(last) = traj.samples().last() else { continue };
+            let Some(last) = traj.samples().last() else {
+                continue;
+            };
             let ch = out.channel::<PosesInFrame>(&format!("{TOPIC_TRAJECTORY_PREFIX}{name}"))?;
             let msg = PosesInFrame {
                 timestamp: Some(stamp(path, last.stamp_ns)?),
                 frame_id: map.meta.frame_id.clone(),
-                poses: traj.samples().iter().map(|s| pose(&PoseRecord::from(&s.pose))).collect(),
+                poses: traj
+                    .samples()
+                    .iter()
+                    .map(|s| pose(&PoseRecord::from(&s.pose)))
+                    .collect(),
             };
             out.encoded(ch, last.stamp_ns, &msg)?;
         }
@@ -256,16 +322,30 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
             .meta
             .materials
             .iter()
-            .map(|m| (m.id.to_string(), serde_json::json!({"name": m.name, "colour": m.colour}).to_string()))
+            .map(|m| {
+                (
+                    m.id.to_string(),
+                    serde_json::json!({"name": m.name, "colour": m.colour}).to_string(),
+                )
+            })
             .collect();
         out.w
-            .write_metadata(&mcap::records::Metadata { name: "materials".into(), metadata: materials })
+            .write_metadata(&mcap::records::Metadata {
+                name: "materials".into(),
+                metadata: materials,
+            })
             .map_err(out.err())?;
         let meta = serde_json::to_string(&map.meta)
             .map_err(|e| IoError::format(path, format!("metadata does not serialise: {e}")))?;
-        let record = BTreeMap::from([("version".to_string(), env!("CARGO_PKG_VERSION").to_string()), ("meta".to_string(), meta)]);
+        let record = BTreeMap::from([
+            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            ("meta".to_string(), meta),
+        ]);
         out.w
-            .write_metadata(&mcap::records::Metadata { name: "fusemap".into(), metadata: record })
+            .write_metadata(&mcap::records::Metadata {
+                name: "fusemap".into(),
+                metadata: record,
+            })
             .map_err(out.err())?;
         if let Some(cfg) = config {
             out.w

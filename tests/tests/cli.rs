@@ -1,0 +1,148 @@
+//! Drives the `fusemap` binary as a user would: demo, inspect, convert, bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_owned()
+}
+
+/// The `fusemap` binary, built once per test run with the same cargo that runs the tests.
+fn fusemap() -> &'static Path {
+    static BIN: OnceLock<PathBuf> = OnceLock::new();
+    BIN.get_or_init(|| {
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "--quiet", "-p", "fusemap-cli", "--bin", "fusemap"])
+            .current_dir(workspace())
+            .status()
+            .expect("cargo runs");
+        assert!(status.success(), "building fusemap failed");
+        // target/<profile>/deps/<this test> -> target/debug/fusemap
+        let exe = std::env::current_exe().unwrap();
+        let target = exe.ancestors().nth(3).unwrap();
+        target
+            .join("debug")
+            .join(format!("fusemap{}", std::env::consts::EXE_SUFFIX))
+    })
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(fusemap())
+        .args(args)
+        .output()
+        .expect("fusemap runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn demo_writes_the_four_files_and_their_counts_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run(&["demo", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+    let n = metrics["point_count"].as_u64().unwrap() as usize;
+    assert!(
+        n >= 10_000,
+        "the sample has tens of thousands of points, got {n}"
+    );
+    for f in ["map.glb", "map.mcap", "map.ply"] {
+        let map = fusemap_io::read_map(&out.join(f)).unwrap();
+        assert_eq!(map.points.len(), n, "{f}");
+    }
+    let glb = fusemap_io::read_map(&out.join("map.glb")).unwrap();
+    assert!(glb.mesh.is_some() && glb.meta.materials.len() > 3);
+}
+
+#[test]
+fn inspect_reports_every_format_and_convert_chains_keep_the_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let sample = workspace().join("datasets/sample-room/sample-room.glb");
+    let reference = fusemap_io::read_map(&sample).unwrap();
+    let mut prev = sample.clone();
+    for ext in ["mcap", "pcd", "ply", "glb"] {
+        let next = dir.path().join(format!("chain.{ext}"));
+        let o = run(&["convert", prev.to_str().unwrap(), next.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", text(&o));
+        let o = run(&["inspect", next.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            text(&o).contains(&format!("points:       {}", reference.points.len())),
+            "{}",
+            text(&o)
+        );
+        prev = next;
+    }
+    let back = fusemap_io::read_map(&prev).unwrap();
+    assert_eq!(back.points.positions(), reference.points.positions());
+    assert_eq!(back.points.material(), reference.points.material());
+}
+
+#[test]
+fn malformed_files_fail_with_a_message_naming_them() {
+    let fixtures = workspace().join("datasets/fixtures/malformed");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&fixtures).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            continue;
+        }
+        let o = run(&["inspect", path.to_str().unwrap()]);
+        let t = text(&o);
+        let name = path.file_name().unwrap().to_str().unwrap();
+        assert!(!o.status.success(), "{name} was accepted: {t}");
+        assert!(t.contains(name) && t.contains("error"), "{name}: {t}");
+        assert!(!t.contains("panicked"), "{name}: {t}");
+        checked += 1;
+    }
+    assert!(checked >= 7);
+}
+
+#[test]
+fn a_failed_convert_leaves_the_existing_output_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("keep.ply");
+    std::fs::write(&out, b"previous result").unwrap();
+    let bad = workspace().join("datasets/fixtures/malformed/nan-position.ply");
+    let o = run(&["convert", bad.to_str().unwrap(), out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), b"previous result");
+    assert!(text(&o).contains("nan-position.ply"), "{}", text(&o));
+    let sample = workspace().join("datasets/sample-room/sample-room.glb");
+    let o = run(&[
+        "convert",
+        sample.to_str().unwrap(),
+        dir.path().join("x.las").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("x.las"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in ["demo", "inspect", "convert"] {
+        let o = run(&[sub, "--help"]);
+        assert!(
+            o.status.success() && text(&o).contains("Usage"),
+            "{sub}: {}",
+            text(&o)
+        );
+    }
+    let o = run(&["frobnicate"]);
+    assert!(!o.status.success());
+}
