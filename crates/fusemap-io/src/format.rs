@@ -1,5 +1,6 @@
 //! Picks a codec from a file's extension, and moves maps between formats.
 
+use crate::cloud_view::CloudView;
 use crate::pcd::{PcdEncoding, read_pcd, write_pcd};
 use crate::ply::{read_ply, write_ply};
 use crate::{IoError, Result, glb, mcap_file};
@@ -102,16 +103,16 @@ pub fn read_map(path: &Path) -> Result<LabelledMap> {
 /// Writes a map in the format its extension names; `config` is attached to MCAP files.
 /// PCD is written binary.
 pub fn write_map(path: &Path, map: &LabelledMap, config: Option<&str>) -> Result<()> {
-    let cloud = || {
+    let view = || {
         map.validate(&path.display().to_string())
             .map_err(|e| IoError::content(path, e))?;
-        Ok::<_, IoError>(map.points.to_point_cloud(&map.meta.frame_id, 0))
+        Ok::<_, IoError>(CloudView::of_map(&map.points, &map.meta.frame_id, 0))
     };
     match MapFormat::from_path(path)? {
         MapFormat::Glb => glb::write_glb(path, map),
         MapFormat::Mcap => mcap_file::write_mcap(path, map, config),
-        MapFormat::Ply => write_ply(path, &cloud()?),
-        MapFormat::Pcd => write_pcd(path, &cloud()?, PcdEncoding::Binary),
+        MapFormat::Ply => write_ply(path, &view()?),
+        MapFormat::Pcd => write_pcd(path, &view()?, PcdEncoding::Binary),
     }
 }
 

@@ -6,6 +6,7 @@
 
 pub mod atomic;
 mod bytes_reader;
+pub mod cloud_view;
 pub mod error;
 pub mod format;
 pub mod glb;
@@ -18,6 +19,7 @@ mod scalar;
 pub(crate) mod test_map;
 pub mod tum;
 
+pub use cloud_view::CloudView;
 pub use error::{IoError, Result};
 pub use format::{MapFormat, read_cloud, read_map, write_map};
 pub use inspect::{Inspection, inspect};

@@ -8,7 +8,8 @@
 
 use crate::atomic::{os_err, write_atomic};
 use crate::bytes_reader::ByteReader;
-use crate::scalar::{ColumnBuilder, Scalar, put_le, to_text};
+use crate::cloud_view::{CloudView, ColumnRef};
+use crate::scalar::{ColumnBuilder, Scalar};
 use crate::{IoError, Result};
 use fusemap_core::labelled_map::columns::{BLUE, GREEN, RED};
 use fusemap_core::{AttributeColumn, PointCloud};
@@ -45,56 +46,41 @@ fn parse_type(code: &str, size: &str) -> Option<Scalar> {
     })
 }
 
-/// The columns as written: `red green blue` replaced by a packed `rgb` column.
-fn columns_for_pcd(cloud: &PointCloud) -> Vec<(String, AttributeColumn)> {
-    let rgb = match (cloud.column(RED), cloud.column(GREEN), cloud.column(BLUE)) {
-        (
-            Some(AttributeColumn::U8(r)),
-            Some(AttributeColumn::U8(g)),
-            Some(AttributeColumn::U8(b)),
-        ) => Some(
-            (0..cloud.len())
-                .map(|i| {
-                    f32::from_bits(
-                        (u32::from(r[i]) << 16) | (u32::from(g[i]) << 8) | u32::from(b[i]),
-                    )
-                })
-                .collect::<Vec<f32>>(),
-        ),
-        _ => None,
-    };
-    let mut out = Vec::new();
-    for (name, col) in cloud.columns() {
-        let is_colour = [RED, GREEN, BLUE].contains(&name.as_str());
-        match (&rgb, is_colour) {
-            (Some(_), true) if name == RED => out.push((
-                "rgb".to_owned(),
-                AttributeColumn::F32(rgb.clone().unwrap_or_default()),
-            )),
-            (Some(_), true) => {}
-            _ => out.push((name.clone(), col.clone())),
-        }
+/// Writes points as PCD v0.7 (atomically). `red green blue` u8 columns are written as one
+/// packed `rgb` field, as PCL expects.
+pub fn write_pcd(path: &Path, view: &CloudView<'_>, encoding: PcdEncoding) -> Result<()> {
+    let rgb =
+        [RED, GREEN, BLUE].map(|c| view.column(c).copied().filter(|c| c.scalar() == Scalar::U8));
+    let packed;
+    let mut view = view.clone();
+    if let [Some(r), Some(g), Some(b)] = rgb {
+        packed = [r, g, b];
+        let at = view
+            .columns
+            .iter()
+            .position(|(n, _)| *n == RED)
+            .unwrap_or(0);
+        view.columns
+            .retain(|(n, _)| ![RED, GREEN, BLUE].contains(n));
+        view.columns.insert(
+            at.min(view.columns.len()),
+            ("rgb", ColumnRef::PackedRgb(&packed)),
+        );
     }
-    out
-}
-
-/// Writes a cloud as PCD v0.7 (atomically).
-pub fn write_pcd(path: &Path, cloud: &PointCloud, encoding: PcdEncoding) -> Result<()> {
-    let cols = columns_for_pcd(cloud);
-    let mut fields = vec!["x".to_owned(), "y".into(), "z".into()];
+    let mut fields = vec!["x", "y", "z"];
     let mut sizes = vec!["4".to_owned(); 3];
     let mut types = vec!["F".to_owned(); 3];
-    for (name, col) in &cols {
-        let (code, size) = type_code(Scalar::of_column(col));
-        fields.push(name.clone());
+    for (name, col) in &view.columns {
+        let (code, size) = type_code(col.scalar());
+        fields.push(name);
         sizes.push(size.to_string());
         types.push(code.to_string());
     }
-    let n = cloud.len();
+    let n = view.positions.len();
     let header = format!(
         "# .PCD v0.7 - Point Cloud Data file format\n# fusemap frame_id {}\n# fusemap stamp_ns {}\nVERSION 0.7\nFIELDS {}\nSIZE {}\nTYPE {}\nCOUNT {}\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA {}\n",
-        cloud.frame_id,
-        cloud.stamp_ns,
+        view.frame_id,
+        view.stamp_ns,
         fields.join(" "),
         sizes.join(" "),
         types.join(" "),
@@ -107,23 +93,10 @@ pub fn write_pcd(path: &Path, cloud: &PointCloud, encoding: PcdEncoding) -> Resu
     write_atomic(path, |w| {
         w.write_all(header.as_bytes()).map_err(os_err(path))?;
         let mut buf = Vec::with_capacity(1 << 20);
-        for (i, p) in cloud.positions().iter().enumerate() {
+        for i in 0..n {
             match encoding {
-                PcdEncoding::Binary => {
-                    buf.extend_from_slice(bytemuck::cast_slice(p));
-                    for (_, col) in &cols {
-                        put_le(col, i, &mut buf);
-                    }
-                }
-                PcdEncoding::Ascii => {
-                    let mut line = format!("{} {} {}", p[0], p[1], p[2]);
-                    for (_, col) in &cols {
-                        line.push(' ');
-                        line += &to_text(col, i);
-                    }
-                    line.push('\n');
-                    buf.extend_from_slice(line.as_bytes());
-                }
+                PcdEncoding::Binary => view.put_row_le(i, &mut buf),
+                PcdEncoding::Ascii => buf.extend_from_slice(view.row_text(i).as_bytes()),
             }
             if buf.len() >= 1 << 20 {
                 w.write_all(&buf).map_err(os_err(path))?;
@@ -508,7 +481,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         for enc in [PcdEncoding::Ascii, PcdEncoding::Binary] {
             let f = dir.path().join("c.pcd");
-            write_pcd(&f, &cloud(), enc).unwrap();
+            write_pcd(&f, &CloudView::from(&cloud()), enc).unwrap();
             let text = String::from_utf8_lossy(&std::fs::read(&f).unwrap()).to_string();
             assert!(text.contains("FIELDS x y z rgb intensity ring"), "{text}");
             assert_same(&cloud(), &read_pcd(&f).unwrap());

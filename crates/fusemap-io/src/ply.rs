@@ -7,7 +7,8 @@
 
 use crate::atomic::{os_err, write_atomic};
 use crate::bytes_reader::ByteReader;
-use crate::scalar::{ColumnBuilder, Scalar, put_le, to_text};
+use crate::cloud_view::CloudView;
+use crate::scalar::{ColumnBuilder, Scalar};
 use crate::{IoError, Result};
 use fusemap_core::PointCloud;
 use fusemap_core::labelled_map::columns::NORMAL;
@@ -57,42 +58,51 @@ fn parse_scalar(name: &str) -> Option<Scalar> {
     })
 }
 
-/// Writes a cloud as binary little-endian PLY (atomically).
-pub fn write_ply(path: &Path, cloud: &PointCloud) -> Result<()> {
-    let mut header =
-        String::from("ply\nformat binary_little_endian 1.0\ncomment written by fusemap\n");
-    header += &format!("comment fusemap frame_id {}\n", cloud.frame_id);
-    header += &format!("comment fusemap stamp_ns {}\n", cloud.stamp_ns);
-    header += &format!("element vertex {}\n", cloud.len());
-    header += "property float x\nproperty float y\nproperty float z\n";
-    for (name, col) in cloud.columns() {
-        header += &format!(
+/// The PLY header of a view: `comment fusemap` lines, the vertex element, one property per column.
+fn header(view: &CloudView<'_>, format: &str) -> String {
+    let mut h = format!("ply\nformat {format} 1.0\ncomment written by fusemap\n");
+    h += &format!("comment fusemap frame_id {}\n", view.frame_id);
+    h += &format!("comment fusemap stamp_ns {}\n", view.stamp_ns);
+    h += &format!("element vertex {}\n", view.positions.len());
+    h += "property float x\nproperty float y\nproperty float z\n";
+    for (name, col) in &view.columns {
+        h += &format!(
             "property {} {}\n",
-            scalar_name(Scalar::of_column(col)),
+            scalar_name(col.scalar()),
             ply_name(name)
         );
     }
-    header += "end_header\n";
-    let stride: usize = 12
-        + cloud
-            .columns()
-            .iter()
-            .map(|(_, c)| Scalar::of_column(c).size())
-            .sum::<usize>();
+    h + "end_header\n"
+}
+
+/// Writes points as binary little-endian PLY (atomically).
+pub fn write_ply(path: &Path, view: &CloudView<'_>) -> Result<()> {
+    let stride = view.row_bytes();
     write_atomic(path, |w| {
-        w.write_all(header.as_bytes()).map_err(os_err(path))?;
+        w.write_all(header(view, "binary_little_endian").as_bytes())
+            .map_err(os_err(path))?;
         let mut buf = Vec::with_capacity(stride * 65_536);
-        for (i, p) in cloud.positions().iter().enumerate() {
-            buf.extend_from_slice(bytemuck::cast_slice(p));
-            for (_, col) in cloud.columns() {
-                put_le(col, i, &mut buf);
-            }
+        for i in 0..view.positions.len() {
+            view.put_row_le(i, &mut buf);
             if buf.len() >= stride * 65_536 {
                 w.write_all(&buf).map_err(os_err(path))?;
                 buf.clear();
             }
         }
         w.write_all(&buf).map_err(os_err(path))
+    })
+}
+
+/// Writes points as ASCII PLY (atomically), for fixtures and hand inspection.
+pub fn write_ply_ascii(path: &Path, view: &CloudView<'_>) -> Result<()> {
+    write_atomic(path, |w| {
+        w.write_all(header(view, "ascii").as_bytes())
+            .map_err(os_err(path))?;
+        for i in 0..view.positions.len() {
+            w.write_all(view.row_text(i).as_bytes())
+                .map_err(os_err(path))?;
+        }
+        Ok(())
     })
 }
 
@@ -462,37 +472,6 @@ impl<'a> AsciiRows<'a> {
     }
 }
 
-/// Writes a cloud as ASCII PLY; used by tests and for hand-inspection fixtures.
-pub fn write_ply_ascii(path: &Path, cloud: &PointCloud) -> Result<()> {
-    write_atomic(path, |w| {
-        let mut header = String::from("ply\nformat ascii 1.0\n");
-        header += &format!("comment fusemap frame_id {}\n", cloud.frame_id);
-        header += &format!(
-            "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
-            cloud.len()
-        );
-        for (name, col) in cloud.columns() {
-            header += &format!(
-                "property {} {}\n",
-                scalar_name(Scalar::of_column(col)),
-                ply_name(name)
-            );
-        }
-        header += "end_header\n";
-        w.write_all(header.as_bytes()).map_err(os_err(path))?;
-        for (i, p) in cloud.positions().iter().enumerate() {
-            let mut line = format!("{} {} {}", p[0], p[1], p[2]);
-            for (_, col) in cloud.columns() {
-                line.push(' ');
-                line += &to_text(col, i);
-            }
-            line.push('\n');
-            w.write_all(line.as_bytes()).map_err(os_err(path))?;
-        }
-        Ok(())
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -528,14 +507,14 @@ mod tests {
     fn binary_and_ascii_round_trips() {
         let dir = tempfile::tempdir().unwrap();
         let bin = dir.path().join("c.ply");
-        write_ply(&bin, &cloud()).unwrap();
+        write_ply(&bin, &CloudView::from(&cloud())).unwrap();
         let text = std::fs::read(&bin).unwrap();
         assert!(find(&text, b"property float nx").is_some());
         let back = read_ply(&bin).unwrap();
         same(&cloud(), &back);
         assert_eq!(back.stamp_ns, 42);
         let asc = dir.path().join("a.ply");
-        write_ply_ascii(&asc, &cloud()).unwrap();
+        write_ply_ascii(&asc, &CloudView::from(&cloud())).unwrap();
         same(&cloud(), &read_ply(&asc).unwrap());
     }
 
@@ -583,7 +562,7 @@ mod tests {
     fn cloud_bytes() -> Vec<u8> {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("c.ply");
-        write_ply(&f, &cloud()).unwrap();
+        write_ply(&f, &CloudView::from(&cloud())).unwrap();
         std::fs::read(f).unwrap()
     }
 }

@@ -125,34 +125,6 @@ impl ColumnBuilder {
     }
 }
 
-/// Appends value `i` of a column as little-endian bytes.
-pub(crate) fn put_le(col: &AttributeColumn, i: usize, out: &mut Vec<u8>) {
-    match col {
-        AttributeColumn::U8(v) => out.push(v[i]),
-        AttributeColumn::U16(v) => out.extend_from_slice(&v[i].to_le_bytes()),
-        AttributeColumn::U32(v) => out.extend_from_slice(&v[i].to_le_bytes()),
-        AttributeColumn::I32(v) => out.extend_from_slice(&v[i].to_le_bytes()),
-        AttributeColumn::F32(v) => out.extend_from_slice(&v[i].to_le_bytes()),
-        AttributeColumn::F64(v) => out.extend_from_slice(&v[i].to_le_bytes()),
-    }
-}
-
-/// Value `i` of a column as text that parses back to the same value (NaN as `nan`).
-pub(crate) fn to_text(col: &AttributeColumn, i: usize) -> String {
-    match col {
-        AttributeColumn::U8(v) => v[i].to_string(),
-        AttributeColumn::U16(v) => v[i].to_string(),
-        AttributeColumn::U32(v) => v[i].to_string(),
-        AttributeColumn::I32(v) => v[i].to_string(),
-        AttributeColumn::F32(v) => float_text(f64::from(v[i]), v[i].to_string()),
-        AttributeColumn::F64(v) => float_text(v[i], v[i].to_string()),
-    }
-}
-
-fn float_text(v: f64, shortest: String) -> String {
-    if v.is_nan() { "nan".into() } else { shortest }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,10 +138,6 @@ mod tests {
         assert_eq!(b.finish(), AttributeColumn::I32(vec![-300, 17]));
         let mut f = ColumnBuilder::new(Scalar::F32, 1);
         f.push_text("nan").unwrap();
-        let col = f.finish();
-        assert_eq!(to_text(&col, 0), "nan");
-        let mut out = Vec::new();
-        put_le(&AttributeColumn::U16(vec![0x0102]), 0, &mut out);
-        assert_eq!(out, [2, 1]);
+        assert!(matches!(f.finish(), AttributeColumn::F32(v) if v[0].is_nan()));
     }
 }

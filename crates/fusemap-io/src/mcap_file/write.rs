@@ -281,6 +281,9 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
     write_atomic(path, |file| {
         let w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            // Level 1: on point data it compresses within 10 % of the default level 3 at about
+            // 1.5x the speed (docs/benchmarks.md), and map export is on the user's critical path.
+            .compression_level(1)
             .profile("")
             .library(format!("fusemap {}", env!("CARGO_PKG_VERSION")))
             .create(file)
