@@ -1,10 +1,13 @@
-"""Independent check of a fusemap MCAP file with the PyPI `mcap` reader.
+"""Independent checks of fusemap's exports, with readers that share no code with fusemap.
 
-Decodes every message with `mcap-protobuf-support` (CRCs validated), checks the channels, their
-Foxglove schema names, the `materials` metadata and the config attachment, and compares the decoded
-points with the same map's PLY export (read here with numpy) and with metrics.json.
+- map.mcap through the PyPI `mcap` reader: every message decoded with `mcap-protobuf-support`
+  (CRCs validated); channels, their Foxglove schema names, the `materials` metadata and the
+  config attachment present.
+- map.ply and roundtrip.pcd (made by `fusemap convert map.mcap roundtrip.pcd`) parsed here with
+  numpy from their headers, PCL's packed `rgb` unpacked.
+- The points of all three, field by field, equal each other, and their count equals metrics.json.
 
-Usage: python validate_mcap.py OUT_DIR
+Usage: python validate_exports.py OUT_DIR
 """
 import json
 import sys
@@ -30,6 +33,20 @@ def ply_points(path):
     types = {"float": "<f4", "uchar": "u1", "ushort": "<u2"}
     props = [(l.split()[2], types[l.split()[1]]) for l in header if l.startswith("property")]
     return np.frombuffer(data[end:], dtype=np.dtype(props))
+
+
+def pcd_points(path):
+    data = path.read_bytes()
+    end = data.index(b"DATA binary\n") + len(b"DATA binary\n")
+    header = dict(l.split(" ", 1) for l in data[:end].decode().splitlines() if l and not l.startswith("#"))
+    names, sizes, types = header["FIELDS"].split(), header["SIZE"].split(), header["TYPE"].split()
+    kinds = {"F": "<f", "U": "<u", "I": "<i"}
+    dtype = np.dtype([(n, kinds[t] + s) for n, s, t in zip(names, sizes, types)])
+    raw = np.frombuffer(data[end:], dtype=dtype, count=int(header["POINTS"]))
+    rgb = raw["rgb"].view("<u4")
+    out = {n: raw[n] for n in names if n != "rgb"}
+    out.update(red=(rgb >> 16) & 255, green=(rgb >> 8) & 255, blue=rgb & 255)
+    return out
 
 
 def main(out):
@@ -66,17 +83,18 @@ def main(out):
     points = np.concatenate(clouds) if clouds else np.zeros(0)
     if len(points) != metrics["point_count"]:
         problems.append(f"{len(points)} decoded points, metrics.json says {metrics['point_count']}")
-    ply = ply_points(out / "map.ply")
-    if len(ply) != len(points):
-        problems.append(f"PLY has {len(ply)} points, MCAP {len(points)}")
-    else:
-        for name in ["x", "y", "z", "red", "green", "blue", "material", "sensor", "confidence", "intensity", "incidence"]:
-            a, b = points[name], ply[name]
-            same = np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
-            if not same:
-                problems.append(f"field {name} differs between MCAP and PLY")
+    fields = ["x", "y", "z", "red", "green", "blue", "material", "sensor", "confidence", "intensity", "incidence"]
+    for label, other in [("PLY", ply_points(out / "map.ply")), ("PCD", pcd_points(out / "roundtrip.pcd"))]:
+        if len(other["x"]) != len(points):
+            problems.append(f"{label} has {len(other['x'])} points, MCAP {len(points)}")
+            continue
+        for name in fields:
+            a, b = points[name], other[name]
+            if not np.array_equal(a.astype(b.dtype), b, equal_nan=a.dtype.kind == "f"):
+                problems.append(f"field {name} differs between MCAP and {label}")
     print(f"mcap (PyPI): decoded {decoded} messages on {len(seen)} channels; {len(points)} points; "
-          f"materials: {len(metadata.get('materials', {}))}; attachments: {attachments}")
+          f"materials: {len(metadata.get('materials', {}))}; attachments: {attachments}; "
+          f"PLY and PCD compared field by field")
     for p in problems:
         print("  problem:", p)
     return 1 if problems else 0
