@@ -84,12 +84,15 @@ def main(out):
     if len(points) != metrics["point_count"]:
         problems.append(f"{len(points)} decoded points, metrics.json says {metrics['point_count']}")
     fields = ["x", "y", "z", "red", "green", "blue", "material", "sensor", "confidence", "intensity", "incidence"]
+    ply_names = {"normal_x": "nx", "normal_y": "ny", "normal_z": "nz"}
+    if len(points) and "normal_x" in points.dtype.names:
+        fields += list(ply_names)
     for label, other in [("PLY", ply_points(out / "map.ply")), ("PCD", pcd_points(out / "roundtrip.pcd"))]:
         if len(other["x"]) != len(points):
             problems.append(f"{label} has {len(other['x'])} points, MCAP {len(points)}")
             continue
         for name in fields:
-            a, b = points[name], other[name]
+            a, b = points[name], other[ply_names.get(name, name) if label == "PLY" else name]
             if not np.array_equal(a.astype(b.dtype), b, equal_nan=a.dtype.kind == "f"):
                 problems.append(f"field {name} differs between MCAP and {label}")
     print(f"mcap (PyPI): decoded {decoded} messages on {len(seen)} channels; {len(points)} points; "
