@@ -30,7 +30,56 @@ enum ViewData<'a> {
     Owned(Vec<[f32; 3]>),
 }
 
+/// How an accessor reads a view: element count, component type, element type, normalisation,
+/// byte stride and buffer target.
+struct Layout {
+    count: usize,
+    component: ComponentType,
+    type_: Type,
+    normalized: bool,
+    stride: Option<usize>,
+    target: Target,
+}
+
 impl ViewData<'_> {
+    /// The accessor layout of this data (padded integers get stride 4, see the module notes).
+    fn layout(&self) -> Layout {
+        let attr = |count, component, type_, normalized, stride| Layout {
+            count,
+            component,
+            type_,
+            normalized,
+            stride,
+            target: Target::ArrayBuffer,
+        };
+        match self {
+            ViewData::Vec3(v) => attr(v.len(), ComponentType::F32, Type::Vec3, false, None),
+            ViewData::Owned(v) => attr(v.len(), ComponentType::F32, Type::Vec3, false, None),
+            ViewData::Rgba(v) => attr(v.len(), ComponentType::U8, Type::Vec4, true, None),
+            ViewData::MaterialRgba(v, _) => {
+                attr(v.len(), ComponentType::U8, Type::Vec4, true, None)
+            }
+            ViewData::F32(v) => attr(v.len(), ComponentType::F32, Type::Scalar, false, None),
+            ViewData::U16Padded(v) => {
+                attr(v.len(), ComponentType::U16, Type::Scalar, false, Some(4))
+            }
+            ViewData::U8Padded(v) => attr(v.len(), ComponentType::U8, Type::Scalar, false, Some(4)),
+            ViewData::Indices(v) => Layout {
+                target: Target::ElementArrayBuffer,
+                ..attr(v.len() * 3, ComponentType::U32, Type::Scalar, false, None)
+            },
+        }
+    }
+
+    /// Bounds of vector data (accessor `min`/`max`, required for `POSITION`).
+    fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
+        match self {
+            ViewData::Vec3(v) => fusemap_core::labelled_map::bounds_of(v),
+            ViewData::Owned(v) => fusemap_core::labelled_map::bounds_of(v),
+            _ => None,
+        }
+    }
+
     fn byte_len(&self) -> usize {
         match self {
             ViewData::Vec3(v) => v.len() * 12,
@@ -113,27 +162,18 @@ impl<'a> Builder<'a> {
         }
     }
 
-    /// Adds a view and an accessor over it; `count` elements of `type_` x `component`.
-    #[allow(clippy::too_many_arguments)]
-    fn accessor(
-        &mut self,
-        data: ViewData<'a>,
-        count: usize,
-        component: ComponentType,
-        type_: Type,
-        normalized: bool,
-        stride: Option<usize>,
-        target: Target,
-        bounds: Option<([f32; 3], [f32; 3])>,
-    ) -> json::Index<json::Accessor> {
+    /// Adds a view of `data` and an accessor over it, with `min`/`max` when `bounded`.
+    fn accessor(&mut self, data: ViewData<'a>, bounded: bool) -> json::Index<json::Accessor> {
+        let layout = data.layout();
+        let bounds = if bounded { data.bounds() } else { None };
         let len = data.byte_len();
         let view = self.root.push(json::buffer::View {
             buffer: self.buffer,
             byte_length: USize64::from(len),
             byte_offset: Some(USize64::from(self.offset)),
-            byte_stride: stride.map(Stride),
+            byte_stride: layout.stride.map(Stride),
             name: None,
-            target: Some(Checked::Valid(target)),
+            target: Some(Checked::Valid(layout.target)),
             extensions: None,
             extras: None,
         });
@@ -143,44 +183,27 @@ impl<'a> Builder<'a> {
         self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
-            count: USize64::from(count),
-            component_type: Checked::Valid(GenericComponentType(component)),
+            count: USize64::from(layout.count),
+            component_type: Checked::Valid(GenericComponentType(layout.component)),
             extensions: None,
             extras: None,
-            type_: Checked::Valid(type_),
+            type_: Checked::Valid(layout.type_),
             min: bounds.map(|(lo, _)| serde_json::json!(lo)),
             max: bounds.map(|(_, hi)| serde_json::json!(hi)),
             name: None,
-            normalized,
+            normalized: layout.normalized,
             sparse: None,
         })
     }
 
-    fn vec3(&mut self, data: ViewData<'a>, positions: &[[f32; 3]]) -> json::Index<json::Accessor> {
-        let bounds = fusemap_core::labelled_map::bounds_of(positions);
-        self.accessor(
-            data,
-            positions.len(),
-            ComponentType::F32,
-            Type::Vec3,
-            false,
-            None,
-            Target::ArrayBuffer,
-            bounds,
-        )
+    /// A `POSITION` accessor (with bounds).
+    fn positions(&mut self, data: ViewData<'a>) -> json::Index<json::Accessor> {
+        self.accessor(data, true)
     }
 
-    fn scalar_f32(&mut self, v: &'a [f32]) -> json::Index<json::Accessor> {
-        self.accessor(
-            ViewData::F32(v),
-            v.len(),
-            ComponentType::F32,
-            Type::Scalar,
-            false,
-            None,
-            Target::ArrayBuffer,
-            None,
-        )
+    /// Any other vertex attribute or index accessor.
+    fn attribute(&mut self, data: ViewData<'a>) -> json::Index<json::Accessor> {
+        self.accessor(data, false)
     }
 
     fn mesh_node(&mut self, name: &str, primitive: Primitive) -> json::Index<json::Node> {
@@ -267,116 +290,52 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
     let mut children = Vec::new();
     let pts = &map.points;
     if !pts.is_empty() {
-        let n = pts.len();
         let mut attrs = vec![
             (
                 Semantic::Positions,
-                b.vec3(ViewData::Vec3(pts.positions()), pts.positions()),
+                b.positions(ViewData::Vec3(pts.positions())),
             ),
-            (
-                Semantic::Colors(0),
-                b.accessor(
-                    ViewData::Rgba(pts.rgb()),
-                    n,
-                    ComponentType::U8,
-                    Type::Vec4,
-                    true,
-                    None,
-                    Target::ArrayBuffer,
-                    None,
-                ),
-            ),
+            (Semantic::Colors(0), b.attribute(ViewData::Rgba(pts.rgb()))),
             (
                 extra("MATERIAL"),
-                b.accessor(
-                    ViewData::U16Padded(pts.material()),
-                    n,
-                    ComponentType::U16,
-                    Type::Scalar,
-                    false,
-                    Some(4),
-                    Target::ArrayBuffer,
-                    None,
-                ),
+                b.attribute(ViewData::U16Padded(pts.material())),
             ),
-            (extra("CONFIDENCE"), b.scalar_f32(pts.confidence())),
-            (extra("INTENSITY"), b.scalar_f32(pts.intensity())),
-            (extra("INCIDENCE"), b.scalar_f32(pts.incidence())),
+            (
+                extra("CONFIDENCE"),
+                b.attribute(ViewData::F32(pts.confidence())),
+            ),
+            (
+                extra("INTENSITY"),
+                b.attribute(ViewData::F32(pts.intensity())),
+            ),
+            (
+                extra("INCIDENCE"),
+                b.attribute(ViewData::F32(pts.incidence())),
+            ),
             (
                 extra("SENSOR"),
-                b.accessor(
-                    ViewData::U8Padded(pts.sensor()),
-                    n,
-                    ComponentType::U8,
-                    Type::Scalar,
-                    false,
-                    Some(4),
-                    Target::ArrayBuffer,
-                    None,
-                ),
+                b.attribute(ViewData::U8Padded(pts.sensor())),
             ),
         ];
         if let Some(normals) = pts.normals() {
-            attrs.push((
-                Semantic::Normals,
-                b.accessor(
-                    ViewData::Vec3(normals),
-                    n,
-                    ComponentType::F32,
-                    Type::Vec3,
-                    false,
-                    None,
-                    Target::ArrayBuffer,
-                    None,
-                ),
-            ));
+            attrs.push((Semantic::Normals, b.attribute(ViewData::Vec3(normals))));
         }
         children.push(b.mesh_node("points", primitive(Mode::Points, attrs, None)));
     }
     if let Some(mesh) = map.mesh.as_ref().filter(|m| !m.triangles.is_empty()) {
-        let n = mesh.vertices.len();
+        let colours = ViewData::MaterialRgba(&mesh.material, &map.meta.materials);
         let attrs = vec![
             (
                 Semantic::Positions,
-                b.vec3(ViewData::Vec3(&mesh.vertices), &mesh.vertices),
+                b.positions(ViewData::Vec3(&mesh.vertices)),
             ),
-            (
-                Semantic::Colors(0),
-                b.accessor(
-                    ViewData::MaterialRgba(&mesh.material, &map.meta.materials),
-                    n,
-                    ComponentType::U8,
-                    Type::Vec4,
-                    true,
-                    None,
-                    Target::ArrayBuffer,
-                    None,
-                ),
-            ),
+            (Semantic::Colors(0), b.attribute(colours)),
             (
                 extra("MATERIAL"),
-                b.accessor(
-                    ViewData::U16Padded(&mesh.material),
-                    n,
-                    ComponentType::U16,
-                    Type::Scalar,
-                    false,
-                    Some(4),
-                    Target::ArrayBuffer,
-                    None,
-                ),
+                b.attribute(ViewData::U16Padded(&mesh.material)),
             ),
         ];
-        let indices = b.accessor(
-            ViewData::Indices(&mesh.triangles),
-            mesh.triangles.len() * 3,
-            ComponentType::U32,
-            Type::Scalar,
-            false,
-            None,
-            Target::ElementArrayBuffer,
-            None,
-        );
+        let indices = b.attribute(ViewData::Indices(&mesh.triangles));
         children.push(b.mesh_node("mesh", primitive(Mode::Triangles, attrs, Some(indices))));
     }
     for (name, traj) in map.meta.trajectories.iter().filter(|(_, t)| t.len() >= 2) {
@@ -385,7 +344,7 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
             .iter()
             .map(|s| s.pose.translation.vector.map(|v| v as f32).into())
             .collect();
-        let acc = b.vec3(ViewData::Owned(line.clone()), &line);
+        let acc = b.positions(ViewData::Owned(line));
         children.push(b.mesh_node(
             &format!("trajectory/{name}"),
             primitive(Mode::LineStrip, vec![(Semantic::Positions, acc)], None),

@@ -6,22 +6,8 @@ use crate::{IoError, Result};
 use foxglove::Decode;
 use foxglove::schemas::{PointCloud, SceneUpdate};
 use fusemap_core::labelled_map::MapMetadata;
-use fusemap_core::{LabelledMap, MapPoints, Mesh};
+use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh};
 use std::path::Path;
-
-/// Columns of the map schema decoded from `foxglove.PointCloud` messages.
-#[derive(Default)]
-struct Columns {
-    positions: Vec<[f32; 3]>,
-    rgb: Vec<[u8; 3]>,
-    material: Vec<u16>,
-    sensor: Vec<u8>,
-    confidence: Vec<f32>,
-    intensity: Vec<f32>,
-    incidence: Vec<f32>,
-    normals: Vec<[f32; 3]>,
-    has_normals: Option<bool>,
-}
 
 /// Offset of a named field of a given numeric type, if present.
 fn field(
@@ -44,61 +30,57 @@ fn field(
     }
 }
 
-impl Columns {
-    /// Appends the points of one message; fields are looked up by name, so clouds from other
-    /// writers with the same field names read too.
-    fn push(&mut self, msg: &PointCloud) -> std::result::Result<(), String> {
-        let stride = msg.point_stride as usize;
-        if stride == 0 || !msg.data.len().is_multiple_of(stride) {
-            return Err(format!(
-                "{} data bytes are not a whole number of {stride}-byte points",
-                msg.data.len()
-            ));
-        }
-        let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
-        let need = |name: &str| {
-            field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"))
-        };
-        let (x, y, z) = (need("x")?, need("y")?, need("z")?);
-        let rgb = [
-            field(msg, "red", 1, 1, stride)?,
-            field(msg, "green", 1, 1, stride)?,
-            field(msg, "blue", 1, 1, stride)?,
-        ];
-        let material = field(msg, "material", 3, 2, stride)?;
-        let sensor = field(msg, "sensor", 1, 1, stride)?;
-        let confidence = field(msg, "confidence", 7, 4, stride)?;
-        let intensity = field(msg, "intensity", 7, 4, stride)?;
-        let incidence = field(msg, "incidence", 7, 4, stride)?;
-        let normal = [
-            field(msg, "normal_x", 7, 4, stride)?,
-            field(msg, "normal_y", 7, 4, stride)?,
-            field(msg, "normal_z", 7, 4, stride)?,
-        ];
-        let has_normals = normal.iter().all(Option::is_some);
-        if *self.has_normals.get_or_insert(has_normals) != has_normals {
-            return Err("point messages disagree on whether points carry normals".into());
-        }
-        for p in msg.data.chunks_exact(stride) {
-            self.positions
-                .push([f32_at(p, x), f32_at(p, y), f32_at(p, z)]);
-            self.rgb.push(rgb.map(|o| o.map_or(128, |o| p[o])));
-            self.material
-                .push(material.map_or(0, |o| u16::from_le_bytes([p[o], p[o + 1]])));
-            self.sensor.push(sensor.map_or(0, |o| p[o]));
-            self.confidence
-                .push(confidence.map_or(0.0, |o| f32_at(p, o)));
-            self.intensity
-                .push(intensity.map_or(f32::NAN, |o| f32_at(p, o)));
-            self.incidence
-                .push(incidence.map_or(f32::NAN, |o| f32_at(p, o)));
-            if has_normals {
-                self.normals
-                    .push(normal.map(|o| o.map_or(0.0, |o| f32_at(p, o))));
-            }
-        }
-        Ok(())
+/// Appends the points of one message; fields are looked up by name, so clouds from other
+/// writers with the same field names read too. Missing fields take [`MapPoint::default`]'s
+/// values; every point is checked as it is added.
+fn push_points(points: &mut MapPoints, msg: &PointCloud) -> std::result::Result<(), String> {
+    let stride = msg.point_stride as usize;
+    if stride == 0 || !msg.data.len().is_multiple_of(stride) {
+        return Err(format!(
+            "{} data bytes are not a whole number of {stride}-byte points",
+            msg.data.len()
+        ));
     }
+    let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+    let need =
+        |name: &str| field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"));
+    let xyz = [need("x")?, need("y")?, need("z")?];
+    let rgb = [
+        field(msg, "red", 1, 1, stride)?,
+        field(msg, "green", 1, 1, stride)?,
+        field(msg, "blue", 1, 1, stride)?,
+    ];
+    let material = field(msg, "material", 3, 2, stride)?;
+    let sensor = field(msg, "sensor", 1, 1, stride)?;
+    let confidence = field(msg, "confidence", 7, 4, stride)?;
+    let intensity = field(msg, "intensity", 7, 4, stride)?;
+    let incidence = field(msg, "incidence", 7, 4, stride)?;
+    let normal = [
+        field(msg, "normal_x", 7, 4, stride)?,
+        field(msg, "normal_y", 7, 4, stride)?,
+        field(msg, "normal_z", 7, 4, stride)?,
+    ];
+    let normal = normal
+        .iter()
+        .all(Option::is_some)
+        .then(|| normal.map(|o| o.unwrap_or(0)));
+    let d = MapPoint::default();
+    points.reserve(msg.data.len() / stride);
+    for p in msg.data.chunks_exact(stride) {
+        points
+            .push(MapPoint {
+                position: xyz.map(|o| f32_at(p, o)),
+                rgb: [0, 1, 2].map(|k| rgb[k].map_or(d.rgb[k], |o| p[o])),
+                material: material.map_or(d.material, |o| u16::from_le_bytes([p[o], p[o + 1]])),
+                confidence: confidence.map_or(d.confidence, |o| f32_at(p, o)),
+                intensity: intensity.map_or(d.intensity, |o| f32_at(p, o)),
+                incidence: incidence.map_or(d.incidence, |o| f32_at(p, o)),
+                sensor: sensor.map_or(d.sensor, |o| p[o]),
+                normal: normal.map(|n| n.map(|o| f32_at(p, o))),
+            })
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// Appends one `SceneUpdate`'s triangle lists to the mesh; each entity's material comes from its
@@ -168,14 +150,15 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         .get("meta")
         .ok_or_else(|| bad("'fusemap' metadata has no 'meta' key".into()))
         .and_then(|m| serde_json::from_str(m).map_err(|e| bad(format!("fusemap metadata: {e}"))))?;
-    let mut cols = Columns::default();
+    let source = path.display().to_string();
+    let mut points = MapPoints::default();
     let mut mesh = Mesh::default();
     super::records::for_each_message(&data, path, |topic, sequence, payload| {
         let at = |e: String| bad(format!("{topic} message {sequence}: {e}"));
         match topic {
             TOPIC_POINTS => {
                 let cloud = PointCloud::decode(payload).map_err(|e| at(e.to_string()))?;
-                cols.push(&cloud).map_err(at)
+                push_points(&mut points, &cloud).map_err(at)
             }
             TOPIC_MESH => {
                 let update = SceneUpdate::decode(payload).map_err(|e| at(e.to_string()))?;
@@ -184,19 +167,6 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
             _ => Ok(()),
         }
     })?;
-    let source = path.display().to_string();
-    let points = MapPoints::from_columns(
-        cols.positions,
-        cols.rgb,
-        cols.material,
-        cols.confidence,
-        cols.intensity,
-        cols.incidence,
-        cols.sensor,
-        cols.has_normals.unwrap_or(false).then_some(cols.normals),
-        &source,
-    )
-    .map_err(|e| IoError::content(path, e))?;
     let map = LabelledMap {
         points,
         mesh: (!mesh.triangles.is_empty()).then_some(mesh),
