@@ -22,10 +22,37 @@ struct Edge {
 
 /// A forest of named frames. Each frame has at most one parent; [`FrameTree::lookup`] composes
 /// transforms through the nearest common ancestor, so any two connected frames can be related.
+///
+/// Deserialisation rebuilds the tree edge by edge through [`FrameTree::add`], so a file cannot
+/// smuggle in a cycle or a broken pose.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "BTreeMap<String, Option<Edge>>",
+    into = "BTreeMap<String, Option<Edge>>"
+)]
 pub struct FrameTree {
     /// Every known frame; roots map to `None`.
     frames: BTreeMap<String, Option<Edge>>,
+}
+
+impl TryFrom<BTreeMap<String, Option<Edge>>> for FrameTree {
+    type Error = CoreError;
+    fn try_from(frames: BTreeMap<String, Option<Edge>>) -> Result<Self> {
+        let mut tree = FrameTree::new();
+        for (name, edge) in frames {
+            match edge {
+                None => tree.add_root(&name),
+                Some(e) => tree.add(&e.parent, &name, e.transform)?,
+            }
+        }
+        Ok(tree)
+    }
+}
+
+impl From<FrameTree> for BTreeMap<String, Option<Edge>> {
+    fn from(tree: FrameTree) -> Self {
+        tree.frames
+    }
 }
 
 impl FrameTree {
@@ -223,6 +250,21 @@ mod tests {
         assert!(t.add_static("x", "x", Pose::identity()).is_err());
         t.add_root("elsewhere");
         assert!(t.lookup("map", "elsewhere").is_err());
+    }
+
+    #[test]
+    fn deserialisation_refuses_cycles() {
+        let text = serde_json::to_string(&tree()).unwrap();
+        let back: FrameTree = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, tree());
+        let identity = r#"{"static": {"translation": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1]}}"#;
+        let cycle = format!(
+            r#"{{"a": {{"parent": "b", "transform": {identity}}}, "b": {{"parent": "a", "transform": {identity}}}}}"#
+        );
+        let err = serde_json::from_str::<FrameTree>(&cycle)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("cycle"), "{err}");
     }
 
     #[test]

@@ -107,6 +107,9 @@ pub fn write_pcd(path: &Path, view: &CloudView<'_>, encoding: PcdEncoding) -> Re
     })
 }
 
+/// Most values one point may declare (PCL's largest descriptors have a few hundred).
+const MAX_VALUES_PER_POINT: usize = 65_536;
+
 struct Field {
     name: String,
     scalar: Scalar,
@@ -217,7 +220,30 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
         Err(IoError::format(path, format!("no '{name}' field")))
     };
     let xyz = [axis("x")?, axis("y")?, axis("z")?];
+    let values: usize = fields.iter().map(|f| f.count).sum();
+    if values > MAX_VALUES_PER_POINT || fields.iter().any(|f| f.count == 0) {
+        return Err(IoError::format(
+            path,
+            format!(
+                "COUNT gives {values} values per point (1 to {MAX_VALUES_PER_POINT} per field list, none 0)"
+            ),
+        ));
+    }
     let stride: usize = fields.iter().map(|f| f.scalar.size() * f.count).sum();
+    // Every value takes at least one byte of the body in any encoding (LZF expands at most
+    // ~90-fold), so more points than that are a lie of the header; check before allocating.
+    let body = data.len() - pos;
+    if n.checked_mul(values)
+        .is_none_or(|v| v > body.saturating_mul(100))
+    {
+        return Err(IoError::at(
+            path,
+            pos as u64,
+            format!(
+                "{n} points of {values} values declared, the {body}-byte body cannot hold them"
+            ),
+        ));
+    }
     let mut builders: Vec<Vec<ColumnBuilder>> = fields
         .iter()
         .enumerate()
@@ -226,12 +252,12 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                 Vec::new()
             } else {
                 (0..f.count)
-                    .map(|_| ColumnBuilder::new(f.scalar, n.min(data.len())))
+                    .map(|_| ColumnBuilder::new(f.scalar, n))
                     .collect()
             }
         })
         .collect();
-    let mut positions = Vec::with_capacity(n.min(data.len()));
+    let mut positions = Vec::with_capacity(n);
     match encoding.as_str() {
         "binary" => {
             let r = ByteReader::at(data, pos, path);
@@ -541,6 +567,13 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("after 1 of 2"), "{e}");
+        let huge_count = b"FIELDS x y z d\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 4000000000\nPOINTS 0\nDATA binary\n";
+        let e = parse_pcd(huge_count, p).unwrap_err().to_string();
+        assert!(e.contains("values per point"), "{e}");
+        let ascii_lie =
+            b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 900000000\nDATA ascii\n1 2 3\n";
+        let e = parse_pcd(ascii_lie, p).unwrap_err().to_string();
+        assert!(e.contains("cannot hold them"), "{e}");
         assert!(parse_pcd(b"\x00\x01garbage", p).is_err());
     }
 }
