@@ -147,6 +147,32 @@ mod tests {
     }
 
     #[test]
+    fn damaged_files_give_errors_or_valid_maps_never_panics() {
+        let dir = tempfile::tempdir().unwrap();
+        let map = test_map(120);
+        for ext in ["glb", "mcap", "ply", "pcd"] {
+            let good_path = dir.path().join(format!("good.{ext}"));
+            write_map(&good_path, &map, None).unwrap();
+            let good = std::fs::read(&good_path).unwrap();
+            let bad = dir.path().join(format!("bad.{ext}"));
+            let step = (good.len() / 97).max(1);
+            for at in (0..good.len()).step_by(step) {
+                for damaged in [good[..at].to_vec(), {
+                    let mut v = good.clone();
+                    v[at] ^= 0xa5;
+                    v
+                }] {
+                    std::fs::write(&bad, damaged).unwrap();
+                    match read_map(&bad) {
+                        Ok(m) => m.validate("damaged").unwrap(),
+                        Err(e) => assert!(e.to_string().contains("bad."), "{e}"),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn clouds_get_placeholder_tables_and_unknown_extensions_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("m.ply");
