@@ -133,6 +133,18 @@ impl Doc<'_> {
             .map(|(_, a)| *a)
     }
 
+    /// The components of a required attribute of primitive `p` (see [`Doc::read`]).
+    fn attr<T: Component>(
+        &self,
+        p: &json::mesh::Primitive,
+        semantic: Semantic,
+        width: usize,
+        what: &str,
+    ) -> Result<Vec<T>> {
+        let index = self.required(p, &semantic, what)?;
+        self.read(index, width, &format!("{what} {semantic:?}"))
+    }
+
     fn required(
         &self,
         p: &json::mesh::Primitive,
@@ -205,39 +217,14 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
     let points = match doc.mesh("points") {
         None => MapPoints::default(),
         Some(p) => {
-            let positions = vec3(doc.read::<f32>(
-                doc.required(p, &Semantic::Positions, "points")?,
-                3,
-                "POSITION",
-            )?);
-            let rgba: Vec<u8> = doc.read(
-                doc.required(p, &Semantic::Colors(0), "points")?,
-                4,
-                "COLOR_0",
-            )?;
+            let positions = vec3(doc.attr(p, Semantic::Positions, 3, "points")?);
+            let rgba: Vec<u8> = doc.attr(p, Semantic::Colors(0), 4, "points")?;
             let extra = |name: &str| Semantic::Extras(name.to_owned());
-            let material: Vec<u16> = doc.read(
-                doc.required(p, &extra("MATERIAL"), "points")?,
-                1,
-                "_MATERIAL",
-            )?;
-            let confidence: Vec<f32> = doc.read(
-                doc.required(p, &extra("CONFIDENCE"), "points")?,
-                1,
-                "_CONFIDENCE",
-            )?;
-            let intensity: Vec<f32> = doc.read(
-                doc.required(p, &extra("INTENSITY"), "points")?,
-                1,
-                "_INTENSITY",
-            )?;
-            let incidence: Vec<f32> = doc.read(
-                doc.required(p, &extra("INCIDENCE"), "points")?,
-                1,
-                "_INCIDENCE",
-            )?;
-            let sensor: Vec<u8> =
-                doc.read(doc.required(p, &extra("SENSOR"), "points")?, 1, "_SENSOR")?;
+            let material: Vec<u16> = doc.attr(p, extra("MATERIAL"), 1, "points")?;
+            let confidence: Vec<f32> = doc.attr(p, extra("CONFIDENCE"), 1, "points")?;
+            let intensity: Vec<f32> = doc.attr(p, extra("INTENSITY"), 1, "points")?;
+            let incidence: Vec<f32> = doc.attr(p, extra("INCIDENCE"), 1, "points")?;
+            let sensor: Vec<u8> = doc.attr(p, extra("SENSOR"), 1, "points")?;
             let normals = match doc.attribute(p, &Semantic::Normals) {
                 Some(a) => Some(vec3(doc.read::<f32>(a, 3, "NORMAL")?)),
                 None => None,
@@ -259,16 +246,8 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
     let mesh = match doc.mesh("mesh") {
         None => None,
         Some(p) => {
-            let vertices = vec3(doc.read::<f32>(
-                doc.required(p, &Semantic::Positions, "mesh")?,
-                3,
-                "mesh POSITION",
-            )?);
-            let material: Vec<u16> = doc.read(
-                doc.required(p, &Semantic::Extras("MATERIAL".into()), "mesh")?,
-                1,
-                "mesh _MATERIAL",
-            )?;
+            let vertices = vec3(doc.attr(p, Semantic::Positions, 3, "mesh")?);
+            let material: Vec<u16> = doc.attr(p, Semantic::Extras("MATERIAL".into()), 1, "mesh")?;
             let idx = p
                 .indices
                 .ok_or_else(|| IoError::format(path, "mesh has no indices"))?;
