@@ -6,14 +6,17 @@
 
 pub mod atomic;
 mod bytes_reader;
+pub mod camera_yaml;
 pub mod cloud_view;
 pub mod error;
 pub mod format;
 pub mod glb;
 pub mod inspect;
+pub mod labelme;
 pub mod mcap_file;
 pub mod pcd;
 pub mod ply;
+pub mod png;
 mod scalar;
 #[cfg(test)]
 pub(crate) mod test_map;
