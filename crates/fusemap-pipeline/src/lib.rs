@@ -5,7 +5,6 @@
 
 pub mod demo;
 pub mod error;
-pub mod radar_reflectance;
 pub mod sample_room;
 
 pub use error::{PipelineError, Result};

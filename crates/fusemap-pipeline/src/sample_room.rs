@@ -12,14 +12,14 @@
 //!   colour noise, and carry the surface normal and the label's confidence.
 //! - Incidence is the angle between the normal and the ray to the sensors at the room centre.
 //!   Radar intensity follows `I = R0(material) cos^2(theta) / r^2` with `R0` the normal-incidence
-//!   power reflectance at 77 GHz from ITU-R P.2040 ([`crate::radar_reflectance`]) and 10 %
+//!   power reflectance at 77 GHz from ITU-R P.2040 ([`fusemap_sim::radar_material`]) and 10 %
 //!   multiplicative speckle; points past 65 degrees of incidence get no return (NaN).
 
-use crate::radar_reflectance::P2040;
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{
     LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, Result, ScatteringCurve, Trajectory,
 };
+use fusemap_sim::radar_material::P2040;
 use nalgebra::{Point3, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};

@@ -49,6 +49,19 @@ impl P2040 {
         d: 0.9262,
     };
 
+    /// The entry called `name` (`concrete`, `glass`, `wood`, `metal`, `plasterboard`, `marble`).
+    pub fn named(name: &str) -> Option<P2040> {
+        Some(match name {
+            "concrete" => P2040::CONCRETE,
+            "glass" => P2040::GLASS,
+            "wood" => P2040::WOOD,
+            "metal" => P2040::METAL,
+            "plasterboard" => P2040::PLASTERBOARD,
+            "marble" => P2040::MARBLE,
+            _ => return None,
+        })
+    }
+
     /// Complex relative permittivity `eps = eps' - j eps''` with `eps'' = 17.98 sigma / f`.
     pub fn permittivity(&self, f_ghz: f64) -> Complex64 {
         let real = self.a * f_ghz.powf(self.b);

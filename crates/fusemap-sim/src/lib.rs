@@ -1,0 +1,11 @@
+//! fusemap-sim: physically based scene and sensor simulators that write datasets in the real
+//! file formats of the sensors, with ground truth, so every plug-in can be tested against truth
+//! and the same loaders read simulated and real recordings.
+
+pub mod error;
+pub mod radar_material;
+pub mod scene;
+pub mod spectra;
+
+pub use error::{Result, SimError};
+pub use scene::Scene;

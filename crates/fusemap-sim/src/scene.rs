@@ -1,0 +1,583 @@
+//! Scene files: the TOML description of a room, its objects, its materials, the sensor head and
+//! where it records. [`Scene::load`] parses and checks it; every error names the file and item.
+//!
+//! Frames: the map is Z up. A station places the *platform* in the map; the sensor head sits on a
+//! turntable that turns about the platform's z axis; each sensor has a mount pose on the head.
+//! Sensor mount poses are given in the body convention (x forward, z up); cameras are turned into
+//! OpenCV optical frames (z forward, x right, y down) internally and in every written file.
+
+use crate::error::{Result, SimError};
+use crate::spectra::SpectralLibrary;
+use fusemap_core::Pose;
+use nalgebra::{Point3, Rotation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// A pose as written in scene files: translation in metres, roll-pitch-yaw in degrees
+/// (applied as `Rz(yaw) Ry(pitch) Rx(roll)`).
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoseDef {
+    pub translation: [f64; 3],
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+}
+
+impl PoseDef {
+    /// The pose.
+    pub fn pose(&self) -> Pose {
+        let [r, p, y] = self.rpy_deg.map(f64::to_radians);
+        Pose::from_parts(
+            Vector3::from(self.translation).into(),
+            UnitQuaternion::from_euler_angles(r, p, y),
+        )
+    }
+}
+
+/// One material of the scene.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDef {
+    /// Label id in the map and the masks (1..); 0 is reserved for unknown.
+    pub id: u16,
+    pub name: String,
+    /// Spectral class: a class of the bundled spectra (`concrete`, `paint`, `wood`, `metal`,
+    /// `ceramic_tile`), `glass` (Fresnel, n = 1.52) or `white` (a 99 % diffuse reference).
+    pub class: String,
+    /// Display colour.
+    pub colour: [u8; 3],
+    /// Linear RGB albedo for the RGB camera.
+    pub albedo: [f64; 3],
+    /// ITU-R P.2040 entry for the radar (`concrete`, `glass`, `wood`, `metal`, `plasterboard`,
+    /// `marble`); defaults follow the class.
+    #[serde(default)]
+    pub radar: Option<String>,
+    /// RMS surface roughness, mm (used by the radar model).
+    #[serde(default)]
+    pub roughness_mm: f64,
+}
+
+/// A rectangle of another material on a wall.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RegionDef {
+    /// `x-` (the wall at x = 0), `x+`, `y-` or `y+`.
+    pub wall: String,
+    pub material: String,
+    /// Along the wall from its corner nearest the origin, metres.
+    pub u: [f64; 2],
+    /// Height above the floor, metres.
+    pub v: [f64; 2],
+}
+
+/// The room: an axis-aligned box from the origin to `size`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RoomDef {
+    pub size: [f64; 3],
+    pub floor: String,
+    pub ceiling: String,
+    pub walls: String,
+    #[serde(default)]
+    pub regions: Vec<RegionDef>,
+}
+
+/// An axis-aligned box (furniture).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxDef {
+    pub material: String,
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// An upright cylinder standing on `base`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDef {
+    pub material: String,
+    pub base: [f64; 3],
+    pub radius: f64,
+    pub height: f64,
+}
+
+/// A trihedral corner reflector: three mutually perpendicular triangular plates of edge length
+/// `edge` meeting at `apex`, opening towards `facing`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReflectorDef {
+    pub material: String,
+    pub apex: [f64; 3],
+    pub edge: f64,
+    pub facing: [f64; 3],
+}
+
+/// A planar chessboard: `squares` (columns, rows) squares of side `square`, its first corner at
+/// `pose`'s origin, lying in the pose's x-y plane.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ChessboardDef {
+    pub squares: [u32; 2],
+    pub square: f64,
+    pub pose: PoseDef,
+}
+
+/// A point light with an ambient term (fractions of the full white level).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LightDef {
+    pub position: [f64; 3],
+    #[serde(default = "default_ambient")]
+    pub ambient: f64,
+}
+
+fn default_ambient() -> f64 {
+    0.25
+}
+
+/// LiDAR settings (Livox Mid-70 class by default).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LidarDef {
+    pub mount: PoseDef,
+    #[serde(default = "d_fov")]
+    pub fov_deg: f64,
+    #[serde(default = "d_rate")]
+    pub points_per_second: f64,
+    #[serde(default = "d_scan")]
+    pub scan_seconds: f64,
+    #[serde(default = "d_noise")]
+    pub range_noise_m: f64,
+    #[serde(default = "d_range")]
+    pub max_range_m: f64,
+}
+
+fn d_fov() -> f64 {
+    70.4
+}
+fn d_rate() -> f64 {
+    100_000.0
+}
+fn d_scan() -> f64 {
+    0.5
+}
+fn d_noise() -> f64 {
+    0.02
+}
+fn d_range() -> f64 {
+    90.0
+}
+
+/// A pinhole camera with Brown-Conrady distortion (RGB or multispectral).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDef {
+    pub mount: PoseDef,
+    pub width: u32,
+    pub height: u32,
+    pub fx: f64,
+    pub fy: f64,
+    pub cx: f64,
+    pub cy: f64,
+    #[serde(default)]
+    pub distortion: [f64; 5],
+    /// Gaussian read noise, digital numbers.
+    #[serde(default = "d_cam_noise")]
+    pub noise_dn: f64,
+}
+
+fn d_cam_noise() -> f64 {
+    2.0
+}
+
+/// The multispectral snapshot camera: a camera plus its filter array settings.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MultispectralDef {
+    pub camera: CameraDef,
+    /// Full width at half maximum of every band, nm.
+    #[serde(default = "d_fwhm")]
+    pub fwhm_nm: f64,
+    /// Electrons for a 99 % white at normal incidence under the reference exposure.
+    #[serde(default = "d_full")]
+    pub white_electrons: f64,
+    /// Read noise, electrons.
+    #[serde(default = "d_read")]
+    pub read_noise_e: f64,
+    /// Dark level, digital numbers.
+    #[serde(default = "d_dark")]
+    pub dark_dn: f64,
+}
+
+fn d_fwhm() -> f64 {
+    15.0
+}
+fn d_full() -> f64 {
+    40_000.0
+}
+fn d_read() -> f64 {
+    6.0
+}
+fn d_dark() -> f64 {
+    1_000.0
+}
+
+/// A place the platform stops at, and what is recorded there.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StationDef {
+    pub platform: PoseDef,
+    #[serde(default)]
+    pub turntable_deg: f64,
+    #[serde(default)]
+    pub lidar: bool,
+    #[serde(default)]
+    pub camera: bool,
+    #[serde(default)]
+    pub multispectral: bool,
+    /// Colour temperature of the illuminant for multispectral captures, kelvin.
+    #[serde(default = "d_illum")]
+    pub illuminant_k: f64,
+}
+
+fn d_illum() -> f64 {
+    3_000.0
+}
+
+/// Seed 000's workbench calibration set (see [`crate::workbench`]).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WorkbenchDef {
+    /// Table size (x, y), metres.
+    pub table: [f64; 2],
+    /// Grid of target positions (columns, rows); positions beyond `targets` are dropped.
+    pub grid: [u32; 2],
+    pub targets: u32,
+    pub cylinder_radius: f64,
+    pub cylinder_height: f64,
+    pub marker_noise_m: f64,
+    pub radar_noise_m: f64,
+    /// The radar at table level, looking across the table: `T_table_radar`.
+    pub radar: PoseDef,
+    /// The overhead camera: `T_table_camera` (body convention, looking down = pitch 90).
+    pub camera: PoseDef,
+}
+
+/// A scene file.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub name: String,
+    #[serde(default)]
+    pub seed: u64,
+    pub materials: Vec<MaterialDef>,
+    pub room: Option<RoomDef>,
+    #[serde(default)]
+    pub boxes: Vec<BoxDef>,
+    #[serde(default)]
+    pub cylinders: Vec<CylinderDef>,
+    #[serde(default)]
+    pub corner_reflectors: Vec<ReflectorDef>,
+    #[serde(default)]
+    pub chessboards: Vec<ChessboardDef>,
+    pub light: Option<LightDef>,
+    pub lidar: Option<LidarDef>,
+    pub camera: Option<CameraDef>,
+    pub multispectral: Option<MultispectralDef>,
+    #[serde(default)]
+    pub stations: Vec<StationDef>,
+    pub workbench: Option<WorkbenchDef>,
+    /// Standard deviation of the perturbation of the initial extrinsic guesses written to the
+    /// manifest (as a hand measurement would be): metres and degrees.
+    #[serde(default = "d_guess")]
+    pub guess_sigma: [f64; 2],
+}
+
+fn d_guess() -> [f64; 2] {
+    [0.02, 2.0]
+}
+
+/// `R_body_optical`: optical z = body x, optical x = -body y, optical y = -body z.
+pub fn body_to_optical() -> Pose {
+    let r = Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(
+        0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0,
+    ));
+    Pose::from_parts(
+        nalgebra::Translation3::identity(),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
+}
+
+impl StationDef {
+    /// `T_map_head`: the platform pose turned by the turntable.
+    pub fn head(&self) -> Pose {
+        self.platform.pose() * Pose::rotation(Vector3::z() * self.turntable_deg.to_radians())
+    }
+}
+
+impl Scene {
+    /// Reads and checks a scene file.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|error| SimError::Os {
+            path: path.to_owned(),
+            error,
+        })?;
+        Scene::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks scene text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Scene> {
+        let scene: Scene =
+            toml::from_str(text).map_err(|e| SimError::scene(file, e.to_string()))?;
+        scene.check(file)?;
+        Ok(scene)
+    }
+
+    /// The material called `name`.
+    pub fn material(&self, name: &str) -> Option<&MaterialDef> {
+        self.materials.iter().find(|m| m.name == name)
+    }
+
+    fn check(&self, file: &str) -> Result<()> {
+        let bad = |p: String| Err(SimError::scene(file, p));
+        let lib = SpectralLibrary::bundled();
+        let mut ids = BTreeSet::new();
+        let mut names = BTreeSet::new();
+        for m in &self.materials {
+            if m.id == 0 || !ids.insert(m.id) {
+                return bad(format!(
+                    "material '{}': id {} is 0 or used twice",
+                    m.name, m.id
+                ));
+            }
+            if !names.insert(m.name.as_str()) {
+                return bad(format!("material name '{}' is used twice", m.name));
+            }
+            if lib.samples(&m.class).is_none() && m.class != "glass" && m.class != "white" {
+                return bad(format!(
+                    "material '{}': unknown spectral class '{}'",
+                    m.name, m.class
+                ));
+            }
+            if m.albedo.iter().any(|a| !(0.0..=1.0).contains(a)) || m.roughness_mm < 0.0 {
+                return bad(format!(
+                    "material '{}': albedo must be in [0, 1] and roughness >= 0",
+                    m.name
+                ));
+            }
+            if let Some(r) = &m.radar
+                && crate::radar_material::P2040::named(r).is_none()
+            {
+                return bad(format!(
+                    "material '{}': unknown ITU-R P.2040 entry '{r}'",
+                    m.name
+                ));
+            }
+        }
+        let known = |name: &str, what: &str| {
+            if self.material(name).is_some() {
+                Ok(())
+            } else {
+                Err(SimError::scene(
+                    file,
+                    format!("{what}: unknown material '{name}'"),
+                ))
+            }
+        };
+        let positive = |v: &[f64], what: &str| {
+            if v.iter().all(|x| x.is_finite() && *x > 0.0) {
+                Ok(())
+            } else {
+                Err(SimError::scene(
+                    file,
+                    format!("{what}: sizes must be positive, got {v:?}"),
+                ))
+            }
+        };
+        if let Some(room) = &self.room {
+            positive(&room.size, "room")?;
+            for m in [&room.floor, &room.ceiling, &room.walls] {
+                known(m, "room")?;
+            }
+            for (i, r) in room.regions.iter().enumerate() {
+                known(&r.material, &format!("region {i}"))?;
+                let length = match r.wall.as_str() {
+                    "x-" | "x+" => room.size[1],
+                    "y-" | "y+" => room.size[0],
+                    w => return bad(format!("region {i}: wall '{w}' is not x-, x+, y- or y+")),
+                };
+                let inside = |a: [f64; 2], max: f64| a[0] >= 0.0 && a[0] < a[1] && a[1] <= max;
+                if !inside(r.u, length) || !inside(r.v, room.size[2]) {
+                    return bad(format!(
+                        "region {i}: u {:?} / v {:?} do not lie on the wall",
+                        r.u, r.v
+                    ));
+                }
+            }
+        }
+        for (i, b) in self.boxes.iter().enumerate() {
+            known(&b.material, &format!("box {i}"))?;
+            let d: Vec<f64> = (0..3).map(|k| b.max[k] - b.min[k]).collect();
+            positive(&d, &format!("box {i}"))?;
+        }
+        for (i, c) in self.cylinders.iter().enumerate() {
+            known(&c.material, &format!("cylinder {i}"))?;
+            positive(&[c.radius, c.height], &format!("cylinder {i}"))?;
+        }
+        for (i, r) in self.corner_reflectors.iter().enumerate() {
+            known(&r.material, &format!("corner reflector {i}"))?;
+            positive(&[r.edge], &format!("corner reflector {i}"))?;
+            if Vector3::from(r.facing).norm() < 1e-9 {
+                return bad(format!("corner reflector {i}: 'facing' is a zero vector"));
+            }
+        }
+        for (i, c) in self.chessboards.iter().enumerate() {
+            positive(&[c.square], &format!("chessboard {i}"))?;
+            if c.squares.iter().any(|&n| n < 2) {
+                return bad(format!("chessboard {i}: needs at least 2 x 2 squares"));
+            }
+        }
+        if let Some(ms) = &self.multispectral
+            && (ms.camera.width % 3 != 0 || ms.camera.height % 3 != 0)
+        {
+            return bad(format!(
+                "multispectral: {} x {} is not a whole number of 3 x 3 filter cells",
+                ms.camera.width, ms.camera.height
+            ));
+        }
+        for (i, s) in self.stations.iter().enumerate() {
+            let sensors = [
+                (s.lidar, self.lidar.as_ref().map(|l| l.mount), "lidar"),
+                (s.camera, self.camera.as_ref().map(|c| c.mount), "camera"),
+                (
+                    s.multispectral,
+                    self.multispectral.as_ref().map(|m| m.camera.mount),
+                    "multispectral",
+                ),
+            ];
+            for (used, mount, name) in sensors {
+                if !used {
+                    continue;
+                }
+                let Some(mount) = mount else {
+                    return bad(format!(
+                        "station {i} records with the {name}, which the scene does not define"
+                    ));
+                };
+                let p = s.head() * Point3::from(mount.translation);
+                self.check_free(&p, file, &format!("station {i}: the {name}"))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses a sensor position outside the room or inside a box ("a camera inside a wall").
+    fn check_free(&self, p: &Point3<f64>, file: &str, what: &str) -> Result<()> {
+        if let Some(room) = &self.room
+            && (0..3).any(|k| p[k] <= 0.0 || p[k] >= room.size[k])
+        {
+            return Err(SimError::scene(
+                file,
+                format!(
+                    "{what} at {:?} is outside the room or inside a wall",
+                    p.coords.as_slice()
+                ),
+            ));
+        }
+        if let Some(b) = self
+            .boxes
+            .iter()
+            .find(|b| (0..3).all(|k| p[k] > b.min[k] && p[k] < b.max[k]))
+        {
+            return Err(SimError::scene(
+                file,
+                format!(
+                    "{what} at {:?} is inside a '{}' box",
+                    p.coords.as_slice(),
+                    b.material
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+name = "t"
+[[materials]]
+id = 1
+name = "cement"
+class = "concrete"
+colour = [150, 150, 150]
+albedo = [0.5, 0.5, 0.5]
+[room]
+size = [4.0, 3.0, 2.5]
+floor = "cement"
+ceiling = "cement"
+walls = "cement"
+[camera]
+mount = { translation = [0.0, 0.0, 0.0] }
+width = 64
+height = 48
+fx = 50.0
+fy = 50.0
+cx = 32.0
+cy = 24.0
+[[stations]]
+platform = { translation = [2.0, 1.5, 1.0] }
+camera = true
+"#;
+
+    #[test]
+    fn a_good_scene_parses() {
+        let s = Scene::parse(BASE, "t.toml").unwrap();
+        assert_eq!(s.stations.len(), 1);
+        // The optical frame looks along body x: optical z maps to body x.
+        let z = body_to_optical() * Vector3::z();
+        assert!((z - Vector3::x()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn bad_scenes_are_refused_with_a_reason() {
+        let cases = [
+            (
+                BASE.replace("walls = \"cement\"", "walls = \"marble\""),
+                "unknown material 'marble'",
+            ),
+            (
+                BASE.replace("class = \"concrete\"", "class = \"unobtainium\""),
+                "unknown spectral class",
+            ),
+            (
+                BASE.replace("size = [4.0, 3.0, 2.5]", "size = [4.0, -3.0, 2.5]"),
+                "sizes must be positive",
+            ),
+            (
+                BASE.replace("[2.0, 1.5, 1.0]", "[2.0, 3.5, 1.0]"),
+                "inside a wall",
+            ),
+            (
+                format!(
+                    "{BASE}\n[[materials]]\nid = 1\nname = \"x\"\nclass = \"wood\"\ncolour = [0, 0, 0]\nalbedo = [0.1, 0.1, 0.1]\n"
+                ),
+                "id 1 is 0 or used twice",
+            ),
+            (
+                format!(
+                    "{BASE}\n[[boxes]]\nmaterial = \"cement\"\nmin = [1.5, 1.0, 0.0]\nmax = [2.5, 2.0, 1.5]\n"
+                ),
+                "inside a 'cement' box",
+            ),
+            (BASE.replace("width = 64", "widht = 64"), "unknown field"),
+        ];
+        for (text, want) in cases {
+            let e = Scene::parse(&text, "t.toml").unwrap_err().to_string();
+            assert!(e.contains("t.toml") && e.contains(want), "{want}: {e}");
+        }
+    }
+}
