@@ -2,7 +2,9 @@
 //! file formats of the sensors, with ground truth, so every plug-in can be tested against truth
 //! and the same loaders read simulated and real recordings.
 
+pub mod bvh;
 pub mod error;
+pub mod geometry;
 pub mod radar_material;
 pub mod scene;
 pub mod spectra;
