@@ -13,6 +13,7 @@ pub mod format;
 pub mod glb;
 pub mod inspect;
 pub mod labelme;
+pub mod manifest;
 pub mod mcap_file;
 pub mod pcd;
 pub mod ply;

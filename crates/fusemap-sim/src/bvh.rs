@@ -15,7 +15,10 @@ struct Aabb {
 
 impl Aabb {
     fn empty() -> Self {
-        Aabb { lo: Point3::from([f64::INFINITY; 3]), hi: Point3::from([f64::NEG_INFINITY; 3]) }
+        Aabb {
+            lo: Point3::from([f64::INFINITY; 3]),
+            hi: Point3::from([f64::NEG_INFINITY; 3]),
+        }
     }
 
     fn grow(&mut self, p: &Point3<f64>) {
@@ -81,7 +84,10 @@ impl Bvh {
             let n = tris.len();
             build(&mut tris, 0, n, &mut nodes);
         }
-        Bvh { triangles: tris, nodes }
+        Bvh {
+            triangles: tris,
+            nodes,
+        }
     }
 
     /// Number of triangles.
@@ -144,22 +150,42 @@ fn build(tris: &mut [Triangle], start: usize, end: usize, nodes: &mut Vec<Node>)
     let mut centroids = Aabb::empty();
     for t in &tris[start..end] {
         t.v.iter().for_each(|p| bounds.grow(p));
-        centroids.grow(&Point3::from((t.v[0].coords + t.v[1].coords + t.v[2].coords) / 3.0));
+        centroids.grow(&Point3::from(
+            (t.v[0].coords + t.v[1].coords + t.v[2].coords) / 3.0,
+        ));
     }
     let index = nodes.len() as u32;
     if end - start <= LEAF {
-        nodes.push(Node::Leaf { bounds, start: start as u32, end: end as u32 });
+        nodes.push(Node::Leaf {
+            bounds,
+            start: start as u32,
+            end: end as u32,
+        });
         return index;
     }
     let extent = centroids.hi - centroids.lo;
-    let axis = if extent.x >= extent.y && extent.x >= extent.z { 0 } else if extent.y >= extent.z { 1 } else { 2 };
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
     let mid = (start + end) / 2;
     let key = |t: &Triangle| t.v[0][axis] + t.v[1][axis] + t.v[2][axis];
     tris[start..end].select_nth_unstable_by(mid - start, |a, b| key(a).total_cmp(&key(b)));
-    nodes.push(Node::Leaf { bounds, start: 0, end: 0 });
+    nodes.push(Node::Leaf {
+        bounds,
+        start: 0,
+        end: 0,
+    });
     let left = build(tris, start, mid, nodes);
     let right = build(tris, mid, end, nodes);
-    nodes[index as usize] = Node::Inner { bounds, left, right };
+    nodes[index as usize] = Node::Inner {
+        bounds,
+        left,
+        right,
+    };
     index
 }
 
@@ -236,7 +262,9 @@ max = [5.0, 2.0, 0.8]
         let up = bvh.cast(&o, &Vector3::z(), 100.0).unwrap();
         assert!((up.t - 2.0).abs() < 1e-9 && up.material == 1);
         // Towards the box top from above.
-        let down = bvh.cast(&Point3::new(4.5, 1.5, 2.0), &-Vector3::z(), 100.0).unwrap();
+        let down = bvh
+            .cast(&Point3::new(4.5, 1.5, 2.0), &-Vector3::z(), 100.0)
+            .unwrap();
         assert!((down.t - 1.2).abs() < 1e-9 && down.material == 2);
         assert!(bvh.cast(&o, &Vector3::z(), 1.5).is_none());
     }
@@ -248,9 +276,17 @@ max = [5.0, 2.0, 0.8]
         for k in 0..500 {
             let a = k as f64 * 0.37;
             let b = (k as f64 * 0.11).sin();
-            let d = Vector3::new(a.cos() * (1.0 - b * b).sqrt(), a.sin() * (1.0 - b * b).sqrt(), b);
+            let d = Vector3::new(
+                a.cos() * (1.0 - b * b).sqrt(),
+                a.sin() * (1.0 - b * b).sqrt(),
+                b,
+            );
             let fast = bvh.cast(&o, &d, 100.0).map(|h| h.t);
-            let slow = bvh.triangles.iter().filter_map(|t| intersect(t, &o, &d)).fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))));
+            let slow = bvh
+                .triangles
+                .iter()
+                .filter_map(|t| intersect(t, &o, &d))
+                .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))));
             assert_eq!(fast, slow, "ray {k}");
         }
     }

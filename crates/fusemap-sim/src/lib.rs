@@ -3,11 +3,16 @@
 //! and the same loaders read simulated and real recordings.
 
 pub mod bvh;
+pub mod camera;
 pub mod error;
 pub mod geometry;
+pub mod lidar;
+pub mod materials;
+pub mod multispectral;
 pub mod radar_material;
 pub mod scene;
 pub mod spectra;
+pub mod workbench;
 
 pub use error::{Result, SimError};
 pub use scene::Scene;

@@ -1,0 +1,178 @@
+//! The RGB camera: a pinhole with Brown-Conrady distortion (OpenCV conventions) that traces one
+//! ray per pixel, shades the surface it meets with a point light (Lambert) and adds sensor noise.
+//! The multispectral camera reuses its rays and shading.
+
+use crate::bvh::{Bvh, Hit};
+use crate::materials::Optics;
+use crate::scene::{CameraDef, LightDef};
+use fusemap_core::Pose;
+use fusemap_core::camera::CameraModel;
+use fusemap_core::image::{Image, PixelData};
+use nalgebra::{Point2, Point3, Vector3};
+use rand::Rng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+
+/// The intrinsics of a camera definition.
+pub fn model(def: &CameraDef) -> CameraModel {
+    CameraModel {
+        width: def.width,
+        height: def.height,
+        fx: def.fx,
+        fy: def.fy,
+        cx: def.cx,
+        cy: def.cy,
+        distortion: def.distortion,
+    }
+}
+
+/// A camera placed in the map: `T_map_camera` with the camera in its optical frame.
+#[derive(Debug, Clone, Copy)]
+pub struct PlacedCamera {
+    pub model: CameraModel,
+    pub t_map_camera: Pose,
+}
+
+impl PlacedCamera {
+    /// The ray through pixel coordinates `(u, v)` (pixel centres at `i + 0.5`): undistorted by
+    /// [`CameraModel::unproject`], then turned into the map.
+    pub fn ray(&self, u: f64, v: f64) -> (Point3<f64>, Vector3<f64>) {
+        let (x, y) = self.model.unproject(&Point2::new(u, v));
+        let d = self.t_map_camera.rotation * Vector3::new(x, y, 1.0).normalize();
+        (self.t_map_camera * Point3::origin(), d)
+    }
+
+    /// The nearest hit through the centre of pixel `(col, row)`.
+    pub fn cast(&self, bvh: &Bvh, col: usize, row: usize) -> Option<Hit> {
+        let (o, d) = self.ray(col as f64 + 0.5, row as f64 + 0.5);
+        bvh.cast(&o, &d, 1e3)
+    }
+}
+
+/// Irradiance factor of a surface point: `ambient + (1 - ambient) max(0, n . l)` with `l` the
+/// unit vector to the light (no shadows, no fall-off).
+pub fn shading(light: &LightDef, hit: &Hit) -> f64 {
+    let l = (Point3::from(light.position) - hit.point).normalize();
+    light.ambient + (1.0 - light.ambient) * hit.normal.dot(&l).max(0.0)
+}
+
+/// sRGB transfer function of a linear value in `[0, 1]`.
+fn srgb(v: f64) -> f64 {
+    if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Renders an 8-bit RGB image: linear radiance `albedo x texture x shading`, sRGB encoded, plus
+/// Gaussian noise of `def.noise_dn`; pixels that see nothing are black. Rows render in parallel,
+/// each with its own random stream derived from `seed`, so the image does not depend on the
+/// thread count.
+pub fn render_rgb(
+    bvh: &Bvh,
+    optics: &Optics,
+    light: &LightDef,
+    cam: &PlacedCamera,
+    noise_dn: f64,
+    seed: u64,
+) -> Image {
+    let (w, h) = (cam.model.width as usize, cam.model.height as usize);
+    let noise = Normal::new(0.0, noise_dn.max(0.0))
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+    let mut data = vec![0u8; w * h * 3];
+    data.par_chunks_mut(w * 3)
+        .enumerate()
+        .for_each(|(row, out)| {
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ ((row as u64) << 20));
+            for col in 0..w {
+                let rgb = cam.cast(bvh, col, row).map_or([0.0; 3], |hit| {
+                    let s = shading(light, &hit);
+                    optics.rgb(hit.object, &hit.point).map(|a| a * s)
+                });
+                for k in 0..3 {
+                    let v = srgb(rgb[k].clamp(0.0, 1.0)) * 255.0 + noise.sample(&mut rng);
+                    out[col * 3 + k] = v.round().clamp(0.0, 255.0) as u8;
+                }
+                // Keep the stream aligned whether or not the pixel saw anything.
+                let _ = rng.r#gen::<u8>();
+            }
+        });
+    Image::new(w, h, 3, PixelData::U8(data))
+        .unwrap_or_else(|_| Image::new(0, 0, 1, PixelData::U8(Vec::new())).expect("empty image"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Geometry;
+    use crate::scene::{Scene, body_to_optical};
+
+    const BOARD: &str = r#"
+name = "board"
+[[materials]]
+id = 1
+name = "paint"
+class = "paint"
+colour = [1, 1, 1]
+albedo = [0.6, 0.6, 0.6]
+[[chessboards]]
+squares = [8, 6]
+square = 0.05
+pose = { translation = [2.0, 0.2, 0.85], rpy_deg = [0.0, -90.0, 0.0] }
+"#;
+
+    #[test]
+    fn a_known_point_lands_on_the_pixel_the_camera_model_predicts() {
+        let scene = Scene::parse(BOARD, "t").unwrap();
+        let g = Geometry::of_scene(&scene);
+        let bvh = Bvh::new(&g);
+        let optics = Optics::new(&scene, &g, 1);
+        let light = LightDef {
+            position: [0.0, 0.0, 2.0],
+            ambient: 0.3,
+        };
+        let model = CameraModel {
+            width: 320,
+            height: 240,
+            fx: 260.0,
+            fy: 258.0,
+            cx: 161.3,
+            cy: 119.1,
+            distortion: [-0.2, 0.05, 0.001, -0.001, 0.0],
+        };
+        // Camera 2 m in front of the board, slightly turned, body x towards the board.
+        let body = Pose::new(Vector3::new(0.0, 0.3, 0.7), Vector3::new(0.02, -0.05, 0.03));
+        let cam = PlacedCamera {
+            model,
+            t_map_camera: body * body_to_optical(),
+        };
+        let img = render_rgb(&bvh, &optics, &light, &cam, 0.0, 9);
+        // Inner corners of the board: the squares around each alternate dark and light.
+        // Pitch -90 deg turns the board x axis onto map +z; its y axis stays map +y.
+        let t_cam_map = cam.t_map_camera.inverse();
+        let mut checked = 0;
+        for i in 1..8 {
+            for j in 1..6 {
+                let corner = Point3::new(2.0, 0.2 + 0.05 * j as f64, 0.85 + 0.05 * i as f64);
+                let Some(uv) = model.project(&(t_cam_map * corner)) else {
+                    continue;
+                };
+                let at = |du: f64, dv: f64| {
+                    img.get((uv.x + du) as usize, (uv.y + dv) as usize, 0)
+                        .unwrap_or(0.0)
+                };
+                let (a, b, c, d) = (at(3.0, 3.0), at(-3.0, -3.0), at(3.0, -3.0), at(-3.0, 3.0));
+                assert!(
+                    (a > 100.0) == (b > 100.0)
+                        && (c > 100.0) == (d > 100.0)
+                        && (a > 100.0) != (c > 100.0),
+                    "corner {i},{j} at {uv}: {a} {b} {c} {d}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 30, "{checked}");
+    }
+}

@@ -1,0 +1,161 @@
+//! A Livox Mid-70 class LiDAR: a circular field of view swept by a non-repetitive rosette (two
+//! counter-rotating Risley prisms), Gaussian range noise, reflectivity from the surface's NIR
+//! reflectance and incidence, and dropouts on dark or grazing surfaces.
+
+use crate::bvh::Bvh;
+use crate::materials::Optics;
+use crate::scene::LidarDef;
+use fusemap_core::{AttributeColumn, PointCloud, Pose};
+use nalgebra::Vector3;
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+/// Prism rotation rates, rad/s; their ratio is irrational, so the rosette never repeats.
+const PRISM_RAD_S: [f64; 2] = [
+    2.0 * std::f64::consts::PI * 108.0,
+    -2.0 * std::f64::consts::PI * 108.0 / 1.618_033_988_75,
+];
+/// Surfaces whose NIR reflectance is below this lose returns in proportion.
+const DARK: f64 = 0.05;
+/// No returns beyond this incidence angle, degrees.
+const GRAZING_DEG: f64 = 85.0;
+
+/// Beam direction at time `t` in the LiDAR frame (x forward): the two prism deflections add to
+/// `d = (h / 2) (cos w1 t + cos w2 t, sin w1 t + sin w2 t)`, `|d| <= h` the half field of view;
+/// the beam is `(cos |d|, sin |d| dx / |d|, sin |d| dy / |d|)`.
+pub fn rosette(t: f64, half_fov: f64) -> Vector3<f64> {
+    let (a, b) = (PRISM_RAD_S[0] * t, PRISM_RAD_S[1] * t);
+    let (dx, dy) = (
+        0.5 * half_fov * (a.cos() + b.cos()),
+        0.5 * half_fov * (a.sin() + b.sin()),
+    );
+    let theta = (dx * dx + dy * dy).sqrt();
+    if theta < 1e-12 {
+        return Vector3::x();
+    }
+    Vector3::new(
+        theta.cos(),
+        theta.sin() * dx / theta,
+        theta.sin() * dy / theta,
+    )
+}
+
+/// One scan from `T_map_lidar`: points in the LiDAR frame with an `intensity` column (Livox
+/// reflectivity scale: 0-150 for diffuse 0-100 %, `150 rho cos(theta)`), stamped `stamp_ns`.
+pub fn scan(
+    bvh: &Bvh,
+    optics: &Optics,
+    def: &LidarDef,
+    t_map_lidar: &Pose,
+    stamp_ns: u64,
+    rng: &mut impl Rng,
+) -> PointCloud {
+    let n = (def.points_per_second * def.scan_seconds).round() as usize;
+    let half = (def.fov_deg / 2.0).to_radians();
+    let noise = Normal::new(0.0, def.range_noise_m.max(0.0))
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+    let origin = t_map_lidar * nalgebra::Point3::origin();
+    let mut positions = Vec::with_capacity(n);
+    let mut intensity = Vec::with_capacity(n);
+    for i in 0..n {
+        let d_lidar = rosette(i as f64 / def.points_per_second, half);
+        let d_map = t_map_lidar.rotation * d_lidar;
+        let Some(hit) = bvh.cast(&origin, &d_map, def.max_range_m) else {
+            continue;
+        };
+        let cos = hit.normal.dot(&-d_map).clamp(0.0, 1.0);
+        let rho = optics.nir(hit.object, &hit.point);
+        let grazing = cos < GRAZING_DEG.to_radians().cos();
+        let dark = rng.r#gen::<f64>() > (rho / DARK).min(1.0);
+        // Draw the noise for every return so the random stream does not depend on dropouts.
+        let r = hit.t + noise.sample(rng);
+        if grazing || dark {
+            continue;
+        }
+        let p = d_lidar * r;
+        positions.push([p.x as f32, p.y as f32, p.z as f32]);
+        intensity.push((150.0 * rho * cos).clamp(0.0, 255.0) as f32);
+    }
+    let mut cloud = PointCloud::new(positions, "lidar", stamp_ns);
+    // Lengths agree by construction.
+    let _ = cloud.add_column("intensity", AttributeColumn::F32(intensity));
+    cloud
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Geometry;
+    use crate::scene::Scene;
+    use rand::SeedableRng;
+
+    #[test]
+    fn the_rosette_fills_the_circle_and_stays_inside_it() {
+        let half = 35.2f64.to_radians();
+        let mut max = 0.0f64;
+        let mut hist = [0usize; 4];
+        for i in 0..100_000 {
+            let d = rosette(i as f64 * 1e-5, half);
+            let theta = d.x.acos();
+            max = max.max(theta);
+            hist[((theta / half) * 4.0).min(3.999) as usize] += 1;
+        }
+        assert!(max <= half + 1e-12 && max > 0.99 * half, "{max}");
+        assert!(hist.iter().all(|&h| h > 5_000), "{hist:?}");
+    }
+
+    #[test]
+    fn ranges_to_a_wall_scatter_with_the_simulated_noise() {
+        let text = r#"
+name = "wall"
+[[materials]]
+id = 1
+name = "cement"
+class = "concrete"
+colour = [1, 1, 1]
+albedo = [0.5, 0.5, 0.5]
+[room]
+size = [10.0, 10.0, 10.0]
+floor = "cement"
+ceiling = "cement"
+walls = "cement"
+"#;
+        let scene = Scene::parse(text, "t").unwrap();
+        let g = Geometry::of_scene(&scene);
+        let bvh = Bvh::new(&g);
+        let optics = Optics::new(&scene, &g, 1);
+        let def = LidarDef {
+            mount: Default::default(),
+            fov_deg: 20.0,
+            points_per_second: 100_000.0,
+            scan_seconds: 0.05,
+            range_noise_m: 0.02,
+            max_range_m: 90.0,
+        };
+        // 4 m from the x+ wall, looking at it: along the normal a point lies at d + n cos(a).
+        let pose = Pose::translation(6.0, 5.0, 5.0);
+        let cloud = scan(
+            &bvh,
+            &optics,
+            &def,
+            &pose,
+            0,
+            &mut rand::rngs::StdRng::seed_from_u64(3),
+        );
+        let err: Vec<f64> = cloud
+            .positions()
+            .iter()
+            .map(|p| {
+                let d = Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                (d.x - 4.0) / (d.x / d.norm())
+            })
+            .collect();
+        let n = err.len() as f64;
+        assert!(n > 4_000.0, "{n} points");
+        let mean = err.iter().sum::<f64>() / n;
+        let sd = (err.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n).sqrt();
+        // Mean within 4 standard errors of 0, spread within 5 % of the 2 cm simulated.
+        assert!(mean.abs() < 4.0 * 0.02 / n.sqrt(), "{mean}");
+        assert!((sd - 0.02).abs() < 0.001, "{sd}");
+    }
+}

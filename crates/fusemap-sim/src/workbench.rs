@@ -1,0 +1,231 @@
+//! Seed 000's workbench calibration set: a metal cylinder moved over a grid on a 40 x 60 cm
+//! table, an overhead camera that locates the marker on its top (about 1 mm noise) and five
+//! fixed markers on the table, and a 2 TX x 4 RX radar at table level whose location estimates
+//! carry a smooth systematic distortion plus centimetre noise.
+//!
+//! The radar's error model, in the radar frame: an affine part (anisotropic scale and shear,
+//! which a similarity cannot absorb) plus a smooth nonlinear warp (which an affine map cannot
+//! absorb) plus isotropic Gaussian noise:
+//! `x_hat = A x + b + w(x) + n`, `w(x) = a (sin(2 pi x / L), sin(2 pi y / L + 1) cos(pi x / L))`.
+//! So similarity < affine < thin-plate spline in accuracy, as the paper found.
+
+use crate::scene::{WorkbenchDef, body_to_optical};
+use fusemap_core::Pose;
+use nalgebra::{Matrix2, Point3, Vector2, Vector3};
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+/// Amplitude of the nonlinear warp, metres, and its wavelength.
+const WARP_M: f64 = 0.012;
+const WARP_WAVELENGTH_M: f64 = 0.5;
+
+/// The simulated measurements of one target position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    /// True cylinder centre on the table, table frame (z = 0), metres.
+    pub truth: Point3<f64>,
+    /// The marker on the cylinder top seen by the camera, camera optical frame, with noise.
+    pub camera_marker: Point3<f64>,
+    /// The radar's 2D location estimate, radar frame (x forward, y left), with distortion and
+    /// noise.
+    pub radar: Vector2<f64>,
+}
+
+/// The whole set.
+#[derive(Debug, Clone)]
+pub struct Workbench {
+    pub targets: Vec<Target>,
+    /// The five fixed table markers: truth (table frame) and as the camera sees them.
+    pub surface_markers: Vec<(Point3<f64>, Point3<f64>)>,
+    pub t_table_radar: Pose,
+    /// `T_table_camera`, camera in its optical frame.
+    pub t_table_camera: Pose,
+}
+
+/// The affine part of the radar's error.
+fn affine() -> (Matrix2<f64>, Vector2<f64>) {
+    (
+        Matrix2::new(1.03, 0.025, -0.01, 0.97),
+        Vector2::new(0.015, -0.01),
+    )
+}
+
+/// The distortion-free map from truth to the radar's estimate, before noise: `A x + b + w(x)`.
+pub fn radar_distortion(x: &Vector2<f64>) -> Vector2<f64> {
+    let (a, b) = affine();
+    let k = 2.0 * std::f64::consts::PI / WARP_WAVELENGTH_M;
+    let w = Vector2::new(
+        (k * x.x).sin(),
+        (k * x.y + 1.0).sin() * (0.5 * k * x.x).cos(),
+    ) * WARP_M;
+    a * x + b + w
+}
+
+/// Generates the set.
+pub fn generate(def: &WorkbenchDef, rng: &mut impl Rng) -> Workbench {
+    let [cols, rows] = def.grid;
+    let marker = Normal::new(0.0, def.marker_noise_m.max(0.0))
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let radar_noise = Normal::new(0.0, def.radar_noise_m.max(0.0))
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let t_table_radar = def.radar.pose();
+    let t_table_camera = def.camera.pose() * body_to_optical();
+    let (t_radar_table, t_camera_table) = (t_table_radar.inverse(), t_table_camera.inverse());
+    let jitter = |rng: &mut dyn rand::RngCore| {
+        Vector3::new(marker.sample(rng), marker.sample(rng), marker.sample(rng))
+    };
+    let margin = 2.0 * def.cylinder_radius;
+    let step = |n: u32, size: f64| {
+        if n > 1 {
+            (size - 2.0 * margin) / f64::from(n - 1)
+        } else {
+            0.0
+        }
+    };
+    let (dx, dy) = (step(cols, def.table[0]), step(rows, def.table[1]));
+    let mut targets = Vec::new();
+    'grid: for r in 0..rows {
+        for c in 0..cols {
+            if targets.len() as u32 >= def.targets {
+                break 'grid;
+            }
+            let truth = Point3::new(margin + f64::from(c) * dx, margin + f64::from(r) * dy, 0.0);
+            let top = truth + Vector3::z() * def.cylinder_height;
+            let camera_marker = t_camera_table * top + jitter(rng);
+            let in_radar = t_radar_table * truth;
+            let d = radar_distortion(&Vector2::new(in_radar.x, in_radar.y));
+            let radar = d + Vector2::new(radar_noise.sample(rng), radar_noise.sample(rng));
+            targets.push(Target {
+                truth,
+                camera_marker,
+                radar,
+            });
+        }
+    }
+    let [w, l] = def.table;
+    let surface_markers = [
+        [0.02, 0.02],
+        [w - 0.02, 0.02],
+        [w - 0.02, l - 0.02],
+        [0.02, l - 0.02],
+        [w / 2.0, l / 2.0],
+    ]
+    .iter()
+    .map(|&[x, y]| {
+        let p = Point3::new(x, y, 0.0);
+        (p, t_camera_table * p + jitter(rng))
+    })
+    .collect();
+    Workbench {
+        targets,
+        surface_markers,
+        t_table_radar,
+        t_table_camera,
+    }
+}
+
+/// Root-mean-square error of the least-squares fit from radar estimates to truth (radar
+/// frame) of a model linear in its parameters: `rows(p)` gives the two design rows of estimate
+/// `p`. Used by the tests to check the ordering of the error model.
+#[cfg(test)]
+fn fit_rms(set: &Workbench, rows: impl Fn(&Vector2<f64>) -> [Vec<f64>; 2]) -> f64 {
+    use nalgebra::{DMatrix, DVector};
+    let n = set.targets.len();
+    let cols = rows(&Vector2::zeros())[0].len();
+    let mut a = DMatrix::zeros(2 * n, cols);
+    let mut y = DVector::zeros(2 * n);
+    for (i, t) in set.targets.iter().enumerate() {
+        let [rx, ry] = rows(&t.radar);
+        for k in 0..cols {
+            a[(2 * i, k)] = rx[k];
+            a[(2 * i + 1, k)] = ry[k];
+        }
+        let truth = set.t_table_radar.inverse() * t.truth;
+        y[2 * i] = truth.x;
+        y[2 * i + 1] = truth.y;
+    }
+    let sol = a
+        .clone()
+        .svd(true, true)
+        .solve(&y, 1e-12)
+        .expect("least squares");
+    ((a * sol - y).norm_squared() / n as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::PoseDef;
+    use rand::SeedableRng;
+
+    fn def() -> WorkbenchDef {
+        WorkbenchDef {
+            table: [0.4, 0.6],
+            grid: [9, 12],
+            targets: 106,
+            cylinder_radius: 0.025,
+            cylinder_height: 0.1,
+            marker_noise_m: 0.001,
+            radar_noise_m: 0.004,
+            radar: PoseDef {
+                translation: [0.2, -0.15, 0.0],
+                rpy_deg: [0.0, 0.0, 90.0],
+            },
+            camera: PoseDef {
+                translation: [0.2, 0.3, 0.9],
+                rpy_deg: [0.0, 90.0, 0.0],
+            },
+        }
+    }
+
+    #[test]
+    fn markers_carry_the_simulated_noise() {
+        let set = generate(&def(), &mut rand::rngs::StdRng::seed_from_u64(1));
+        assert_eq!(set.targets.len(), 106);
+        let err: Vec<f64> = set
+            .targets
+            .iter()
+            .map(|t| (set.t_table_camera * t.camera_marker - (t.truth + Vector3::z() * 0.1)).norm())
+            .collect();
+        // |3D Gaussian| has mean sigma * 2 sqrt(2 / pi) = 1.6 mm for sigma = 1 mm.
+        let mean = err.iter().sum::<f64>() / err.len() as f64;
+        assert!((mean - 0.0016).abs() < 0.0003, "{mean}");
+    }
+
+    #[test]
+    fn similarity_is_worse_than_affine_which_is_worse_than_a_nonlinear_fit() {
+        let set = generate(&def(), &mut rand::rngs::StdRng::seed_from_u64(2));
+        // Similarity: (a, b, tx, ty) with x' = a x - b y + tx, y' = b x + a y + ty.
+        let similarity = fit_rms(&set, |p| {
+            [vec![p.x, -p.y, 1.0, 0.0], vec![p.y, p.x, 0.0, 1.0]]
+        });
+        let separate = |v: Vec<f64>| {
+            let z = vec![0.0; v.len()];
+            [[v.clone(), z.clone()].concat(), [z, v].concat()]
+        };
+        let affine = fit_rms(&set, |p| separate(vec![1.0, p.x, p.y]));
+        // A cubic polynomial stands in for the spline: smooth, nonlinear, few parameters.
+        let cubic = fit_rms(&set, |p| {
+            let mut v = vec![1.0];
+            for i in 0..=3 {
+                for j in 0..=(3 - i) {
+                    if i + j > 0 {
+                        v.push(p.x.powi(i) * p.y.powi(j));
+                    }
+                }
+            }
+            separate(v)
+        });
+        assert!(
+            similarity > 1.2 * affine,
+            "similarity {similarity} vs affine {affine}"
+        );
+        // An affine fit leaves the ~1 cm warp; the cubic leaves little more than the 4 mm noise.
+        assert!(affine > 0.006, "affine rms {affine}");
+        assert!(cubic < 0.75 * affine, "cubic {cubic} vs affine {affine}");
+        // The affine part is real: the truth-to-radar map is not a similarity.
+        let (a, _) = super::affine();
+        let ata = a.transpose() * a;
+        assert!((ata[(0, 0)] - ata[(1, 1)]).abs() > 0.05 || ata[(0, 1)].abs() > 0.01);
+    }
+}
