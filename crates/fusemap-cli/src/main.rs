@@ -37,6 +37,18 @@ enum Command {
         #[arg(long)]
         input: Option<PathBuf>,
     },
+    /// Render a scene file into a dataset: sensor files in their real formats, dataset.toml,
+    /// ground truth under truth/ and checksums.sha256.
+    Simulate {
+        /// The scene (TOML; see docs/simulator.md).
+        scene: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Random seed (default: the scene's `seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+    },
     /// Show what a .glb, .mcap, .ply or .pcd file holds.
     Inspect {
         /// The file to inspect.
@@ -106,6 +118,34 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 println!("  metrics.json\nwritten to {}", out.display());
+            }
+        }
+        Command::Simulate { scene, out, seed } => {
+            let bar = spinner(cli.quiet);
+            let summary =
+                fusemap_sim::simulate(&scene, &out, seed, |step| bar.set_message(step.to_owned()))
+                    .context("simulate")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                println!(
+                    "{} files written to {}",
+                    summary.files.len() + 1,
+                    out.display()
+                );
+                if summary.lidar_seconds > 0.0 {
+                    println!(
+                        "  LiDAR: {} rays, {:.0} rays/s",
+                        summary.lidar_rays,
+                        summary.lidar_rays as f64 / summary.lidar_seconds
+                    );
+                }
+                if summary.camera_seconds > 0.0 {
+                    println!(
+                        "  RGB: {} pixels, {:.0} pixels/s",
+                        summary.camera_pixels,
+                        summary.camera_pixels as f64 / summary.camera_seconds
+                    );
+                }
             }
         }
         Command::Inspect { file } => {

@@ -4,8 +4,10 @@
 
 pub mod bvh;
 pub mod camera;
+pub mod dataset;
 pub mod error;
 pub mod geometry;
+pub mod labels;
 pub mod lidar;
 pub mod materials;
 pub mod multispectral;
@@ -14,5 +16,6 @@ pub mod scene;
 pub mod spectra;
 pub mod workbench;
 
+pub use dataset::{Summary, simulate, verify_checksums};
 pub use error::{Result, SimError};
 pub use scene::Scene;

@@ -1,0 +1,594 @@
+//! `fusemap simulate`: renders every recording a scene asks for and writes the dataset
+//! directory — sensor files in their real formats, `dataset.toml`, ground truth under `truth/`
+//! and `checksums.sha256`.
+
+use crate::bvh::Bvh;
+use crate::camera::{PlacedCamera, model, render_rgb};
+use crate::error::{Result, SimError};
+use crate::geometry::Geometry;
+use crate::materials::Optics;
+use crate::multispectral::{BANDS_NM, capture};
+use crate::scene::{LightDef, Scene, body_to_optical};
+use crate::{labels, lidar, workbench};
+use fusemap_core::image::PixelData;
+use fusemap_core::{Pose, PoseRecord, Trajectory};
+use fusemap_io::manifest::{CaptureEntry, DatasetManifest, SensorEntry, write_manifest};
+use fusemap_io::{CloudView, atomic::write_atomic};
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, Normal};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Time of the first station; stations follow one second apart.
+const T0_NS: u64 = 1_700_000_000_000_000_000;
+/// Used when a scene has no light: above the middle of the room.
+const DEFAULT_LIGHT: LightDef = LightDef {
+    position: [0.0, 0.0, 2.5],
+    ambient: 0.3,
+};
+
+/// What a run wrote.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    pub files: Vec<PathBuf>,
+    pub lidar_rays: usize,
+    pub lidar_seconds: f64,
+    pub camera_pixels: usize,
+    pub camera_seconds: f64,
+}
+
+fn text_file(path: &Path, text: &str) -> Result<()> {
+    Ok(write_atomic(path, |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|e| fusemap_io::IoError::os(path, e))
+    })?)
+}
+
+/// A hand measurement of a pose: the truth moved by Gaussian noise of `sigma = [m, deg]`.
+fn perturb(p: &Pose, sigma: [f64; 2], rng: &mut StdRng) -> Pose {
+    let t = Normal::new(0.0, sigma[0].max(0.0))
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let a = Normal::new(0.0, sigma[1].max(0.0).to_radians())
+        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let dt = Vector3::new(t.sample(rng), t.sample(rng), t.sample(rng));
+    let dr =
+        UnitQuaternion::from_scaled_axis(Vector3::new(a.sample(rng), a.sample(rng), a.sample(rng)));
+    Pose::from_parts((p.translation.vector + dt).into(), dr * p.rotation)
+}
+
+/// Writes the dataset of `scene` (read from `scene_path`, copied in) into `out` with `seed`;
+/// `progress` hears each step.
+pub fn simulate(
+    scene_path: &Path,
+    out: &Path,
+    seed: Option<u64>,
+    mut progress: impl FnMut(&str),
+) -> Result<Summary> {
+    let scene = Scene::load(scene_path)?;
+    let seed = seed.unwrap_or(scene.seed);
+    let os = |path: &Path| {
+        let path = path.to_owned();
+        move |error| SimError::Os {
+            path: path.clone(),
+            error,
+        }
+    };
+    for d in ["", "truth", "lidar", "rgb", "multispectral", "workbench"] {
+        std::fs::create_dir_all(out.join(d)).map_err(os(&out.join(d)))?;
+    }
+    let geometry = Geometry::of_scene(&scene);
+    let bvh = Bvh::new(&geometry);
+    let optics = Optics::new(&scene, &geometry, seed);
+    let light = scene.light.clone().unwrap_or(DEFAULT_LIGHT);
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut summary = Summary::default();
+    let mut manifest = DatasetManifest {
+        name: scene.name.clone(),
+        seed: Some(seed),
+        scene: Some("scene.toml".into()),
+        generator: format!("fusemap-sim {}", env!("CARGO_PKG_VERSION")),
+        sensors: Vec::new(),
+        captures: Vec::new(),
+        files: BTreeMap::new(),
+        truth: BTreeMap::new(),
+    };
+    let mut truth_poses: BTreeMap<&str, Trajectory> = BTreeMap::new();
+    let mut extrinsics: BTreeMap<String, PoseRecord> = BTreeMap::new();
+    // Sensors and their mounts: T_head_sensor (cameras in their optical frames).
+    let lidar_mount = scene.lidar.as_ref().map(|l| l.mount.pose());
+    let camera_mount = scene
+        .camera
+        .as_ref()
+        .map(|c| c.mount.pose() * body_to_optical());
+    let ms_mount = scene
+        .multispectral
+        .as_ref()
+        .map(|m| m.camera.mount.pose() * body_to_optical());
+    if let Some(m) = lidar_mount {
+        extrinsics.insert("T_head_lidar".into(), PoseRecord::from(&m));
+        manifest.sensors.push(SensorEntry {
+            name: "lidar".into(),
+            kind: "lidar".into(),
+            frame: "lidar".into(),
+            parent: "head".into(),
+            intrinsics: None,
+            extrinsic: Some(PoseRecord::from(&m)),
+            initial_guess: None,
+            bands_nm: None,
+            fwhm_nm: None,
+            mosaic: None,
+        });
+    }
+    if let (Some(def), Some(m)) = (&scene.camera, camera_mount) {
+        fusemap_io::camera_yaml::write_camera_yaml(
+            &out.join("rgb/intrinsics.yaml"),
+            "rgb",
+            &model(def),
+        )?;
+        extrinsics.insert("T_head_camera".into(), PoseRecord::from(&m));
+        manifest.sensors.push(SensorEntry {
+            name: "rgb".into(),
+            kind: "camera".into(),
+            frame: "camera".into(),
+            parent: "head".into(),
+            intrinsics: Some("rgb/intrinsics.yaml".into()),
+            extrinsic: None,
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            bands_nm: None,
+            fwhm_nm: None,
+            mosaic: None,
+        });
+    }
+    if let (Some(def), Some(m)) = (&scene.multispectral, ms_mount) {
+        fusemap_io::camera_yaml::write_camera_yaml(
+            &out.join("multispectral/intrinsics.yaml"),
+            "multispectral",
+            &model(&def.camera),
+        )?;
+        extrinsics.insert("T_head_multispectral".into(), PoseRecord::from(&m));
+        manifest.sensors.push(SensorEntry {
+            name: "multispectral".into(),
+            kind: "multispectral".into(),
+            frame: "multispectral".into(),
+            parent: "head".into(),
+            intrinsics: Some("multispectral/intrinsics.yaml".into()),
+            extrinsic: None,
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            bands_nm: Some(BANDS_NM.to_vec()),
+            fwhm_nm: Some(def.fwhm_nm),
+            mosaic: Some((0..9).collect()),
+        });
+    }
+    if let (Some(l), Some(c)) = (lidar_mount, camera_mount) {
+        extrinsics.insert(
+            "T_camera_lidar".into(),
+            PoseRecord::from(&(c.inverse() * l)),
+        );
+    }
+    for (i, station) in scene.stations.iter().enumerate() {
+        progress(&format!("station {}/{}", i + 1, scene.stations.len()));
+        let stamp = T0_NS + i as u64 * 1_000_000_000;
+        let head = station.head();
+        truth_poses.entry("head").or_default().push(stamp, head)?;
+        let mut files = BTreeMap::new();
+        if let (true, Some(def), Some(m)) = (station.lidar, &scene.lidar, lidar_mount) {
+            let pose = head * m;
+            let t = std::time::Instant::now();
+            let cloud = lidar::scan(&bvh, &optics, def, &pose, stamp, &mut rng);
+            summary.lidar_seconds += t.elapsed().as_secs_f64();
+            summary.lidar_rays += (def.points_per_second * def.scan_seconds).round() as usize;
+            let name = format!("lidar/scan_{i:03}.pcd");
+            fusemap_io::pcd::write_pcd(
+                &out.join(&name),
+                &CloudView::from(&cloud),
+                fusemap_io::pcd::PcdEncoding::Binary,
+            )?;
+            truth_poses.entry("lidar").or_default().push(stamp, pose)?;
+            files.insert("lidar".to_string(), name);
+        }
+        if let (true, Some(def), Some(m)) = (station.camera, &scene.camera, camera_mount) {
+            let cam = PlacedCamera {
+                model: model(def),
+                t_map_camera: head * m,
+            };
+            let t = std::time::Instant::now();
+            let img = render_rgb(
+                &bvh,
+                &optics,
+                &light,
+                &cam,
+                def.noise_dn,
+                seed ^ (i as u64 + 1) << 32,
+            );
+            summary.camera_seconds += t.elapsed().as_secs_f64();
+            summary.camera_pixels += img.width() * img.height();
+            let name = format!("rgb/image_{i:03}.png");
+            fusemap_io::png::write_png(&out.join(&name), &img)?;
+            truth_poses
+                .entry("camera")
+                .or_default()
+                .push(stamp, cam.t_map_camera)?;
+            files.insert("rgb".to_string(), name);
+        }
+        if let (true, Some(def), Some(m)) = (station.multispectral, &scene.multispectral, ms_mount)
+        {
+            let cam = PlacedCamera {
+                model: model(&def.camera),
+                t_map_camera: head * m,
+            };
+            let cap = capture(
+                &bvh,
+                &optics,
+                &light,
+                &cam,
+                def,
+                station.illuminant_k,
+                seed ^ (i as u64 + 1) << 48,
+            );
+            for (role, img) in [
+                ("raw", &cap.raw),
+                ("dark", &cap.dark),
+                ("white", &cap.white),
+            ] {
+                let name = format!("multispectral/{role}_{i:03}.png");
+                fusemap_io::png::write_png(&out.join(&name), img)?;
+                files.insert(format!("multispectral_{role}"), name);
+            }
+            let mask_name = format!("truth/material_mask_{i:03}.png");
+            fusemap_io::png::write_png(&out.join(&mask_name), &cap.labels)?;
+            manifest
+                .truth
+                .insert(format!("material_mask_{i:03}"), mask_name);
+            if let PixelData::U8(mask) = cap.labels.data() {
+                let raw = format!("raw_{i:03}.png");
+                let ann =
+                    labels::annotate(mask, cap.labels.width(), cap.labels.height(), &raw, |id| {
+                        scene
+                            .materials
+                            .iter()
+                            .find(|m| m.id == u16::from(id))
+                            .map(|m| m.name.clone())
+                    });
+                let name = format!("multispectral/labels_{i:03}.json");
+                fusemap_io::labelme::write_labelme(&out.join(&name), &ann)?;
+                files.insert("labelme".to_string(), name);
+            }
+            truth_poses
+                .entry("multispectral")
+                .or_default()
+                .push(stamp, cam.t_map_camera)?;
+        }
+        manifest.captures.push(CaptureEntry {
+            station: i,
+            stamp_ns: stamp,
+            turntable_deg: station.turntable_deg,
+            illuminant_k: station.multispectral.then_some(station.illuminant_k),
+            files,
+        });
+    }
+    for (name, traj) in &truth_poses {
+        let file = format!("truth/{name}_poses.tum");
+        fusemap_io::tum::write_tum(&out.join(&file), traj)?;
+        manifest.truth.insert(format!("{name}_poses"), file);
+    }
+    if !extrinsics.is_empty() {
+        let text = toml::to_string(&extrinsics)
+            .map_err(|e| SimError::scene(&out.display().to_string(), e.to_string()))?;
+        text_file(
+            &out.join("truth/extrinsics.toml"),
+            &format!(
+                "# T_a_b maps b coordinates into a; cameras in OpenCV optical frames.\n{text}"
+            ),
+        )?;
+        manifest
+            .truth
+            .insert("extrinsics".into(), "truth/extrinsics.toml".into());
+    }
+    if let Some(def) = &scene.workbench {
+        progress("workbench");
+        write_workbench(out, &workbench::generate(def, &mut rng), &mut manifest)?;
+    }
+    write_truth_tables(out, &scene, &geometry, &mut manifest)?;
+    // The scene travels with its dataset (unless the dataset is being written beside it).
+    let copy = out.join("scene.toml");
+    let same = match (scene_path.canonicalize(), copy.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if !same {
+        std::fs::copy(scene_path, &copy).map_err(os(&copy))?;
+    }
+    write_manifest(&out.join("dataset.toml"), &manifest)?;
+    // Leave empty folders out of the dataset.
+    for d in ["lidar", "rgb", "multispectral", "workbench"] {
+        let _ = std::fs::remove_dir(out.join(d));
+    }
+    summary.files = write_checksums(out)?;
+    Ok(summary)
+}
+
+fn write_workbench(
+    out: &Path,
+    set: &workbench::Workbench,
+    manifest: &mut DatasetManifest,
+) -> Result<()> {
+    let mut radar = String::from(
+        "# radar location estimates, radar frame (x forward, y left), metres\nid,x_m,y_m\n",
+    );
+    let mut camera = String::from(
+        "# marker on each target top, overhead camera optical frame, metres\nid,x_m,y_m,z_m\n",
+    );
+    let mut truth = String::from(
+        "# target centres, table frame (z up, table surface z = 0), metres\nid,x_m,y_m,z_m\n",
+    );
+    for (i, t) in set.targets.iter().enumerate() {
+        radar += &format!("{i},{:.6},{:.6}\n", t.radar.x, t.radar.y);
+        camera += &format!(
+            "{i},{:.6},{:.6},{:.6}\n",
+            t.camera_marker.x, t.camera_marker.y, t.camera_marker.z
+        );
+        truth += &format!("{i},{:.6},{:.6},{:.6}\n", t.truth.x, t.truth.y, t.truth.z);
+    }
+    let mut surface = String::from(
+        "# fixed markers on the table, overhead camera optical frame, metres\nid,x_m,y_m,z_m\n",
+    );
+    let mut surface_truth = String::from("# fixed markers, table frame, metres\nid,x_m,y_m,z_m\n");
+    for (i, (t, c)) in set.surface_markers.iter().enumerate() {
+        surface += &format!("{i},{:.6},{:.6},{:.6}\n", c.x, c.y, c.z);
+        surface_truth += &format!("{i},{:.6},{:.6},{:.6}\n", t.x, t.y, t.z);
+    }
+    let ext = BTreeMap::from([
+        ("T_table_radar", PoseRecord::from(&set.t_table_radar)),
+        ("T_table_camera", PoseRecord::from(&set.t_table_camera)),
+    ]);
+    let ext = toml::to_string(&ext).map_err(|e| SimError::scene("workbench", e.to_string()))?;
+    for (role, file, text, is_truth) in [
+        (
+            "workbench_radar_estimates",
+            "workbench/radar_estimates.csv",
+            radar,
+            false,
+        ),
+        (
+            "workbench_camera_markers",
+            "workbench/camera_markers.csv",
+            camera,
+            false,
+        ),
+        (
+            "workbench_surface_markers",
+            "workbench/surface_markers.csv",
+            surface,
+            false,
+        ),
+        (
+            "workbench_targets",
+            "truth/workbench_targets.csv",
+            truth,
+            true,
+        ),
+        (
+            "workbench_surface_markers",
+            "truth/workbench_surface_markers.csv",
+            surface_truth,
+            true,
+        ),
+        (
+            "workbench_extrinsics",
+            "truth/workbench_extrinsics.toml",
+            ext,
+            true,
+        ),
+    ] {
+        text_file(&out.join(file), &text)?;
+        let table = if is_truth {
+            &mut manifest.truth
+        } else {
+            &mut manifest.files
+        };
+        table.insert(role.into(), file.into());
+    }
+    Ok(())
+}
+
+/// `truth/materials.csv`, `truth/objects.csv` and, when the scene has them,
+/// `truth/corner_reflectors.csv`.
+fn write_truth_tables(
+    out: &Path,
+    scene: &Scene,
+    geometry: &Geometry,
+    manifest: &mut DatasetManifest,
+) -> Result<()> {
+    let mut materials = String::from("id,name,class,red,green,blue\n");
+    for m in &scene.materials {
+        materials += &format!(
+            "{},{},{},{},{},{}\n",
+            m.id, m.name, m.class, m.colour[0], m.colour[1], m.colour[2]
+        );
+    }
+    text_file(&out.join("truth/materials.csv"), &materials)?;
+    manifest
+        .truth
+        .insert("materials".into(), "truth/materials.csv".into());
+    let mut objects = String::from("object,kind,material\n");
+    for (i, o) in geometry.objects.iter().enumerate() {
+        objects += &format!("{i},{},{}\n", o.kind, o.material);
+    }
+    text_file(&out.join("truth/objects.csv"), &objects)?;
+    manifest
+        .truth
+        .insert("objects".into(), "truth/objects.csv".into());
+    if !scene.corner_reflectors.is_empty() {
+        let mut text = String::from(
+            "# trihedral corner reflectors, map frame: apex, edge length, opening direction (unit)\nid,apex_x_m,apex_y_m,apex_z_m,edge_m,facing_x,facing_y,facing_z\n",
+        );
+        for (i, r) in scene.corner_reflectors.iter().enumerate() {
+            let f = Vector3::from(r.facing).normalize();
+            text += &format!(
+                "{i},{},{},{},{},{:.6},{:.6},{:.6}\n",
+                r.apex[0], r.apex[1], r.apex[2], r.edge, f.x, f.y, f.z
+            );
+        }
+        text_file(&out.join("truth/corner_reflectors.csv"), &text)?;
+        manifest.truth.insert(
+            "corner_reflectors".into(),
+            "truth/corner_reflectors.csv".into(),
+        );
+    }
+    Ok(())
+}
+
+/// `checksums.sha256` (as `sha256sum` writes it) over every file of the dataset; returns them.
+fn write_checksums(out: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut stack = vec![out.to_owned()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).map_err(|error| SimError::Os {
+            path: dir.clone(),
+            error,
+        })? {
+            let path = entry
+                .map_err(|error| SimError::Os {
+                    path: dir.clone(),
+                    error,
+                })?
+                .path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.file_name().is_some_and(|n| n != "checksums.sha256") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    let mut text = String::new();
+    for f in &files {
+        let data = std::fs::read(f).map_err(|error| SimError::Os {
+            path: f.clone(),
+            error,
+        })?;
+        let rel = f
+            .strip_prefix(out)
+            .unwrap_or(f)
+            .to_string_lossy()
+            .replace('\\', "/");
+        text += &format!("{:x}  {rel}\n", Sha256::digest(&data));
+    }
+    text_file(&out.join("checksums.sha256"), &text)?;
+    Ok(files)
+}
+
+/// Checks a dataset against its `checksums.sha256`; returns the files that differ or are missing.
+pub fn verify_checksums(dir: &Path) -> Result<Vec<String>> {
+    let list = dir.join("checksums.sha256");
+    let text = std::fs::read_to_string(&list).map_err(|error| SimError::Os {
+        path: list.clone(),
+        error,
+    })?;
+    let mut bad = Vec::new();
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let Some((hash, rel)) = line.split_once("  ") else {
+            bad.push(line.to_owned());
+            continue;
+        };
+        match std::fs::read(dir.join(rel)) {
+            Ok(data) if format!("{:x}", Sha256::digest(&data)) == hash => {}
+            _ => bad.push(rel.to_owned()),
+        }
+    }
+    Ok(bad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn datasets() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets")
+    }
+
+    #[test]
+    fn the_same_seed_gives_byte_identical_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = datasets().join("room-small/scene.toml");
+        let (a, b, c) = (
+            dir.path().join("a"),
+            dir.path().join("b"),
+            dir.path().join("c"),
+        );
+        simulate(&scene, &a, None, |_| {}).unwrap();
+        simulate(&scene, &b, None, |_| {}).unwrap();
+        simulate(&scene, &c, Some(99), |_| {}).unwrap();
+        let sums = |d: &Path| std::fs::read_to_string(d.join("checksums.sha256")).unwrap();
+        assert_eq!(sums(&a), sums(&b));
+        assert_ne!(sums(&a), sums(&c));
+        assert!(verify_checksums(&a).unwrap().is_empty());
+        std::fs::write(a.join("truth/objects.csv"), "tampered").unwrap();
+        assert_eq!(verify_checksums(&a).unwrap(), ["truth/objects.csv"]);
+    }
+
+    #[test]
+    fn committed_datasets_are_intact_and_reproducible() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["room-small", "workbench", "chessboard"] {
+            let committed = datasets().join(name);
+            assert!(
+                verify_checksums(&committed).unwrap().is_empty(),
+                "{name} differs from its checksums"
+            );
+            let fresh = dir.path().join(name);
+            simulate(&committed.join("scene.toml"), &fresh, None, |_| {}).unwrap();
+            let sums = |d: &Path| std::fs::read_to_string(d.join("checksums.sha256")).unwrap();
+            assert_eq!(
+                sums(&committed),
+                sums(&fresh),
+                "{name} does not regenerate byte for byte"
+            );
+        }
+    }
+
+    #[test]
+    fn the_loaders_read_what_the_simulator_wrote() {
+        let root = datasets().join("room-small");
+        let m = fusemap_io::manifest::read_manifest(&root.join("dataset.toml")).unwrap();
+        assert_eq!(m.captures.len(), 2);
+        let cam =
+            fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
+        let img = fusemap_io::png::read_png(&root.join(&m.captures[0].files["rgb"])).unwrap();
+        assert_eq!(
+            (img.width() as u32, img.height() as u32, img.channels()),
+            (cam.width, cam.height, 3)
+        );
+        let raw = fusemap_io::png::read_png(&root.join(&m.captures[1].files["multispectral_raw"]))
+            .unwrap();
+        assert!(
+            matches!(raw.data(), PixelData::U16(_))
+                && raw.width().is_multiple_of(3)
+                && raw.height().is_multiple_of(3)
+        );
+        let labels =
+            fusemap_io::labelme::read_labelme(&root.join(&m.captures[0].files["labelme"])).unwrap();
+        let names: std::collections::BTreeSet<&str> =
+            labels.shapes.iter().map(|s| s.label.as_str()).collect();
+        assert!(
+            names.contains("metal") && names.contains("cement"),
+            "{names:?}"
+        );
+        let scan = fusemap_io::pcd::read_pcd(&root.join(&m.captures[0].files["lidar"])).unwrap();
+        assert!(scan.len() > 20_000 && scan.column("intensity").is_some());
+        // Every LiDAR point, taken into the map with the true pose, lies in the room.
+        let poses = fusemap_io::tum::read_tum(&root.join("truth/lidar_poses.tum")).unwrap();
+        let pose = poses.samples()[0].pose;
+        for p in scan.positions().iter().step_by(97) {
+            let q = pose * nalgebra::Point3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            assert!(
+                q.x > -0.1 && q.x < 5.1 && q.y > -0.1 && q.y < 4.1 && q.z > -0.1 && q.z < 2.9,
+                "{q}"
+            );
+        }
+    }
+}
