@@ -135,7 +135,7 @@ fn a_failed_convert_leaves_the_existing_output_untouched() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["demo", "inspect", "convert"] {
+    for sub in ["demo", "simulate", "inspect", "convert"] {
         let o = run(&[sub, "--help"]);
         assert!(
             o.status.success() && text(&o).contains("Usage"),
@@ -145,4 +145,42 @@ fn every_subcommand_has_help() {
     }
     let o = run(&["frobnicate"]);
     assert!(!o.status.success());
+}
+
+#[test]
+fn simulate_writes_a_dataset_the_loaders_read_and_refuses_bad_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("workbench");
+    let scene = workspace().join("datasets/workbench/scene.toml");
+    let o = run(&[
+        "simulate",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m = fusemap_io::manifest::read_manifest(&out.join("dataset.toml")).unwrap();
+    assert_eq!(m.seed, Some(0));
+    let estimates =
+        std::fs::read_to_string(out.join(&m.files["workbench_radar_estimates"])).unwrap();
+    assert_eq!(
+        estimates
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("id"))
+            .count(),
+        106
+    );
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\nmaterials = []\n[room]\nsize = [1.0, 1.0, 1.0]\nfloor = \"lava\"\nceiling = \"lava\"\nwalls = \"lava\"\n").unwrap();
+    let o = run(&[
+        "simulate",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("bad.toml") && text(&o).contains("lava"),
+        "{}",
+        text(&o)
+    );
 }

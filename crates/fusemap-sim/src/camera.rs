@@ -4,7 +4,7 @@
 
 use crate::bvh::{Bvh, Hit};
 use crate::materials::Optics;
-use crate::scene::{CameraDef, LightDef};
+use crate::scene::LightDef;
 use fusemap_core::Pose;
 use fusemap_core::camera::CameraModel;
 use fusemap_core::image::{Image, PixelData};
@@ -13,19 +13,6 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
-
-/// The intrinsics of a camera definition.
-pub fn model(def: &CameraDef) -> CameraModel {
-    CameraModel {
-        width: def.width,
-        height: def.height,
-        fx: def.fx,
-        fy: def.fy,
-        cx: def.cx,
-        cy: def.cy,
-        distortion: def.distortion,
-    }
-}
 
 /// A camera placed in the map: `T_map_camera` with the camera in its optical frame.
 #[derive(Debug, Clone, Copy)]

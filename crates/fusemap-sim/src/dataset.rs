@@ -3,7 +3,7 @@
 //! and `checksums.sha256`.
 
 use crate::bvh::Bvh;
-use crate::camera::{PlacedCamera, model, render_rgb};
+use crate::camera::{PlacedCamera, render_rgb};
 use crate::error::{Result, SimError};
 use crate::geometry::Geometry;
 use crate::materials::Optics;
@@ -127,7 +127,7 @@ pub fn simulate(
         fusemap_io::camera_yaml::write_camera_yaml(
             &out.join("rgb/intrinsics.yaml"),
             "rgb",
-            &model(def),
+            &def.model(),
         )?;
         extrinsics.insert("T_head_camera".into(), PoseRecord::from(&m));
         manifest.sensors.push(SensorEntry {
@@ -147,7 +147,7 @@ pub fn simulate(
         fusemap_io::camera_yaml::write_camera_yaml(
             &out.join("multispectral/intrinsics.yaml"),
             "multispectral",
-            &model(&def.camera),
+            &def.camera.model(),
         )?;
         extrinsics.insert("T_head_multispectral".into(), PoseRecord::from(&m));
         manifest.sensors.push(SensorEntry {
@@ -192,7 +192,7 @@ pub fn simulate(
         }
         if let (true, Some(def), Some(m)) = (station.camera, &scene.camera, camera_mount) {
             let cam = PlacedCamera {
-                model: model(def),
+                model: def.model(),
                 t_map_camera: head * m,
             };
             let t = std::time::Instant::now();
@@ -217,7 +217,7 @@ pub fn simulate(
         if let (true, Some(def), Some(m)) = (station.multispectral, &scene.multispectral, ms_mount)
         {
             let cam = PlacedCamera {
-                model: model(&def.camera),
+                model: def.camera.model(),
                 t_map_camera: head * m,
             };
             let cap = capture(

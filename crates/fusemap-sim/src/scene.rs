@@ -169,17 +169,25 @@ fn d_range() -> f64 {
     90.0
 }
 
-/// A pinhole camera with Brown-Conrady distortion (RGB or multispectral).
+/// A pinhole camera with Brown-Conrady distortion (RGB or multispectral). Defaults: 2048 x
+/// 1536 pixels, focal length 0.9 x width (a 58 degree horizontal field of view), principal
+/// point at the image centre, no distortion.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDef {
     pub mount: PoseDef,
+    #[serde(default = "d_width")]
     pub width: u32,
+    #[serde(default = "d_height")]
     pub height: u32,
-    pub fx: f64,
-    pub fy: f64,
-    pub cx: f64,
-    pub cy: f64,
+    #[serde(default)]
+    pub fx: Option<f64>,
+    #[serde(default)]
+    pub fy: Option<f64>,
+    #[serde(default)]
+    pub cx: Option<f64>,
+    #[serde(default)]
+    pub cy: Option<f64>,
     #[serde(default)]
     pub distortion: [f64; 5],
     /// Gaussian read noise, digital numbers.
@@ -189,6 +197,29 @@ pub struct CameraDef {
 
 fn d_cam_noise() -> f64 {
     2.0
+}
+fn d_width() -> u32 {
+    2048
+}
+fn d_height() -> u32 {
+    1536
+}
+
+impl CameraDef {
+    /// The intrinsics, defaults filled in.
+    pub fn model(&self) -> fusemap_core::camera::CameraModel {
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let f = self.fx.or(self.fy).unwrap_or(0.9 * w);
+        fusemap_core::camera::CameraModel {
+            width: self.width,
+            height: self.height,
+            fx: self.fx.unwrap_or(f),
+            fy: self.fy.unwrap_or(f),
+            cx: self.cx.unwrap_or((w - 1.0) / 2.0),
+            cy: self.cy.unwrap_or((h - 1.0) / 2.0),
+            distortion: self.distortion,
+        }
+    }
 }
 
 /// The multispectral snapshot camera: a camera plus its filter array settings.
@@ -436,6 +467,26 @@ impl Scene {
             positive(&[c.square], &format!("chessboard {i}"))?;
             if c.squares.iter().any(|&n| n < 2) {
                 return bad(format!("chessboard {i}: needs at least 2 x 2 squares"));
+            }
+        }
+        for (cam, what) in [
+            (self.camera.as_ref(), "camera"),
+            (
+                self.multispectral.as_ref().map(|m| &m.camera),
+                "multispectral",
+            ),
+        ] {
+            if let Some(c) = cam {
+                let m = c.model();
+                if c.width == 0
+                    || c.height == 0
+                    || !(m.fx > 0.0 && m.fy > 0.0)
+                    || m.distortion.iter().any(|d| !d.is_finite())
+                {
+                    return bad(format!(
+                        "{what}: size and focal lengths must be positive, distortion finite"
+                    ));
+                }
             }
         }
         if let Some(ms) = &self.multispectral
