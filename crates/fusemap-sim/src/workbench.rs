@@ -45,7 +45,7 @@ pub struct Workbench {
 /// The affine part of the radar's error.
 fn affine() -> (Matrix2<f64>, Vector2<f64>) {
     (
-        Matrix2::new(1.03, 0.025, -0.01, 0.97),
+        Matrix2::new(1.10, 0.05, -0.02, 0.92),
         Vector2::new(0.015, -0.01),
     )
 }
@@ -220,6 +220,7 @@ mod tests {
             similarity > 1.2 * affine,
             "similarity {similarity} vs affine {affine}"
         );
+        // Seen with seed 2: 2.03, 1.00 and 0.67 cm (the paper's test errors: 2.78, 1.11, 0.70).
         // An affine fit leaves the ~1 cm warp; the cubic leaves little more than the 4 mm noise.
         assert!(affine > 0.006, "affine rms {affine}");
         assert!(cubic < 0.75 * affine, "cubic {cubic} vs affine {affine}");
