@@ -8,6 +8,7 @@ pub mod atomic;
 mod bytes_reader;
 pub mod camera_yaml;
 pub mod cloud_view;
+pub mod dca1000;
 pub mod error;
 pub mod format;
 pub mod glb;

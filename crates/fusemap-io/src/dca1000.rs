@@ -1,0 +1,164 @@
+//! TI DCA1000 raw captures: the `.bin` file of ADC samples and fusemap's JSON description of
+//! the chirp, the array and the scan positions beside it.
+//!
+//! Layout of the `.bin` (complex 16-bit ADC, as the IWR6843's 2-lane LVDS output is captured and
+//! as TI's `readDCA1000` reads it): chirp after chirp; within a chirp, receiver after receiver;
+//! within a receiver, samples in pairs laid out `I(n) I(n+1) Q(n) Q(n+1)`, each a little-endian
+//! `i16`. Chirps follow the cube's order: scan position (or frame and chirp loop), then TX.
+//! The file size is `chirps x RX x samples x 2 (I, Q) x 2 bytes` (seed 001 eq 5.1), checked on
+//! reading before anything is allocated.
+
+use crate::atomic::{os_err, write_atomic};
+use crate::{IoError, Result};
+use fusemap_core::radar::{Aperture, ArrayGeometry, ChirpConfig, CubeLayout, RadarCube};
+use num_complex::Complex32;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+
+/// The JSON file that describes a `.bin` capture.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaptureDescription {
+    /// Radar model, e.g. `iwr6843isk` or `mmwcas`.
+    pub device: String,
+    pub chirp: ChirpConfig,
+    pub array: ArrayGeometry,
+    /// Where the radar was for each scan position (SAR), radar-scan frame; empty for frames.
+    pub aperture: Aperture,
+    pub layout: CubeLayout,
+    /// The `.bin` file, relative to this JSON file.
+    pub data: String,
+    /// Time of the first chirp, ns; later chirps follow every `idle + ramp end` time.
+    pub stamp_ns: u64,
+}
+
+fn chirps_rx_samples(layout: &CubeLayout) -> (usize, usize, usize) {
+    match *layout {
+        CubeLayout::Scan { positions, tx, rx, samples } => (positions * tx, rx, samples),
+        CubeLayout::Frames { frames, chirps, tx, rx, samples } => (frames * chirps * tx, rx, samples),
+    }
+}
+
+/// Writes `cube` as a DCA1000 `.bin` (values rounded and clipped to `i16`) and its description
+/// as JSON at `json` (both atomically; the `.bin` goes next to the JSON under `desc.data`).
+pub fn write_dca1000(json: &Path, desc: &CaptureDescription, cube: &RadarCube) -> Result<()> {
+    if desc.layout != cube.layout() {
+        return Err(IoError::format(json, "the description's layout differs from the cube's"));
+    }
+    let (_, _, samples) = chirps_rx_samples(&desc.layout);
+    if samples % 2 != 0 {
+        return Err(IoError::format(json, format!("{samples} samples per chirp: the LVDS format needs an even count")));
+    }
+    let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
+    let q = |v: f32| v.round().clamp(-32_768.0, 32_767.0) as i16;
+    write_atomic(&bin, |w| {
+        let mut buf = Vec::with_capacity(samples * 4);
+        for block in cube.data().chunks_exact(samples) {
+            buf.clear();
+            for pair in block.chunks_exact(2) {
+                for v in [q(pair[0].re), q(pair[1].re), q(pair[0].im), q(pair[1].im)] {
+                    buf.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            w.write_all(&buf).map_err(os_err(&bin))?;
+        }
+        Ok(())
+    })?;
+    let text = serde_json::to_string_pretty(desc).map_err(|e| IoError::format(json, e.to_string()))?;
+    write_atomic(json, |w| w.write_all(text.as_bytes()).map_err(os_err(json)))
+}
+
+/// Reads a capture from its JSON description (and the `.bin` it names).
+pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
+    let text = std::fs::read_to_string(json).map_err(|e| IoError::os(json, e))?;
+    let desc: CaptureDescription = serde_json::from_str(&text).map_err(|e| IoError::format(json, e.to_string()))?;
+    desc.chirp.validate().map_err(|e| IoError::content(json, e))?;
+    let (chirps, rx, samples) = chirps_rx_samples(&desc.layout);
+    if desc.array.rx.len() != rx || samples != desc.chirp.samples || samples % 2 != 0 {
+        return Err(IoError::format(
+            json,
+            format!("layout ({rx} RX, {samples} samples) disagrees with the array ({} RX) or chirp ({} samples), or is odd", desc.array.rx.len(), desc.chirp.samples),
+        ));
+    }
+    let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
+    let len = std::fs::metadata(&bin).map_err(|e| IoError::os(&bin, e))?.len();
+    let expected = (chirps as u64).checked_mul(rx as u64 * samples as u64 * 4);
+    if expected != Some(len) {
+        return Err(IoError::format(
+            &bin,
+            format!("{len} bytes, but {chirps} chirps x {rx} RX x {samples} samples x 2 x 2 bytes = {} (seed 001 eq 5.1)", expected.map_or("overflow".into(), |e| e.to_string())),
+        ));
+    }
+    let raw = std::fs::read(&bin).map_err(|e| IoError::os(&bin, e))?;
+    let v = |k: usize| f32::from(i16::from_le_bytes([raw[2 * k], raw[2 * k + 1]]));
+    let mut data = Vec::with_capacity(raw.len() / 4);
+    for g in 0..raw.len() / 8 {
+        let k = 4 * g;
+        data.push(Complex32::new(v(k), v(k + 2)));
+        data.push(Complex32::new(v(k + 1), v(k + 3)));
+    }
+    let cube = RadarCube::new(desc.layout, data).map_err(|e| IoError::content(&bin, e))?;
+    Ok((desc, cube))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Point3;
+
+    fn desc(layout: CubeLayout) -> CaptureDescription {
+        CaptureDescription {
+            device: "test".into(),
+            chirp: ChirpConfig {
+                start_frequency_hz: 60e9,
+                slope_hz_per_s: 69.813e12,
+                sample_rate_hz: 4.48e6,
+                samples: 4,
+                idle_time_s: 7e-6,
+                ramp_end_time_s: 57.26e-6,
+                adc_start_time_s: 1e-7,
+            },
+            array: ArrayGeometry { tx: vec![Point3::origin(); 2], rx: vec![Point3::origin(); 2] },
+            aperture: Aperture { positions: vec![Point3::origin()] },
+            layout,
+            data: "capture.bin".into(),
+            stamp_ns: 0,
+        }
+    }
+
+    #[test]
+    fn a_hand_built_file_decodes_to_its_samples() {
+        let dir = tempfile::tempdir().unwrap();
+        let layout = CubeLayout::Scan { positions: 1, tx: 2, rx: 2, samples: 4 };
+        // One chirp per TX; per RX: I0 I1 Q0 Q1 I2 I3 Q2 Q3 with value = 10 chirp + rx + sample
+        // in I and its negative in Q.
+        let mut bin = Vec::new();
+        for chirp in 0..2i16 {
+            for rx in 0..2i16 {
+                for pair in 0..2i16 {
+                    let (a, b) = (10 * chirp + 4 * rx + 2 * pair, 10 * chirp + 4 * rx + 2 * pair + 1);
+                    for v in [a, b, -a, -b] {
+                        bin.extend_from_slice(&v.to_le_bytes());
+                    }
+                }
+            }
+        }
+        std::fs::write(dir.path().join("capture.bin"), &bin).unwrap();
+        let json = dir.path().join("capture.json");
+        std::fs::write(&json, serde_json::to_string(&desc(layout)).unwrap()).unwrap();
+        let (_, cube) = read_dca1000(&json).unwrap();
+        let s = cube.scan_samples(0, 1, 1).unwrap();
+        assert_eq!(s[3], Complex32::new(17.0, -17.0));
+        // Writing it back gives the same bytes.
+        let json2 = dir.path().join("again.json");
+        let mut d = desc(layout);
+        d.data = "again.bin".into();
+        write_dca1000(&json2, &d, &cube).unwrap();
+        assert_eq!(std::fs::read(dir.path().join("again.bin")).unwrap(), bin);
+        // A short file is refused by its size, naming the equation.
+        std::fs::write(dir.path().join("capture.bin"), &bin[..bin.len() - 8]).unwrap();
+        let e = read_dca1000(&json).unwrap_err().to_string();
+        assert!(e.contains("capture.bin") && e.contains("eq 5.1"), "{e}");
+    }
+}
