@@ -139,6 +139,13 @@ fn run(cli: Cli) -> Result<()> {
                         summary.lidar_rays as f64 / summary.lidar_seconds
                     );
                 }
+                if summary.radar_seconds > 0.0 {
+                    println!(
+                        "  radar: {} scatterer-samples, {:.3e} per second",
+                        summary.radar_samples,
+                        summary.radar_samples as f64 / summary.radar_seconds
+                    );
+                }
                 if summary.camera_seconds > 0.0 {
                     println!(
                         "  RGB: {} pixels, {:.0} pixels/s",

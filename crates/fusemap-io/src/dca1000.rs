@@ -35,8 +35,19 @@ pub struct CaptureDescription {
 
 fn chirps_rx_samples(layout: &CubeLayout) -> (usize, usize, usize) {
     match *layout {
-        CubeLayout::Scan { positions, tx, rx, samples } => (positions * tx, rx, samples),
-        CubeLayout::Frames { frames, chirps, tx, rx, samples } => (frames * chirps * tx, rx, samples),
+        CubeLayout::Scan {
+            positions,
+            tx,
+            rx,
+            samples,
+        } => (positions * tx, rx, samples),
+        CubeLayout::Frames {
+            frames,
+            chirps,
+            tx,
+            rx,
+            samples,
+        } => (frames * chirps * tx, rx, samples),
     }
 }
 
@@ -44,11 +55,17 @@ fn chirps_rx_samples(layout: &CubeLayout) -> (usize, usize, usize) {
 /// as JSON at `json` (both atomically; the `.bin` goes next to the JSON under `desc.data`).
 pub fn write_dca1000(json: &Path, desc: &CaptureDescription, cube: &RadarCube) -> Result<()> {
     if desc.layout != cube.layout() {
-        return Err(IoError::format(json, "the description's layout differs from the cube's"));
+        return Err(IoError::format(
+            json,
+            "the description's layout differs from the cube's",
+        ));
     }
     let (_, _, samples) = chirps_rx_samples(&desc.layout);
     if samples % 2 != 0 {
-        return Err(IoError::format(json, format!("{samples} samples per chirp: the LVDS format needs an even count")));
+        return Err(IoError::format(
+            json,
+            format!("{samples} samples per chirp: the LVDS format needs an even count"),
+        ));
     }
     let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
     let q = |v: f32| v.round().clamp(-32_768.0, 32_767.0) as i16;
@@ -65,29 +82,42 @@ pub fn write_dca1000(json: &Path, desc: &CaptureDescription, cube: &RadarCube) -
         }
         Ok(())
     })?;
-    let text = serde_json::to_string_pretty(desc).map_err(|e| IoError::format(json, e.to_string()))?;
+    let text =
+        serde_json::to_string_pretty(desc).map_err(|e| IoError::format(json, e.to_string()))?;
     write_atomic(json, |w| w.write_all(text.as_bytes()).map_err(os_err(json)))
 }
 
 /// Reads a capture from its JSON description (and the `.bin` it names).
 pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
     let text = std::fs::read_to_string(json).map_err(|e| IoError::os(json, e))?;
-    let desc: CaptureDescription = serde_json::from_str(&text).map_err(|e| IoError::format(json, e.to_string()))?;
-    desc.chirp.validate().map_err(|e| IoError::content(json, e))?;
+    let desc: CaptureDescription =
+        serde_json::from_str(&text).map_err(|e| IoError::format(json, e.to_string()))?;
+    desc.chirp
+        .validate()
+        .map_err(|e| IoError::content(json, e))?;
     let (chirps, rx, samples) = chirps_rx_samples(&desc.layout);
     if desc.array.rx.len() != rx || samples != desc.chirp.samples || samples % 2 != 0 {
         return Err(IoError::format(
             json,
-            format!("layout ({rx} RX, {samples} samples) disagrees with the array ({} RX) or chirp ({} samples), or is odd", desc.array.rx.len(), desc.chirp.samples),
+            format!(
+                "layout ({rx} RX, {samples} samples) disagrees with the array ({} RX) or chirp ({} samples), or is odd",
+                desc.array.rx.len(),
+                desc.chirp.samples
+            ),
         ));
     }
     let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
-    let len = std::fs::metadata(&bin).map_err(|e| IoError::os(&bin, e))?.len();
+    let len = std::fs::metadata(&bin)
+        .map_err(|e| IoError::os(&bin, e))?
+        .len();
     let expected = (chirps as u64).checked_mul(rx as u64 * samples as u64 * 4);
     if expected != Some(len) {
         return Err(IoError::format(
             &bin,
-            format!("{len} bytes, but {chirps} chirps x {rx} RX x {samples} samples x 2 x 2 bytes = {} (seed 001 eq 5.1)", expected.map_or("overflow".into(), |e| e.to_string())),
+            format!(
+                "{len} bytes, but {chirps} chirps x {rx} RX x {samples} samples x 2 x 2 bytes = {} (seed 001 eq 5.1)",
+                expected.map_or("overflow".into(), |e| e.to_string())
+            ),
         ));
     }
     let raw = std::fs::read(&bin).map_err(|e| IoError::os(&bin, e))?;
@@ -119,8 +149,13 @@ mod tests {
                 ramp_end_time_s: 57.26e-6,
                 adc_start_time_s: 1e-7,
             },
-            array: ArrayGeometry { tx: vec![Point3::origin(); 2], rx: vec![Point3::origin(); 2] },
-            aperture: Aperture { positions: vec![Point3::origin()] },
+            array: ArrayGeometry {
+                tx: vec![Point3::origin(); 2],
+                rx: vec![Point3::origin(); 2],
+            },
+            aperture: Aperture {
+                positions: vec![Point3::origin()],
+            },
             layout,
             data: "capture.bin".into(),
             stamp_ns: 0,
@@ -130,14 +165,22 @@ mod tests {
     #[test]
     fn a_hand_built_file_decodes_to_its_samples() {
         let dir = tempfile::tempdir().unwrap();
-        let layout = CubeLayout::Scan { positions: 1, tx: 2, rx: 2, samples: 4 };
+        let layout = CubeLayout::Scan {
+            positions: 1,
+            tx: 2,
+            rx: 2,
+            samples: 4,
+        };
         // One chirp per TX; per RX: I0 I1 Q0 Q1 I2 I3 Q2 Q3 with value = 10 chirp + rx + sample
         // in I and its negative in Q.
         let mut bin = Vec::new();
         for chirp in 0..2i16 {
             for rx in 0..2i16 {
                 for pair in 0..2i16 {
-                    let (a, b) = (10 * chirp + 4 * rx + 2 * pair, 10 * chirp + 4 * rx + 2 * pair + 1);
+                    let (a, b) = (
+                        10 * chirp + 4 * rx + 2 * pair,
+                        10 * chirp + 4 * rx + 2 * pair + 1,
+                    );
                     for v in [a, b, -a, -b] {
                         bin.extend_from_slice(&v.to_le_bytes());
                     }

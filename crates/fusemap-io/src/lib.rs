@@ -19,6 +19,7 @@ pub mod mcap_file;
 pub mod pcd;
 pub mod ply;
 pub mod png;
+pub mod radar_scans;
 mod scalar;
 #[cfg(test)]
 pub(crate) mod test_map;

@@ -35,6 +35,9 @@ const DEFAULT_LIGHT: LightDef = LightDef {
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
     pub files: Vec<PathBuf>,
+    /// Scatterer-samples synthesised (scatterers x channels x samples x positions) and the time.
+    pub radar_samples: usize,
+    pub radar_seconds: f64,
     pub lidar_rays: usize,
     pub lidar_seconds: f64,
     pub camera_pixels: usize,
@@ -163,6 +166,30 @@ pub fn simulate(
             mosaic: Some((0..9).collect()),
         });
     }
+    let radar_mount = scene.radar.as_ref().map(|r| r.mount.pose());
+    let radar_errors = scene.radar.as_ref().map(|r| {
+        let n = r.array().map_or(0, |a| a.tx.len() * a.rx.len());
+        let [g, p, d] = r.channel_errors;
+        crate::radar::signal::ChannelErrors::random(n, g, p, d, &mut rng)
+    });
+    if let Some(m) = radar_mount {
+        extrinsics.insert("T_head_radar".into(), PoseRecord::from(&m));
+        if let Some(l) = lidar_mount {
+            extrinsics.insert("T_lidar_radar".into(), PoseRecord::from(&(l.inverse() * m)));
+        }
+        manifest.sensors.push(SensorEntry {
+            name: "radar".into(),
+            kind: "radar".into(),
+            frame: "radar".into(),
+            parent: "head".into(),
+            intrinsics: None,
+            extrinsic: None,
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            bands_nm: None,
+            fwhm_nm: None,
+            mosaic: None,
+        });
+    }
     if let (Some(l), Some(c)) = (lidar_mount, camera_mount) {
         extrinsics.insert(
             "T_camera_lidar".into(),
@@ -262,6 +289,58 @@ pub fn simulate(
                 .or_default()
                 .push(stamp, cam.t_map_camera)?;
         }
+        for (k, sc) in scene
+            .radar_scans
+            .iter()
+            .enumerate()
+            .filter(|(_, sc)| sc.station == i)
+        {
+            let (Some(def), Some(errors)) = (&scene.radar, &radar_errors) else {
+                continue;
+            };
+            // The scan reads the radar settings from the scene; `def` names the device below.
+            progress(&format!("radar scan {}", k + 1));
+            let t = std::time::Instant::now();
+            let Some(scan) = crate::radar::sar::scan(
+                &scene,
+                &geometry,
+                &bvh,
+                sc,
+                &head,
+                errors,
+                seed ^ ((k as u64 + 1) << 56),
+            ) else {
+                continue;
+            };
+            summary.radar_seconds += t.elapsed().as_secs_f64();
+            summary.radar_samples += scan.echo_samples;
+            std::fs::create_dir_all(out.join("radar")).map_err(os(&out.join("radar")))?;
+            let json = format!("radar/scan_{k:03}.json");
+            let desc = fusemap_io::dca1000::CaptureDescription {
+                device: def.array.clone(),
+                chirp: def.chirp,
+                array: scan.array.clone(),
+                aperture: scan.aperture.clone(),
+                layout: scan.cube.layout(),
+                data: format!("scan_{k:03}.bin"),
+                stamp_ns: stamp,
+            };
+            fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, &scan.cube)?;
+            files.insert(format!("radar_scan_{k:03}"), json);
+            files.insert(
+                format!("radar_scan_{k:03}_bin"),
+                format!("radar/scan_{k:03}.bin"),
+            );
+            let mut traj = Trajectory::new();
+            for (j, p) in scan.poses.iter().enumerate() {
+                traj.push(stamp + j as u64 * 1_000_000, *p)?;
+            }
+            let file = format!("truth/radar_scan_{k:03}_poses.tum");
+            fusemap_io::tum::write_tum(&out.join(&file), &traj)?;
+            manifest
+                .truth
+                .insert(format!("radar_scan_{k:03}_poses"), file);
+        }
         manifest.captures.push(CaptureEntry {
             station: i,
             stamp_ns: stamp,
@@ -274,6 +353,19 @@ pub fn simulate(
         let file = format!("truth/{name}_poses.tum");
         fusemap_io::tum::write_tum(&out.join(&file), traj)?;
         manifest.truth.insert(format!("{name}_poses"), file);
+    }
+    if let Some(e) = &radar_errors {
+        let mut text = String::from(
+            "# per-channel errors injected into the radar data (TX-major): gain, phase rad, range m\nchannel,gain,phase_rad,range_m\n",
+        );
+        for c in 0..e.gain.len() {
+            text += &format!("{c},{:.6},{:.6},{:.6}\n", e.gain[c], e.phase[c], e.range[c]);
+        }
+        text_file(&out.join("truth/radar_channel_errors.csv"), &text)?;
+        manifest.truth.insert(
+            "radar_channel_errors".into(),
+            "truth/radar_channel_errors.csv".into(),
+        );
     }
     if !extrinsics.is_empty() {
         let text = toml::to_string(&extrinsics)
@@ -304,7 +396,7 @@ pub fn simulate(
     }
     write_manifest(&out.join("dataset.toml"), &manifest)?;
     // Leave empty folders out of the dataset.
-    for d in ["lidar", "rgb", "multispectral", "workbench"] {
+    for d in ["lidar", "rgb", "multispectral", "workbench", "radar"] {
         let _ = std::fs::remove_dir(out.join(d));
     }
     summary.files = write_checksums(out)?;
@@ -514,7 +606,7 @@ mod tests {
     #[test]
     fn the_same_seed_gives_byte_identical_files() {
         let dir = tempfile::tempdir().unwrap();
-        let scene = datasets().join("room-small/scene.toml");
+        let scene = datasets().join("rail-iwr6843/scene.toml");
         let (a, b, c) = (
             dir.path().join("a"),
             dir.path().join("b"),
@@ -529,12 +621,16 @@ mod tests {
         assert!(verify_checksums(&a).unwrap().is_empty());
         std::fs::write(a.join("truth/objects.csv"), "tampered").unwrap();
         assert_eq!(verify_checksums(&a).unwrap(), ["truth/objects.csv"]);
+        // The radar capture is in the manifest and matches the size equation.
+        let (desc, cube) = fusemap_io::dca1000::read_dca1000(&b.join("radar/scan_000.json")).unwrap();
+        assert_eq!(cube.data().len(), 200 * 2 * 4 * 256);
+        assert_eq!(desc.aperture.positions.len(), 200);
     }
 
     #[test]
     fn committed_datasets_are_intact_and_reproducible() {
         let dir = tempfile::tempdir().unwrap();
-        for name in ["room-small", "workbench", "chessboard"] {
+        for name in ["room-small", "workbench", "chessboard", "rail-iwr6843", "cascade-stage"] {
             let committed = datasets().join(name);
             assert!(
                 verify_checksums(&committed).unwrap().is_empty(),

@@ -48,8 +48,15 @@ impl P2040 {
         c: 0.0055,
         d: 0.9262,
     };
+    /// Ceiling board, the closest P.2040 entry to cardboard.
+    pub const CEILING_BOARD: P2040 = P2040 {
+        a: 1.48,
+        b: 0.0,
+        c: 0.0011,
+        d: 1.075,
+    };
 
-    /// The entry called `name` (`concrete`, `glass`, `wood`, `metal`, `plasterboard`, `marble`).
+    /// The entry called `name` (`concrete`, `glass`, `wood`, `metal`, `plasterboard`, `marble`, `ceiling_board`).
     pub fn named(name: &str) -> Option<P2040> {
         Some(match name {
             "concrete" => P2040::CONCRETE,
@@ -58,6 +65,7 @@ impl P2040 {
             "metal" => P2040::METAL,
             "plasterboard" => P2040::PLASTERBOARD,
             "marble" => P2040::MARBLE,
+            "ceiling_board" => P2040::CEILING_BOARD,
             _ => return None,
         })
     }

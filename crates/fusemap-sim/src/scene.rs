@@ -295,6 +295,73 @@ pub struct WorkbenchDef {
     pub camera: PoseDef,
 }
 
+/// The radar and its signal settings.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RadarDef {
+    /// `iwr6843isk`, `iwr6843isk-azimuth` (TX1 and TX3, seed 001), `mmwcas`, or `custom` with
+    /// `tx` and `rx` positions (metres, radar frame).
+    pub array: String,
+    #[serde(default)]
+    pub tx: Vec<[f64; 3]>,
+    #[serde(default)]
+    pub rx: Vec<[f64; 3]>,
+    /// `T_head_radar`: boresight along the radar's x axis, antennas in its y-z plane.
+    pub mount: PoseDef,
+    pub chirp: fusemap_core::radar::ChirpConfig,
+    /// Per-sample SNR of a 1 m^2 target at 1 m, dB.
+    #[serde(default = "d_snr")]
+    pub snr_db: f64,
+    /// Amplitude of the TX-RX leakage tone (0: none), ADC units.
+    #[serde(default)]
+    pub leakage: f64,
+    /// Full cone angle of the antenna beam, degrees; nothing outside it returns.
+    #[serde(default = "d_radar_fov")]
+    pub fov_deg: f64,
+    /// Spacing of surface scatterers, metres (default: half the range resolution).
+    #[serde(default)]
+    pub spacing_m: Option<f64>,
+    #[serde(default = "d_radar_range")]
+    pub max_range_m: f64,
+    /// Standard deviations of per-channel errors: gain dB, phase degrees, range metres.
+    #[serde(default)]
+    pub channel_errors: [f64; 3],
+}
+
+fn d_snr() -> f64 {
+    60.0
+}
+fn d_radar_fov() -> f64 {
+    120.0
+}
+fn d_radar_range() -> f64 {
+    8.0
+}
+
+impl RadarDef {
+    /// The antenna layout.
+    pub fn array(&self) -> Option<fusemap_core::radar::ArrayGeometry> {
+        match self.array.as_str() {
+            "custom" => Some(fusemap_core::radar::ArrayGeometry {
+                tx: self.tx.iter().map(|&p| Point3::from(p)).collect(),
+                rx: self.rx.iter().map(|&p| Point3::from(p)).collect(),
+            }),
+            name => crate::radar::arrays::named(name),
+        }
+    }
+}
+
+/// A synthetic-aperture scan: the radar moves in `steps` steps of `step_m` along `axis` (radar
+/// frame) from where station `station` puts it: a rail (seed 001) or a vertical stage (seed 002).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RadarScanDef {
+    pub station: usize,
+    pub axis: [f64; 3],
+    pub step_m: f64,
+    pub steps: usize,
+}
+
 /// A scene file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -319,6 +386,10 @@ pub struct Scene {
     #[serde(default)]
     pub stations: Vec<StationDef>,
     pub workbench: Option<WorkbenchDef>,
+    pub radar: Option<RadarDef>,
+    #[serde(default)]
+    pub radar_scans: Vec<RadarScanDef>,
+    pub odometry: Option<crate::radar::detections::OdometryDef>,
     /// Standard deviation of the perturbation of the initial extrinsic guesses written to the
     /// manifest (as a hand measurement would be): metres and degrees.
     #[serde(default = "d_guess")]
@@ -496,6 +567,35 @@ impl Scene {
                 "multispectral: {} x {} is not a whole number of 3 x 3 filter cells",
                 ms.camera.width, ms.camera.height
             ));
+        }
+        if let Some(r) = &self.radar {
+            let Some(array) = r.array() else {
+                return bad(format!("radar: unknown array '{}'", r.array));
+            };
+            if array.tx.is_empty() || array.rx.is_empty() {
+                return bad("radar: the array needs at least one TX and one RX".into());
+            }
+            r.chirp
+                .validate()
+                .map_err(|e| SimError::scene(file, format!("radar: {e}")))?;
+            if r.chirp.samples % 2 != 0 {
+                return bad("radar: the DCA1000 format needs an even number of samples".into());
+            }
+            positive(&[r.fov_deg, r.max_range_m], "radar")?;
+        }
+        for (i, sc) in self.radar_scans.iter().enumerate() {
+            if self.radar.is_none() || sc.station >= self.stations.len() {
+                return bad(format!(
+                    "radar scan {i}: needs [radar] and an existing station"
+                ));
+            }
+            positive(
+                &[sc.step_m, sc.steps as f64, Vector3::from(sc.axis).norm()],
+                &format!("radar scan {i}"),
+            )?;
+        }
+        if let Some(o) = &self.odometry {
+            o.check(self, file)?;
         }
         for (i, s) in self.stations.iter().enumerate() {
             let sensors = [

@@ -20,8 +20,9 @@
 //! Map messages are stamped with the earliest trajectory time (0 when there is none), so the
 //! map, its frames and its trajectories share one timeline in Foxglove.
 
+pub(crate) mod out;
 mod read;
-mod records;
+pub(crate) mod records;
 mod write;
 
 pub use read::read_mcap;

@@ -65,7 +65,7 @@ impl<'a> Cursor<'a> {
 }
 
 /// Calls `f(topic, payload)` for every message in file order.
-pub(super) fn for_each_message(
+pub(crate) fn for_each_message(
     data: &[u8],
     path: &Path,
     mut f: impl FnMut(&str, u32, &[u8]) -> Result<()>,

@@ -1,0 +1,111 @@
+//! Antenna layouts: TI's IWR6843ISK and the MMWCAS 4-chip cascade, or any list of positions.
+//!
+//! The radar frame is x forward (boresight), y left, z up; the antennas lie in the y-z plane.
+//! TI lists positions in half wavelengths at a design frequency, azimuth increasing to one side;
+//! here azimuth index `a` maps to `y = -a d` (so a larger index is to the radar's right) and
+//! elevation index `e` to `z = e d`, `d = c / (2 f_design)`.
+
+use fusemap_core::radar::{ArrayGeometry, SPEED_OF_LIGHT};
+use nalgebra::Point3;
+
+/// MMWCAS-RF-EVM design frequency, Hz (half wavelength 1.952 mm).
+pub const MMWCAS_DESIGN_HZ: f64 = 76.8e9;
+/// IWR6843ISK design frequency, Hz (the 60-64 GHz band's centre; half wavelength 2.42 mm).
+pub const IWR6843_DESIGN_HZ: f64 = 62e9;
+
+fn layout(tx: &[(f64, f64)], rx: &[(f64, f64)], design_hz: f64) -> ArrayGeometry {
+    let d = SPEED_OF_LIGHT / (2.0 * design_hz);
+    let at = |&(az, el): &(f64, f64)| Point3::new(0.0, -az * d, el * d);
+    ArrayGeometry {
+        tx: tx.iter().map(at).collect(),
+        rx: rx.iter().map(at).collect(),
+    }
+}
+
+/// TI MMWCAS-RF-EVM, 12 TX x 16 RX (TI `module_param.m`): TX azimuth
+/// `11 10 9 32 28 24 20 16 12 8 4 0`, TX elevation `6 4 1 0 ...`, RX azimuth
+/// `11 12 13 14 50 51 52 53 46 47 48 49 0 1 2 3`, RX elevation 0.
+pub fn mmwcas() -> ArrayGeometry {
+    let tx_az = [
+        11.0, 10.0, 9.0, 32.0, 28.0, 24.0, 20.0, 16.0, 12.0, 8.0, 4.0, 0.0,
+    ];
+    let tx_el = [6.0, 4.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let rx_az = [
+        11.0, 12.0, 13.0, 14.0, 50.0, 51.0, 52.0, 53.0, 46.0, 47.0, 48.0, 49.0, 0.0, 1.0, 2.0, 3.0,
+    ];
+    let tx: Vec<(f64, f64)> = tx_az.iter().zip(tx_el).map(|(&a, e)| (a, e)).collect();
+    let rx: Vec<(f64, f64)> = rx_az.iter().map(|&a| (a, 0.0)).collect();
+    layout(&tx, &rx, MMWCAS_DESIGN_HZ)
+}
+
+/// TI IWR6843ISK with all three TX, 3 x 4. In TI's virtual geometry (`antGeometry0/1`, TX+RX in
+/// half wavelengths) TX1 pairs give azimuth `0 -1 -2 -3`, TX2 `-2 -3 -4 -5` raised by 1, TX3
+/// `-4 -5 -6 -7`: so RX sit at azimuth `0 -1 -2 -3` and TX1, TX2, TX3 at `0`, `-2`, `-4` with
+/// TX2 one half wavelength higher than TX1 and TX3. Negative TI azimuth is to the left here.
+pub fn iwr6843isk() -> ArrayGeometry {
+    layout(
+        &[(0.0, -1.0), (-2.0, 0.0), (-4.0, -1.0)],
+        &[(0.0, 0.0), (-1.0, 0.0), (-2.0, 0.0), (-3.0, 0.0)],
+        IWR6843_DESIGN_HZ,
+    )
+}
+
+/// The IWR6843ISK with TX1 and TX3 only, as seed 001 uses it: an 8-element azimuth array.
+pub fn iwr6843isk_azimuth() -> ArrayGeometry {
+    let full = iwr6843isk();
+    ArrayGeometry {
+        tx: vec![full.tx[0], full.tx[2]],
+        rx: full.rx,
+    }
+}
+
+/// A layout by name: `iwr6843isk`, `iwr6843isk-azimuth` or `mmwcas`.
+pub fn named(name: &str) -> Option<ArrayGeometry> {
+    match name {
+        "iwr6843isk" => Some(iwr6843isk()),
+        "iwr6843isk-azimuth" => Some(iwr6843isk_azimuth()),
+        "mmwcas" => Some(mmwcas()),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Virtual positions TX + RX in half wavelengths (the TI convention), as integer pairs.
+    fn virtual_half_wavelengths(g: &ArrayGeometry, design_hz: f64) -> Vec<(i64, i64)> {
+        let d = SPEED_OF_LIGHT / (2.0 * design_hz);
+        g.tx.iter()
+            .flat_map(|t| {
+                g.rx.iter().map(move |r| {
+                    (
+                        ((-(t.y + r.y)) / d).round() as i64,
+                        ((t.z + r.z) / d).round() as i64,
+                    )
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_cascade_has_86_azimuth_positions_and_134_unique_channels() {
+        let v = virtual_half_wavelengths(&mmwcas(), MMWCAS_DESIGN_HZ);
+        assert_eq!(v.len(), 192);
+        let row0: std::collections::BTreeSet<i64> =
+            v.iter().filter(|p| p.1 == 0).map(|p| p.0).collect();
+        assert_eq!(row0, (0..=85).collect());
+        let unique: std::collections::BTreeSet<(i64, i64)> = v.into_iter().collect();
+        assert_eq!(unique.len(), 134);
+    }
+
+    #[test]
+    fn the_iwr6843_virtual_array_matches_ti_geometry() {
+        let v = virtual_half_wavelengths(&iwr6843isk(), IWR6843_DESIGN_HZ);
+        let az: Vec<i64> = v.iter().map(|p| p.0).collect();
+        let el: Vec<i64> = v.iter().map(|p| p.1).collect();
+        assert_eq!(az, [0, -1, -2, -3, -2, -3, -4, -5, -4, -5, -6, -7]);
+        assert_eq!(el, [-1, -1, -1, -1, 0, 0, 0, 0, -1, -1, -1, -1]);
+        assert_eq!(iwr6843isk_azimuth().tx.len(), 2);
+    }
+}

@@ -1,0 +1,230 @@
+//! The FMCW signal model: the dechirped (IF) signal of each TX-RX pair.
+//!
+//! A chirp `f(t) = f0 + S t` reflected by a scatterer with round-trip delay `tau` mixes down to
+//! `s(t) = a exp(j 2 pi (f0 tau + S tau t - S tau^2 / 2))` (seed 001 ch. 2.1): a beat tone at
+//! `f_IF = S tau` whose phase carries `f0 tau`. Here `tau = (|TX - p| + |p - RX|) / c` is the exact
+//! bistatic path, not the far-field approximation, and `t = t_adc + n / fs` runs over the ADC
+//! window. Amplitudes follow the radar equation, `a = A sqrt(sigma) v / (R_tx R_rx)`, with
+//! `A = 1000` ADC units for 1 m^2 at 1 m and `v` the visibility factor; thermal noise is complex
+//! Gaussian with a per-sample SNR of `snr_db` for that reference target.
+
+use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
+use nalgebra::Point3;
+use num_complex::{Complex32, Complex64};
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+/// ADC units of a 1 m^2 target at 1 m.
+pub const REFERENCE_AMPLITUDE: f64 = 1000.0;
+
+/// A return to synthesise: where it is, its amplitude before spreading loss, its phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Echo {
+    pub position: Point3<f64>,
+    /// `A sqrt(sigma) v`, ADC units times metres squared.
+    pub strength: f64,
+    pub phase: f64,
+}
+
+/// Per-channel imperfections that a corner-reflector calibration must remove.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelErrors {
+    /// Per TX-RX pair (TX-major): amplitude gain, phase offset (rad), range offset (m).
+    pub gain: Vec<f64>,
+    pub phase: Vec<f64>,
+    pub range: Vec<f64>,
+}
+
+impl ChannelErrors {
+    /// No errors for `n` channels.
+    pub fn none(n: usize) -> Self {
+        ChannelErrors {
+            gain: vec![1.0; n],
+            phase: vec![0.0; n],
+            range: vec![0.0; n],
+        }
+    }
+
+    /// Gaussian errors: gain in dB, phase in degrees, range in metres (standard deviations).
+    pub fn random(
+        n: usize,
+        gain_db: f64,
+        phase_deg: f64,
+        range_m: f64,
+        rng: &mut impl Rng,
+    ) -> Self {
+        let g = |sd: f64| {
+            Normal::new(0.0, sd.max(0.0))
+                .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"))
+        };
+        let (gd, pd, rd) = (g(gain_db), g(phase_deg), g(range_m));
+        ChannelErrors {
+            gain: (0..n).map(|_| 10f64.powf(gd.sample(rng) / 20.0)).collect(),
+            phase: (0..n).map(|_| pd.sample(rng).to_radians()).collect(),
+            range: (0..n).map(|_| rd.sample(rng)).collect(),
+        }
+    }
+}
+
+/// Fast-time samples of one TX-RX pair, added into `out`: every echo's tone by phasor recurrence
+/// (one complex multiply per sample), plus an optional TX-RX leakage tone at the direct path.
+#[allow(clippy::too_many_arguments)]
+pub fn add_pair(
+    chirp: &ChirpConfig,
+    tx: &Point3<f64>,
+    rx: &Point3<f64>,
+    echoes: &[Echo],
+    gain: f64,
+    phase: f64,
+    range_offset: f64,
+    leakage: f64,
+    out: &mut [Complex32],
+) {
+    let n = out.len().min(chirp.samples);
+    let mut acc = vec![Complex64::new(0.0, 0.0); n];
+    let mut tone = |tau: f64, amp: f64, ph: f64| {
+        let t0 = chirp.adc_start_time_s;
+        // Cycles, reduced before turning into radians to keep f64 precision.
+        let cycles = chirp.start_frequency_hz * tau + chirp.slope_hz_per_s * tau * t0
+            - 0.5 * chirp.slope_hz_per_s * tau * tau;
+        let mut z = Complex64::from_polar(amp, ph + std::f64::consts::TAU * cycles.rem_euclid(1.0));
+        let w = Complex64::from_polar(
+            1.0,
+            std::f64::consts::TAU * chirp.slope_hz_per_s * tau / chirp.sample_rate_hz,
+        );
+        for a in acc.iter_mut() {
+            *a += z;
+            z *= w;
+        }
+    };
+    for e in echoes {
+        let (r1, r2) = ((e.position - tx).norm(), (rx - e.position).norm());
+        if r1 < 1e-6 || r2 < 1e-6 {
+            continue;
+        }
+        let tau = (r1 + r2 + 2.0 * range_offset) / SPEED_OF_LIGHT;
+        tone(tau, gain * e.strength / (r1 * r2), phase + e.phase);
+    }
+    if leakage > 0.0 {
+        tone(
+            ((tx - rx).norm() + 2.0 * range_offset) / SPEED_OF_LIGHT,
+            leakage,
+            phase,
+        );
+    }
+    for (o, a) in out.iter_mut().zip(acc) {
+        *o += Complex32::new(a.re as f32, a.im as f32);
+    }
+}
+
+/// Adds complex Gaussian noise of total standard deviation `sd` to every sample.
+pub fn add_noise(out: &mut [Complex32], sd: f64, rng: &mut impl Rng) {
+    let Ok(n) = Normal::new(0.0, sd / std::f64::consts::SQRT_2) else {
+        return;
+    };
+    for v in out {
+        *v += Complex32::new(n.sample(rng) as f32, n.sample(rng) as f32);
+    }
+}
+
+/// Noise standard deviation for a per-sample SNR (dB) of the reference target.
+pub fn noise_sd(snr_db: f64) -> f64 {
+    REFERENCE_AMPLITUDE / 10f64.powf(snr_db / 20.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rustfft::FftPlanner;
+
+    fn chirp() -> ChirpConfig {
+        ChirpConfig {
+            start_frequency_hz: 60e9,
+            slope_hz_per_s: 69.813e12,
+            sample_rate_hz: 4.48e6,
+            samples: 256,
+            idle_time_s: 7e-6,
+            ramp_end_time_s: 57.26e-6,
+            adc_start_time_s: 1e-7,
+        }
+    }
+
+    #[test]
+    fn a_point_target_peaks_at_the_predicted_range_bin() {
+        let c = chirp();
+        let p = Point3::new(1.234, 0.05, 0.0);
+        let (tx, rx) = (Point3::new(0.0, 0.0, 0.0), Point3::new(0.0, -0.005, 0.0));
+        let mut s = vec![Complex32::new(0.0, 0.0); c.samples];
+        add_pair(
+            &c,
+            &tx,
+            &rx,
+            &[Echo {
+                position: p,
+                strength: 1000.0,
+                phase: 0.0,
+            }],
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            &mut s,
+        );
+        FftPlanner::new().plan_fft_forward(s.len()).process(&mut s);
+        let peak = s
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
+            .map(|(i, _)| i)
+            .unwrap_or(0);
+        // f_IF = S tau, bin = f_IF N / fs; tau from the exact bistatic path.
+        let tau = ((p - tx).norm() + (rx - p).norm()) / SPEED_OF_LIGHT;
+        let bin = c.slope_hz_per_s * tau * c.samples as f64 / c.sample_rate_hz;
+        assert!(
+            (peak as f64 - bin).abs() <= 0.5,
+            "peak {peak}, predicted {bin}"
+        );
+    }
+
+    #[test]
+    fn the_phase_across_channels_follows_the_path_difference() {
+        let c = chirp();
+        let p = Point3::new(2.0, 0.7, 0.1);
+        let rx = Point3::new(0.0, 0.0, 0.0);
+        let phase_of = |tx: Point3<f64>| {
+            let mut s = vec![Complex32::new(0.0, 0.0); c.samples];
+            add_pair(
+                &c,
+                &tx,
+                &rx,
+                &[Echo {
+                    position: p,
+                    strength: 1000.0,
+                    phase: 0.3,
+                }],
+                1.0,
+                0.0,
+                0.0,
+                0.0,
+                &mut s,
+            );
+            s[0].arg() as f64
+        };
+        let (a, b) = (Point3::new(0.0, 0.0, 0.0), Point3::new(0.0, 0.0025, 0.0));
+        // At the first sample the phase difference is 2 pi (f0 + S t0) d tau, less the small
+        // quadratic term.
+        let dt = ((p - b).norm() - (p - a).norm()) / SPEED_OF_LIGHT;
+        let (ta, tb) = (
+            ((p - a).norm() + (rx - p).norm()) / SPEED_OF_LIGHT,
+            ((p - b).norm() + (rx - p).norm()) / SPEED_OF_LIGHT,
+        );
+        let want = std::f64::consts::TAU
+            * ((c.start_frequency_hz + c.slope_hz_per_s * c.adc_start_time_s) * dt
+                - 0.5 * c.slope_hz_per_s * (tb * tb - ta * ta));
+        let got = phase_of(b) - phase_of(a);
+        let wrap = |x: f64| {
+            (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+        };
+        assert!(wrap(got - want).abs() < 1e-4, "{got} vs {want}");
+    }
+}
