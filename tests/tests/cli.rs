@@ -184,3 +184,19 @@ fn simulate_writes_a_dataset_the_loaders_read_and_refuses_bad_scenes() {
         text(&o)
     );
 }
+
+#[test]
+fn a_closed_output_pipe_is_not_an_error() {
+    let sample = workspace().join("datasets/sample-room/sample-room.glb");
+    let mut child = Command::new(fusemap())
+        .args(["inspect", sample.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close our end at once, as `| head -0` would.
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("panicked"), "{err}");
+}

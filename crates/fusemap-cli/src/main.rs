@@ -4,7 +4,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -94,7 +94,23 @@ fn spinner(quiet: bool) -> ProgressBar {
     bar
 }
 
+/// `println!` into `out`, returning the error instead of panicking (a closed pipe, as when the
+/// output goes to `head` or `grep -q`, is then handled in `main`).
+macro_rules! sayln {
+    ($out:expr, $($arg:tt)*) => {
+        writeln!($out, $($arg)*)?
+    };
+}
+
+/// `print!` into `out`, see [`sayln`].
+macro_rules! say {
+    ($out:expr, $($arg:tt)*) => {
+        write!($out, $($arg)*)?
+    };
+}
+
 fn run(cli: Cli) -> Result<()> {
+    let mut stdout = std::io::stdout().lock();
     match cli.command {
         Command::Demo { out, input } => {
             let input = input.unwrap_or_else(fusemap_pipeline::demo::default_sample);
@@ -105,19 +121,23 @@ fn run(cli: Cli) -> Result<()> {
             .context("demo")?;
             bar.finish_and_clear();
             if !cli.quiet {
-                println!(
+                sayln!(
+                    stdout,
                     "{} points, {} triangles from {}",
                     metrics.point_count,
                     metrics.triangle_count,
                     input.display()
                 );
                 for o in &metrics.outputs {
-                    println!(
+                    sayln!(
+                        stdout,
                         "  {:<10} {:>10} bytes  {:.3} s",
-                        o.file, o.bytes, o.write_seconds
+                        o.file,
+                        o.bytes,
+                        o.write_seconds
                     );
                 }
-                println!("  metrics.json\nwritten to {}", out.display());
+                sayln!(stdout, "  metrics.json\nwritten to {}", out.display());
             }
         }
         Command::Simulate { scene, out, seed } => {
@@ -127,27 +147,31 @@ fn run(cli: Cli) -> Result<()> {
                     .context("simulate")?;
             bar.finish_and_clear();
             if !cli.quiet {
-                println!(
+                sayln!(
+                    stdout,
                     "{} files written to {}",
                     summary.files.len() + 1,
                     out.display()
                 );
                 if summary.lidar_seconds > 0.0 {
-                    println!(
+                    sayln!(
+                        stdout,
                         "  LiDAR: {} rays, {:.0} rays/s",
                         summary.lidar_rays,
                         summary.lidar_rays as f64 / summary.lidar_seconds
                     );
                 }
                 if summary.radar_seconds > 0.0 {
-                    println!(
+                    sayln!(
+                        stdout,
                         "  radar: {} scatterer-samples, {:.3e} per second",
                         summary.radar_samples,
                         summary.radar_samples as f64 / summary.radar_seconds
                     );
                 }
                 if summary.camera_seconds > 0.0 {
-                    println!(
+                    sayln!(
+                        stdout,
                         "  RGB: {} pixels, {:.0} pixels/s",
                         summary.camera_pixels,
                         summary.camera_pixels as f64 / summary.camera_seconds
@@ -157,7 +181,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Inspect { file } => {
             let summary = fusemap_io::inspect(&file).context("inspect")?;
-            print!("{summary}");
+            say!(stdout, "{summary}");
         }
         Command::Convert { input, output } => {
             let bar = spinner(cli.quiet);
@@ -177,7 +201,8 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
             if !cli.quiet {
-                println!(
+                sayln!(
+                    stdout,
                     "{} points: {} -> {}",
                     map.points.len(),
                     input.display(),
@@ -194,6 +219,13 @@ fn main() -> std::process::ExitCode {
     init_logging(cli.verbose, cli.quiet);
     match run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader of our output went away (`| head`, `| grep -q`): nothing more to say.
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            std::process::ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("fusemap: error: {e:#}");
             std::process::ExitCode::FAILURE

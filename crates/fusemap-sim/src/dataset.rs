@@ -622,7 +622,8 @@ mod tests {
         std::fs::write(a.join("truth/objects.csv"), "tampered").unwrap();
         assert_eq!(verify_checksums(&a).unwrap(), ["truth/objects.csv"]);
         // The radar capture is in the manifest and matches the size equation.
-        let (desc, cube) = fusemap_io::dca1000::read_dca1000(&b.join("radar/scan_000.json")).unwrap();
+        let (desc, cube) =
+            fusemap_io::dca1000::read_dca1000(&b.join("radar/scan_000.json")).unwrap();
         assert_eq!(cube.data().len(), 200 * 2 * 4 * 256);
         assert_eq!(desc.aperture.positions.len(), 200);
     }
@@ -630,7 +631,13 @@ mod tests {
     #[test]
     fn committed_datasets_are_intact_and_reproducible() {
         let dir = tempfile::tempdir().unwrap();
-        for name in ["room-small", "workbench", "chessboard", "rail-iwr6843", "cascade-stage"] {
+        for name in [
+            "room-small",
+            "workbench",
+            "chessboard",
+            "rail-iwr6843",
+            "cascade-stage",
+        ] {
             let committed = datasets().join(name);
             assert!(
                 verify_checksums(&committed).unwrap().is_empty(),
