@@ -380,6 +380,10 @@ pub fn simulate(
             .truth
             .insert("extrinsics".into(), "truth/extrinsics.toml".into());
     }
+    if let Some(def) = &scene.odometry {
+        progress("radar odometry run");
+        write_odometry(out, &scene, &geometry, &bvh, def, seed, &mut manifest)?;
+    }
     if let Some(def) = &scene.workbench {
         progress("workbench");
         write_workbench(out, &workbench::generate(def, &mut rng), &mut manifest)?;
@@ -396,11 +400,81 @@ pub fn simulate(
     }
     write_manifest(&out.join("dataset.toml"), &manifest)?;
     // Leave empty folders out of the dataset.
-    for d in ["lidar", "rgb", "multispectral", "workbench", "radar"] {
+    for d in [
+        "lidar",
+        "rgb",
+        "multispectral",
+        "workbench",
+        "radar",
+        "detections",
+    ] {
         let _ = std::fs::remove_dir(out.join(d));
     }
     summary.files = write_checksums(out)?;
     Ok(summary)
+}
+
+/// Detection frames (CSV per frame and one MCAP), raw cubes of the first frames, and the true
+/// radar trajectory.
+fn write_odometry(
+    out: &Path,
+    scene: &Scene,
+    geometry: &Geometry,
+    bvh: &Bvh,
+    def: &crate::radar::detections::OdometryDef,
+    seed: u64,
+    manifest: &mut DatasetManifest,
+) -> Result<()> {
+    let Some(run) = crate::radar::detections::run(scene, geometry, bvh, def, T0_NS, seed ^ 0x0d0e)
+    else {
+        return Err(SimError::scene(
+            &scene.name,
+            "odometry: the radar array or chirp is unusable",
+        ));
+    };
+    let dir = out.join("detections");
+    std::fs::create_dir_all(&dir).map_err(|error| SimError::Os {
+        path: dir.clone(),
+        error,
+    })?;
+    for (k, scan) in run.scans.iter().enumerate() {
+        let file = format!("detections/frame_{k:04}.csv");
+        fusemap_io::radar_scans::write_scan_csv(&out.join(&file), scan)?;
+        manifest.files.insert(format!("radar_frame_{k:04}"), file);
+    }
+    fusemap_io::radar_scans::write_scans_mcap(&out.join("detections/detections.mcap"), &run.scans)?;
+    manifest.files.insert(
+        "radar_detections_mcap".into(),
+        "detections/detections.mcap".into(),
+    );
+    if let Some(radar) = &scene.radar {
+        for (k, (stamp, cube)) in run.raw.iter().enumerate() {
+            let json = format!("detections/raw_{k:03}.json");
+            let desc = fusemap_io::dca1000::CaptureDescription {
+                device: radar.array.clone(),
+                chirp: radar.chirp,
+                array: run.array.clone(),
+                aperture: fusemap_core::radar::Aperture {
+                    positions: Vec::new(),
+                },
+                layout: cube.layout(),
+                data: format!("raw_{k:03}.bin"),
+                stamp_ns: *stamp,
+            };
+            fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, cube)?;
+            manifest.files.insert(format!("radar_raw_{k:03}"), json);
+            manifest.files.insert(
+                format!("radar_raw_{k:03}_bin"),
+                format!("detections/raw_{k:03}.bin"),
+            );
+        }
+    }
+    fusemap_io::tum::write_tum(&out.join("truth/radar_odometry_poses.tum"), &run.truth)?;
+    manifest.truth.insert(
+        "radar_odometry_poses".into(),
+        "truth/radar_odometry_poses.tum".into(),
+    );
+    Ok(())
 }
 
 fn write_workbench(
@@ -637,6 +711,7 @@ mod tests {
             "chessboard",
             "rail-iwr6843",
             "cascade-stage",
+            "corridor-odometry",
         ] {
             let committed = datasets().join(name);
             assert!(
