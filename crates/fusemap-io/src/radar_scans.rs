@@ -86,17 +86,7 @@ pub fn read_scan_csv(path: &Path) -> Result<RadarScan> {
 /// Writes a sequence of frames as MCAP (zstd chunks), one point cloud per frame.
 pub fn write_scans_mcap(path: &Path, scans: &[RadarScan]) -> Result<()> {
     write_atomic(path, |file| {
-        let w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .profile("")
-            .library(format!("fusemap {}", env!("CARGO_PKG_VERSION")))
-            .create(file)
-            .map_err(|e| IoError::format(path, format!("starting MCAP: {e}")))?;
-        let mut out = Out {
-            w,
-            path,
-            sequence: 0,
-        };
+        let mut out = Out::create(file, path)?;
         let ch = out.channel::<PointCloud>(TOPIC)?;
         let fields = ["x", "y", "z", "velocity", "intensity"]
             .iter()

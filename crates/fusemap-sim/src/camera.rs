@@ -11,7 +11,7 @@ use fusemap_core::image::{Image, PixelData};
 use nalgebra::{Point2, Point3, Vector3};
 use rand::Rng;
 use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 use rayon::prelude::*;
 
 /// A camera placed in the map: `T_map_camera` with the camera in its optical frame.
@@ -66,8 +66,7 @@ pub fn render_rgb(
     seed: u64,
 ) -> Image {
     let (w, h) = (cam.model.width as usize, cam.model.height as usize);
-    let noise = Normal::new(0.0, noise_dn.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+    let noise = crate::noise::gaussian(noise_dn);
     let mut data = vec![0u8; w * h * 3];
     data.par_chunks_mut(w * 3)
         .enumerate()

@@ -17,7 +17,7 @@ use fusemap_io::{CloudView, atomic::write_atomic};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -53,10 +53,8 @@ fn text_file(path: &Path, text: &str) -> Result<()> {
 
 /// A hand measurement of a pose: the truth moved by Gaussian noise of `sigma = [m, deg]`.
 fn perturb(p: &Pose, sigma: [f64; 2], rng: &mut StdRng) -> Pose {
-    let t = Normal::new(0.0, sigma[0].max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
-    let a = Normal::new(0.0, sigma[1].max(0.0).to_radians())
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let t = crate::noise::gaussian(sigma[0]);
+    let a = crate::noise::gaussian(sigma[1].to_radians());
     let dt = Vector3::new(t.sample(rng), t.sample(rng), t.sample(rng));
     let dr =
         UnitQuaternion::from_scaled_axis(Vector3::new(a.sample(rng), a.sample(rng), a.sample(rng)));

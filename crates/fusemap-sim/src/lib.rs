@@ -11,6 +11,7 @@ pub mod labels;
 pub mod lidar;
 pub mod materials;
 pub mod multispectral;
+pub mod noise;
 pub mod radar;
 pub mod radar_material;
 pub mod scene;

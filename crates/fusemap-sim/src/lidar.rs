@@ -8,7 +8,7 @@ use crate::scene::LidarDef;
 use fusemap_core::{AttributeColumn, PointCloud, Pose};
 use nalgebra::Vector3;
 use rand::Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 
 /// Prism rotation rates, rad/s; their ratio is irrational, so the rosette never repeats.
 const PRISM_RAD_S: [f64; 2] = [
@@ -52,8 +52,7 @@ pub fn scan(
 ) -> PointCloud {
     let n = (def.points_per_second * def.scan_seconds).round() as usize;
     let half = (def.fov_deg / 2.0).to_radians();
-    let noise = Normal::new(0.0, def.range_noise_m.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+    let noise = crate::noise::gaussian(def.range_noise_m);
     let origin = t_map_lidar * nalgebra::Point3::origin();
     let mut positions = Vec::with_capacity(n);
     let mut intensity = Vec::with_capacity(n);

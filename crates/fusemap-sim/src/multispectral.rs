@@ -17,7 +17,7 @@ use crate::scene::{LightDef, MultispectralDef};
 use crate::spectra::{Spectrum, band_signal, blackbody};
 use fusemap_core::image::{Image, PixelData};
 use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 use rayon::prelude::*;
 
 /// Band centres of the 9-band camera, nm.
@@ -81,8 +81,7 @@ pub fn capture(
         })
         .collect();
     let frame = |kind: Frame, stream: u64| {
-        let read = Normal::new(0.0, def.read_noise_e.max(0.0))
-            .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+        let read = crate::noise::gaussian(def.read_noise_e);
         let mut data = vec![0u16; w * h];
         data.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
             let mut rng =
@@ -99,7 +98,7 @@ pub fn capture(
                     }
                 };
                 let shot = if electrons > 0.0 {
-                    Normal::new(0.0, electrons.sqrt()).map_or(0.0, |n| n.sample(&mut rng))
+                    crate::noise::gaussian(electrons.sqrt()).sample(&mut rng)
                 } else {
                     0.0
                 };

@@ -13,7 +13,7 @@ use crate::scene::{WorkbenchDef, body_to_optical};
 use fusemap_core::Pose;
 use nalgebra::{Matrix2, Point3, Vector2, Vector3};
 use rand::Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 
 /// Amplitude of the nonlinear warp, metres, and its wavelength.
 const WARP_M: f64 = 0.012;
@@ -64,10 +64,8 @@ pub fn radar_distortion(x: &Vector2<f64>) -> Vector2<f64> {
 /// Generates the set.
 pub fn generate(def: &WorkbenchDef, rng: &mut impl Rng) -> Workbench {
     let [cols, rows] = def.grid;
-    let marker = Normal::new(0.0, def.marker_noise_m.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
-    let radar_noise = Normal::new(0.0, def.radar_noise_m.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"));
+    let marker = crate::noise::gaussian(def.marker_noise_m);
+    let radar_noise = crate::noise::gaussian(def.radar_noise_m);
     let t_table_radar = def.radar.pose();
     let t_table_camera = def.camera.pose() * body_to_optical();
     let (t_radar_table, t_camera_table) = (t_table_radar.inverse(), t_table_camera.inverse());

@@ -26,7 +26,25 @@ pub(crate) struct Out<'a, W: Write + Seek> {
     pub sequence: u32,
 }
 
-impl<W: Write + Seek> Out<'_, W> {
+impl<'a, W: Write + Seek> Out<'a, W> {
+    /// Starts an MCAP file on `file` (named `path` in errors): zstd chunks at level 1, which on
+    /// point data compresses within 10 % of the default level 3 at about 1.5x the speed
+    /// (docs/benchmarks.md); export is on the user's critical path.
+    pub fn create(file: W, path: &'a Path) -> Result<Self> {
+        let w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
+            .profile("")
+            .library(format!("fusemap {}", env!("CARGO_PKG_VERSION")))
+            .create(file)
+            .map_err(|e| IoError::format(path, format!("starting MCAP: {e}")))?;
+        Ok(Out {
+            w,
+            path,
+            sequence: 0,
+        })
+    }
+
     pub fn err(&self) -> impl Fn(mcap::McapError) -> IoError + '_ {
         |e| IoError::format(self.path, format!("writing MCAP: {e}"))
     }

@@ -224,20 +224,7 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
         .unwrap_or(0);
     let ts = stamp(path, t0)?;
     write_atomic(path, |file| {
-        let w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            // Level 1: on point data it compresses within 10 % of the default level 3 at about
-            // 1.5x the speed (docs/benchmarks.md), and map export is on the user's critical path.
-            .compression_level(1)
-            .profile("")
-            .library(format!("fusemap {}", env!("CARGO_PKG_VERSION")))
-            .create(file)
-            .map_err(|e| IoError::format(path, format!("starting MCAP: {e}")))?;
-        let mut out = Out {
-            w,
-            path,
-            sequence: 0,
-        };
+        let mut out = Out::create(file, path)?;
         let tf_channel = out.channel::<FrameTransforms>(TOPIC_TF)?;
         for (t, msg) in transforms(path, map, ts)? {
             out.encoded(tf_channel, t.max(t0), &msg)?;

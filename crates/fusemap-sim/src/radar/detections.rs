@@ -19,7 +19,7 @@ use fusemap_core::{Pose, Trajectory};
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use num_complex::Complex32;
 use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Normal, Poisson};
+use rand_distr::{Distribution, Poisson};
 use serde::Deserialize;
 
 /// A person walking in a straight line (a few strong scatterers on a body-height column).
@@ -253,9 +253,7 @@ pub fn run(
         radar.chirp.start_frequency_hz,
         &mut rng,
     );
-    let normal = |sd: f64| {
-        Normal::new(0.0, sd.max(0.0)).unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"))
-    };
+    let normal = crate::noise::gaussian;
     let (nr, na, nv) = (
         normal(def.range_noise_m),
         normal(def.angle_noise_deg.to_radians()),

@@ -12,7 +12,7 @@ use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
 use nalgebra::Point3;
 use num_complex::{Complex32, Complex64};
 use rand::Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Distribution;
 
 /// ADC units of a 1 m^2 target at 1 m.
 pub const REFERENCE_AMPLITUDE: f64 = 1000.0;
@@ -53,10 +53,7 @@ impl ChannelErrors {
         range_m: f64,
         rng: &mut impl Rng,
     ) -> Self {
-        let g = |sd: f64| {
-            Normal::new(0.0, sd.max(0.0))
-                .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma"))
-        };
+        let g = |sd: f64| crate::noise::gaussian(sd);
         let (gd, pd, rd) = (g(gain_db), g(phase_deg), g(range_m));
         ChannelErrors {
             gain: (0..n).map(|_| 10f64.powf(gd.sample(rng) / 20.0)).collect(),
@@ -119,9 +116,7 @@ pub fn add_pair(
 
 /// Adds complex Gaussian noise of total standard deviation `sd` to every sample.
 pub fn add_noise(out: &mut [Complex32], sd: f64, rng: &mut impl Rng) {
-    let Ok(n) = Normal::new(0.0, sd / std::f64::consts::SQRT_2) else {
-        return;
-    };
+    let n = crate::noise::gaussian(sd / std::f64::consts::SQRT_2);
     for v in out {
         *v += Complex32::new(n.sample(rng) as f32, n.sample(rng) as f32);
     }
