@@ -1,6 +1,6 @@
 //! What a map or cloud file holds, for `fusemap inspect`.
 
-use crate::format::{MapFormat, read_cloud, read_map};
+use crate::format::{MapFormat, map_from_cloud, read_cloud, read_map};
 use crate::{IoError, Result};
 use fusemap_core::labelled_map::bounds_of;
 use std::fmt;
@@ -30,10 +30,17 @@ pub struct Inspection {
 /// (non-finite positions, values out of range) is an error here too.
 pub fn inspect(path: &Path) -> Result<Inspection> {
     let format = MapFormat::from_path(path)?;
-    let map = read_map(path)?;
-    let cloud = match format {
-        MapFormat::Ply | MapFormat::Pcd => read_cloud(path)?,
-        MapFormat::Glb | MapFormat::Mcap => map.points.to_point_cloud(&map.meta.frame_id, 0),
+    // One read: a cloud file keeps its own columns for the listing and is checked as a map.
+    let (map, cloud) = match format {
+        MapFormat::Ply | MapFormat::Pcd => {
+            let cloud = read_cloud(path)?;
+            (map_from_cloud(&cloud, path)?, cloud)
+        }
+        MapFormat::Glb | MapFormat::Mcap => {
+            let map = read_map(path)?;
+            let cloud = map.points.to_point_cloud(&map.meta.frame_id, 0);
+            (map, cloud)
+        }
     };
     let mut out = Inspection {
         format,

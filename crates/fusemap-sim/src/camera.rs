@@ -9,7 +9,6 @@ use fusemap_core::Pose;
 use fusemap_core::camera::CameraModel;
 use fusemap_core::image::{Image, PixelData};
 use nalgebra::{Point2, Point3, Vector3};
-use rand::Rng;
 use rand::SeedableRng;
 use rand_distr::Distribution;
 use rayon::prelude::*;
@@ -81,8 +80,6 @@ pub fn render_rgb(
                     let v = srgb(rgb[k].clamp(0.0, 1.0)) * 255.0 + noise.sample(&mut rng);
                     out[col * 3 + k] = v.round().clamp(0.0, 255.0) as u8;
                 }
-                // Keep the stream aligned whether or not the pixel saw anything.
-                let _ = rng.r#gen::<u8>();
             }
         });
     Image::new(w, h, 3, PixelData::U8(data))
