@@ -5,7 +5,7 @@
 
 use crate::camera::CameraModel;
 use crate::image::{Image, SpectralImage};
-use crate::radar::{Aperture, ArrayGeometry, RadarCube, RadarScan};
+use crate::radar::{RadarScan, SarCapture};
 use crate::{CoreError, PointCloud, Pose, Result, Trajectory};
 use nalgebra::Point3;
 use num_complex::Complex32;
@@ -55,6 +55,11 @@ impl RadarVolume {
     pub fn data(&self) -> &[Complex32] {
         &self.data
     }
+
+    /// Voxel magnitudes `|v|`.
+    pub fn magnitudes(&self) -> Vec<f32> {
+        self.data.iter().map(|v| v.norm()).collect()
+    }
 }
 
 /// Per-pixel material labels and confidences of a classified image.
@@ -87,15 +92,10 @@ pub trait SpatialMapping: Send + Sync {
     fn kind(&self) -> &str;
 }
 
-/// Forms a radar image from a raw cube recorded over an aperture.
+/// Forms a complex radar image on `grid` (radar frame at the first scan position) from a raw
+/// capture recorded over an aperture.
 pub trait RadarImager: Send + Sync {
-    fn image(
-        &self,
-        cube: &RadarCube,
-        geometry: &ArrayGeometry,
-        aperture: &Aperture,
-        grid: &VoxelGrid,
-    ) -> Result<RadarVolume>;
+    fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume>;
 }
 
 /// Labels each pixel of a reflectance cube with a material.

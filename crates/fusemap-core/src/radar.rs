@@ -203,6 +203,82 @@ impl RadarCube {
     }
 }
 
+/// A synthetic-aperture capture: what an imager needs to focus a scan. The cube is
+/// [`CubeLayout::Scan`]; `aperture.positions[k]` is where the radar was for scan position `k`,
+/// in the frame of the radar at the first position (x is boresight).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SarCapture {
+    pub chirp: ChirpConfig,
+    pub array: ArrayGeometry,
+    pub aperture: Aperture,
+    pub cube: RadarCube,
+}
+
+impl SarCapture {
+    /// Checks that the parts agree: a scan layout whose positions, TX, RX and samples match the
+    /// aperture, array and chirp, at least one position, finite geometry and samples.
+    pub fn validate(&self) -> Result<()> {
+        self.chirp.validate()?;
+        let CubeLayout::Scan {
+            positions,
+            tx,
+            rx,
+            samples,
+        } = self.cube.layout()
+        else {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                "the cube holds frames, not scan positions",
+            ));
+        };
+        let counts = [
+            ("scan positions", positions, self.aperture.positions.len()),
+            ("TX", tx, self.array.tx.len()),
+            ("RX", rx, self.array.rx.len()),
+            ("samples", samples, self.chirp.samples),
+        ];
+        if let Some((what, cube, other)) = counts.iter().find(|(_, a, b)| a != b) {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                format!("the cube has {cube} {what} but the description {other}"),
+            ));
+        }
+        if positions == 0 || tx == 0 || rx == 0 {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                "the aperture is empty (no positions, TX or RX)",
+            ));
+        }
+        let points = self
+            .aperture
+            .positions
+            .iter()
+            .chain(&self.array.tx)
+            .chain(&self.array.rx);
+        if points
+            .clone()
+            .any(|p| !p.coords.iter().all(|v| v.is_finite()))
+        {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                "an antenna or scan position is not finite",
+            ));
+        }
+        if let Some(i) = self
+            .cube
+            .data()
+            .iter()
+            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+        {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                format!("sample {i} of the cube is not finite"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One detection of a radar point cloud.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Detection {

@@ -6,7 +6,8 @@
 //! within a receiver, samples in pairs laid out `I(n) I(n+1) Q(n) Q(n+1)`, each a little-endian
 //! `i16`. Chirps follow the cube's order: scan position (or frame and chirp loop), then TX.
 //! The file size is `chirps x RX x samples x 2 (I, Q) x 2 bytes` (seed 001 eq 5.1), checked on
-//! reading before anything is allocated.
+//! reading before anything is allocated. A description may instead name a NumPy `.npy` complex
+//! array (`<c8` or `<c16`) shaped as the layout, for cubes handed over from Python.
 
 use crate::atomic::{os_err, write_atomic};
 use crate::{IoError, Result};
@@ -107,6 +108,10 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
         ));
     }
     let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
+    if desc.data.ends_with(".npy") {
+        let cube = read_npy_cube(&bin, &desc.layout)?;
+        return Ok((desc, cube));
+    }
     let len = std::fs::metadata(&bin)
         .map_err(|e| IoError::os(&bin, e))?
         .len();
@@ -130,6 +135,41 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
     }
     let cube = RadarCube::new(desc.layout, data).map_err(|e| IoError::content(&bin, e))?;
     Ok((desc, cube))
+}
+
+/// The dimensions of a layout, outermost first (the C-order shape of its `.npy` array).
+pub fn layout_shape(layout: &CubeLayout) -> Vec<usize> {
+    match *layout {
+        CubeLayout::Scan {
+            positions,
+            tx,
+            rx,
+            samples,
+        } => vec![positions, tx, rx, samples],
+        CubeLayout::Frames {
+            frames,
+            chirps,
+            tx,
+            rx,
+            samples,
+        } => vec![frames, chirps, tx, rx, samples],
+    }
+}
+
+/// A complex `.npy` cube whose shape must be the layout's dimensions.
+fn read_npy_cube(path: &Path, layout: &CubeLayout) -> Result<RadarCube> {
+    let array = crate::npy::read_npy_complex(path)?;
+    let want = layout_shape(layout);
+    if array.shape != want {
+        return Err(IoError::format(
+            path,
+            format!(
+                "array shape {:?} does not match the description's layout {want:?}",
+                array.shape
+            ),
+        ));
+    }
+    RadarCube::new(*layout, array.data).map_err(|e| IoError::content(path, e))
 }
 
 #[cfg(test)]
@@ -203,5 +243,16 @@ mod tests {
         std::fs::write(dir.path().join("capture.bin"), &bin[..bin.len() - 8]).unwrap();
         let e = read_dca1000(&json).unwrap_err().to_string();
         assert!(e.contains("capture.bin") && e.contains("eq 5.1"), "{e}");
+        // The same cube as a NumPy array reads back equal; a mis-shaped one is refused.
+        let mut d = desc(layout);
+        d.data = "cube.npy".into();
+        let npy_json = dir.path().join("npy.json");
+        std::fs::write(&npy_json, serde_json::to_string(&d).unwrap()).unwrap();
+        let npy = dir.path().join("cube.npy");
+        crate::npy::write_npy_complex(&npy, &layout_shape(&layout), cube.data()).unwrap();
+        assert_eq!(read_dca1000(&npy_json).unwrap().1, cube);
+        crate::npy::write_npy_complex(&npy, &[2, 2, 4], cube.data()).unwrap();
+        let e = read_dca1000(&npy_json).unwrap_err().to_string();
+        assert!(e.contains("[2, 2, 4]") && e.contains("[1, 2, 2, 4]"), "{e}");
     }
 }

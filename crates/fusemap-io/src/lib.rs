@@ -16,6 +16,7 @@ pub mod inspect;
 pub mod labelme;
 pub mod manifest;
 pub mod mcap_file;
+pub mod npy;
 pub mod pcd;
 pub mod ply;
 pub mod png;

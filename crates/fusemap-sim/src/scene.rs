@@ -299,7 +299,7 @@ pub struct WorkbenchDef {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RadarDef {
-    /// `iwr6843isk`, `iwr6843isk-azimuth` (TX1 and TX3, seed 001), `mmwcas`, or `custom` with
+    /// `iwr6843isk`, `iwr6843isk-azimuth` (TX1 and TX3, seed 001), `iwr6843isk-vertical` (the same, rolled 90 degrees), `mmwcas`, or `custom` with
     /// `tx` and `rx` positions (metres, radar frame).
     pub array: String,
     #[serde(default)]

@@ -59,11 +59,24 @@ pub fn iwr6843isk_azimuth() -> ArrayGeometry {
     }
 }
 
-/// A layout by name: `iwr6843isk`, `iwr6843isk-azimuth` or `mmwcas`.
+/// The seed 001 array with the board rolled 90 degrees about boresight, so that its 8 virtual
+/// elements run vertically (radar-frame z) and a horizontal rail along y completes a planar
+/// aperture, as in seed 001's rail set-up: `(x, y, z) -> (x, -z, y)`.
+pub fn iwr6843isk_vertical() -> ArrayGeometry {
+    let roll = |p: &Point3<f64>| Point3::new(p.x, -p.z, p.y);
+    let a = iwr6843isk_azimuth();
+    ArrayGeometry {
+        tx: a.tx.iter().map(roll).collect(),
+        rx: a.rx.iter().map(roll).collect(),
+    }
+}
+
+/// A layout by name: `iwr6843isk`, `iwr6843isk-azimuth`, `iwr6843isk-vertical` or `mmwcas`.
 pub fn named(name: &str) -> Option<ArrayGeometry> {
     match name {
         "iwr6843isk" => Some(iwr6843isk()),
         "iwr6843isk-azimuth" => Some(iwr6843isk_azimuth()),
+        "iwr6843isk-vertical" => Some(iwr6843isk_vertical()),
         "mmwcas" => Some(mmwcas()),
         _ => None,
     }

@@ -1,0 +1,67 @@
+//! Bicubic interpolation of a 2D intensity array and sub-bin peak search (seed 000 eqs 6-7).
+
+/// Keys cubic convolution weight (`a = -1/2`).
+fn keys(x: f64) -> f64 {
+    let x = x.abs();
+    if x < 1.0 {
+        (1.5 * x - 2.5) * x * x + 1.0
+    } else if x < 2.0 {
+        ((-0.5 * x + 2.5) * x - 4.0) * x + 2.0
+    } else {
+        0.0
+    }
+}
+
+/// Value of the row-major `rows x cols` array `f` at fractional `(r, c)`, edges repeated.
+pub fn bicubic(f: &[f32], rows: usize, cols: usize, r: f64, c: f64) -> f64 {
+    let (ri, ci) = (r.floor() as isize, c.floor() as isize);
+    let mut acc = 0.0;
+    for dr in -1..=2 {
+        let wr = keys(r - (ri + dr) as f64);
+        let rr = (ri + dr).clamp(0, rows as isize - 1) as usize;
+        for dc in -1..=2 {
+            let wc = keys(c - (ci + dc) as f64);
+            let cc = (ci + dc).clamp(0, cols as isize - 1) as usize;
+            acc += wr * wc * f64::from(f[rr * cols + cc]);
+        }
+    }
+    acc
+}
+
+/// The maximum of the bicubic surface within one bin of the sample `(r, c)`, searched on a
+/// 1/64-bin lattice: returns the fractional `(row, col)`.
+pub fn refine_peak(f: &[f32], rows: usize, cols: usize, r: usize, c: usize) -> (f64, f64) {
+    let mut best = (r as f64, c as f64, f64::MIN);
+    let steps = 64;
+    for i in -steps..=steps {
+        for j in -steps..=steps {
+            let (rr, cc) = (
+                r as f64 + i as f64 / steps as f64,
+                c as f64 + j as f64 / steps as f64,
+            );
+            let v = bicubic(f, rows, cols, rr, cc);
+            if v > best.2 {
+                best = (rr, cc, v);
+            }
+        }
+    }
+    (best.0, best.1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sampled_paraboloid_peaks_between_samples() {
+        let (rows, cols) = (8, 8);
+        let f: Vec<f32> = (0..rows * cols)
+            .map(|n| {
+                let (r, c) = ((n / cols) as f64, (n % cols) as f64);
+                (10.0 - (r - 3.3).powi(2) - 0.5 * (c - 4.6).powi(2)) as f32
+            })
+            .collect();
+        let (r, c) = refine_peak(&f, rows, cols, 3, 5);
+        assert!((r - 3.3).abs() < 0.02 && (c - 4.6).abs() < 0.02, "{r} {c}");
+    }
+}

@@ -1,0 +1,113 @@
+//! Interpolation kernels: Keys cubic convolution along a line (Stolt mapping) and trilinear
+//! lookup in a regularly sampled volume.
+//!
+//! Trilinear lookup is meant for magnitudes: a focused radar image carries a carrier phase that
+//! turns by up to `2 k` radians per metre, which linear interpolation of complex values would
+//! average away.
+
+use num_complex::Complex32;
+
+/// Keys' cubic convolution kernel with `a = -1/2` (Catmull-Rom), exact for quadratics.
+#[inline]
+fn keys(x: f32) -> f32 {
+    let x = x.abs();
+    if x < 1.0 {
+        (1.5 * x - 2.5) * x * x + 1.0
+    } else if x < 2.0 {
+        ((-0.5 * x + 2.5) * x - 4.0) * x + 2.0
+    } else {
+        0.0
+    }
+}
+
+/// Cubic interpolation of `line` at fractional index `t` (edge samples repeated), `None`
+/// outside `[0, len - 1]`.
+pub fn cubic(line: &[Complex32], t: f32) -> Option<Complex32> {
+    if !(t >= 0.0 && t <= (line.len() - 1) as f32) {
+        return None;
+    }
+    let i = t.floor() as isize;
+    let f = t - i as f32;
+    let last = line.len() as isize - 1;
+    let mut acc = Complex32::new(0.0, 0.0);
+    for d in -1..=2 {
+        acc += line[(i + d).clamp(0, last) as usize] * keys(f - d as f32);
+    }
+    Some(acc)
+}
+
+/// Trilinear lookup at fractional indices `(fi, fj, fk)` of a volume with dims `[nx, ny, nz]`,
+/// x fastest; axes flagged in `wrap` are periodic, others are zero outside.
+pub fn trilinear<T>(data: &[T], dims: [usize; 3], f: [f64; 3], wrap: [bool; 3]) -> T
+where
+    T: Copy + Default + std::ops::AddAssign + std::ops::Mul<f32, Output = T>,
+{
+    let mut idx = [[0usize; 2]; 3];
+    let mut w = [[0f32; 2]; 3];
+    for a in 0..3 {
+        let n = dims[a] as isize;
+        if n == 1 {
+            w[a] = [0.5, 0.5];
+            continue;
+        }
+        let fl = f[a].floor();
+        let frac = (f[a] - fl) as f32;
+        let i0 = fl as isize;
+        for (s, i) in [i0, i0 + 1].into_iter().enumerate() {
+            let weight = if s == 0 { 1.0 - frac } else { frac };
+            let i = if wrap[a] {
+                i.rem_euclid(n)
+            } else if (0..n).contains(&i) {
+                i
+            } else {
+                idx[a][s] = 0;
+                w[a][s] = 0.0;
+                continue;
+            };
+            idx[a][s] = i as usize;
+            w[a][s] = weight;
+        }
+    }
+    let mut acc = T::default();
+    for (a, wa) in idx[2].iter().zip(w[2]) {
+        for (b, wb) in idx[1].iter().zip(w[1]) {
+            for (c, wc) in idx[0].iter().zip(w[0]) {
+                let weight = wa * wb * wc;
+                if weight != 0.0 {
+                    acc += data[(a * dims[1] + b) * dims[0] + c] * weight;
+                }
+            }
+        }
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernels_reproduce_smooth_data() {
+        let line: Vec<Complex32> = (0..10)
+            .map(|i| Complex32::new((i * i) as f32, -(i as f32)))
+            .collect();
+        let v = cubic(&line, 4.5).unwrap();
+        assert!(
+            (v.re - 20.25).abs() < 1e-4 && (v.im + 4.5).abs() < 1e-5,
+            "{v}"
+        );
+        assert!(cubic(&line, 9.5).is_none() && cubic(&line, -0.1).is_none());
+        let dims = [3, 2, 2];
+        let data: Vec<Complex32> = (0..12)
+            .map(|n| {
+                let (i, j, k) = (n % 3, (n / 3) % 2, n / 6);
+                Complex32::new((i + 10 * j + 100 * k) as f32, 0.0)
+            })
+            .collect();
+        let v = trilinear(&data, dims, [1.5, 0.25, 0.5], [false; 3]);
+        assert!((v.re - (1.5 + 2.5 + 50.0)).abs() < 1e-4, "{v}");
+        assert_eq!(trilinear(&data, dims, [5.0, 0.0, 0.0], [false; 3]).re, 0.0);
+        let v = trilinear(&data, dims, [0.0, 1.5, 0.0], [false, true, false]);
+        assert!((v.re - 5.0).abs() < 1e-4, "{v}");
+    }
+}

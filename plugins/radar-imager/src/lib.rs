@@ -1,0 +1,47 @@
+//! fusemap's radar imager plug-ins (role `radar.imager`) and the radar processing around them.
+//!
+//! A capture (a [`fusemap_core::radar::SarCapture`]) goes through optional channel calibration
+//! ([`calibration`]), then one of the imagers: near-field range migration ([`rma`], seed 001
+//! eq 4.31), time-domain back projection ([`backprojection`], seed 002 section 4.1), the
+//! single-snapshot range-azimuth FFT with bicubic peaks ([`range_azimuth`], seed 000 eqs 1-8) or
+//! compressed-sensing angle super-resolution ([`cs_amp`], seed 003 eqs 3-5). Volumes become point
+//! clouds by CFAR ([`detect`]) and pictures by maximum-intensity projection ([`mip`]).
+
+mod axis_fft;
+pub mod backprojection;
+pub mod bicubic;
+pub mod calibration;
+pub mod cs_amp;
+pub mod detect;
+mod fastmath;
+mod font;
+pub mod grid;
+pub mod interp;
+pub mod l1_reference;
+pub mod mip;
+pub mod monostatic;
+pub mod range;
+pub mod range_azimuth;
+pub mod rma;
+pub mod window;
+
+use fusemap_core::Registry;
+use fusemap_core::plugin::RadarImagerRole;
+
+/// Registers `rma`, `backprojection`, `range-azimuth` and `cs-amp` as `radar.imager` plug-ins.
+pub fn register(registry: &mut Registry) {
+    registry
+        .register::<RadarImagerRole>("rma", Box::new(|t| Ok(Box::new(rma::Rma::from_params(t)?))));
+    registry.register::<RadarImagerRole>(
+        "backprojection",
+        Box::new(|t| Ok(Box::new(backprojection::BackProjection::from_params(t)?))),
+    );
+    registry.register::<RadarImagerRole>(
+        "range-azimuth",
+        Box::new(|t| Ok(Box::new(range_azimuth::RangeAzimuth::from_params(t)?))),
+    );
+    registry.register::<RadarImagerRole>(
+        "cs-amp",
+        Box::new(|t| Ok(Box::new(cs_amp::CsAmpImager::from_params(t)?))),
+    );
+}

@@ -1,0 +1,202 @@
+//! Fast-time processing: DC removal, window, zero-padded range FFT (planned once), and the
+//! matched phase of the FMCW beat signal.
+//!
+//! A scatterer at round-trip delay `tau` gives the beat `a exp(j 2 pi (f0 tau + S tau t - S tau^2
+//! / 2))` at ADC times `t = t0 + n / fs` (seed 001 ch. 2.1). With time counted from the centre of
+//! the ADC window, `t_c = t0 + (N - 1) / (2 fs)`, the zero-padded FFT of length `M = U N` has its
+//! peak at bin `m = U S tau N / fs` with phase `2 pi (f0 tau + S tau t_c - S tau^2 / 2)` and a
+//! real, smooth main lobe, so profiles can be interpolated between bins.
+
+use crate::window::Window;
+use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
+use fusemap_core::{CoreError, Result};
+use num_complex::Complex32;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+/// Fast-time options shared by the imagers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeOptions {
+    pub window: Window,
+    /// Zero-padding factor of the range FFT (1 = none).
+    pub upsample: usize,
+    /// Subtract each chirp's mean (the DC and slow leakage) before the FFT.
+    pub remove_dc: bool,
+}
+
+impl Default for RangeOptions {
+    fn default() -> Self {
+        RangeOptions {
+            window: Window::Hann,
+            upsample: 8,
+            remove_dc: true,
+        }
+    }
+}
+
+impl RangeOptions {
+    /// Reads `window`, `upsample` and `remove_dc` from a plug-in's TOML table.
+    pub fn from_params(t: &toml::Table) -> Result<Self> {
+        let mut o = RangeOptions::default();
+        if let Some(v) = t.get("window") {
+            o.window = Window::parse(v.as_str().unwrap_or("?"))?;
+        }
+        if let Some(v) = t.get("upsample") {
+            o.upsample = v
+                .as_integer()
+                .filter(|u| (1..=64).contains(u))
+                .ok_or_else(|| CoreError::invalid("upsample", "must be an integer in 1..=64"))?
+                as usize;
+        }
+        if let Some(v) = t.get("remove_dc") {
+            o.remove_dc = v
+                .as_bool()
+                .ok_or_else(|| CoreError::invalid("remove_dc", "must be true or false"))?;
+        }
+        Ok(o)
+    }
+}
+
+/// Turns chirps into range profiles; holds the FFT plan and window.
+pub struct RangeCompressor {
+    pub chirp: ChirpConfig,
+    pub options: RangeOptions,
+    window: Vec<f32>,
+    fft: Arc<dyn Fft<f32>>,
+    /// Per-bin phase ramp that moves the time origin to the centre of the ADC window.
+    centring: Vec<Complex32>,
+}
+
+impl RangeCompressor {
+    pub fn new(chirp: &ChirpConfig, options: RangeOptions) -> Result<Self> {
+        chirp.validate()?;
+        let n = chirp.samples;
+        let m = n * options.upsample.max(1);
+        let fft = FftPlanner::new().plan_fft_forward(m);
+        let half = (n as f64 - 1.0) / 2.0;
+        let centring = (0..m)
+            .map(|k| {
+                let k = if k > m / 2 {
+                    k as f64 - m as f64
+                } else {
+                    k as f64
+                };
+                let ph = std::f64::consts::TAU * k * half / m as f64;
+                Complex32::new(ph.cos() as f32, ph.sin() as f32)
+            })
+            .collect();
+        Ok(RangeCompressor {
+            chirp: *chirp,
+            options,
+            window: options.window.coefficients(n),
+            fft,
+            centring,
+        })
+    }
+
+    /// Bins per profile, `M = U N`.
+    pub fn bins(&self) -> usize {
+        self.centring.len()
+    }
+
+    /// Round-trip path length per bin, `c fs / (S M)` metres.
+    pub fn path_per_bin(&self) -> f64 {
+        SPEED_OF_LIGHT * self.chirp.sample_rate_hz
+            / (self.chirp.slope_hz_per_s * self.bins() as f64)
+    }
+
+    /// Fills `out` (length [`Self::bins`]) with the centred range profile of `samples`.
+    pub fn compress(&self, samples: &[Complex32], out: &mut [Complex32]) {
+        let n = samples.len().min(self.window.len());
+        let mean = if self.options.remove_dc && n > 0 {
+            samples[..n].iter().sum::<Complex32>() / n as f32
+        } else {
+            Complex32::new(0.0, 0.0)
+        };
+        out.fill(Complex32::new(0.0, 0.0));
+        for ((o, s), w) in out.iter_mut().zip(&samples[..n]).zip(&self.window) {
+            *o = (s - mean) * *w;
+        }
+        self.fft.process(out);
+        for (o, c) in out.iter_mut().zip(&self.centring) {
+            *o *= c;
+        }
+    }
+
+    /// Peak of the profile for a target at round-trip `path` metres, in turns: the phase a
+    /// matched filter removes, `f0 tau + S tau t_c - S tau^2 / 2` with `tau = path / c`.
+    pub fn phase_turns(&self, path: f64) -> f64 {
+        matched_phase_turns(&self.chirp, path)
+    }
+}
+
+/// `f0 tau + S tau t_c - S tau^2 / 2` for `tau = path / c`, `t_c` the centre of the ADC window.
+pub fn matched_phase_turns(chirp: &ChirpConfig, path: f64) -> f64 {
+    let tau = path / SPEED_OF_LIGHT;
+    let tc = chirp.adc_start_time_s + (chirp.samples as f64 - 1.0) / (2.0 * chirp.sample_rate_hz);
+    (chirp.start_frequency_hz + chirp.slope_hz_per_s * tc) * tau
+        - 0.5 * chirp.slope_hz_per_s * tau * tau
+}
+
+/// Linear interpolation of a profile at fractional bin `b` (zero outside).
+#[inline(always)]
+pub fn sample_at(profile: &[Complex32], b: f32) -> Complex32 {
+    let i = b.floor();
+    let f = b - i;
+    let i = i as isize;
+    if i < 0 || (i as usize) + 1 >= profile.len() {
+        return Complex32::new(0.0, 0.0);
+    }
+    let (a, c) = (profile[i as usize], profile[i as usize + 1]);
+    a + (c - a) * f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fusemap_sim::radar::signal::{Echo, add_pair};
+    use nalgebra::Point3;
+
+    pub fn chirp() -> ChirpConfig {
+        ChirpConfig {
+            start_frequency_hz: 60e9,
+            slope_hz_per_s: 69.813e12,
+            sample_rate_hz: 4.48e6,
+            samples: 256,
+            idle_time_s: 7e-6,
+            ramp_end_time_s: 57.26e-6,
+            adc_start_time_s: 1e-7,
+        }
+    }
+
+    #[test]
+    fn a_target_peaks_at_its_path_with_the_matched_phase() {
+        let c = chirp();
+        let rc = RangeCompressor::new(&c, RangeOptions::default()).unwrap();
+        let p = Point3::new(1.2345, 0.1, 0.0);
+        let (tx, rx) = (Point3::origin(), Point3::new(0.0, 0.002, 0.0));
+        let mut s = vec![Complex32::new(0.0, 0.0); c.samples];
+        let e = Echo {
+            position: p,
+            strength: 1000.0,
+            phase: 0.4,
+        };
+        add_pair(&c, &tx, &rx, &[e], 1.0, 0.0, 0.0, 0.0, &mut s);
+        let mut out = vec![Complex32::new(0.0, 0.0); rc.bins()];
+        rc.compress(&s, &mut out);
+        let path = (p - tx).norm() + (p - rx).norm();
+        let (peak, _) = out
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
+            .unwrap();
+        let want = path / rc.path_per_bin();
+        assert!((peak as f64 - want).abs() <= 0.5, "{peak} vs {want}");
+        // After removing the matched phase, what is left is the echo's own phase.
+        let v = sample_at(&out, want as f32);
+        let ph = v.arg() as f64 - std::f64::consts::TAU * rc.phase_turns(path);
+        let wrap = (ph - 0.4 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(wrap.abs() < 0.05, "residual phase {wrap}");
+    }
+}

@@ -1,0 +1,267 @@
+//! Near-field range migration (the wavenumber-domain algorithm of seed 001 section 4.2.3,
+//! eq 4.31) for linear and planar monostatic apertures.
+//!
+//! With the aperture in the plane `x = 0` and the data conjugated to the form
+//! `s(y', z', k) = sum p exp(-j 2 k R)`, the spatial FFT over the aperture gives `S(k_y, k_z, k)`,
+//! and the dispersion relation of the round trip, `k_x = sqrt(4 k^2 - k_y^2 - k_z^2)`, maps each
+//! wavenumber column onto a uniform `k_x` grid (the Stolt mapping, here by Keys cubic
+//! interpolation along `k` after demodulating to the scene centre `X_c`, so the column varies
+//! slowly). Components with `4 k^2 < k_y^2 + k_z^2` are evanescent and dropped. The inverse 3D
+//! FFT is the reflectivity. Cross-range spectra are cropped or zero-padded to the sampling the
+//! requested grid needs, and the native image is then resampled onto that grid (magnitude
+//! trilinear, phase of the nearest native sample), so every imager's volume shares one grid. A linear aperture (one axis of length one) gives a
+//! cylindrically symmetric image: a voxel takes the value at its distance from the aperture line.
+
+use crate::axis_fft::{Direction, signed, transform_axis};
+use crate::interp::{cubic, trilinear};
+use crate::monostatic::{MonostaticGrid, to_monostatic};
+use crate::range::RangeOptions;
+use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
+use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT, SarCapture};
+use fusemap_core::{CoreError, Result};
+use num_complex::Complex32;
+use rayon::prelude::*;
+use rustfft::FftPlanner;
+
+/// The `rma` imager.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rma {
+    /// Window along fast time (wavenumber) and DC removal; `upsample` is not used.
+    pub range: RangeOptions,
+}
+
+impl Rma {
+    /// Parameters: `window`, `remove_dc`.
+    pub fn from_params(t: &toml::Table) -> Result<Self> {
+        Ok(Rma {
+            range: RangeOptions::from_params(t)?,
+        })
+    }
+}
+
+/// The wavenumber `k_n = 2 pi (f0 + S (t0 + n / fs)) / c` of ADC sample `n`.
+fn wavenumber(chirp: &ChirpConfig, n: f64) -> f64 {
+    std::f64::consts::TAU
+        * (chirp.start_frequency_hz
+            + chirp.slope_hz_per_s * (chirp.adc_start_time_s + n / chirp.sample_rate_hz))
+        / SPEED_OF_LIGHT
+}
+
+/// Window, DC removal, range gating to `[r0, r1]` metres from the aperture, conjugation and
+/// demodulation to `xc` of every node's fast-time samples.
+fn prepare(
+    g: &mut MonostaticGrid,
+    chirp: &ChirpConfig,
+    opts: &RangeOptions,
+    r0: f64,
+    r1: f64,
+    xc: f64,
+) {
+    let n = g.samples;
+    let w = opts.window.coefficients(n);
+    let mut planner = FftPlanner::new();
+    let (fwd, inv) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
+    let bin_metres =
+        SPEED_OF_LIGHT * chirp.sample_rate_hz / (2.0 * chirp.slope_hz_per_s * n as f64);
+    let demod: Vec<Complex32> = (0..n)
+        .map(|i| {
+            let p = 2.0 * wavenumber(chirp, i as f64) * xc;
+            Complex32::from_polar(1.0, p.rem_euclid(std::f64::consts::TAU) as f32)
+        })
+        .collect();
+    g.data.par_chunks_mut(n).for_each(|s| {
+        if opts.remove_dc {
+            let mean = s.iter().sum::<Complex32>() / n as f32;
+            s.iter_mut().for_each(|v| *v -= mean);
+        }
+        fwd.process(s);
+        for (b, v) in s.iter_mut().enumerate() {
+            let r = b as f64 * bin_metres;
+            if r < r0 || r > r1 {
+                *v = Complex32::new(0.0, 0.0);
+            }
+        }
+        inv.process(s);
+        for ((v, wi), d) in s.iter_mut().zip(&w).zip(&demod) {
+            *v = v.conj() * *wi * d;
+        }
+    });
+}
+
+/// FFT length and kept spectrum length along one aperture axis: the FFT covers the aperture and
+/// the image extent `span` without wrap-around; the spectrum keeps what a sampling of `step`
+/// needs (cropped, or zero-padded for finer sampling).
+fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64) -> (usize, usize) {
+    if count == 1 {
+        return (1, 1);
+    }
+    let plan = (count + (span / spacing).ceil() as usize).next_power_of_two();
+    let keep = ((plan as f64 * spacing / step).ceil() as usize)
+        .next_power_of_two()
+        .clamp(2, 1 << 14);
+    (plan, keep)
+}
+
+impl RadarImager for Rma {
+    fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
+        let count = grid
+            .voxel_count()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| CoreError::invalid("voxel grid", "empty or overflowing"))?;
+        let chirp = capture.chirp;
+        let extent = |a: usize| grid.dims[a].saturating_sub(1) as f64 * grid.voxel;
+        let x_lo = grid.origin.x;
+        let x_hi = x_lo + extent(0);
+        let reference = 0.5 * (x_lo + x_hi);
+        let mut g = to_monostatic(capture, reference.max(0.05))?;
+        if g.ny == 1 && g.nz == 1 {
+            return Err(CoreError::invalid(
+                "SAR capture",
+                "the aperture has no extent (one monostatic position): use range-azimuth",
+            ));
+        }
+        let n = g.samples;
+        // Distances from the aperture plane; a linear aperture images distance from its line.
+        let (x0, x1) = (x_lo - g.plane_x, x_hi - g.plane_x);
+        let lateral = |a: usize, c: f64, single: bool| {
+            let lo = if a == 1 { grid.origin.y } else { grid.origin.z };
+            if single {
+                (lo - c).abs().max((lo + extent(a) - c).abs())
+            } else {
+                0.0
+            }
+        };
+        let rho_max = x1
+            .abs()
+            .hypot(lateral(2, g.z0, g.nz == 1))
+            .max(x1.abs().hypot(lateral(1, g.y0, g.ny == 1)));
+        let margin = 5.0 * chirp.range_resolution_m();
+        let (r0, r1) = ((x0 - margin).max(0.0), rho_max + margin);
+        let xc = 0.5 * (r0 + r1);
+        prepare(&mut g, &chirp, &self.range, r0, r1, xc);
+        // Native sampling: the voxel in range; across, the voxel or a sixteenth of the
+        // cross-range resolution lambda R / 2L at the nearest depth, whichever is coarser.
+        let ap_y = (g.ny - 1) as f64 * g.dy;
+        let ap_z = (g.nz - 1) as f64 * g.dz;
+        let lambda_min = std::f64::consts::TAU / wavenumber(&chirp, (n - 1) as f64);
+        let near = x0.max(0.05);
+        let step = |len: f64| {
+            grid.voxel
+                .max(lambda_min * near / (2.0 * len.max(1e-9)) / 16.0)
+        };
+        // The FFT period must hold the grid, the aperture and two main lobes at the far end,
+        // or a short aperture's wide lobe wraps onto itself.
+        let lobe = |len: f64| 2.0 * lambda_min * r1 / (2.0 * len.max(1e-9));
+        let (py, ky) = axis_sizes(
+            g.ny,
+            g.dy,
+            extent(1) + ap_y + lobe(ap_y + g.dy),
+            step(ap_y + g.dy),
+        );
+        let (pz, kz) = axis_sizes(
+            g.nz,
+            g.dz,
+            extent(2) + ap_z + lobe(ap_z + g.dz),
+            step(ap_z + g.dz),
+        );
+        // Spatial FFTs: [ny][nz][n] -> [Ky][Kz][n].
+        let (d, dims) = transform_axis(&g.data, [g.ny, g.nz, n], 1, pz, kz, Direction::Forward);
+        let (d, _) = transform_axis(&d, dims, 0, py, ky, Direction::Forward);
+        // Stolt mapping onto a uniform kx grid spanning the gated range extent.
+        let k0 = wavenumber(&chirp, 0.0);
+        let dk = wavenumber(&chirp, 1.0) - k0;
+        let k_last = k0 + dk * (n - 1) as f64;
+        let kyv =
+            |q: usize| std::f64::consts::TAU * signed(q, ky) as f64 / (py as f64 * g.dy.max(1e-9));
+        let kzv =
+            |q: usize| std::f64::consts::TAU * signed(q, kz) as f64 / (pz as f64 * g.dz.max(1e-9));
+        let kappa_max = (0..ky)
+            .map(kyv)
+            .fold(0.0, |a: f64, v| a.max(v.abs()))
+            .hypot((0..kz).map(kzv).fold(0.0, |a: f64, v| a.max(v.abs())));
+        let kx_min = (4.0 * k0 * k0 - kappa_max * kappa_max).max(0.0).sqrt();
+        let kx_max = 2.0 * k_last;
+        let length = (r1 - r0) * 1.25;
+        let dkx = std::f64::consts::TAU / length;
+        let band = ((kx_max - kx_min) / dkx).ceil() as usize + 1;
+        let nx = band
+            .max((length / grid.voxel).ceil() as usize)
+            .next_power_of_two();
+        if ky.saturating_mul(kz).saturating_mul(nx) > 1 << 28 {
+            return Err(CoreError::invalid(
+                "voxel grid",
+                format!(
+                    "range migration would need a {ky} x {kz} x {nx} spectrum; coarsen the voxel or shrink the grid"
+                ),
+            ));
+        }
+        let mut spec = vec![Complex32::new(0.0, 0.0); ky * kz * nx];
+        let half = band / 2;
+        spec.par_chunks_mut(nx).enumerate().for_each(|(col, out)| {
+            let (qy, qz) = (col / kz, col % kz);
+            let kappa2 = kyv(qy).powi(2) + kzv(qz).powi(2);
+            let line = &d[col * n..(col + 1) * n];
+            for m in 0..band {
+                let kx = kx_min + m as f64 * dkx;
+                let k = 0.5 * (kx * kx + kappa2).sqrt();
+                if k > k_last || k < k0 {
+                    continue;
+                }
+                let Some(v) = cubic(line, ((k - k0) / dk) as f32) else {
+                    continue;
+                };
+                let ph = (-(2.0 * k) * xc + kx * r0).rem_euclid(std::f64::consts::TAU);
+                out[(m + nx - half) % nx] = v * Complex32::from_polar(1.0, ph as f32);
+            }
+        });
+        // Inverse 3D FFT: x, then y, then z. Native sample (j, k, i) is at distance
+        // r0 + i dx from the aperture and y0 + j Dy, z0 + k Dz (periodic).
+        let (v, dims) = transform_axis(&spec, [ky, kz, nx], 2, nx, nx, Direction::Inverse);
+        let (v, dims) = transform_axis(&v, dims, 0, ky, ky, Direction::Inverse);
+        let (v, _) = transform_axis(&v, dims, 1, kz, kz, Direction::Inverse);
+        let dx = length / nx as f64;
+        let dy_n = py as f64 * g.dy / ky as f64;
+        let dz_n = pz as f64 * g.dz / kz as f64;
+        // Reorder to x fastest: native[(j * kz + k) * nx + i] -> [k][j][i].
+        let mut native = vec![Complex32::new(0.0, 0.0); ky * kz * nx];
+        for j in 0..ky {
+            for k in 0..kz {
+                let src = &v[(j * kz + k) * nx..(j * kz + k + 1) * nx];
+                native[(k * ky + j) * nx..(k * ky + j + 1) * nx].copy_from_slice(src);
+            }
+        }
+        let ndims = [nx, ky, kz];
+        let magnitude: Vec<f32> = native.iter().map(|v| v.norm()).collect();
+        let [gx, gy, _] = grid.dims;
+        let mut data = vec![Complex32::new(0.0, 0.0); count];
+        data.par_chunks_mut(gx).enumerate().for_each(|(col, out)| {
+            let (jy, kz_i) = (col % gy, col / gy);
+            let y = grid.origin.y + jy as f64 * grid.voxel;
+            let z = grid.origin.z + kz_i as f64 * grid.voxel;
+            for (i, o) in out.iter_mut().enumerate() {
+                let x = grid.origin.x + i as f64 * grid.voxel - g.plane_x;
+                let mut dist = x;
+                if g.nz == 1 {
+                    dist = x.hypot(z - g.z0);
+                }
+                if g.ny == 1 {
+                    dist = x.hypot(y - g.y0);
+                }
+                let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
+                let fz = if g.nz == 1 { 0.0 } else { (z - g.z0) / dz_n };
+                let f = [(dist - r0) / dx, fy, fz];
+                let m = trilinear(&magnitude, ndims, f, [false, true, true]);
+                let near =
+                    |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
+                let (ni, nj, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
+                let phase = native[(nk * ky + nj) * nx + ni].arg();
+                *o = if f[0] < -0.5 || f[0] > nx as f64 - 0.5 {
+                    Complex32::new(0.0, 0.0)
+                } else {
+                    Complex32::from_polar(m, phase)
+                };
+            }
+        });
+        RadarVolume::new(*grid, data)
+    }
+}

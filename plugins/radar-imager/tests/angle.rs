@@ -1,0 +1,216 @@
+//! Angle processing: bicubic range-azimuth peaks (seed 000) and CS-AMP super-resolution
+//! (seed 003) with its clarabel reference.
+
+mod common;
+
+use common::*;
+use fusemap_core::radar::Aperture;
+use fusemap_radar_imager::cs_amp::{Amp, AmpSettings};
+use fusemap_radar_imager::l1_reference::lasso;
+use fusemap_radar_imager::range_azimuth::range_azimuth_map;
+use fusemap_radar_imager::window::Window;
+use fusemap_sim::radar::arrays::iwr6843isk_azimuth;
+use nalgebra::Point3;
+use num_complex::{Complex32, Complex64};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+/// 100 random targets between 0.5 and 2 m and +-40 degrees in front of seed 000's 2 TX x 4 RX
+/// array: the raw 2D-FFT peak is quantised to a range bin (c / 2B = 3.8 cm) and an azimuth bin
+/// (2/64 in sin theta); the bicubic peak must be at least 3 times closer on average.
+#[test]
+fn bicubic_peaks_beat_the_raw_fft_peak() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_azimuth();
+    let one = Aperture {
+        positions: vec![Point3::origin()],
+    };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let (mut raw, mut fine) = (0.0, 0.0);
+    for i in 0..100 {
+        let r = rng.gen_range(0.5..2.0);
+        let th: f64 = rng.gen_range(-40f64..40.0).to_radians();
+        let t = Point3::new(r * th.cos(), r * th.sin(), -0.0012);
+        let cap = capture(
+            &chirp,
+            &array,
+            &one,
+            &[(t, 1000.0)],
+            &no_errors(&array),
+            1.0,
+            i,
+        );
+        let map = range_azimuth_map(&cap, 0, 64, Window::Hann).unwrap();
+        let err = |p: fusemap_radar_imager::range_azimuth::Peak| (p.x - t.x).hypot(p.y - t.y);
+        raw += err(map.raw_peak());
+        fine += err(map.bicubic_peak());
+    }
+    println!(
+        "mean error: raw FFT {:.2} mm, bicubic {:.2} mm",
+        raw * 10.0,
+        fine * 10.0
+    ); // sums of 100, in m: x10 gives mm
+    assert!(fine * 3.0 <= raw, "bicubic {fine} vs raw {raw}");
+}
+
+const M: usize = 86;
+const N: usize = 512;
+
+/// Unit-amplitude channels of targets at grid frequencies `f` (bins of N) with phases `ph`.
+fn channels(f: &[(f64, f64)], snr_db: f64, rng: &mut impl Rng) -> Vec<Complex32> {
+    let sd = 10f64.powf(-snr_db / 20.0) / std::f64::consts::SQRT_2;
+    let noise = Normal::new(0.0, sd).unwrap();
+    (0..M)
+        .map(|m| {
+            let s: Complex64 = f
+                .iter()
+                .map(|&(fr, ph)| {
+                    Complex64::from_polar(
+                        1.0,
+                        std::f64::consts::TAU * fr * m as f64 / N as f64 + ph,
+                    )
+                })
+                .sum();
+            Complex32::new(
+                (s.re + noise.sample(rng)) as f32,
+                (s.im + noise.sample(rng)) as f32,
+            )
+        })
+        .collect()
+}
+
+/// Two local maxima, each within a quarter resolution of its target, with a dip of at least
+/// 3 dB below the weaker between them.
+fn resolved(img: &[f32], f1: f64, f2: f64) -> bool {
+    let res = N as f64 / M as f64;
+    let db: Vec<f64> = img
+        .iter()
+        .map(|v| 10.0 * (f64::from(*v) + 1e-20).log10())
+        .collect();
+    let top = db.iter().cloned().fold(f64::MIN, f64::max);
+    let maxima: Vec<usize> = (1..N - 1)
+        .filter(|&i| db[i] >= db[i - 1] && db[i] >= db[i + 1] && db[i] > top - 15.0)
+        .collect();
+    let best = |f: f64| {
+        maxima
+            .iter()
+            .copied()
+            .filter(|&i| (i as f64 - f).abs() <= 0.25 * res)
+            .max_by(|a, b| db[*a].total_cmp(&db[*b]))
+    };
+    let (Some(a), Some(c)) = (best(f1), best(f2)) else {
+        return false;
+    };
+    if a == c {
+        return false;
+    }
+    let dip = db[a.min(c)..=a.max(c)]
+        .iter()
+        .cloned()
+        .fold(f64::MAX, f64::min);
+    db[a].min(db[c]) - dip >= 3.0
+}
+
+/// Two equal targets half the FFT resolution (N / M bins) apart, 60 degrees out of phase, at
+/// 20 dB SNR per channel, over 100 noise draws. (On-grid l1 is sensitive to where the targets
+/// fall between atoms: with the pair at 200.3 instead of 205.1 AMP resolves 13 of 100; see
+/// docs/algorithms/radar-imaging.md.)
+#[test]
+fn amp_resolves_targets_the_fft_cannot() {
+    let amp = Amp::new(
+        M,
+        N,
+        AmpSettings {
+            tolerance: 0.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let (f1, f2) = (205.1, 205.1 + 0.5 * N as f64 / M as f64);
+    let (mut by_amp, mut by_fft) = (0, 0);
+    let mut buf = vec![Complex32::new(0.0, 0.0); N];
+    for _ in 0..100 {
+        let y = channels(
+            &[(f1, 0.0), (f2, std::f64::consts::FRAC_PI_3)],
+            20.0,
+            &mut rng,
+        );
+        let x = amp.solve(&y).x;
+        // Atom n of A is the tone at frequency n (A is the inverse DFT).
+        by_amp += usize::from(resolved(
+            &x.iter().map(|v| v.norm_sqr()).collect::<Vec<_>>(),
+            f1,
+            f2,
+        ));
+        amp.adjoint(&y, &mut buf);
+        by_fft += usize::from(resolved(
+            &buf.iter().map(|v| v.norm_sqr()).collect::<Vec<_>>(),
+            f1,
+            f2,
+        ));
+    }
+    println!("resolved: AMP {by_amp}/100, FFT {by_fft}/100");
+    assert!(by_amp >= 90 && by_fft < 10, "AMP {by_amp}, FFT {by_fft}");
+}
+
+/// AMP's fixed point solves the LASSO with epsilon = tau (1 - b): compare with clarabel on a
+/// 24-channel, 64-point problem with three targets.
+#[test]
+fn amp_agrees_with_the_interior_point_lasso() {
+    let (m, n) = (24, 64);
+    let settings = AmpSettings {
+        max_iterations: 2000,
+        tolerance: 1e-7,
+        ..Default::default()
+    };
+    let amp = Amp::new(m, n, settings).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    let noise = Normal::new(0.0, 0.05).unwrap();
+    let y: Vec<Complex32> = (0..m)
+        .map(|k| {
+            let s: Complex64 = [(10.0, 1.0), (30.0, 0.6), (47.0, 0.8)]
+                .iter()
+                .map(|&(f, a)| {
+                    Complex64::from_polar(a, std::f64::consts::TAU * f * k as f64 / n as f64)
+                })
+                .sum();
+            Complex32::new(
+                (s.re + noise.sample(&mut rng)) as f32,
+                (s.im + noise.sample(&mut rng)) as f32,
+            )
+        })
+        .collect();
+    let sol = amp.solve(&y);
+    assert!(sol.iterations < 2000, "AMP did not converge");
+    let eps = f64::from(sol.tau) * (1.0 - f64::from(sol.onsager));
+    // The dense A: A[k][j] = exp(j 2 pi k j / n) / sqrt(m).
+    let a: Vec<Complex64> = (0..m * n)
+        .map(|i| {
+            Complex64::from_polar(
+                1.0 / (m as f64).sqrt(),
+                std::f64::consts::TAU * ((i / n) * (i % n)) as f64 / n as f64,
+            )
+        })
+        .collect();
+    let yd: Vec<Complex64> = y
+        .iter()
+        .map(|v| Complex64::new(v.re.into(), v.im.into()))
+        .collect();
+    let reference = lasso(&a, m, n, &yd, eps).unwrap();
+    let scale = reference.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let worst = sol
+        .x
+        .iter()
+        .zip(&reference)
+        .map(|(p, q)| (Complex64::new(p.re.into(), p.im.into()) - q).norm())
+        .fold(0.0, f64::max);
+    println!(
+        "AMP vs clarabel: largest difference {:.2e} of the peak {scale:.3}",
+        worst
+    );
+    assert!(
+        worst < 0.02 * scale,
+        "AMP differs from clarabel by {worst} (peak {scale})"
+    );
+}

@@ -1,0 +1,137 @@
+//! Point-spread functions of the 3D imagers against the resolution limits of the aperture.
+
+mod common;
+
+use common::*;
+use fusemap_core::plugin::RadarImager;
+use fusemap_core::radar::SPEED_OF_LIGHT;
+use fusemap_radar_imager::backprojection::BackProjection;
+use fusemap_radar_imager::range::RangeOptions;
+use fusemap_radar_imager::rma::Rma;
+use fusemap_radar_imager::window::Window;
+use fusemap_sim::radar::arrays::iwr6843isk_vertical;
+use nalgebra::Point3;
+
+fn imagers(window: Window) -> Vec<(&'static str, Box<dyn RadarImager>)> {
+    let range = RangeOptions {
+        window,
+        ..Default::default()
+    };
+    vec![
+        ("rma", Box::new(Rma { range })),
+        (
+            "backprojection",
+            Box::new(BackProjection {
+                range,
+                compensate_spreading: true,
+            }),
+        ),
+    ]
+}
+
+/// A planar aperture of seed 001's shape, shortened: 101 rail positions 2 mm apart along y and
+/// the 8 vertical virtual elements. With no window the -3 dB widths are 0.886 of c / 2B in
+/// range and of lambda R / 2L across the 0.2 m rail (the sinc main lobe), inside the 15 % asked.
+/// (Closer than about 2.5 aperture lengths the aperture's own depth focusing narrows the range
+/// lobe further, as it should.)
+#[test]
+fn point_spread_matches_the_resolution_limits_at_several_ranges() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_vertical();
+    let aperture = rail(101, 0.002);
+    let lambda = chirp.centre_wavelength_m();
+    let rail_length = 0.2;
+    for depth in [0.6, 0.9, 1.2] {
+        let target = Point3::new(depth, 0.1, -0.0012);
+        let cap = capture(
+            &chirp,
+            &array,
+            &aperture,
+            &[(target, 1000.0)],
+            &no_errors(&array),
+            0.0,
+            1,
+        );
+        let grid = grid_around(Point3::new(depth, 0.1, -0.0012), 0.001, [60, 15, 3]);
+        for (name, imager) in imagers(Window::None) {
+            let v = imager.image(&cap, &grid).unwrap();
+            let at = peak(&v);
+            let range_w = half_power_width(&cut(&v, at, 0)) * grid.voxel;
+            let cross_w = half_power_width(&cut(&v, at, 1)) * grid.voxel;
+            let want_r = chirp.range_resolution_m();
+            let want_c = lambda * depth / (2.0 * rail_length);
+            let err = (refined_peak(&v) - target).norm();
+            println!(
+                "{name} at {depth} m: range {range_w:.4} (limit {want_r:.4}), cross {cross_w:.4} (limit {want_c:.4}), peak error {:.2} mm",
+                err * 1e3
+            );
+            assert!(
+                (range_w / want_r - 1.0).abs() < 0.15,
+                "{name} range width {range_w}"
+            );
+            assert!(
+                (cross_w / want_c - 1.0).abs() < 0.15,
+                "{name} cross width {cross_w}"
+            );
+            // Back projection locates the peak in 3D. The range migration resamples magnitudes
+            // from its native grid, whose vertical samples are a sixteenth of the 8.75 mm
+            // aperture's 20-40 cm lobe apart, so only its range and rail-axis position are
+            // held to a quarter wavelength.
+            let d = refined_peak(&v) - target;
+            let err = if name == "rma" { d.xy().norm() } else { err };
+            assert!(err < lambda / 4.0, "{name} peak off by {d:?}");
+        }
+    }
+}
+
+/// Peak and integrated sidelobe ratios per window, in range and cross-range: tapering must
+/// lower the range sidelobes (rectangular: -13.3 dB for a far-field sinc, a little lower once the
+/// near-field aperture integrates over range).
+#[test]
+fn windows_trade_sidelobes_for_width() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_vertical();
+    let aperture = rail(101, 0.002);
+    let target = Point3::new(0.5, 0.1, -0.0012);
+    let cap = capture(
+        &chirp,
+        &array,
+        &aperture,
+        &[(target, 1000.0)],
+        &no_errors(&array),
+        0.0,
+        1,
+    );
+    let grid = grid_around(target, 0.002, [80, 10, 0]);
+    for (name, _) in imagers(Window::None) {
+        let mut range_pslr = Vec::new();
+        for window in [Window::None, Window::Hann, Window::Taylor] {
+            let imager = imagers(window)
+                .into_iter()
+                .find(|(n, _)| *n == name)
+                .unwrap()
+                .1;
+            let v = imager.image(&cap, &grid).unwrap();
+            let at = peak(&v);
+            let (pr, ir) = sidelobe_ratios(&cut(&v, at, 0));
+            let (pc, ic) = sidelobe_ratios(&cut(&v, at, 1));
+            println!(
+                "{name} {window:?}: range PSLR {pr:.1} dB ISLR {ir:.1} dB, cross PSLR {pc:.1} dB ISLR {ic:.1} dB"
+            );
+            range_pslr.push(pr);
+        }
+        assert!(
+            range_pslr[0] > -18.0 && range_pslr[0] < -11.0,
+            "{name} rect {range_pslr:?}"
+        );
+        assert!(
+            range_pslr[1] < range_pslr[0] - 10.0,
+            "{name} hann {range_pslr:?}"
+        );
+        assert!(
+            range_pslr[2] < range_pslr[0] - 10.0,
+            "{name} taylor {range_pslr:?}"
+        );
+    }
+    let _ = SPEED_OF_LIGHT;
+}
