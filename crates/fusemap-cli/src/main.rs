@@ -54,6 +54,11 @@ enum Command {
         /// The file to inspect.
         file: PathBuf,
     },
+    /// Radar imaging: focus a SAR capture, or calibrate channels on a corner reflector.
+    Radar {
+        #[command(subcommand)]
+        job: RadarJob,
+    },
     /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd), chosen by extension.
     Convert {
         /// Input file.
@@ -61,6 +66,78 @@ enum Command {
         /// Output file; an existing file is replaced only once the new one is complete.
         output: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum RadarJob {
+    /// Image a capture (a dataset directory or a capture .json naming a DCA1000 .bin or a .npy)
+    /// and write volume.npy + volume.json, MIP pictures, points.ply/.pcd and metrics.json.
+    Image {
+        /// Dataset directory or capture description (.json).
+        input: PathBuf,
+        /// rma, backprojection, range-azimuth or cs-amp.
+        #[arg(long, default_value = "backprojection")]
+        imager: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Grid extents in metres, radar frame: x0:x1,y0:y1,z0:z1 (default: from the capture).
+        #[arg(long, requires = "voxel")]
+        grid: Option<String>,
+        /// Voxel edge, metres (with --grid).
+        #[arg(long)]
+        voxel: Option<f64>,
+        /// A channel calibration (.json from `radar calibrate`) to apply first.
+        #[arg(long)]
+        calibration: Option<PathBuf>,
+        /// Imager parameters as TOML, e.g. 'window = "taylor"'.
+        #[arg(long, default_value = "")]
+        params: String,
+    },
+    /// Estimate per-channel gain, phase and range offset from a corner-reflector capture.
+    Calibrate {
+        /// Dataset directory or capture description (.json).
+        input: PathBuf,
+        /// Reflector position x,y,z in metres, radar frame at the first scan position.
+        #[arg(long, value_delimiter = ',', num_args = 3)]
+        reflector: Vec<f64>,
+        /// Output calibration file (.json).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// Parses `x0:x1,y0:y1,z0:z1` with voxel `v` into a grid.
+fn parse_grid(text: &str, voxel: f64) -> Result<fusemap_core::plugin::VoxelGrid> {
+    let axes: Vec<(f64, f64)> = text
+        .split(',')
+        .map(|a| {
+            let (lo, hi) = a.split_once(':').context("each axis is lo:hi")?;
+            Ok((lo.trim().parse::<f64>()?, hi.trim().parse::<f64>()?))
+        })
+        .collect::<Result<_>>()
+        .with_context(|| format!("--grid {text:?}"))?;
+    anyhow::ensure!(axes.len() == 3, "--grid needs three axes x0:x1,y0:y1,z0:z1");
+    anyhow::ensure!(voxel.is_finite() && voxel > 0.0, "--voxel must be > 0");
+    let mut dims = [0usize; 3];
+    for (d, (lo, hi)) in dims.iter_mut().zip(&axes) {
+        anyhow::ensure!(
+            lo.is_finite() && hi >= lo,
+            "--grid axis {lo}:{hi} must be finite and increasing"
+        );
+        *d = ((hi - lo) / voxel).floor() as usize + 1;
+    }
+    anyhow::ensure!(
+        dims.iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
+            .is_some_and(|n| n <= 200_000_000),
+        "--grid with --voxel {voxel} makes {dims:?} voxels, too many"
+    );
+    Ok(fusemap_core::plugin::VoxelGrid {
+        origin: nalgebra::Point3::new(axes[0].0, axes[1].0, axes[2].0),
+        voxel,
+        dims,
+    })
 }
 
 fn init_logging(verbose: u8, quiet: bool) {
@@ -182,6 +259,80 @@ fn run(cli: Cli) -> Result<()> {
         Command::Inspect { file } => {
             let summary = fusemap_io::inspect(&file).context("inspect")?;
             say!(stdout, "{summary}");
+        }
+        Command::Radar {
+            job:
+                RadarJob::Image {
+                    input,
+                    imager,
+                    out,
+                    grid,
+                    voxel,
+                    calibration,
+                    params,
+                },
+        } => {
+            let grid = match (grid, voxel) {
+                (Some(g), Some(v)) => Some(parse_grid(&g, v)?),
+                _ => None,
+            };
+            let params: toml::Table = params.parse().context("--params is not TOML")?;
+            let bar = spinner(cli.quiet);
+            bar.set_message(format!("imaging with {imager}"));
+            let m = fusemap_pipeline::radar_job::image(
+                &input,
+                &imager,
+                &params,
+                grid,
+                calibration.as_deref(),
+                &out,
+            )
+            .context("radar image")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{}: {} channels onto {:?} voxels of {} m in {:.2} s, {} points",
+                    m.imager,
+                    m.channels,
+                    m.grid_dims,
+                    m.voxel_m,
+                    m.image_seconds,
+                    m.points
+                );
+                sayln!(
+                    stdout,
+                    "written to {}: {}",
+                    out.display(),
+                    m.outputs.join(" ")
+                );
+            }
+        }
+        Command::Radar {
+            job:
+                RadarJob::Calibrate {
+                    input,
+                    reflector,
+                    out,
+                },
+        } => {
+            let r = nalgebra::Point3::new(reflector[0], reflector[1], reflector[2]);
+            let cal = fusemap_pipeline::radar_job::calibrate(&input, r, &out)
+                .context("radar calibrate")?;
+            if !cli.quiet {
+                for c in &cal.channels {
+                    sayln!(
+                        stdout,
+                        "TX{} RX{}: gain {:.3}, phase {:+.1} deg, range offset {:+.2} mm",
+                        c.tx,
+                        c.rx,
+                        c.gain,
+                        c.phase_deg,
+                        c.range_offset_m * 1e3
+                    );
+                }
+                sayln!(stdout, "written to {}", out.display());
+            }
         }
         Command::Convert { input, output } => {
             let bar = spinner(cli.quiet);

@@ -55,7 +55,7 @@ fn default_permissions(f: &std::fs::File) -> std::io::Result<std::fs::Permission
 }
 
 /// Maps a `std::io::Error` of a write to `path` into an [`IoError`].
-pub(crate) fn os_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
+pub fn os_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
     move |e| IoError::os(path, e)
 }
 

@@ -1,0 +1,278 @@
+//! The radar jobs behind `fusemap radar image` and `fusemap radar calibrate`: load a capture
+//! (a dataset directory, or a capture's JSON description naming its `.bin` or `.npy`), run an
+//! imager from the registry, and write the volume, pictures, points and metrics.
+
+use crate::{PipelineError, Result};
+use fusemap_core::Registry;
+use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
+use fusemap_core::radar::SarCapture;
+use fusemap_io::atomic::{os_err, write_atomic};
+use fusemap_radar_imager::calibration::ChannelCalibration;
+use fusemap_radar_imager::detect::{Threshold, detect};
+use fusemap_radar_imager::mip::{Plane, heat_map, project, render};
+use nalgebra::Point3;
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The capture description a path stands for: itself if it is a `.json`, else the first
+/// `radar_scan_*` capture of the dataset directory's `dataset.toml`.
+pub fn capture_path(input: &Path) -> Result<PathBuf> {
+    if input.is_dir() {
+        let manifest = fusemap_io::manifest::read_manifest(&input.join("dataset.toml"))?;
+        let found = manifest
+            .captures
+            .iter()
+            .flat_map(|c| c.files.iter())
+            .filter(|(k, v)| k.starts_with("radar_scan_") && v.ends_with(".json"))
+            .map(|(_, v)| input.join(v))
+            .next();
+        return found.ok_or_else(|| {
+            PipelineError::Invalid(format!(
+                "{}: the dataset has no radar scan capture",
+                input.display()
+            ))
+        });
+    }
+    Ok(input.to_path_buf())
+}
+
+/// Loads a SAR capture and checks it.
+pub fn load_capture(input: &Path) -> Result<SarCapture> {
+    let json = capture_path(input)?;
+    let (desc, cube) = fusemap_io::dca1000::read_dca1000(&json)?;
+    let capture = SarCapture {
+        chirp: desc.chirp,
+        array: desc.array,
+        aperture: desc.aperture,
+        cube,
+    };
+    capture
+        .validate()
+        .map_err(|e| PipelineError::Invalid(format!("{}: {e}", json.display())))?;
+    Ok(capture)
+}
+
+/// What `radar image` measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct ImageMetrics {
+    pub imager: String,
+    pub capture: String,
+    pub channels: usize,
+    pub samples: usize,
+    pub grid_origin: [f64; 3],
+    pub voxel_m: f64,
+    pub grid_dims: [usize; 3],
+    pub image_seconds: f64,
+    pub points: usize,
+    pub peak_position: Option<[f32; 3]>,
+    pub peak_intensity_db: Option<f32>,
+    pub outputs: Vec<String>,
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    Ok(write_atomic(path, |w| {
+        w.write_all(text.as_bytes()).map_err(os_err(path))
+    })?)
+}
+
+/// Images `input` with the registered imager `name` onto `grid` (default: the capture's
+/// default grid), after applying `calibration` if given, and writes into `out`: `volume.npy`
+/// (complex64, shape `[z][y][x]`) with `volume.json`, `mip_xy.png`, `mip_xz.png`, `mip_yz.png`
+/// (and `range_azimuth.png` for that imager), `points.ply`, `points.pcd` and `metrics.json`.
+pub fn image(
+    input: &Path,
+    name: &str,
+    params: &toml::Table,
+    grid: Option<VoxelGrid>,
+    calibration: Option<&Path>,
+    out: &Path,
+) -> Result<ImageMetrics> {
+    let mut capture = load_capture(input)?;
+    if let Some(cal) = calibration {
+        let text = std::fs::read_to_string(cal).map_err(|e| PipelineError::Os {
+            path: cal.into(),
+            error: e,
+        })?;
+        let c: ChannelCalibration = serde_json::from_str(&text)
+            .map_err(|e| PipelineError::Invalid(format!("{}: {e}", cal.display())))?;
+        capture = c.apply(&capture)?;
+    }
+    let grid = grid.unwrap_or_else(|| fusemap_radar_imager::grid::default_grid(&capture));
+    let mut registry = Registry::new();
+    fusemap_radar_imager::register(&mut registry);
+    let imager = registry.build::<RadarImagerRole>(name, params)?;
+    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
+        path: out.into(),
+        error: e,
+    })?;
+    let start = Instant::now();
+    let volume = imager.image(&capture, &grid)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let [nx, ny, nz] = grid.dims;
+    let mut outputs = vec!["volume.npy".to_owned(), "volume.json".to_owned()];
+    fusemap_io::npy::write_npy_complex(&out.join("volume.npy"), &[nz, ny, nx], volume.data())?;
+    #[derive(Serialize)]
+    struct GridJson {
+        origin_m: [f64; 3],
+        voxel_m: f64,
+        dims_xyz: [usize; 3],
+        layout: &'static str,
+        frame: &'static str,
+    }
+    write_json(
+        &out.join("volume.json"),
+        &GridJson {
+            origin_m: grid.origin.coords.into(),
+            voxel_m: grid.voxel,
+            dims_xyz: grid.dims,
+            layout: "npy shape [z][y][x], x fastest; voxel (i, j, k) at origin + (i, j, k) * voxel",
+            frame: "radar at the first scan position (x boresight, y left, z up)",
+        },
+    )?;
+    for plane in [Plane::Xy, Plane::Xz, Plane::Yz] {
+        let f = format!("mip_{}.png", plane.name());
+        fusemap_io::png::write_png(&out.join(&f), &render(&project(&volume, plane), 40.0)?)?;
+        outputs.push(f);
+    }
+    if name == "range-azimuth" {
+        let map = fusemap_radar_imager::range_azimuth::range_azimuth_map(
+            &capture,
+            0,
+            64,
+            fusemap_radar_imager::window::Window::Hann,
+        )?;
+        fusemap_io::png::write_png(
+            &out.join("range_azimuth.png"),
+            &render(&heat_map(&map), 40.0)?,
+        )?;
+        outputs.push("range_azimuth.png".into());
+    }
+    let points = detect(&volume, Threshold::default(), 10_000)?;
+    let view = fusemap_io::CloudView::from(&points);
+    fusemap_io::ply::write_ply(&out.join("points.ply"), &view)?;
+    fusemap_io::pcd::write_pcd(
+        &out.join("points.pcd"),
+        &view,
+        fusemap_io::pcd::PcdEncoding::Binary,
+    )?;
+    outputs.extend([
+        "points.ply".into(),
+        "points.pcd".into(),
+        "metrics.json".into(),
+    ]);
+    let db = match points.column("intensity_db") {
+        Some(fusemap_core::AttributeColumn::F32(v)) => v.first().copied(),
+        _ => None,
+    };
+    let metrics = ImageMetrics {
+        imager: name.to_owned(),
+        capture: capture_path(input)?.display().to_string(),
+        channels: capture.aperture.positions.len()
+            * capture.array.tx.len()
+            * capture.array.rx.len(),
+        samples: capture.chirp.samples,
+        grid_origin: grid.origin.coords.into(),
+        voxel_m: grid.voxel,
+        grid_dims: grid.dims,
+        image_seconds: seconds,
+        points: points.len(),
+        peak_position: points.positions().first().copied(),
+        peak_intensity_db: db,
+        outputs,
+    };
+    write_json(&out.join("metrics.json"), &metrics)?;
+    Ok(metrics)
+}
+
+/// Estimates the channel calibration of a reflector capture and writes it as JSON to `out`.
+pub fn calibrate(input: &Path, reflector: Point3<f64>, out: &Path) -> Result<ChannelCalibration> {
+    let capture = load_capture(input)?;
+    let cal = ChannelCalibration::estimate(&capture, &reflector)?;
+    write_json(out, &cal)?;
+    Ok(cal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rail_dataset_images_and_bad_input_is_refused() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/rail-iwr6843");
+        let dir = tempfile::tempdir().unwrap();
+        let grid = VoxelGrid {
+            origin: Point3::new(0.7, -0.05, -0.0012),
+            voxel: 0.008,
+            dims: [80, 100, 1],
+        };
+        let m = image(
+            &root,
+            "backprojection",
+            &toml::Table::new(),
+            Some(grid),
+            None,
+            dir.path(),
+        )
+        .unwrap();
+        assert!(m.points > 0);
+        let p = m.peak_position.unwrap();
+        // The strongest echo is the corner reflector at radar (1.2, 0.1).
+        assert!(
+            (p[0] - 1.2).abs() < 0.02 && (p[1] - 0.1).abs() < 0.02,
+            "{p:?}"
+        );
+        let vol = fusemap_io::npy::read_npy_complex(&dir.path().join("volume.npy")).unwrap();
+        assert_eq!(vol.shape, vec![1, 100, 80]);
+        assert!(fusemap_io::png::read_png(&dir.path().join("mip_xy.png")).is_ok());
+        let e = image(
+            &root,
+            "nope",
+            &toml::Table::new(),
+            Some(grid),
+            None,
+            dir.path(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("backprojection"), "{e}");
+        // A truncated .bin is refused with both sizes.
+        let bad = tempfile::tempdir().unwrap();
+        let json = std::fs::read_to_string(root.join("radar/scan_000.json")).unwrap();
+        std::fs::write(bad.path().join("scan_000.json"), json).unwrap();
+        let bin = std::fs::read(root.join("radar/scan_000.bin")).unwrap();
+        std::fs::write(bad.path().join("scan_000.bin"), &bin[..bin.len() - 100]).unwrap();
+        let e = load_capture(&bad.path().join("scan_000.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1638300 bytes") && e.contains("1638400"), "{e}");
+        // NaN samples in a NumPy cube.
+        let (desc, cube) =
+            fusemap_io::dca1000::read_dca1000(&root.join("radar/scan_000.json")).unwrap();
+        let mut data = cube.data().to_vec();
+        data[5].re = f32::NAN;
+        let mut d = desc.clone();
+        d.data = "cube.npy".into();
+        std::fs::write(
+            bad.path().join("npy.json"),
+            serde_json::to_string(&d).unwrap(),
+        )
+        .unwrap();
+        let shape = fusemap_io::dca1000::layout_shape(&desc.layout);
+        fusemap_io::npy::write_npy_complex(&bad.path().join("cube.npy"), &shape, &data).unwrap();
+        let e = load_capture(&bad.path().join("npy.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sample 5") && e.contains("not finite"), "{e}");
+        // An empty aperture.
+        d.aperture.positions.clear();
+        std::fs::write(
+            bad.path().join("empty.json"),
+            serde_json::to_string(&d).unwrap(),
+        )
+        .unwrap();
+        assert!(load_capture(&bad.path().join("empty.json")).is_err());
+    }
+}
