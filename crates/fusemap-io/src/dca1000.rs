@@ -34,22 +34,11 @@ pub struct CaptureDescription {
     pub stamp_ns: u64,
 }
 
+/// Chirps (everything outside RX and samples), RX and samples of a layout.
 fn chirps_rx_samples(layout: &CubeLayout) -> (usize, usize, usize) {
-    match *layout {
-        CubeLayout::Scan {
-            positions,
-            tx,
-            rx,
-            samples,
-        } => (positions * tx, rx, samples),
-        CubeLayout::Frames {
-            frames,
-            chirps,
-            tx,
-            rx,
-            samples,
-        } => (frames * chirps * tx, rx, samples),
-    }
+    let s = layout_shape(layout);
+    let n = s.len();
+    (s[..n - 2].iter().product(), s[n - 2], s[n - 1])
 }
 
 /// Writes `cube` as a DCA1000 `.bin` (values rounded and clipped to `i16`) and its description

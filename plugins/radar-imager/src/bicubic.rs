@@ -1,16 +1,6 @@
 //! Bicubic interpolation of a 2D intensity array and sub-bin peak search (seed 000 eqs 6-7).
 
-/// Keys cubic convolution weight (`a = -1/2`).
-fn keys(x: f64) -> f64 {
-    let x = x.abs();
-    if x < 1.0 {
-        (1.5 * x - 2.5) * x * x + 1.0
-    } else if x < 2.0 {
-        ((-0.5 * x + 2.5) * x - 4.0) * x + 2.0
-    } else {
-        0.0
-    }
-}
+use crate::interp::keys;
 
 /// Value of the row-major `rows x cols` array `f` at fractional `(r, c)`, edges repeated.
 pub fn bicubic(f: &[f32], rows: usize, cols: usize, r: f64, c: f64) -> f64 {

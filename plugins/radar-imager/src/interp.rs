@@ -9,7 +9,7 @@ use num_complex::Complex32;
 
 /// Keys' cubic convolution kernel with `a = -1/2` (Catmull-Rom), exact for quadratics.
 #[inline]
-fn keys(x: f32) -> f32 {
+pub(crate) fn keys(x: f64) -> f64 {
     let x = x.abs();
     if x < 1.0 {
         (1.5 * x - 2.5) * x * x + 1.0
@@ -31,7 +31,7 @@ pub fn cubic(line: &[Complex32], t: f32) -> Option<Complex32> {
     let last = line.len() as isize - 1;
     let mut acc = Complex32::new(0.0, 0.0);
     for d in -1..=2 {
-        acc += line[(i + d).clamp(0, last) as usize] * keys(f - d as f32);
+        acc += line[(i + d).clamp(0, last) as usize] * keys(f64::from(f - d as f32)) as f32;
     }
     Some(acc)
 }
