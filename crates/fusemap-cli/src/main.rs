@@ -85,7 +85,7 @@ enum RadarJob {
         #[arg(long, requires = "voxel")]
         grid: Option<String>,
         /// Voxel edge, metres (with --grid).
-        #[arg(long)]
+        #[arg(long, requires = "grid")]
         voxel: Option<f64>,
         /// A channel calibration (.json from `radar calibrate`) to apply first.
         #[arg(long)]

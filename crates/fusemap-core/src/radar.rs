@@ -131,27 +131,30 @@ pub enum CubeLayout {
 }
 
 impl CubeLayout {
-    /// Number of complex values the layout holds (`None` on overflow).
-    pub fn value_count(&self) -> Option<usize> {
+    /// The dimensions, outermost first (the C-order shape of the cube as an array).
+    pub fn shape(&self) -> Vec<usize> {
         match *self {
             CubeLayout::Scan {
                 positions,
                 tx,
                 rx,
                 samples,
-            } => [positions, tx, rx, samples]
-                .iter()
-                .try_fold(1usize, |a, &b| a.checked_mul(b)),
+            } => vec![positions, tx, rx, samples],
             CubeLayout::Frames {
                 frames,
                 chirps,
                 tx,
                 rx,
                 samples,
-            } => [frames, chirps, tx, rx, samples]
-                .iter()
-                .try_fold(1usize, |a, &b| a.checked_mul(b)),
+            } => vec![frames, chirps, tx, rx, samples],
         }
+    }
+
+    /// Number of complex values the layout holds (`None` on overflow).
+    pub fn value_count(&self) -> Option<usize> {
+        self.shape()
+            .iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
     }
 }
 
@@ -249,16 +252,13 @@ impl SarCapture {
                 "the aperture is empty (no positions, TX or RX)",
             ));
         }
-        let points = self
+        let mut points = self
             .aperture
             .positions
             .iter()
             .chain(&self.array.tx)
             .chain(&self.array.rx);
-        if points
-            .clone()
-            .any(|p| !p.coords.iter().all(|v| v.is_finite()))
-        {
+        if points.any(|p| !p.coords.iter().all(|v| v.is_finite())) {
             return Err(CoreError::invalid(
                 "SAR capture",
                 "an antenna or scan position is not finite",

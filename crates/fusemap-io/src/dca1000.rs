@@ -36,7 +36,7 @@ pub struct CaptureDescription {
 
 /// Chirps (everything outside RX and samples), RX and samples of a layout.
 fn chirps_rx_samples(layout: &CubeLayout) -> (usize, usize, usize) {
-    let s = layout_shape(layout);
+    let s = layout.shape();
     let n = s.len();
     (s[..n - 2].iter().product(), s[n - 2], s[n - 1])
 }
@@ -86,11 +86,11 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
         .validate()
         .map_err(|e| IoError::content(json, e))?;
     let (chirps, rx, samples) = chirps_rx_samples(&desc.layout);
-    if desc.array.rx.len() != rx || samples != desc.chirp.samples || samples % 2 != 0 {
+    if desc.array.rx.len() != rx || samples != desc.chirp.samples {
         return Err(IoError::format(
             json,
             format!(
-                "layout ({rx} RX, {samples} samples) disagrees with the array ({} RX) or chirp ({} samples), or is odd",
+                "layout ({rx} RX, {samples} samples) disagrees with the array ({} RX) or chirp ({} samples)",
                 desc.array.rx.len(),
                 desc.chirp.samples
             ),
@@ -100,6 +100,12 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
     if desc.data.ends_with(".npy") {
         let cube = read_npy_cube(&bin, &desc.layout)?;
         return Ok((desc, cube));
+    }
+    if samples % 2 != 0 {
+        return Err(IoError::format(
+            json,
+            format!("{samples} samples per chirp: the LVDS .bin format needs an even count"),
+        ));
     }
     let len = std::fs::metadata(&bin)
         .map_err(|e| IoError::os(&bin, e))?
@@ -126,29 +132,10 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
     Ok((desc, cube))
 }
 
-/// The dimensions of a layout, outermost first (the C-order shape of its `.npy` array).
-pub fn layout_shape(layout: &CubeLayout) -> Vec<usize> {
-    match *layout {
-        CubeLayout::Scan {
-            positions,
-            tx,
-            rx,
-            samples,
-        } => vec![positions, tx, rx, samples],
-        CubeLayout::Frames {
-            frames,
-            chirps,
-            tx,
-            rx,
-            samples,
-        } => vec![frames, chirps, tx, rx, samples],
-    }
-}
-
 /// A complex `.npy` cube whose shape must be the layout's dimensions.
 fn read_npy_cube(path: &Path, layout: &CubeLayout) -> Result<RadarCube> {
     let array = crate::npy::read_npy_complex(path)?;
-    let want = layout_shape(layout);
+    let want = layout.shape();
     if array.shape != want {
         return Err(IoError::format(
             path,
@@ -238,7 +225,7 @@ mod tests {
         let npy_json = dir.path().join("npy.json");
         std::fs::write(&npy_json, serde_json::to_string(&d).unwrap()).unwrap();
         let npy = dir.path().join("cube.npy");
-        crate::npy::write_npy_complex(&npy, &layout_shape(&layout), cube.data()).unwrap();
+        crate::npy::write_npy_complex(&npy, &layout.shape(), cube.data()).unwrap();
         assert_eq!(read_dca1000(&npy_json).unwrap().1, cube);
         crate::npy::write_npy_complex(&npy, &[2, 2, 4], cube.data()).unwrap();
         let e = read_dca1000(&npy_json).unwrap_err().to_string();

@@ -1,5 +1,5 @@
-//! NumPy `.npy` arrays (format version 1.0 and 2.0): complex cubes handed over from Python, and
-//! fusemap's radar volumes and images written for it.
+//! NumPy `.npy` arrays (format versions 1 to 3 read, 1 written): complex cubes handed over from
+//! Python, and fusemap's complex radar volumes written for it.
 //!
 //! A file is the magic `\x93NUMPY`, a version, a little-endian header length, and a Python
 //! dict literal `{'descr': '<c8', 'fortran_order': False, 'shape': (a, b), }` padded with spaces
@@ -66,13 +66,6 @@ pub fn write_npy_complex(path: &Path, shape: &[usize], data: &[Complex32]) -> Re
     write_array(path, "<c8", shape, &bytes)
 }
 
-/// Writes float32 values (`<f4`) of the given C-order shape.
-pub fn write_npy_f32(path: &Path, shape: &[usize], data: &[f32]) -> Result<()> {
-    check_len(path, shape, data.len())?;
-    let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
-    write_array(path, "<f4", shape, &bytes)
-}
-
 /// The value of `key` in the header dict, as the text up to the next top-level comma.
 fn dict_value<'a>(dict: &'a str, key: &str) -> Option<&'a str> {
     let start = dict.find(&format!("'{key}'"))? + key.len() + 2;
@@ -129,7 +122,7 @@ pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
         .collect::<std::result::Result<Vec<_>, _>>()
         .map_err(|_| bad(format!("shape {shape_text} is not a tuple of sizes")))?;
     let body = &raw[start + len..];
-    let count = shape
+    shape
         .iter()
         .try_fold(1usize, |a, &b| a.checked_mul(b))
         .filter(|n| n.checked_mul(width) == Some(body.len()))
@@ -158,7 +151,6 @@ pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
             })
             .collect()
     };
-    debug_assert_eq!(data.len(), count);
     Ok(ComplexArray { shape, data })
 }
 
@@ -184,11 +176,11 @@ mod tests {
         let e = read_npy_complex(&p).unwrap_err().to_string();
         assert!(e.contains("192 bytes") && e.contains("184"), "{e}");
         // A float array is not a complex cube.
-        write_npy_f32(&p, &[3], &[1.0, 2.0, 3.0]).unwrap();
+        write_array(&p, "<f4", &[3], &[0; 12]).unwrap();
         let e = read_npy_complex(&p).unwrap_err().to_string();
         assert!(e.contains("<f4"), "{e}");
         std::fs::write(&p, b"garbage").unwrap();
         assert!(read_npy_complex(&p).is_err());
-        assert!(write_npy_f32(&p, &[4], &[1.0]).is_err());
+        assert!(write_npy_complex(&p, &[4], &data[..1]).is_err());
     }
 }

@@ -38,8 +38,9 @@ pub fn capture_path(input: &Path) -> Result<PathBuf> {
     Ok(input.to_path_buf())
 }
 
-/// Loads a SAR capture and checks it.
-pub fn load_capture(input: &Path) -> Result<SarCapture> {
+/// Loads the SAR capture `input` stands for (see [`capture_path`]) and checks it; returns the
+/// description's path with it.
+pub fn load_capture(input: &Path) -> Result<(PathBuf, SarCapture)> {
     let json = capture_path(input)?;
     let (desc, cube) = fusemap_io::dca1000::read_dca1000(&json)?;
     let capture = SarCapture {
@@ -51,7 +52,7 @@ pub fn load_capture(input: &Path) -> Result<SarCapture> {
     capture
         .validate()
         .map_err(|e| PipelineError::Invalid(format!("{}: {e}", json.display())))?;
-    Ok(capture)
+    Ok((json, capture))
 }
 
 /// What `radar image` measured.
@@ -91,7 +92,7 @@ pub fn image(
     calibration: Option<&Path>,
     out: &Path,
 ) -> Result<ImageMetrics> {
-    let mut capture = load_capture(input)?;
+    let (json, mut capture) = load_capture(input)?;
     if let Some(cal) = calibration {
         let text = std::fs::read_to_string(cal).map_err(|e| PipelineError::Os {
             path: cal.into(),
@@ -139,11 +140,12 @@ pub fn image(
         outputs.push(f);
     }
     if name == "range-azimuth" {
+        let ra = fusemap_radar_imager::range_azimuth::RangeAzimuth::from_params(params)?;
         let map = fusemap_radar_imager::range_azimuth::range_azimuth_map(
             &capture,
             0,
-            64,
-            fusemap_radar_imager::window::Window::Hann,
+            ra.angle_bins,
+            ra.window,
         )?;
         fusemap_io::png::write_png(
             &out.join("range_azimuth.png"),
@@ -170,7 +172,7 @@ pub fn image(
     };
     let metrics = ImageMetrics {
         imager: name.to_owned(),
-        capture: capture_path(input)?.display().to_string(),
+        capture: json.display().to_string(),
         channels: capture.aperture.positions.len()
             * capture.array.tx.len()
             * capture.array.rx.len(),
@@ -190,7 +192,7 @@ pub fn image(
 
 /// Estimates the channel calibration of a reflector capture and writes it as JSON to `out`.
 pub fn calibrate(input: &Path, reflector: Point3<f64>, out: &Path) -> Result<ChannelCalibration> {
-    let capture = load_capture(input)?;
+    let (_, capture) = load_capture(input)?;
     let cal = ChannelCalibration::estimate(&capture, &reflector)?;
     write_json(out, &cal)?;
     Ok(cal)
@@ -260,7 +262,7 @@ mod tests {
             serde_json::to_string(&d).unwrap(),
         )
         .unwrap();
-        let shape = fusemap_io::dca1000::layout_shape(&desc.layout);
+        let shape = desc.layout.shape();
         fusemap_io::npy::write_npy_complex(&bad.path().join("cube.npy"), &shape, &data).unwrap();
         let e = load_capture(&bad.path().join("npy.json"))
             .unwrap_err()

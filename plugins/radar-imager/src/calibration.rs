@@ -10,8 +10,8 @@
 //! the calibration to a later capture removes the extra delay in fast time,
 //! `s(t) exp(-j 2 pi (f0 + S t) 2 delta / c)`, and divides by the gain.
 
-use crate::range::{RangeCompressor, RangeOptions};
-use fusemap_core::radar::{SPEED_OF_LIGHT, SarCapture};
+use crate::range::{RangeCompressor, RangeOptions, delay_removal};
+use fusemap_core::radar::SarCapture;
 use fusemap_core::{CoreError, Result};
 use nalgebra::Point3;
 use num_complex::{Complex32, Complex64};
@@ -56,15 +56,14 @@ impl ChannelCalibration {
         for (t, tx) in a.tx.iter().enumerate() {
             for (r, rx) in a.rx.iter().enumerate() {
                 let (mut gain, mut offset) = (Complex64::new(0.0, 0.0), 0.0);
+                // Search +-4 range resolutions around the expected bin.
+                let reach = (4.0 * capture.chirp.range_resolution_m() / rc.path_per_bin()) as usize;
                 for (k, pos) in capture.aperture.positions.iter().enumerate() {
                     let (rt, rr) = (
                         (reflector - (pos + tx.coords)).norm(),
                         (reflector - (pos + rx.coords)).norm(),
                     );
                     let expected = (rt + rr) / rc.path_per_bin();
-                    // Search a window of +-2 range resolutions around the expected bin.
-                    let reach =
-                        (4.0 * capture.chirp.range_resolution_m() / rc.path_per_bin()) as usize;
                     let lo = (expected as usize).saturating_sub(reach);
                     let hi = (expected as usize + reach).min(rc.bins() / 2);
                     if lo >= hi {
@@ -154,18 +153,24 @@ impl ChannelCalibration {
             ));
         }
         let chirp = capture.chirp;
-        let n = chirp.samples;
+        // One correction per channel: the delay removal divided by the gain.
+        let corrections: Vec<Vec<Complex32>> = self
+            .channels
+            .iter()
+            .map(|c| {
+                let g = Complex64::from_polar(c.gain.max(1e-12), c.phase_deg.to_radians()).inv();
+                delay_removal(&chirp, 2.0 * c.range_offset_m)
+                    .map(|w| {
+                        let w = g * w;
+                        Complex32::new(w.re as f32, w.im as f32)
+                    })
+                    .collect()
+            })
+            .collect();
         let mut data = capture.cube.data().to_vec();
-        for (idx, block) in data.chunks_exact_mut(n).enumerate() {
-            let c = &self.channels[idx % (nt * nr)];
-            let g = Complex64::from_polar(c.gain.max(1e-12), c.phase_deg.to_radians()).inv();
-            for (i, v) in block.iter_mut().enumerate() {
-                let f = chirp.start_frequency_hz
-                    + chirp.slope_hz_per_s
-                        * (chirp.adc_start_time_s + i as f64 / chirp.sample_rate_hz);
-                let turns = (f * 2.0 * c.range_offset_m / SPEED_OF_LIGHT).rem_euclid(1.0);
-                let w = g * Complex64::from_polar(1.0, -std::f64::consts::TAU * turns);
-                *v *= Complex32::new(w.re as f32, w.im as f32);
+        for (idx, block) in data.chunks_exact_mut(chirp.samples).enumerate() {
+            for (v, w) in block.iter_mut().zip(&corrections[idx % (nt * nr)]) {
+                *v *= w;
             }
         }
         Ok(SarCapture {

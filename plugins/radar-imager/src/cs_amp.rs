@@ -85,12 +85,13 @@ impl Amp {
         })
     }
 
-    /// `A x`.
-    pub fn forward(&self, x: &[Complex32], buf: &mut [Complex32]) -> Vec<Complex32> {
+    /// `A x`, computed in `buf` (length N) and returned as its first M entries.
+    pub fn forward<'b>(&self, x: &[Complex32], buf: &'b mut [Complex32]) -> &'b [Complex32] {
         buf.copy_from_slice(x);
         self.inv.process(buf);
         let s = 1.0 / (self.m as f32).sqrt();
-        buf[..self.m].iter().map(|v| v * s).collect()
+        buf[..self.m].iter_mut().for_each(|v| *v *= s);
+        &buf[..self.m]
     }
 
     /// `A^H v`.
@@ -113,7 +114,7 @@ impl Amp {
         while it < st.max_iterations {
             it += 1;
             let ax = self.forward(&x, &mut buf);
-            for ((vi, yi), ai) in v.iter_mut().zip(y).zip(&ax) {
+            for ((vi, yi), ai) in v.iter_mut().zip(y).zip(ax) {
                 *vi = yi - ai + *vi * b;
             }
             tau = st.kappa * (v.iter().map(|z| z.norm_sqr()).sum::<f32>() / m as f32).sqrt();

@@ -170,7 +170,7 @@ pub fn render(p: &Projection, range_db: f32) -> Result<Image> {
             black,
         );
         // Colour bar labels, 0 dB at the top.
-        let db = format!("{:.0}dB", -f as f32 * range_db);
+        let db = format!("{:.0}dB", -f as f32 * range_db + 0.0); // no "-0dB"
         font::draw(
             &mut rgb,
             w,

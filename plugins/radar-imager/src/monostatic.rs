@@ -10,7 +10,8 @@
 //! where several pairs and scan positions land on the same node they are averaged, dividing by
 //! the multiplicity as FUSEN does for the cascade's overlapping channels.
 
-use fusemap_core::radar::{SPEED_OF_LIGHT, SarCapture};
+use crate::range::delay_removal;
+use fusemap_core::radar::SarCapture;
 use fusemap_core::{CoreError, Result};
 use nalgebra::{Point3, Vector3};
 use num_complex::Complex32;
@@ -124,11 +125,8 @@ pub fn to_monostatic(capture: &SarCapture, reference_distance: f64) -> Result<Mo
             continue;
         };
         let out = &mut data[cell * n..(cell + 1) * n];
-        for (i, (o, v)) in out.iter_mut().zip(s).enumerate() {
-            let f = chirp.start_frequency_hz
-                + chirp.slope_hz_per_s * (chirp.adc_start_time_s + i as f64 / chirp.sample_rate_hz);
-            let ph = -std::f64::consts::TAU * ((f * delta / SPEED_OF_LIGHT).rem_euclid(1.0));
-            *o += v * Complex32::new(ph.cos() as f32, ph.sin() as f32);
+        for ((o, v), w) in out.iter_mut().zip(s).zip(delay_removal(&chirp, delta)) {
+            *o += v * Complex32::new(w.re as f32, w.im as f32);
         }
     }
     for (cell, &m) in multiplicity.iter().enumerate() {

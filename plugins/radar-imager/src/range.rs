@@ -10,7 +10,7 @@
 use crate::window::Window;
 use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
 use fusemap_core::{CoreError, Result};
-use num_complex::Complex32;
+use num_complex::{Complex32, Complex64};
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
@@ -130,6 +130,21 @@ impl RangeCompressor {
     }
 }
 
+/// Instantaneous transmit frequency at (fractional) ADC sample `n`, `f0 + S (t0 + n / fs)`.
+pub fn sample_frequency_hz(chirp: &ChirpConfig, n: f64) -> f64 {
+    chirp.start_frequency_hz
+        + chirp.slope_hz_per_s * (chirp.adc_start_time_s + n / chirp.sample_rate_hz)
+}
+
+/// Phasors `exp(-j 2 pi f_n path / c)` that remove an extra round-trip `path` (metres) from each
+/// fast-time sample of a beat signal (to first order: the small `S tau^2` term is left).
+pub fn delay_removal(chirp: &ChirpConfig, path: f64) -> impl Iterator<Item = Complex64> + '_ {
+    (0..chirp.samples).map(move |n| {
+        let turns = (sample_frequency_hz(chirp, n as f64) * path / SPEED_OF_LIGHT).rem_euclid(1.0);
+        Complex64::from_polar(1.0, -std::f64::consts::TAU * turns)
+    })
+}
+
 /// `f0 tau + S tau t_c - S tau^2 / 2` for `tau = path / c`, `t_c` the centre of the ADC window.
 pub fn matched_phase_turns(chirp: &ChirpConfig, path: f64) -> f64 {
     let tau = path / SPEED_OF_LIGHT;
@@ -152,7 +167,7 @@ pub fn sample_at(profile: &[Complex32], b: f32) -> Complex32 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use fusemap_sim::radar::signal::{Echo, add_pair};
     use nalgebra::Point3;

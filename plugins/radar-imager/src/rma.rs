@@ -9,13 +9,14 @@
 //! slowly). Components with `4 k^2 < k_y^2 + k_z^2` are evanescent and dropped. The inverse 3D
 //! FFT is the reflectivity. Cross-range spectra are cropped or zero-padded to the sampling the
 //! requested grid needs, and the native image is then resampled onto that grid (magnitude
-//! trilinear, phase of the nearest native sample), so every imager's volume shares one grid. A linear aperture (one axis of length one) gives a
-//! cylindrically symmetric image: a voxel takes the value at its distance from the aperture line.
+//! trilinear, phase of the nearest native sample), so every imager's volume shares one grid. A
+//! linear aperture (one axis of length one) gives a cylindrically symmetric image: a voxel takes
+//! the value at its distance from the aperture line.
 
 use crate::axis_fft::{Direction, signed, transform_axis};
 use crate::interp::{cubic, trilinear};
 use crate::monostatic::{MonostaticGrid, to_monostatic};
-use crate::range::RangeOptions;
+use crate::range::{RangeOptions, sample_frequency_hz};
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
 use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT, SarCapture};
 use fusemap_core::{CoreError, Result};
@@ -39,12 +40,9 @@ impl Rma {
     }
 }
 
-/// The wavenumber `k_n = 2 pi (f0 + S (t0 + n / fs)) / c` of ADC sample `n`.
+/// The wavenumber `k_n = 2 pi f_n / c` of ADC sample `n`.
 fn wavenumber(chirp: &ChirpConfig, n: f64) -> f64 {
-    std::f64::consts::TAU
-        * (chirp.start_frequency_hz
-            + chirp.slope_hz_per_s * (chirp.adc_start_time_s + n / chirp.sample_rate_hz))
-        / SPEED_OF_LIGHT
+    std::f64::consts::TAU * sample_frequency_hz(chirp, n) / SPEED_OF_LIGHT
 }
 
 /// Window, DC removal, range gating to `[r0, r1]` metres from the aperture, conjugation and
@@ -218,19 +216,13 @@ impl RadarImager for Rma {
         // r0 + i dx from the aperture and y0 + j Dy, z0 + k Dz (periodic).
         let (v, dims) = transform_axis(&spec, [ky, kz, nx], 2, nx, nx, Direction::Inverse);
         let (v, dims) = transform_axis(&v, dims, 0, ky, ky, Direction::Inverse);
-        let (v, _) = transform_axis(&v, dims, 1, kz, kz, Direction::Inverse);
+        let (native, _) = transform_axis(&v, dims, 1, kz, kz, Direction::Inverse);
         let dx = length / nx as f64;
         let dy_n = py as f64 * g.dy / ky as f64;
         let dz_n = pz as f64 * g.dz / kz as f64;
-        // Reorder to x fastest: native[(j * kz + k) * nx + i] -> [k][j][i].
-        let mut native = vec![Complex32::new(0.0, 0.0); ky * kz * nx];
-        for j in 0..ky {
-            for k in 0..kz {
-                let src = &v[(j * kz + k) * nx..(j * kz + k + 1) * nx];
-                native[(k * ky + j) * nx..(k * ky + j + 1) * nx].copy_from_slice(src);
-            }
-        }
-        let ndims = [nx, ky, kz];
+        // The native volume is [j][k][i] (x fastest, then z, then y): looked up as dims
+        // [nx, kz, ky] with fractional indices (x, z, y).
+        let ndims = [nx, kz, ky];
         let magnitude: Vec<f32> = native.iter().map(|v| v.norm()).collect();
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
@@ -249,12 +241,12 @@ impl RadarImager for Rma {
                 }
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
                 let fz = if g.nz == 1 { 0.0 } else { (z - g.z0) / dz_n };
-                let f = [(dist - r0) / dx, fy, fz];
+                let f = [(dist - r0) / dx, fz, fy];
                 let m = trilinear(&magnitude, ndims, f, [false, true, true]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
-                let (ni, nj, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                let phase = native[(nk * ky + nj) * nx + ni].arg();
+                let (ni, nk, nj) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
+                let phase = native[(nj * kz + nk) * nx + ni].arg();
                 *o = if f[0] < -0.5 || f[0] > nx as f64 - 0.5 {
                     Complex32::new(0.0, 0.0)
                 } else {

@@ -135,3 +135,44 @@ fn windows_trade_sidelobes_for_width() {
     }
     let _ = SPEED_OF_LIGHT;
 }
+
+/// On a uniform planar aperture the two imagers form the same image: three targets between
+/// 0.7 and 0.85 m, magnitudes compared voxel by voxel on one grid. Back projection's spreading
+/// compensation is off here, because the range migration leaves amplitudes as recorded (seed
+/// 001 sets the decay to 1); both then see the same 1 / (R_tx R_rx) weighting.
+#[test]
+fn rma_and_backprojection_agree_on_a_uniform_aperture() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_vertical();
+    let aperture = rail(101, 0.002);
+    let targets = [
+        (Point3::new(0.7, 0.05, -0.0012), 1000.0),
+        (Point3::new(0.78, 0.12, -0.0012), 700.0),
+        (Point3::new(0.85, 0.16, -0.0012), 1200.0),
+    ];
+    let cap = capture(
+        &chirp,
+        &array,
+        &aperture,
+        &targets,
+        &no_errors(&array),
+        0.0,
+        1,
+    );
+    let grid = fusemap_core::plugin::VoxelGrid {
+        origin: Point3::new(0.62, 0.0, -0.0012),
+        voxel: 0.002,
+        dims: [150, 100, 1],
+    };
+    let range = RangeOptions::default();
+    let rma = Rma { range }.image(&cap, &grid).unwrap();
+    let bp = BackProjection {
+        range,
+        compensate_spreading: false,
+    }
+    .image(&cap, &grid)
+    .unwrap();
+    let rho = normalised_correlation(&rma, &bp);
+    println!("normalised correlation of magnitudes: {rho:.4}");
+    assert!(rho >= 0.95, "correlation {rho}");
+}
