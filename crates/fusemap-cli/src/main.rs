@@ -54,7 +54,8 @@ enum Command {
         /// The file to inspect.
         file: PathBuf,
     },
-    /// Radar imaging: focus a SAR capture, or calibrate channels on a corner reflector.
+    /// Radar processing: focus a SAR capture, calibrate channels on a corner reflector, or
+    /// detect targets in raw frames.
     Radar {
         #[command(subcommand)]
         job: RadarJob,
@@ -104,6 +105,22 @@ enum RadarJob {
         /// Output calibration file (.json).
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Detect targets (range, azimuth, elevation, radial velocity) in raw frames of chirp
+    /// loops: range-Doppler FFT, CFAR, then FFT or CS-AMP angles. Writes frame_NNNN.csv,
+    /// detections.mcap, range_doppler.png and metrics.json.
+    Detect {
+        /// Dataset directory (all its radar_raw_* frames) or a frame capture (.json).
+        input: PathBuf,
+        /// Angle estimation: fft or cs-amp.
+        #[arg(long, default_value = "fft")]
+        angle: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Detector parameters as TOML, e.g. 'pfa = 1e-5'.
+        #[arg(long, default_value = "")]
+        params: String,
     },
 }
 
@@ -306,6 +323,34 @@ fn run(cli: Cli) -> Result<()> {
                     out.display(),
                     m.outputs.join(" ")
                 );
+            }
+        }
+        Command::Radar {
+            job:
+                RadarJob::Detect {
+                    input,
+                    angle,
+                    out,
+                    params,
+                },
+        } => {
+            let mut params: toml::Table = params.parse().context("--params is not TOML")?;
+            params.insert("angle".into(), angle.into());
+            let bar = spinner(cli.quiet);
+            bar.set_message("detecting");
+            let m = fusemap_pipeline::radar_job::detect_frames(&input, &params, &out)
+                .context("radar detect")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} frames, {} detections ({} angles), {:.2} ms per frame",
+                    m.frames,
+                    m.detections,
+                    m.angle,
+                    m.seconds_per_frame * 1e3
+                );
+                sayln!(stdout, "written to {}", out.display());
             }
         }
         Command::Radar {

@@ -204,6 +204,31 @@ impl RadarCube {
         let start = ((position * ntx + tx) * nrx + rx) * samples;
         self.data.get(start..start + samples)
     }
+    /// For a [`CubeLayout::Frames`] cube, the fast-time samples of one frame, chirp loop, TX and
+    /// RX.
+    pub fn frame_samples(
+        &self,
+        frame: usize,
+        chirp: usize,
+        tx: usize,
+        rx: usize,
+    ) -> Option<&[Complex32]> {
+        let CubeLayout::Frames {
+            frames,
+            chirps,
+            tx: ntx,
+            rx: nrx,
+            samples,
+        } = self.layout
+        else {
+            return None;
+        };
+        if frame >= frames || chirp >= chirps || tx >= ntx || rx >= nrx {
+            return None;
+        }
+        let start = (((frame * chirps + chirp) * ntx + tx) * nrx + rx) * samples;
+        self.data.get(start..start + samples)
+    }
 }
 
 /// A synthetic-aperture capture: what an imager needs to focus a scan. The cube is
@@ -234,49 +259,125 @@ impl SarCapture {
                 "the cube holds frames, not scan positions",
             ));
         };
-        let counts = [
-            ("scan positions", positions, self.aperture.positions.len()),
-            ("TX", tx, self.array.tx.len()),
-            ("RX", rx, self.array.rx.len()),
-            ("samples", samples, self.chirp.samples),
-        ];
-        if let Some((what, cube, other)) = counts.iter().find(|(_, a, b)| a != b) {
+        check_counts(
+            "SAR capture",
+            &[
+                ("scan positions", positions, self.aperture.positions.len()),
+                ("TX", tx, self.array.tx.len()),
+                ("RX", rx, self.array.rx.len()),
+                ("samples", samples, self.chirp.samples),
+            ],
+        )?;
+        if positions == 0 {
             return Err(CoreError::invalid(
                 "SAR capture",
-                format!("the cube has {cube} {what} but the description {other}"),
+                "the aperture is empty (no scan positions)",
             ));
         }
-        if positions == 0 || tx == 0 || rx == 0 {
-            return Err(CoreError::invalid(
-                "SAR capture",
-                "the aperture is empty (no positions, TX or RX)",
-            ));
-        }
-        let mut points = self
-            .aperture
-            .positions
-            .iter()
-            .chain(&self.array.tx)
-            .chain(&self.array.rx);
-        if points.any(|p| !p.coords.iter().all(|v| v.is_finite())) {
-            return Err(CoreError::invalid(
-                "SAR capture",
-                "an antenna or scan position is not finite",
-            ));
-        }
-        if let Some(i) = self
-            .cube
-            .data()
-            .iter()
-            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-        {
-            return Err(CoreError::invalid(
-                "SAR capture",
-                format!("sample {i} of the cube is not finite"),
-            ));
-        }
-        Ok(())
+        check_finite(
+            "SAR capture",
+            &self.aperture.positions,
+            &self.array,
+            &self.cube,
+        )
     }
+}
+
+/// Frames of TDM-MIMO chirp loops from a radar that is not scanned (odometry, people
+/// tracking): the cube is [`CubeLayout::Frames`]; within a loop the TX fire one after another,
+/// every `idle + ramp end` time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameCapture {
+    pub chirp: ChirpConfig,
+    pub array: ArrayGeometry,
+    pub cube: RadarCube,
+    /// Time of the first chirp, ns.
+    pub stamp_ns: u64,
+}
+
+impl FrameCapture {
+    /// Checks that the cube holds frames whose TX, RX and samples match the array and chirp,
+    /// with at least one frame and chirp loop, and that geometry and samples are finite.
+    pub fn validate(&self) -> Result<()> {
+        self.chirp.validate()?;
+        let CubeLayout::Frames {
+            frames,
+            chirps,
+            tx,
+            rx,
+            samples,
+        } = self.cube.layout()
+        else {
+            return Err(CoreError::invalid(
+                "frame capture",
+                "the cube holds scan positions, not frames of chirp loops",
+            ));
+        };
+        check_counts(
+            "frame capture",
+            &[
+                ("TX", tx, self.array.tx.len()),
+                ("RX", rx, self.array.rx.len()),
+                ("samples", samples, self.chirp.samples),
+            ],
+        )?;
+        if frames == 0 || chirps == 0 {
+            return Err(CoreError::invalid(
+                "frame capture",
+                "the cube holds no frames or no chirp loops",
+            ));
+        }
+        check_finite("frame capture", &[], &self.array, &self.cube)
+    }
+
+    /// Time from one chirp loop to the next, `TX count x (idle + ramp end)`, seconds.
+    pub fn loop_period_s(&self) -> f64 {
+        self.array.tx.len() as f64 * (self.chirp.idle_time_s + self.chirp.ramp_end_time_s)
+    }
+}
+
+/// The cube's count of each named axis must equal the description's.
+fn check_counts(what: &str, counts: &[(&str, usize, usize)]) -> Result<()> {
+    if let Some((name, cube, other)) = counts.iter().find(|(_, a, b)| a != b) {
+        return Err(CoreError::invalid(
+            what,
+            format!("the cube has {cube} {name} but the description {other}"),
+        ));
+    }
+    if counts.iter().any(|&(_, n, _)| n == 0) {
+        return Err(CoreError::invalid(
+            what,
+            "the array is empty (no TX, RX or samples)",
+        ));
+    }
+    Ok(())
+}
+
+/// Antenna and scan positions and every sample must be finite.
+fn check_finite(
+    what: &str,
+    positions: &[Point3<f64>],
+    array: &ArrayGeometry,
+    cube: &RadarCube,
+) -> Result<()> {
+    let mut points = positions.iter().chain(&array.tx).chain(&array.rx);
+    if points.any(|p| !p.coords.iter().all(|v| v.is_finite())) {
+        return Err(CoreError::invalid(
+            what,
+            "an antenna or scan position is not finite",
+        ));
+    }
+    if let Some(i) = cube
+        .data()
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(CoreError::invalid(
+            what,
+            format!("sample {i} of the cube is not finite"),
+        ));
+    }
+    Ok(())
 }
 
 /// One detection of a radar point cloud.

@@ -1,15 +1,18 @@
-//! The radar jobs behind `fusemap radar image` and `fusemap radar calibrate`: load a capture
-//! (a dataset directory, or a capture's JSON description naming its `.bin` or `.npy`), run an
-//! imager from the registry, and write the volume, pictures, points and metrics.
+//! The radar jobs behind `fusemap radar image`, `fusemap radar calibrate` and `fusemap radar
+//! detect`: load a capture (a dataset directory, or a capture's JSON description naming its
+//! `.bin` or `.npy`), run an imager from the registry or the frame detector, and write the
+//! volume, pictures, points or detections, and metrics.
 
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
-use fusemap_core::radar::SarCapture;
+use fusemap_core::radar::{FrameCapture, SarCapture};
 use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_radar_imager::calibration::ChannelCalibration;
-use fusemap_radar_imager::detect::{Threshold, detect};
-use fusemap_radar_imager::mip::{Plane, heat_map, project, render};
+use fusemap_radar_imager::cfar::Threshold;
+use fusemap_radar_imager::detect::detect;
+use fusemap_radar_imager::frame_detect::{AngleChoice, FrameDetector};
+use fusemap_radar_imager::mip::{Plane, heat_map, project, range_doppler_map, render};
 use nalgebra::Point3;
 use serde::Serialize;
 use std::io::Write;
@@ -198,6 +201,105 @@ pub fn calibrate(input: &Path, reflector: Point3<f64>, out: &Path) -> Result<Cha
     Ok(cal)
 }
 
+/// The frame captures `input` stands for: itself if it is a `.json`, else every `radar_raw_*`
+/// description of the dataset directory's `dataset.toml`, in name order.
+pub fn frame_capture_paths(input: &Path) -> Result<Vec<PathBuf>> {
+    if !input.is_dir() {
+        return Ok(vec![input.to_path_buf()]);
+    }
+    let manifest = fusemap_io::manifest::read_manifest(&input.join("dataset.toml"))?;
+    let found: Vec<PathBuf> = manifest
+        .files
+        .iter()
+        .filter(|(k, v)| k.starts_with("radar_raw_") && v.ends_with(".json"))
+        .map(|(_, v)| input.join(v))
+        .collect();
+    if found.is_empty() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: the dataset has no raw radar frames (radar_raw_* files)",
+            input.display()
+        )));
+    }
+    Ok(found)
+}
+
+/// Loads and checks a frame capture from its JSON description.
+pub fn load_frames(json: &Path) -> Result<FrameCapture> {
+    let (desc, cube) = fusemap_io::dca1000::read_dca1000(json)?;
+    let capture = FrameCapture {
+        chirp: desc.chirp,
+        array: desc.array,
+        cube,
+        stamp_ns: desc.stamp_ns,
+    };
+    capture
+        .validate()
+        .map_err(|e| PipelineError::Invalid(format!("{}: {e}", json.display())))?;
+    Ok(capture)
+}
+
+/// What `radar detect` measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct DetectMetrics {
+    pub captures: Vec<String>,
+    pub frames: usize,
+    pub detections: usize,
+    pub angle: String,
+    /// Mean processing time per frame (range-Doppler, CFAR, angles), seconds.
+    pub seconds_per_frame: f64,
+    pub outputs: Vec<String>,
+}
+
+/// Detects every frame of the captures `input` stands for (see [`frame_capture_paths`]) and
+/// writes into `out`: `frame_NNNN.csv` per frame (the dataset's detection CSV format),
+/// `detections.mcap` with all of them, `range_doppler.png` of the first frame and
+/// `metrics.json`.
+pub fn detect_frames(input: &Path, params: &toml::Table, out: &Path) -> Result<DetectMetrics> {
+    let detector = FrameDetector::from_params(params)?;
+    let paths = frame_capture_paths(input)?;
+    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
+        path: out.into(),
+        error: e,
+    })?;
+    let mut scans = Vec::new();
+    let mut outputs = Vec::new();
+    let mut seconds = 0.0;
+    for json in &paths {
+        let capture = load_frames(json)?;
+        let angles = detector.angle_estimator(&capture)?;
+        for frame in 0..capture.cube.layout().shape()[0] {
+            let start = Instant::now();
+            let rd = detector.range_doppler(&capture, frame)?;
+            let scan = detector.detect_in(&rd, &angles, &capture, frame)?;
+            seconds += start.elapsed().as_secs_f64();
+            if scans.is_empty() {
+                let png = render(&range_doppler_map(&rd), 50.0)?;
+                fusemap_io::png::write_png(&out.join("range_doppler.png"), &png)?;
+                outputs.push("range_doppler.png".to_owned());
+            }
+            let name = format!("frame_{:04}.csv", scans.len());
+            fusemap_io::radar_scans::write_scan_csv(&out.join(&name), &scan)?;
+            outputs.push(name);
+            scans.push(scan);
+        }
+    }
+    fusemap_io::radar_scans::write_scans_mcap(&out.join("detections.mcap"), &scans)?;
+    outputs.extend(["detections.mcap".to_owned(), "metrics.json".to_owned()]);
+    let metrics = DetectMetrics {
+        captures: paths.iter().map(|p| p.display().to_string()).collect(),
+        frames: scans.len(),
+        detections: scans.iter().map(|s| s.detections.len()).sum(),
+        angle: match detector.angle {
+            AngleChoice::Fft { .. } => "fft".into(),
+            AngleChoice::Amp { .. } => "cs-amp".into(),
+        },
+        seconds_per_frame: seconds / scans.len().max(1) as f64,
+        outputs,
+    };
+    write_json(&out.join("metrics.json"), &metrics)?;
+    Ok(metrics)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -276,5 +378,41 @@ mod tests {
         )
         .unwrap();
         assert!(load_capture(&bad.path().join("empty.json")).is_err());
+    }
+
+    #[test]
+    fn corridor_frames_are_detected_and_written() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/corridor-odometry");
+        let dir = tempfile::tempdir().unwrap();
+        let m = detect_frames(&root, &toml::Table::new(), dir.path()).unwrap();
+        assert_eq!(m.frames, 4);
+        assert_eq!(m.captures.len(), 4);
+        let scans =
+            fusemap_io::radar_scans::read_scans_mcap(&dir.path().join("detections.mcap")).unwrap();
+        assert_eq!(scans.len(), 4);
+        assert_eq!(
+            scans.iter().map(|s| s.detections.len()).sum::<usize>(),
+            m.detections
+        );
+        // Frames are stamped with their captures' stamps, 200 ms apart at 5 Hz.
+        assert_eq!(scans[1].stamp_ns - scans[0].stamp_ns, 200_000_000);
+        let csv =
+            fusemap_io::radar_scans::read_scan_csv(&dir.path().join("frame_0002.csv")).unwrap();
+        assert_eq!(csv.detections.len(), scans[2].detections.len());
+        assert!(fusemap_io::png::read_png(&dir.path().join("range_doppler.png")).is_ok());
+        // A SAR scan is not a frame capture, and a dataset without raw frames says so.
+        let rail = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/rail-iwr6843");
+        let e = detect_frames(
+            &rail.join("radar/scan_000.json"),
+            &toml::Table::new(),
+            dir.path(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("scan positions"), "{e}");
+        let e = detect_frames(&rail, &toml::Table::new(), dir.path())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no raw radar frames"), "{e}");
     }
 }

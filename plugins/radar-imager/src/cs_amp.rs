@@ -35,10 +35,15 @@ pub struct AmpSettings {
     pub tolerance: f32,
 }
 
-impl Default for AmpSettings {
-    fn default() -> Self {
+impl AmpSettings {
+    /// Defaults for `m` channels: `kappa = min(3, sqrt(m) / 2)`, damping 0.5, 100 iterations,
+    /// tolerance 1e-4. The first threshold is kappa times the rms channel while a single
+    /// target's matched peak is `sqrt(m)` times it (less up to 3.9 dB between atoms), so kappa
+    /// must stay well under `sqrt(m)` or a lone target is thresholded away: seed 003's 3 suits
+    /// its 86 channels, an 8-channel row gets 1.41.
+    pub fn for_channels(m: usize) -> Self {
         AmpSettings {
-            kappa: 3.0,
+            kappa: ((m as f32).sqrt() / 2.0).min(3.0),
             damping: 0.5,
             max_iterations: 100,
             tolerance: 1e-4,
@@ -169,9 +174,9 @@ pub fn cs_map(
             let sol = amp.solve(&y);
             for (i, r) in row.iter_mut().enumerate() {
                 // Same column order as the FFT map: signed bin Q/2 - 1 - i. The dictionary's atom
-                // n is the steering vector of FFT bin -n (A uses the inverse DFT).
+                // n, `exp(+j 2 pi n e / N)` (A uses the inverse DFT), is what FFT bin n matches.
                 let f = (grid / 2) as isize - 1 - i as isize;
-                *r = sol.x[(-f).rem_euclid(grid as isize) as usize].norm_sqr();
+                *r = sol.x[f.rem_euclid(grid as isize) as usize].norm_sqr();
             }
         });
     Ok(RangeAngleMap {
@@ -186,7 +191,10 @@ pub fn cs_map(
 /// The `cs-amp` imager: AMP angle maps of scan position 0 written onto the grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CsAmpImager {
-    pub settings: AmpSettings,
+    /// Threshold factor; `None` = [`AmpSettings::for_channels`]'s.
+    pub kappa: Option<f32>,
+    pub damping: f32,
+    pub max_iterations: usize,
     /// Angle grid points; 0 = the channel count rounded up to a power of two.
     pub grid: usize,
 }
@@ -194,16 +202,18 @@ pub struct CsAmpImager {
 impl CsAmpImager {
     /// Parameters: `kappa`, `damping`, `iterations`, `grid`.
     pub fn from_params(t: &toml::Table) -> Result<Self> {
-        let mut s = AmpSettings::default();
+        let mut s = AmpSettings::for_channels(1);
+        let mut kappa = None;
         let num = |k: &str| {
             t.get(k)
                 .map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
         };
         if let Some(v) = num("kappa") {
-            s.kappa = v
-                .filter(|v| *v > 0.0)
-                .ok_or_else(|| CoreError::invalid("kappa", "must be > 0"))?
-                as f32;
+            kappa = Some(
+                v.filter(|v| *v > 0.0)
+                    .ok_or_else(|| CoreError::invalid("kappa", "must be > 0"))?
+                    as f32,
+            );
         }
         if let Some(v) = num("damping") {
             s.damping = v
@@ -224,7 +234,12 @@ impl CsAmpImager {
                 .ok_or_else(|| CoreError::invalid("grid", "must be a power of two"))?
                 as usize,
         };
-        Ok(CsAmpImager { settings: s, grid })
+        Ok(CsAmpImager {
+            kappa,
+            damping: s.damping,
+            max_iterations: s.max_iterations,
+            grid,
+        })
     }
 }
 
@@ -243,13 +258,13 @@ impl RadarImager for CsAmpImager {
                 ..Default::default()
             },
         )?;
-        cs_map(
-            &snap,
-            &rc,
-            n,
-            self.settings,
-            capture.chirp.centre_wavelength_m(),
-        )?
-        .to_volume(grid)
+        let defaults = AmpSettings::for_channels(snap.elements.len());
+        let settings = AmpSettings {
+            kappa: self.kappa.unwrap_or(defaults.kappa),
+            damping: self.damping,
+            max_iterations: self.max_iterations,
+            ..defaults
+        };
+        cs_map(&snap, &rc, n, settings, capture.chirp.centre_wavelength_m())?.to_volume(grid)
     }
 }

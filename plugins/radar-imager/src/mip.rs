@@ -3,6 +3,7 @@
 
 use crate::font;
 use crate::range_azimuth::RangeAngleMap;
+use crate::range_doppler::RangeDoppler;
 use fusemap_core::Result;
 use fusemap_core::image::{Image, PixelData};
 use fusemap_core::plugin::RadarVolume;
@@ -78,23 +79,43 @@ pub fn project(volume: &RadarVolume, plane: Plane) -> Projection {
     }
 }
 
-/// The heat map of a range-angle map in polar form: angle (sin theta) across, range up.
-pub fn heat_map(map: &RangeAngleMap) -> Projection {
-    let (w, h) = (map.sines.len(), map.rows);
+/// A `[row][column]` power array as dB of amplitude, row 0 at the bottom of the picture.
+fn upright_db(power: &[f32], w: usize, h: usize) -> Vec<f32> {
     let mut amp = vec![0f32; w * h];
     for r in 0..h {
         for c in 0..w {
-            amp[(h - 1 - r) * w + c] = map.values[r * w + c].sqrt();
+            amp[(h - 1 - r) * w + c] = power[r * w + c].sqrt();
         }
     }
+    to_db(&amp)
+}
+
+/// The heat map of a range-angle map in polar form: angle (sin theta) across, range up.
+pub fn heat_map(map: &RangeAngleMap) -> Projection {
+    let (w, h) = (map.sines.len(), map.rows);
     Projection {
         width: w,
         height: h,
-        db: to_db(&amp),
+        db: upright_db(&map.values, w, h),
         h0: map.sines[0],
         h_step: map.sines[1] - map.sines[0],
         v0: (h - 1) as f64 * map.range_per_bin,
         v_step: map.range_per_bin,
+    }
+}
+
+/// The heat map of a range-Doppler cube's power summed over channels: radial velocity across,
+/// range up.
+pub fn range_doppler_map(rd: &RangeDoppler) -> Projection {
+    let (w, h) = (rd.doppler_bins, rd.range_bins);
+    Projection {
+        width: w,
+        height: h,
+        db: upright_db(&rd.power(), w, h),
+        h0: rd.velocity(0.0),
+        h_step: rd.velocity_per_bin,
+        v0: (h - 1) as f64 * rd.range_per_bin,
+        v_step: rd.range_per_bin,
     }
 }
 

@@ -5,9 +5,11 @@ mod common;
 
 use common::*;
 use fusemap_core::radar::Aperture;
+use fusemap_radar_imager::cs_amp::cs_map;
 use fusemap_radar_imager::cs_amp::{Amp, AmpSettings};
 use fusemap_radar_imager::l1_reference::lasso;
-use fusemap_radar_imager::range_azimuth::range_azimuth_map;
+use fusemap_radar_imager::range::{RangeCompressor, RangeOptions};
+use fusemap_radar_imager::range_azimuth::{linear_snapshot, range_azimuth_map};
 use fusemap_radar_imager::window::Window;
 use fusemap_sim::radar::arrays::iwr6843isk_azimuth;
 use nalgebra::Point3;
@@ -51,6 +53,51 @@ fn bicubic_peaks_beat_the_raw_fft_peak() {
         fine * 10.0
     ); // sums of 100, in m: x10 gives mm
     assert!(fine * 3.0 <= raw, "bicubic {fine} vs raw {raw}");
+}
+
+/// The AMP map and the FFT map of one capture put an off-axis target on the same side, at its
+/// true position within one angle cell of the AMP grid (8 channels on 8 atoms: 2/8 in sin).
+#[test]
+fn amp_and_fft_maps_agree_on_an_off_axis_target() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_azimuth();
+    let one = Aperture {
+        positions: vec![Point3::origin()],
+    };
+    let th = 0.5f64;
+    let t = Point3::new(1.2 * th.cos(), 1.2 * th.sin(), -0.0012);
+    let cap = capture(
+        &chirp,
+        &array,
+        &one,
+        &[(t, 1000.0)],
+        &no_errors(&array),
+        1.0,
+        3,
+    );
+    let fft = range_azimuth_map(&cap, 0, 64, Window::Hann)
+        .unwrap()
+        .bicubic_peak();
+    let snap = linear_snapshot(&cap, 0).unwrap();
+    let rc = RangeCompressor::new(
+        &chirp,
+        RangeOptions {
+            upsample: 1,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let amp = cs_map(
+        &snap,
+        &rc,
+        8,
+        AmpSettings::for_channels(8),
+        chirp.centre_wavelength_m(),
+    )
+    .unwrap()
+    .raw_peak();
+    assert!((fft.azimuth - th).abs() < 0.02, "FFT {:?}", fft);
+    assert!((amp.azimuth.sin() - th.sin()).abs() < 0.25, "AMP {:?}", amp);
 }
 
 const M: usize = 86;
@@ -122,7 +169,7 @@ fn amp_resolves_targets_the_fft_cannot() {
         N,
         AmpSettings {
             tolerance: 0.0,
-            ..Default::default()
+            ..AmpSettings::for_channels(M)
         },
     )
     .unwrap();
@@ -162,7 +209,7 @@ fn amp_agrees_with_the_interior_point_lasso() {
     let settings = AmpSettings {
         max_iterations: 2000,
         tolerance: 1e-7,
-        ..Default::default()
+        ..AmpSettings::for_channels(m)
     };
     let amp = Amp::new(m, n, settings).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(9);

@@ -204,3 +204,64 @@ pub fn normalised_correlation(a: &RadarVolume, b: &RadarVolume) -> f64 {
     let nb: f64 = mb.iter().map(|x| (*x as f64).powi(2)).sum::<f64>().sqrt();
     dot / (na * nb)
 }
+
+/// One frame of `loops` TDM-MIMO chirp loops of moving point targets `(position, velocity,
+/// amplitude)`: chirp `(l, t)` starts `(l N_tx + t)(idle + ramp end)` after the first and sees
+/// each target where it is then (the simulator's raw-frame model).
+pub fn frame_capture(
+    chirp: &ChirpConfig,
+    array: &ArrayGeometry,
+    loops: usize,
+    targets: &[(Point3<f64>, Vector3<f64>, f64)],
+    noise_sd: f64,
+    seed: u64,
+) -> fusemap_core::radar::FrameCapture {
+    let (nt, nr, ns) = (array.tx.len(), array.rx.len(), chirp.samples);
+    let period = chirp.idle_time_s + chirp.ramp_end_time_s;
+    let mut data = vec![Complex32::new(0.0, 0.0); loops * nt * nr * ns];
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    for l in 0..loops {
+        for t in 0..nt {
+            let time = (l * nt + t) as f64 * period;
+            let echoes: Vec<Echo> = targets
+                .iter()
+                .map(|&(p, v, strength)| Echo {
+                    position: p + v * time,
+                    strength,
+                    phase: 0.0,
+                })
+                .collect();
+            for r in 0..nr {
+                let start = ((l * nt + t) * nr + r) * ns;
+                let out = &mut data[start..start + ns];
+                add_pair(
+                    chirp,
+                    &array.tx[t],
+                    &array.rx[r],
+                    &echoes,
+                    1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    out,
+                );
+                if noise_sd > 0.0 {
+                    add_noise(out, noise_sd, &mut rng);
+                }
+            }
+        }
+    }
+    let layout = CubeLayout::Frames {
+        frames: 1,
+        chirps: loops,
+        tx: nt,
+        rx: nr,
+        samples: ns,
+    };
+    fusemap_core::radar::FrameCapture {
+        chirp: *chirp,
+        array: array.clone(),
+        cube: RadarCube::new(layout, data).unwrap(),
+        stamp_ns: 0,
+    }
+}
