@@ -1,15 +1,110 @@
 //! FFTs along one axis of a C-order 3D array, with zero padding in time and cropping or
-//! padding in frequency (band-limited resampling), run in parallel over the outer axis.
+//! padding in frequency (band-limited resampling), run in parallel over blocks of lines.
+//!
+//! Lines are gathered a block at a time (neighbouring lines are neighbours in memory, so a
+//! strided axis is still read in contiguous runs), transformed, and scattered back. A short
+//! line zero-padded to a long period, of which few outputs are kept, is cheaper as a direct
+//! DFT of its samples than as an FFT of the padded period; that is chosen when it costs less.
 
 use num_complex::Complex32;
 use rayon::prelude::*;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
 
 /// Transform direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Direction {
     Forward,
     Inverse,
+}
+
+/// Lines transformed together.
+const BLOCK: usize = 16;
+
+/// One line's transform: `len` samples in, `out` values out.
+enum Kernel {
+    Fft {
+        fft: Arc<dyn Fft<f32>>,
+        /// The FFT bin each output takes (`None`: zero).
+        bins: Vec<Option<usize>>,
+    },
+    /// `len x out` twiddles, row `a` the weights sample `a` contributes to each output.
+    Direct(Vec<Complex32>),
+}
+
+impl Kernel {
+    fn new(len: usize, plan: usize, out: usize, direction: Direction) -> Self {
+        // Measured on rustfft's AVX kernels against the vectorised direct sum: an FFT of the
+        // padded period costs about as much as `plan log2 plan` multiply-adds of the direct
+        // DFT's `len x out`.
+        let fft_cost = plan as f64 * (plan as f64).log2().max(1.0);
+        if ((len * out) as f64) >= fft_cost {
+            let fft = match direction {
+                Direction::Forward => FftPlanner::new().plan_fft_forward(plan),
+                Direction::Inverse => FftPlanner::new().plan_fft_inverse(plan),
+            };
+            let bins = (0..out)
+                .map(|q| {
+                    output_frequency(q, plan, out, direction)
+                        .map(|f| f.rem_euclid(plan as i64) as usize)
+                })
+                .collect();
+            return Kernel::Fft { fft, bins };
+        }
+        let mut table = vec![Complex32::new(0.0, 0.0); out * len];
+        for q in 0..out {
+            let Some(f) = output_frequency(q, plan, out, direction) else {
+                continue;
+            };
+            for a in 0..len {
+                let turns = (f * a as i64).rem_euclid(plan as i64) as f64 / plan as f64;
+                let sign = if direction == Direction::Forward {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let (s, c) = (sign * std::f64::consts::TAU * turns).sin_cos();
+                table[a * out + q] = Complex32::new(c as f32, s as f32);
+            }
+        }
+        Kernel::Direct(table)
+    }
+
+    /// Transforms `line` (its first `len` entries are the samples; it is `plan` long) into
+    /// `result` (`out` long).
+    fn apply(&self, line: &mut [Complex32], len: usize, result: &mut [Complex32]) {
+        match self {
+            Kernel::Direct(table) => {
+                // Sample-major, so the inner loop runs over contiguous outputs and vectorises.
+                result.fill(Complex32::new(0.0, 0.0));
+                for (x, w) in line[..len].iter().zip(table.chunks_exact(result.len())) {
+                    for (r, w) in result.iter_mut().zip(w) {
+                        *r += x * w;
+                    }
+                }
+            }
+            Kernel::Fft { fft, bins } => {
+                line[len..].fill(Complex32::new(0.0, 0.0));
+                fft.process(line);
+                for (r, b) in result.iter_mut().zip(bins) {
+                    *r = b.map(|b| line[b]).unwrap_or_default();
+                }
+            }
+        }
+    }
+}
+
+/// The transform index output `q` holds: for a forward transform the signed frequency (`None`
+/// beyond the period's band); for an inverse one the sample `q` (`None` past the period).
+fn output_frequency(q: usize, plan: usize, out: usize, direction: Direction) -> Option<i64> {
+    match direction {
+        Direction::Inverse => (q < plan).then_some(q as i64),
+        Direction::Forward => {
+            let f = signed(q, out) as i64;
+            (f.unsigned_abs() as usize <= plan / 2 && !(f > 0 && 2 * f as usize == plan))
+                .then_some(f)
+        }
+    }
 }
 
 /// Transforms axis `axis` of `data` (dims `[d0, d1, d2]`): each line is zero-padded to `plan`
@@ -24,47 +119,127 @@ pub fn transform_axis(
     out: usize,
     direction: Direction,
 ) -> (Vec<Complex32>, [usize; 3]) {
-    let outer: usize = dims[..axis].iter().product();
-    let inner: usize = dims[axis + 1..].iter().product();
-    let len = dims[axis];
-    let mut new_dims = dims;
-    new_dims[axis] = out;
-    let mut result = vec![Complex32::new(0.0, 0.0); outer * out * inner];
-    if result.is_empty() {
-        return (result, new_dims);
+    AxisTransform::new(dims[axis], plan, out, direction).apply(data, dims, axis)
+}
+
+/// [`transform_axis`] planned once for lines of `len` samples, to run on many arrays.
+pub struct AxisTransform {
+    kernel: Kernel,
+    len: usize,
+    plan: usize,
+    out: usize,
+}
+
+impl AxisTransform {
+    pub fn new(len: usize, plan: usize, out: usize, direction: Direction) -> Self {
+        let plan = plan.max(len);
+        AxisTransform {
+            kernel: Kernel::new(len, plan, out, direction),
+            len,
+            plan,
+            out,
+        }
     }
-    let fft = match direction {
-        Direction::Forward => FftPlanner::new().plan_fft_forward(plan),
-        Direction::Inverse => FftPlanner::new().plan_fft_inverse(plan),
-    };
-    result
-        .par_chunks_mut(out * inner)
-        .enumerate()
-        .for_each_init(
-            || vec![Complex32::new(0.0, 0.0); plan],
-            |line, (o, chunk)| {
-                let src = &data[o * len * inner..(o + 1) * len * inner];
-                for i in 0..inner {
-                    line.fill(Complex32::new(0.0, 0.0));
-                    for (a, l) in line.iter_mut().take(len).enumerate() {
-                        *l = src[a * inner + i];
-                    }
-                    fft.process(line);
-                    for q in 0..out {
-                        let v = match direction {
-                            Direction::Inverse => line.get(q).copied(),
-                            Direction::Forward => {
-                                let f = signed(q, out);
-                                (f.unsigned_abs() <= plan / 2 && !(f > 0 && 2 * f as usize == plan))
-                                    .then(|| line[f.rem_euclid(plan as isize) as usize])
-                            }
-                        };
-                        chunk[q * inner + i] = v.unwrap_or_default();
-                    }
-                }
-            },
-        );
-    (result, new_dims)
+
+    /// Transforms axis `axis` of `data` (dims `[d0, d1, d2]`, `dims[axis]` the planned length).
+    pub fn apply(
+        &self,
+        data: &[Complex32],
+        dims: [usize; 3],
+        axis: usize,
+    ) -> (Vec<Complex32>, [usize; 3]) {
+        debug_assert_eq!(dims[axis], self.len, "axis length differs from the plan");
+        let (len, out) = (self.len, self.out);
+        let outer: usize = dims[..axis].iter().product();
+        let inner: usize = dims[axis + 1..].iter().product();
+        let mut new_dims = dims;
+        new_dims[axis] = out;
+        let mut result = vec![Complex32::new(0.0, 0.0); outer * out * inner];
+        if result.is_empty() || len == 0 {
+            return (result, new_dims);
+        }
+        let tasks: Vec<(usize, usize)> = (0..outer)
+            .flat_map(|o| (0..inner).step_by(BLOCK).map(move |i| (o, i)))
+            .collect();
+        // Each task's outputs, [q][line of the block].
+        let blocks: Vec<Vec<Complex32>> = tasks
+            .par_iter()
+            .map_init(
+                || self.scratch(),
+                |scratch, &(o, i0)| {
+                    let b = BLOCK.min(inner - i0);
+                    let mut block = vec![Complex32::new(0.0, 0.0); out * b];
+                    let slab = &data[o * len * inner..(o + 1) * len * inner];
+                    self.block(slab, inner, i0, scratch, |q, bi, v| block[q * b + bi] = v);
+                    block
+                },
+            )
+            .collect();
+        for (&(o, i0), block) in tasks.iter().zip(&blocks) {
+            let b = BLOCK.min(inner - i0);
+            for q in 0..out {
+                let at = (o * out + q) * inner + i0;
+                result[at..at + b].copy_from_slice(&block[q * b..(q + 1) * b]);
+            }
+        }
+        (result, new_dims)
+    }
+
+    /// Working memory for [`Self::slab_into`].
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            lines: vec![Complex32::new(0.0, 0.0); BLOCK * self.plan],
+            line_out: vec![Complex32::new(0.0, 0.0); self.out],
+        }
+    }
+
+    /// Transforms one slab `src` (`[len][inner]`) into `dst` (`[out][inner]`) on this thread,
+    /// for callers that parallelise over slabs themselves.
+    pub fn slab_into(
+        &self,
+        src: &[Complex32],
+        inner: usize,
+        dst: &mut [Complex32],
+        scratch: &mut Scratch,
+    ) {
+        for i0 in (0..inner).step_by(BLOCK) {
+            self.block(src, inner, i0, scratch, |q, bi, v| {
+                dst[q * inner + i0 + bi] = v
+            });
+        }
+    }
+
+    /// Lines `i0 .. i0 + BLOCK` of a slab, each output handed to `emit(q, line in block, v)`.
+    fn block(
+        &self,
+        slab: &[Complex32],
+        inner: usize,
+        i0: usize,
+        scratch: &mut Scratch,
+        mut emit: impl FnMut(usize, usize, Complex32),
+    ) {
+        let (len, plan) = (self.len, self.plan);
+        let b = BLOCK.min(inner - i0);
+        for a in 0..len {
+            let at = a * inner + i0;
+            for (bi, v) in slab[at..at + b].iter().enumerate() {
+                scratch.lines[bi * plan + a] = *v;
+            }
+        }
+        for bi in 0..b {
+            let line = &mut scratch.lines[bi * plan..(bi + 1) * plan];
+            self.kernel.apply(line, len, &mut scratch.line_out);
+            for (q, v) in scratch.line_out.iter().enumerate() {
+                emit(q, bi, *v);
+            }
+        }
+    }
+}
+
+/// Per-thread buffers of an [`AxisTransform`].
+pub struct Scratch {
+    lines: Vec<Complex32>,
+    line_out: Vec<Complex32>,
 }
 
 /// The signed frequency of FFT index `q` of `n`.

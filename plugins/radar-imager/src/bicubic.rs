@@ -1,16 +1,15 @@
 //! Bicubic interpolation of a 2D intensity array and sub-bin peak search (seed 000 eqs 6-7).
 
-use crate::interp::keys;
+use crate::interp::keys_weights;
 
 /// Value of the row-major `rows x cols` array `f` at fractional `(r, c)`, edges repeated.
 pub fn bicubic(f: &[f32], rows: usize, cols: usize, r: f64, c: f64) -> f64 {
     let (ri, ci) = (r.floor() as isize, c.floor() as isize);
+    let (wr, wc) = (keys_weights(r - ri as f64), keys_weights(c - ci as f64));
     let mut acc = 0.0;
-    for dr in -1..=2 {
-        let wr = keys(r - (ri + dr) as f64);
+    for (dr, wr) in (-1..=2).zip(wr) {
         let rr = (ri + dr).clamp(0, rows as isize - 1) as usize;
-        for dc in -1..=2 {
-            let wc = keys(c - (ci + dc) as f64);
+        for (dc, wc) in (-1..=2).zip(wc) {
             let cc = (ci + dc).clamp(0, cols as isize - 1) as usize;
             acc += wr * wc * f64::from(f[rr * cols + cc]);
         }

@@ -1,14 +1,31 @@
 //! Branch-free `f32` sine and cosine of a phase in turns, written so loops over arrays of
 //! phases vectorise (the back-projection inner loop evaluates one per voxel and channel).
 
-/// `(sin 2 pi t, cos 2 pi t)` for any finite `t`, absolute error below 4e-6.
+/// `t` rounded to the nearest integer, for `|t| < 2^22`: adding and subtracting `1.5 x 2^23`
+/// leaves the integer part in the mantissa. Unlike `f32::round`, this compiles to two
+/// additions on every x86-64 (the rounding instruction needs SSE4.1, so the portable build
+/// calls libm) and vectorises.
+#[inline(always)]
+pub fn round_small(t: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0;
+    (t + SHIFT) - SHIFT
+}
+
+/// The fractional part of a phase in turns, in `(-1, 1)`, by truncation toward zero (a
+/// conversion instruction, not a libm call).
+#[inline(always)]
+pub fn wrap_turns(t: f64) -> f64 {
+    t - (t as i64) as f64
+}
+
+/// `(sin 2 pi t, cos 2 pi t)` for `|t| < 2^22`, absolute error below 4e-6.
 ///
 /// The phase is reduced to `[-1/2, 1/2]` turns, folded into `[-1/4, 1/4]` (where
 /// `sin(pi - x) = sin x`, `cos(pi - x) = -cos x`), and the Taylor series to degree 9 / 10 is
 /// evaluated there.
 #[inline(always)]
 pub fn sincos_turns(t: f32) -> (f32, f32) {
-    let t = t - t.round();
+    let t = t - round_small(t);
     let fold = t.abs() > 0.25;
     let t = if fold { 0.5f32.copysign(t) - t } else { t };
     let x = std::f32::consts::TAU * t;
@@ -30,6 +47,7 @@ mod tests {
     fn matches_the_library_functions() {
         for i in -2000..2000 {
             let t = i as f32 * 0.001_37 + 123.0;
+            assert!((super::wrap_turns(f64::from(t)) - f64::from(t).fract()).abs() < 1e-12);
             let (s, c) = super::sincos_turns(t);
             let x = std::f64::consts::TAU * (t as f64);
             assert!((s as f64 - x.sin()).abs() < 4e-6 && (c as f64 - x.cos()).abs() < 4e-6);

@@ -7,33 +7,31 @@
 
 use num_complex::Complex32;
 
-/// Keys' cubic convolution kernel with `a = -1/2` (Catmull-Rom), exact for quadratics.
+/// Keys' cubic convolution weights (`a = -1/2`, Catmull-Rom; exact for quadratics) of the
+/// samples at offsets -1, 0, 1 and 2 for a point a fraction `f` in `[0, 1)` past sample 0.
 #[inline]
-pub(crate) fn keys(x: f64) -> f64 {
-    let x = x.abs();
-    if x < 1.0 {
-        (1.5 * x - 2.5) * x * x + 1.0
-    } else if x < 2.0 {
-        ((-0.5 * x + 2.5) * x - 4.0) * x + 2.0
-    } else {
-        0.0
-    }
+pub(crate) fn keys_weights(f: f64) -> [f64; 4] {
+    let f2 = f * f;
+    [
+        ((-0.5 * f + 1.0) * f - 0.5) * f,
+        (1.5 * f - 2.5) * f2 + 1.0,
+        ((-1.5 * f + 2.0) * f + 0.5) * f,
+        (0.5 * f - 0.5) * f2,
+    ]
 }
 
 /// Cubic interpolation of `line` at fractional index `t` (edge samples repeated), `None`
 /// outside `[0, len - 1]`.
+#[inline]
 pub fn cubic(line: &[Complex32], t: f32) -> Option<Complex32> {
     if !(t >= 0.0 && t <= (line.len() - 1) as f32) {
         return None;
     }
-    let i = t.floor() as isize;
-    let f = t - i as f32;
-    let last = line.len() as isize - 1;
-    let mut acc = Complex32::new(0.0, 0.0);
-    for d in -1..=2 {
-        acc += line[(i + d).clamp(0, last) as usize] * keys(f64::from(f - d as f32)) as f32;
-    }
-    Some(acc)
+    let i = t as usize;
+    let w = keys_weights(f64::from(t - i as f32));
+    let last = line.len() - 1;
+    let at = |d: usize| line[(i + d).saturating_sub(1).min(last)];
+    Some(at(0) * w[0] as f32 + at(1) * w[1] as f32 + at(2) * w[2] as f32 + at(3) * w[3] as f32)
 }
 
 /// Trilinear lookup at fractional indices `(fi, fj, fk)` of a volume with dims `[nx, ny, nz]`,

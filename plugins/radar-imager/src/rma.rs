@@ -6,14 +6,23 @@
 //! and the dispersion relation of the round trip, `k_x = sqrt(4 k^2 - k_y^2 - k_z^2)`, maps each
 //! wavenumber column onto a uniform `k_x` grid (the Stolt mapping, here by Keys cubic
 //! interpolation along `k` after demodulating to the scene centre `X_c`, so the column varies
-//! slowly). Components with `4 k^2 < k_y^2 + k_z^2` are evanescent and dropped. The inverse 3D
-//! FFT is the reflectivity. Cross-range spectra are cropped or zero-padded to the sampling the
-//! requested grid needs, and the native image is then resampled onto that grid (magnitude
-//! trilinear, phase of the nearest native sample), so every imager's volume shares one grid. A
-//! linear aperture (one axis of length one) gives a cylindrically symmetric image: a voxel takes
-//! the value at its distance from the aperture line.
+//! slowly, weighted by the Jacobian `dk / dk_x`). Components with `4 k^2 < k_y^2 + k_z^2` are
+//! evanescent and dropped; every propagating one is kept, because a short aperture's point
+//! response is an arc whose spectrum fills the visible band. The inverse 3D FFT is the
+//! reflectivity.
+//!
+//! The work is arranged so nothing of the size of the full `(k_y, k_z, k_x)` spectrum is held:
+//! the y transform runs first on the small aperture array; then, per `k_y` in parallel, the z
+//! transform of that slab, the Stolt mapping of each of its columns, and the inverse z transform
+//! evaluated directly at the grid's heights (a sum over `k_z`, cheaper than an inverse FFT over
+//! the fine `k_z` sampling a short aperture's wide lobe needs). Inverse FFTs along x and y finish
+//! the image, which is resampled onto the requested grid (magnitude trilinear from four samples
+//! per resolution cell in x, phase of the nearest native sample), so every imager's volume
+//! shares one grid. A linear aperture (one axis of length one) gives a cylindrically symmetric
+//! image: a voxel takes the value at its distance from the aperture line.
 
-use crate::axis_fft::{Direction, signed, transform_axis};
+use crate::axis_fft::{AxisTransform, Direction, signed, transform_axis};
+use crate::fastmath::{sincos_turns, wrap_turns};
 use crate::interp::{cubic, trilinear};
 use crate::monostatic::{MonostaticGrid, to_monostatic};
 use crate::range::{RangeOptions, sample_frequency_hz};
@@ -38,6 +47,15 @@ impl Rma {
             range: RangeOptions::from_params(t)?,
         })
     }
+}
+
+/// Where one k_x sample of the Stolt mapping reads its wavenumber line: fractional index, the
+/// phase (turns) that removes the demodulation and places the scene, and the Jacobian weight.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tap {
+    at: f32,
+    turns: f32,
+    weight: f32,
 }
 
 /// The wavenumber `k_n = 2 pi f_n / c` of ADC sample `n`.
@@ -86,17 +104,35 @@ fn prepare(
     });
 }
 
+/// The smallest `2^a 3^b 5^c` at least `n`: a length rustfft transforms about as fast as a
+/// power of two, often much shorter than the next one.
+fn smooth_size(n: usize) -> usize {
+    (n.max(1)..)
+        .find(|&m| {
+            let mut r = m;
+            for p in [2, 3, 5] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            r == 1
+        })
+        .unwrap_or(n)
+}
+
 /// FFT length and kept spectrum length along one aperture axis: the FFT covers the aperture and
-/// the image extent `span` without wrap-around; the spectrum keeps what a sampling of `step`
-/// needs (cropped, or zero-padded for finer sampling).
-fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64) -> (usize, usize) {
+/// the image extent `span` without wrap-around; the spectrum keeps every propagating
+/// wavenumber, `|k_axis| <= 2 k_max` (cropping only the evanescent part: a short aperture's
+/// point response is a curved arc whose spectrum fills the visible band, and cutting it
+/// distorts the focused lobe), zero-padded further where the grid's `step` is finer.
+fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (usize, usize) {
     if count == 1 {
         return (1, 1);
     }
-    let plan = (count + (span / spacing).ceil() as usize).next_power_of_two();
-    let keep = ((plan as f64 * spacing / step).ceil() as usize)
-        .next_power_of_two()
-        .clamp(2, 1 << 14);
+    let plan = smooth_size(count + (span / spacing).ceil() as usize);
+    let visible = 2 * (2.0 * k_max * plan as f64 * spacing / std::f64::consts::TAU) as usize + 2;
+    let sampled = (plan as f64 * spacing / step).ceil() as usize;
+    let keep = smooth_size(visible.min(plan).max(sampled)).clamp(2, 1 << 14);
     (plan, keep)
 }
 
@@ -137,16 +173,13 @@ impl RadarImager for Rma {
         let (r0, r1) = ((x0 - margin).max(0.0), rho_max + margin);
         let xc = 0.5 * (r0 + r1);
         prepare(&mut g, &chirp, &self.range, r0, r1, xc);
-        // Native sampling: the voxel in range; across, the voxel or a sixteenth of the
-        // cross-range resolution lambda R / 2L at the nearest depth, whichever is coarser.
+        // Native sampling across: the voxel, or finer where zero padding is asked for.
         let ap_y = (g.ny - 1) as f64 * g.dy;
         let ap_z = (g.nz - 1) as f64 * g.dz;
-        let lambda_min = std::f64::consts::TAU / wavenumber(&chirp, (n - 1) as f64);
-        let near = x0.max(0.05);
-        let step = |len: f64| {
-            grid.voxel
-                .max(lambda_min * near / (2.0 * len.max(1e-9)) / 16.0)
-        };
+        let k0 = wavenumber(&chirp, 0.0);
+        let dk = wavenumber(&chirp, 1.0) - k0;
+        let k_last = k0 + dk * (n - 1) as f64;
+        let lambda_min = std::f64::consts::TAU / k_last;
         // The FFT period must hold the grid, the aperture and two main lobes at the far end,
         // or a short aperture's wide lobe wraps onto itself.
         let lobe = |len: f64| 2.0 * lambda_min * r1 / (2.0 * len.max(1e-9));
@@ -154,21 +187,19 @@ impl RadarImager for Rma {
             g.ny,
             g.dy,
             extent(1) + ap_y + lobe(ap_y + g.dy),
-            step(ap_y + g.dy),
+            grid.voxel,
+            k_last,
         );
         let (pz, kz) = axis_sizes(
             g.nz,
             g.dz,
             extent(2) + ap_z + lobe(ap_z + g.dz),
-            step(ap_z + g.dz),
+            grid.voxel,
+            k_last,
         );
-        // Spatial FFTs: [ny][nz][n] -> [Ky][Kz][n].
-        let (d, dims) = transform_axis(&g.data, [g.ny, g.nz, n], 1, pz, kz, Direction::Forward);
-        let (d, _) = transform_axis(&d, dims, 0, py, ky, Direction::Forward);
+        // The y transform first, on the small [ny][nz][n] array: [Ky][nz][n].
+        let (d, _) = transform_axis(&g.data, [g.ny, g.nz, n], 0, py, ky, Direction::Forward);
         // Stolt mapping onto a uniform kx grid spanning the gated range extent.
-        let k0 = wavenumber(&chirp, 0.0);
-        let dk = wavenumber(&chirp, 1.0) - k0;
-        let k_last = k0 + dk * (n - 1) as f64;
         let kyv =
             |q: usize| std::f64::consts::TAU * signed(q, ky) as f64 / (py as f64 * g.dy.max(1e-9));
         let kzv =
@@ -182,47 +213,105 @@ impl RadarImager for Rma {
         let length = (r1 - r0) * 1.25;
         let dkx = std::f64::consts::TAU / length;
         let band = ((kx_max - kx_min) / dkx).ceil() as usize + 1;
-        let nx = band
-            .max((length / grid.voxel).ceil() as usize)
-            .next_power_of_two();
-        if ky.saturating_mul(kz).saturating_mul(nx) > 1 << 28 {
+        // Four native samples per voxel or per resolution cell along x: magnitudes are looked
+        // up linearly, and a coarser sampling ripples the arc of a short aperture along z.
+        let nx = smooth_size(4 * band.max((length / grid.voxel).ceil() as usize));
+        // Heights to image: each z slice of the grid, or for a linear aperture along y (which
+        // images distance from its line) the one native slice.
+        let zs: Vec<f64> = if g.nz == 1 {
+            vec![g.z0]
+        } else {
+            (0..grid.dims[2])
+                .map(|k| grid.origin.z + k as f64 * grid.voxel)
+                .collect()
+        };
+        let nzq = zs.len();
+        if ky.saturating_mul(nzq).saturating_mul(nx) > 1 << 28 {
             return Err(CoreError::invalid(
                 "voxel grid",
                 format!(
-                    "range migration would need a {ky} x {kz} x {nx} spectrum; coarsen the voxel or shrink the grid"
+                    "range migration would need a {ky} x {nzq} x {nx} spectrum; coarsen the voxel or shrink the grid"
                 ),
             ));
         }
-        let mut spec = vec![Complex32::new(0.0, 0.0); ky * kz * nx];
+        // Per k_y (in parallel): the z transform of its [nz][n] slab to [Kz][n], the Stolt
+        // mapping of each (k_y, k_z) column onto the k_x grid, and the sum over k_z straight
+        // into the requested heights (the inverse z transform evaluated only where the grid
+        // needs it): spec[qy][zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0)).
         let half = band / 2;
-        spec.par_chunks_mut(nx).enumerate().for_each(|(col, out)| {
-            let (qy, qz) = (col / kz, col % kz);
-            let kappa2 = kyv(qy).powi(2) + kzv(qz).powi(2);
-            let line = &d[col * n..(col + 1) * n];
-            for m in 0..band {
-                let kx = kx_min + m as f64 * dkx;
-                let k = 0.5 * (kx * kx + kappa2).sqrt();
-                if k > k_last || k < k0 {
-                    continue;
+        let slab = g.nz * n;
+        let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * nx];
+        let z_transform = AxisTransform::new(g.nz, pz, kz, Direction::Forward);
+        spec.par_chunks_mut(nzq * nx).enumerate().for_each_init(
+            || {
+                (
+                    z_transform.scratch(),
+                    vec![Complex32::new(0.0, 0.0); kz * n],
+                    vec![Complex32::new(0.0, 0.0); band],
+                    vec![Tap::default(); band],
+                )
+            },
+            |(scratch, s, column, taps), (qy, out)| {
+                z_transform.slab_into(&d[qy * slab..(qy + 1) * slab], n, s, scratch);
+                for qz in 0..kz {
+                    let kappa2 = kyv(qy).powi(2) + kzv(qz).powi(2);
+                    // Only k_x with k in the swept band: sqrt(4 k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
+                    let lo = (4.0 * k0 * k0 - kappa2).max(0.0).sqrt();
+                    let hi = 4.0 * k_last * k_last - kappa2;
+                    if hi <= 0.0 {
+                        continue;
+                    }
+                    let m_lo = ((lo - kx_min) / dkx).ceil().max(0.0) as usize;
+                    let m_hi = (((hi.sqrt() - kx_min) / dkx).floor() as usize).min(band - 1);
+                    if m_lo > m_hi {
+                        continue;
+                    }
+                    let line = &s[qz * n..(qz + 1) * n];
+                    let span = m_lo..m_hi + 1;
+                    // Three passes, each over contiguous arrays so that the first and last
+                    // vectorise: where each k_x samples the line, with its phase and the
+                    // Jacobian dk / dk_x = k_x / 4k (normalised to 1 at kappa = 0) of the change
+                    // of variables; the cubic gather; the rotation and weighting.
+                    for (m, w) in span.clone().zip(&mut taps[span.clone()]) {
+                        let kx = kx_min + m as f64 * dkx;
+                        let k = 0.5 * (kx * kx + kappa2).sqrt();
+                        *w = Tap {
+                            at: ((k - k0) / dk) as f32,
+                            turns: wrap_turns((kx * r0 - 2.0 * k * xc) / std::f64::consts::TAU)
+                                as f32,
+                            weight: (kx / (2.0 * k)) as f32,
+                        };
+                    }
+                    for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
+                        *c = cubic(line, w.at).unwrap_or_default();
+                    }
+                    for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
+                        let (sin, cos) = sincos_turns(w.turns);
+                        *c *= Complex32::new(cos * w.weight, sin * w.weight);
+                    }
+                    for (zq, &z) in zs.iter().enumerate() {
+                        let turns = wrap_turns(kzv(qz) * (z - g.z0) / std::f64::consts::TAU);
+                        let (sin, cos) = sincos_turns(turns as f32);
+                        let steer = Complex32::new(cos, sin);
+                        // k_x sample m goes to FFT index m - band/2 (mod nx).
+                        let row = &mut out[zq * nx..(zq + 1) * nx];
+                        for (m, c) in column.iter().enumerate().take(m_hi + 1).skip(m_lo) {
+                            let i = if m >= half { m - half } else { m + nx - half };
+                            row[i] += c * steer;
+                        }
+                    }
                 }
-                let Some(v) = cubic(line, ((k - k0) / dk) as f32) else {
-                    continue;
-                };
-                let ph = (-(2.0 * k) * xc + kx * r0).rem_euclid(std::f64::consts::TAU);
-                out[(m + nx - half) % nx] = v * Complex32::from_polar(1.0, ph as f32);
-            }
-        });
-        // Inverse 3D FFT: x, then y, then z. Native sample (j, k, i) is at distance
-        // r0 + i dx from the aperture and y0 + j Dy, z0 + k Dz (periodic).
-        let (v, dims) = transform_axis(&spec, [ky, kz, nx], 2, nx, nx, Direction::Inverse);
-        let (v, dims) = transform_axis(&v, dims, 0, ky, ky, Direction::Inverse);
-        let (native, _) = transform_axis(&v, dims, 1, kz, kz, Direction::Inverse);
+            },
+        );
+        // Inverse FFTs along x, then y. Native sample (j, zq, i) is at distance r0 + i dx from
+        // the aperture, y0 + j Dy (periodic) and height zs[zq].
+        let (v, dims) = transform_axis(&spec, [ky, nzq, nx], 2, nx, nx, Direction::Inverse);
+        let (native, _) = transform_axis(&v, dims, 0, ky, ky, Direction::Inverse);
         let dx = length / nx as f64;
         let dy_n = py as f64 * g.dy / ky as f64;
-        let dz_n = pz as f64 * g.dz / kz as f64;
-        // The native volume is [j][k][i] (x fastest, then z, then y): looked up as dims
-        // [nx, kz, ky] with fractional indices (x, z, y).
-        let ndims = [nx, kz, ky];
+        // The native volume is [j][zq][i] (x fastest, then height, then y): looked up as dims
+        // [nx, nzq, ky] with fractional indices (x, height slice, y).
+        let ndims = [nx, nzq, ky];
         let magnitude: Vec<f32> = native.iter().map(|v| v.norm()).collect();
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
@@ -240,13 +329,13 @@ impl RadarImager for Rma {
                     dist = x.hypot(y - g.y0);
                 }
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
-                let fz = if g.nz == 1 { 0.0 } else { (z - g.z0) / dz_n };
+                let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
                 let f = [(dist - r0) / dx, fz, fy];
-                let m = trilinear(&magnitude, ndims, f, [false, true, true]);
+                let m = trilinear(&magnitude, ndims, f, [false, false, true]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
                 let (ni, nk, nj) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                let phase = native[(nj * kz + nk) * nx + ni].arg();
+                let phase = native[(nj * nzq + nk) * nx + ni].arg();
                 *o = if f[0] < -0.5 || f[0] > nx as f64 - 0.5 {
                     Complex32::new(0.0, 0.0)
                 } else {
