@@ -113,22 +113,30 @@ impl RadarImager for BackProjection {
                 for ch in &chans {
                     let (ty, tz) = ((y - ch.tx[1]).powi(2), (z - ch.tx[2]).powi(2));
                     let (ry, rz) = ((y - ch.rx[1]).powi(2), (z - ch.rx[2]).powi(2));
-                    for i in 0..nx {
-                        let dxt = xs[i] - ch.tx[0];
-                        let dxr = xs[i] - ch.rx[0];
+                    // Zipped slices (no bounds checks) and a branch-free body: this pass
+                    // vectorises; the gather below cannot.
+                    let spread = f32::from(u8::from(compensate));
+                    for (((x, b), r), i) in xs
+                        .iter()
+                        .zip(bin.iter_mut())
+                        .zip(wr.iter_mut())
+                        .zip(wi.iter_mut())
+                    {
+                        let dxt = x - ch.tx[0];
+                        let dxr = x - ch.rx[0];
                         let rt = (dxt * dxt + ty + tz).sqrt();
                         let rr = (dxr * dxr + ry + rz).sqrt();
                         let path = rt + rr;
-                        bin[i] = path * bins_per_metre;
-                        let turns = -(pa * path - pb * path * path);
-                        let (s, cs) = sincos_turns(turns);
-                        let w = if compensate { rt * rr } else { 1.0 };
-                        wr[i] = cs * w;
-                        wi[i] = s * w;
+                        *b = path * bins_per_metre;
+                        let (s, cs) = sincos_turns(-(pa * path - pb * path * path));
+                        let w = 1.0 + spread * (rt * rr - 1.0);
+                        *r = cs * w;
+                        *i = s * w;
                     }
-                    for i in 0..nx {
-                        let v = sample_at(&ch.profile, bin[i]);
-                        out[i] += v * Complex32::new(wr[i], wi[i]);
+                    for (((o, b), r), i) in
+                        out.iter_mut().zip(bin.iter()).zip(wr.iter()).zip(wi.iter())
+                    {
+                        *o += sample_at(&ch.profile, *b) * Complex32::new(*r, *i);
                     }
                 }
             },

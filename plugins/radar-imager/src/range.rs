@@ -156,13 +156,16 @@ pub fn matched_phase_turns(chirp: &ChirpConfig, path: f64) -> f64 {
 /// Linear interpolation of a profile at fractional bin `b` (zero outside).
 #[inline(always)]
 pub fn sample_at(profile: &[Complex32], b: f32) -> Complex32 {
-    let i = b.floor();
-    let f = b - i;
-    let i = i as isize;
-    if i < 0 || (i as usize) + 1 >= profile.len() {
+    // Truncation is the floor for b >= 0, and a conversion instruction rather than a libm call.
+    if b.is_nan() || b < 0.0 {
         return Complex32::new(0.0, 0.0);
     }
-    let (a, c) = (profile[i as usize], profile[i as usize + 1]);
+    let i = b as usize;
+    if i + 1 >= profile.len() {
+        return Complex32::new(0.0, 0.0);
+    }
+    let f = b - i as f32;
+    let (a, c) = (profile[i], profile[i + 1]);
     a + (c - a) * f
 }
 
