@@ -156,7 +156,15 @@ pub fn image(
         )?;
         outputs.push("range_azimuth.png".into());
     }
-    let points = detect(&volume, Threshold::default(), 10_000)?;
+    // The CFAR guard spans the range main lobe (c / 2B, the widest of the point response's
+    // lobes), so a target's own lobe does not raise its noise estimate.
+    let lobe = (capture.chirp.range_resolution_m() / grid.voxel).ceil() as usize;
+    let threshold = Threshold::CellAveraging {
+        guard: lobe.clamp(1, 12),
+        train: lobe.clamp(3, 12),
+        pfa: 1e-4,
+    };
+    let points = detect(&volume, threshold, 10_000)?;
     let view = fusemap_io::CloudView::from(&points);
     fusemap_io::ply::write_ply(&out.join("points.ply"), &view)?;
     fusemap_io::pcd::write_pcd(

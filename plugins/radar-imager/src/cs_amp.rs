@@ -36,9 +36,10 @@ pub struct AmpSettings {
 }
 
 impl AmpSettings {
-    /// Defaults for `m` channels: `kappa = min(3, sqrt(m) / 2)`, damping 0.5, 100 iterations,
-    /// tolerance 1e-4. The first threshold is kappa times the rms channel while a single
-    /// target's matched peak is `sqrt(m)` times it (less up to 3.9 dB between atoms), so kappa
+    /// Defaults for `m` channels: `kappa = min(3, sqrt(m) / 2)`, damping 0.5, at most 100
+    /// iterations, stopping at a relative change of 1e-3 (32 iterations on average on the
+    /// benchmark's frame of seed 003's size, against 60 at 1e-4). The first threshold is kappa
+    /// times the rms channel while a single target's matched peak is `sqrt(m)` times it (less up to 3.9 dB between atoms), so kappa
     /// must stay well under `sqrt(m)` or a lone target is thresholded away: seed 003's 3 suits
     /// its 86 channels, an 8-channel row gets 1.41.
     pub fn for_channels(m: usize) -> Self {
@@ -46,7 +47,7 @@ impl AmpSettings {
             kappa: ((m as f32).sqrt() / 2.0).min(3.0),
             damping: 0.5,
             max_iterations: 100,
-            tolerance: 1e-4,
+            tolerance: 1e-3,
         }
     }
 }
@@ -125,11 +126,12 @@ impl Amp {
             tau = st.kappa * (v.iter().map(|z| z.norm_sqr()).sum::<f32>() / m as f32).sqrt();
             self.adjoint(&v, &mut buf);
             let (mut change, mut norm, mut nonzero) = (0f32, 0f32, 0usize);
+            let tau2 = tau * tau;
             for (xi, ri) in x.iter_mut().zip(&buf) {
                 let r = *xi + ri;
-                let mag = r.norm();
-                let shrunk = if mag > tau {
-                    r * (1.0 - tau / mag)
+                let mag2 = r.norm_sqr();
+                let shrunk = if mag2 > tau2 {
+                    r * (1.0 - tau / mag2.sqrt())
                 } else {
                     Complex32::new(0.0, 0.0)
                 };

@@ -176,15 +176,7 @@ pub(crate) mod tests {
     use nalgebra::Point3;
 
     pub fn chirp() -> ChirpConfig {
-        ChirpConfig {
-            start_frequency_hz: 60e9,
-            slope_hz_per_s: 69.813e12,
-            sample_rate_hz: 4.48e6,
-            samples: 256,
-            idle_time_s: 7e-6,
-            ramp_end_time_s: 57.26e-6,
-            adc_start_time_s: 1e-7,
-        }
+        fusemap_sim::radar::signal::seed001_chirp()
     }
 
     #[test]

@@ -127,21 +127,27 @@ pub fn noise_sd(snr_db: f64) -> f64 {
     REFERENCE_AMPLITUDE / 10f64.powf(snr_db / 20.0)
 }
 
+/// Seed 001's chirp (Table 5.2): 60 GHz start, 69.813 MHz/us, 256 samples at 4.48 Msps
+/// (B = 3.99 GHz, c / 2B = 3.76 cm), the rail scans' and the imager tests' reference.
+pub fn seed001_chirp() -> ChirpConfig {
+    ChirpConfig {
+        start_frequency_hz: 60e9,
+        slope_hz_per_s: 69.813e12,
+        sample_rate_hz: 4.48e6,
+        samples: 256,
+        idle_time_s: 7e-6,
+        ramp_end_time_s: 57.26e-6,
+        adc_start_time_s: 1e-7,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rustfft::FftPlanner;
 
     fn chirp() -> ChirpConfig {
-        ChirpConfig {
-            start_frequency_hz: 60e9,
-            slope_hz_per_s: 69.813e12,
-            sample_rate_hz: 4.48e6,
-            samples: 256,
-            idle_time_s: 7e-6,
-            ramp_end_time_s: 57.26e-6,
-            adc_start_time_s: 1e-7,
-        }
+        seed001_chirp()
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! Point-target captures synthesised with the simulator's exact bistatic FMCW model.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use fusemap_core::plugin::{RadarVolume, VoxelGrid};
 use fusemap_core::radar::{
@@ -10,18 +10,7 @@ use nalgebra::{Point3, Vector3};
 use num_complex::Complex32;
 use rand::SeedableRng;
 
-/// Seed 001 Table 5.2.
-pub fn seed001_chirp() -> ChirpConfig {
-    ChirpConfig {
-        start_frequency_hz: 60e9,
-        slope_hz_per_s: 69.813e12,
-        sample_rate_hz: 4.48e6,
-        samples: 256,
-        idle_time_s: 7e-6,
-        ramp_end_time_s: 57.26e-6,
-        adc_start_time_s: 1e-7,
-    }
-}
+pub use fusemap_sim::radar::signal::seed001_chirp;
 
 /// A rail along y: `steps` positions `step` apart.
 pub fn rail(steps: usize, step: f64) -> Aperture {
