@@ -135,11 +135,19 @@ fn a_failed_convert_leaves_the_existing_output_untouched() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["demo", "simulate", "inspect", "convert"] {
-        let o = run(&[sub, "--help"]);
+    for sub in [
+        &["demo"][..],
+        &["simulate"],
+        &["inspect"],
+        &["convert"],
+        &["radar", "image"],
+        &["radar", "calibrate"],
+        &["radar", "detect"],
+    ] {
+        let o = run(&[sub, &["--help"]].concat());
         assert!(
             o.status.success() && text(&o).contains("Usage"),
-            "{sub}: {}",
+            "{sub:?}: {}",
             text(&o)
         );
     }
@@ -199,4 +207,58 @@ fn a_closed_output_pipe_is_not_an_error() {
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success() && !err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn radar_detect_writes_frames_and_refuses_a_scan_capture() {
+    let ws = workspace();
+    let out = tempfile::tempdir().unwrap();
+    let corridor = ws.join("datasets/corridor-odometry");
+    let o = run(&[
+        "radar",
+        "detect",
+        corridor.to_str().unwrap(),
+        "--angle",
+        "cs-amp",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("4 frames"), "{}", text(&o));
+    for f in [
+        "frame_0000.csv",
+        "frame_0003.csv",
+        "detections.mcap",
+        "range_doppler.png",
+    ] {
+        assert!(out.path().join(f).is_file(), "{f} missing");
+    }
+    let scan = ws.join("datasets/rail-iwr6843/radar/scan_000.json");
+    let o = run(&[
+        "radar",
+        "detect",
+        scan.to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("scan_000.json") && text(&o).contains("scan positions"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "radar",
+        "detect",
+        corridor.to_str().unwrap(),
+        "--angle",
+        "music",
+        "--out",
+        "x",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("music"),
+        "{}",
+        text(&o)
+    );
 }
