@@ -79,6 +79,110 @@ fn channels(capture: &SarCapture, rc: &RangeCompressor) -> Vec<Channel> {
     out
 }
 
+/// The per-path constants: bins per metre of path, the matched phase `pa R - pb R^2` (turns)
+/// and whether the spreading `R_tx R_rx` is undone (1) or not (0).
+#[derive(Debug, Clone, Copy)]
+struct Focus {
+    bins_per_metre: f32,
+    pa: f32,
+    pb: f32,
+    spread: f32,
+}
+
+/// Per-thread buffers: the task's voxel centres, and each voxel's profile bin and matched
+/// weight for the current channel.
+struct Scratch {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    bin: Vec<f32>,
+    wr: Vec<f32>,
+    wi: Vec<f32>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        let v = vec![0f32; n];
+        Scratch {
+            x: v.clone(),
+            y: v.clone(),
+            z: v.clone(),
+            bin: v.clone(),
+            wr: v.clone(),
+            wi: v,
+        }
+    }
+
+    /// The first `n` voxel centres, to fill.
+    fn voxels(&mut self, n: usize) -> impl Iterator<Item = ((&mut f32, &mut f32), &mut f32)> {
+        self.x[..n]
+            .iter_mut()
+            .zip(self.y[..n].iter_mut())
+            .zip(self.z[..n].iter_mut())
+    }
+}
+
+/// Whether this CPU runs the AVX2 + FMA build of the inner loops.
+fn wide_vectors() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`accumulate`] compiled for AVX2 and FMA (eight lanes and fused multiply-adds; the portable
+/// build targets SSE2).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn accumulate_avx2(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut [Complex32]) {
+    accumulate(chans, focus, scratch, out)
+}
+
+/// Adds every channel's matched, interpolated profile sample to the task's voxels.
+#[inline(always)]
+fn accumulate(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut [Complex32]) {
+    let n = out.len();
+    let Scratch {
+        x,
+        y,
+        z,
+        bin,
+        wr,
+        wi,
+    } = scratch;
+    let (x, y, z) = (&x[..n], &y[..n], &z[..n]);
+    let (bin, wr, wi) = (&mut bin[..n], &mut wr[..n], &mut wi[..n]);
+    for ch in chans {
+        // Zipped slices (no bounds checks) and a branch-free body: this pass vectorises.
+        for (((((x, y), z), b), r), i) in x
+            .iter()
+            .zip(y)
+            .zip(z)
+            .zip(bin.iter_mut())
+            .zip(wr.iter_mut())
+            .zip(wi.iter_mut())
+        {
+            let (ax, ay, az) = (x - ch.tx[0], y - ch.tx[1], z - ch.tx[2]);
+            let (bx, by, bz) = (x - ch.rx[0], y - ch.rx[1], z - ch.rx[2]);
+            let rt = (ax * ax + ay * ay + az * az).sqrt();
+            let rr = (bx * bx + by * by + bz * bz).sqrt();
+            let path = rt + rr;
+            *b = path * focus.bins_per_metre;
+            let (s, cs) = sincos_turns(-(focus.pa * path - focus.pb * path * path));
+            let w = 1.0 + focus.spread * (rt * rr - 1.0);
+            *r = cs * w;
+            *i = s * w;
+        }
+        for (((o, b), r), i) in out.iter_mut().zip(bin.iter()).zip(wr.iter()).zip(wi.iter()) {
+            *o += sample_at(&ch.profile, *b) * Complex32::new(*r, *i);
+        }
+    }
+}
+
 impl RadarImager for BackProjection {
     fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
         capture.validate()?;
@@ -98,46 +202,36 @@ impl RadarImager for BackProjection {
         // (0.04 degrees).
         let pa = ((chirp.start_frequency_hz + chirp.slope_hz_per_s * tc) / c) as f32;
         let pb = (0.5 * chirp.slope_hz_per_s / (c * c)) as f32;
-        let xs: Vec<f32> = (0..nx)
-            .map(|i| (grid.origin.x + i as f64 * grid.voxel) as f32)
-            .collect();
+        let focus = Focus {
+            bins_per_metre,
+            pa,
+            pb,
+            spread: f32::from(u8::from(self.compensate_spreading)),
+        };
+        let wide = wide_vectors();
+        // Tasks of whole x rows, at least 512 voxels each, so the inner loops run long.
+        let chunk = nx * 512usize.div_ceil(nx);
         let mut data = vec![Complex32::new(0.0, 0.0); count];
-        let compensate = self.compensate_spreading;
-        data.par_chunks_mut(nx).enumerate().for_each_init(
-            || (vec![0f32; nx], vec![0f32; nx], vec![0f32; nx]),
-            |(bin, wr, wi), (col, out)| {
-                let j = col % grid.dims[1];
-                let k = col / grid.dims[1];
-                let y = (grid.origin.y + j as f64 * grid.voxel) as f32;
-                let z = (grid.origin.z + k as f64 * grid.voxel) as f32;
-                for ch in &chans {
-                    let (ty, tz) = ((y - ch.tx[1]).powi(2), (z - ch.tx[2]).powi(2));
-                    let (ry, rz) = ((y - ch.rx[1]).powi(2), (z - ch.rx[2]).powi(2));
-                    // Zipped slices (no bounds checks) and a branch-free body: this pass
-                    // vectorises; the gather below cannot.
-                    let spread = f32::from(u8::from(compensate));
-                    for (((x, b), r), i) in xs
-                        .iter()
-                        .zip(bin.iter_mut())
-                        .zip(wr.iter_mut())
-                        .zip(wi.iter_mut())
-                    {
-                        let dxt = x - ch.tx[0];
-                        let dxr = x - ch.rx[0];
-                        let rt = (dxt * dxt + ty + tz).sqrt();
-                        let rr = (dxr * dxr + ry + rz).sqrt();
-                        let path = rt + rr;
-                        *b = path * bins_per_metre;
-                        let (s, cs) = sincos_turns(-(pa * path - pb * path * path));
-                        let w = 1.0 + spread * (rt * rr - 1.0);
-                        *r = cs * w;
-                        *i = s * w;
+        data.par_chunks_mut(chunk).enumerate().for_each_init(
+            || Scratch::new(chunk),
+            |scratch, (task, out)| {
+                let n = out.len();
+                for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
+                    let c = grid.centre(
+                        (task * chunk + v) % nx,
+                        (task * chunk + v) / nx % grid.dims[1],
+                        (task * chunk + v) / (nx * grid.dims[1]),
+                    );
+                    (*x, *y, *z) = (c.x as f32, c.y as f32, c.z as f32);
+                }
+                if wide {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `wide_vectors` found AVX2 and FMA on this CPU.
+                    unsafe {
+                        accumulate_avx2(&chans, focus, scratch, out)
                     }
-                    for (((o, b), r), i) in
-                        out.iter_mut().zip(bin.iter()).zip(wr.iter()).zip(wi.iter())
-                    {
-                        *o += sample_at(&ch.profile, *b) * Complex32::new(*r, *i);
-                    }
+                } else {
+                    accumulate(&chans, focus, scratch, out);
                 }
             },
         );
