@@ -60,6 +60,12 @@ enum Command {
         #[command(subcommand)]
         job: RadarJob,
     },
+    /// Material classification of multispectral captures: train a random forest, predict, or
+    /// train on one capture and evaluate on another.
+    Classify {
+        #[command(subcommand)]
+        job: ClassifyJob,
+    },
     /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd), chosen by extension.
     Convert {
         /// Input file.
@@ -119,6 +125,55 @@ enum RadarJob {
         #[arg(long)]
         out: PathBuf,
         /// Detector parameters as TOML, e.g. 'pfa = 1e-5'.
+        #[arg(long, default_value = "")]
+        params: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum ClassifyJob {
+    /// Train a material model on the LabelMe polygons of a capture.
+    Train {
+        /// Dataset directory.
+        dataset: PathBuf,
+        /// Which multispectral capture (0-based).
+        #[arg(long, default_value_t = 0)]
+        capture: usize,
+        /// Output model (.json).
+        #[arg(long)]
+        out: PathBuf,
+        /// Settings as TOML: trees, max_depth, seed, demosaic ("ppid" or "bilinear").
+        #[arg(long, default_value = "")]
+        params: String,
+    },
+    /// Label a capture (labels.png, composite.png, metrics.json), or the rows of a spectra CSV.
+    Predict {
+        /// Model from `classify train`.
+        model: PathBuf,
+        /// Dataset directory (with --capture), or omit and give --spectra.
+        dataset: Option<PathBuf>,
+        #[arg(long, default_value_t = 0)]
+        capture: usize,
+        /// A CSV of spectra (class,b1,...,bB; class may be empty) to classify instead.
+        #[arg(long, conflicts_with = "dataset")]
+        spectra: Option<PathBuf>,
+        /// Output directory (a capture) or CSV file (--spectra).
+        #[arg(long)]
+        out: PathBuf,
+        /// Settings as TOML: demosaic, radius, min_area.
+        #[arg(long, default_value = "")]
+        params: String,
+    },
+    /// Train on one capture and evaluate on another (different illumination): per-class
+    /// precision and recall, confusion matrix, pictures, labels on the LiDAR scan.
+    Eval {
+        dataset: PathBuf,
+        #[arg(long, default_value_t = 0)]
+        train: usize,
+        #[arg(long, default_value_t = 1)]
+        test: usize,
+        #[arg(long)]
+        out: PathBuf,
         #[arg(long, default_value = "")]
         params: String,
     },
@@ -379,6 +434,7 @@ fn run(cli: Cli) -> Result<()> {
                 sayln!(stdout, "written to {}", out.display());
             }
         }
+        Command::Classify { job } => classify(job, cli.quiet, &mut stdout)?,
         Command::Convert { input, output } => {
             let bar = spinner(cli.quiet);
             bar.set_message(format!("reading {}", input.display()));
@@ -427,4 +483,112 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Runs a `classify` subcommand.
+fn classify(job: ClassifyJob, quiet: bool, stdout: &mut impl std::io::Write) -> Result<()> {
+    use fusemap_pipeline::classify_job as cj;
+    let table = |p: &str| -> Result<toml::Table> { p.parse().context("--params is not TOML") };
+    match job {
+        ClassifyJob::Train {
+            dataset,
+            capture,
+            out,
+            params,
+        } => {
+            let bar = spinner(quiet);
+            bar.set_message("training");
+            let m =
+                cj::train(&dataset, capture, &table(&params)?, &out).context("classify train")?;
+            bar.finish_and_clear();
+            if !quiet {
+                sayln!(
+                    stdout,
+                    "{} trees on {} samples of {} classes in {:.2} s, out-of-bag accuracy {:.4}; written to {}",
+                    m.forest.trees.len(),
+                    m.summary.samples,
+                    m.classes.len(),
+                    m.summary.seconds,
+                    m.summary.oob_accuracy,
+                    out.display()
+                );
+            }
+        }
+        ClassifyJob::Predict {
+            model,
+            dataset,
+            capture,
+            spectra,
+            out,
+            params,
+        } => {
+            if let Some(csv) = spectra {
+                let (n, acc) =
+                    cj::predict_spectra(&model, &csv, &out).context("classify predict")?;
+                if !quiet {
+                    match acc {
+                        Some(a) => sayln!(
+                            stdout,
+                            "{n} spectra classified, {:.2} % as labelled; written to {}",
+                            a * 100.0,
+                            out.display()
+                        ),
+                        None => sayln!(
+                            stdout,
+                            "{n} spectra classified; written to {}",
+                            out.display()
+                        ),
+                    }
+                }
+            } else {
+                let dataset = dataset.context("classify predict: give a dataset or --spectra")?;
+                let m = cj::predict(&model, &dataset, capture, &table(&params)?, &out)
+                    .context("classify predict")?;
+                if !quiet {
+                    sayln!(
+                        stdout,
+                        "{} x {} pixels in {:.2} s, {} regions; written to {}",
+                        m.width,
+                        m.height,
+                        m.classify_seconds,
+                        m.regions,
+                        out.display()
+                    );
+                }
+            }
+        }
+        ClassifyJob::Eval {
+            dataset,
+            train,
+            test,
+            out,
+            params,
+        } => {
+            let bar = spinner(quiet);
+            bar.set_message("training and evaluating");
+            let m =
+                cj::eval(&dataset, train, test, &table(&params)?, &out).context("classify eval")?;
+            bar.finish_and_clear();
+            if !quiet {
+                for c in m.per_class.iter().filter(|c| c.support > 0) {
+                    sayln!(
+                        stdout,
+                        "{:<10} precision {:6.2} %  recall {:6.2} %  ({} px)",
+                        c.class,
+                        c.precision * 100.0,
+                        c.recall * 100.0,
+                        c.support
+                    );
+                }
+                sayln!(
+                    stdout,
+                    "mean precision {:.2} %, mean recall {:.2} %; written to {}",
+                    m.mean_precision * 100.0,
+                    m.mean_recall * 100.0,
+                    out.display()
+                );
+            }
+        }
+    }
+    Ok(())
 }

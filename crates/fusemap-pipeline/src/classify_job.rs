@@ -1,0 +1,807 @@
+//! The material jobs behind `fusemap classify train | predict | eval`: read a dataset's
+//! multispectral capture (raw mosaic, dark and white references, the camera's bands and filter
+//! layout), calibrate and demosaic it into a reflectance cube, train the random forest on its
+//! LabelMe polygons, classify and regularise a capture, carry the labels onto the LiDAR points
+//! of the same station, and report precision and recall against the ground-truth mask.
+
+use crate::{PipelineError, Result};
+use fusemap_core::image::{PixelData, SpectralImage};
+use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
+use fusemap_core::{MapPoints, Pose, PoseRecord};
+use fusemap_io::atomic::{os_err, write_atomic};
+use fusemap_io::manifest::{DatasetManifest, read_manifest};
+use fusemap_multispectral::demosaic::{Method, demosaic};
+use fusemap_multispectral::forest::ForestSettings;
+use fusemap_multispectral::model::{MaterialClass, MaterialModel};
+use fusemap_multispectral::mosaic::Mosaic;
+use fusemap_multispectral::projection::{LabelStats, Visibility, label_points};
+use fusemap_multispectral::reflectance::{CalibrationSettings, ExposureReport, calibrate};
+use fusemap_multispectral::regions::regularise;
+use fusemap_multispectral::report::{ClassScore, Confusion, composite, label_picture};
+use fusemap_multispectral::training::{LabelledSpectra, from_polygons};
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// The job's settings (`--params` TOML): `trees` (100), `max_depth` (12), `seed` (1),
+/// `demosaic` (`ppid` or `bilinear`), `radius` (2: a 5 x 5 majority window) and `min_area`
+/// (16 pixels) of the regularisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClassifySettings {
+    pub forest: ForestSettings,
+    pub demosaic: Method,
+    pub radius: usize,
+    pub min_area: usize,
+}
+
+impl ClassifySettings {
+    pub fn from_params(t: &toml::Table) -> Result<Self> {
+        let int = |k: &str, d: usize| -> Result<usize> {
+            match t.get(k) {
+                None => Ok(d),
+                Some(v) => v
+                    .as_integer()
+                    .filter(|i| *i >= 0)
+                    .map(|i| i as usize)
+                    .ok_or_else(|| {
+                        PipelineError::Invalid(format!("{k} must be a non-negative integer"))
+                    }),
+            }
+        };
+        let forest = ForestSettings {
+            trees: int("trees", 100)?,
+            max_depth: int("max_depth", 12)?,
+            seed: int("seed", 1)? as u64,
+            ..ForestSettings::default()
+        };
+        let demosaic = match t.get("demosaic").map(|v| v.as_str().unwrap_or("?")) {
+            None => Method::Ppid,
+            Some(name) => Method::parse(name).ok_or_else(|| {
+                PipelineError::Invalid(format!("demosaic {name:?}: use \"ppid\" or \"bilinear\""))
+            })?,
+        };
+        Ok(ClassifySettings {
+            forest,
+            demosaic,
+            radius: int("radius", 2)?,
+            min_area: int("min_area", 16)?,
+        })
+    }
+}
+
+/// A dataset's material table (`materials.csv`: id, name, class, red, green, blue).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Materials(pub Vec<(u16, String, [u8; 3])>);
+
+impl Materials {
+    pub fn read(root: &Path, m: &DatasetManifest) -> Result<Self> {
+        let rel = m
+            .truth
+            .get("materials")
+            .or(m.files.get("materials"))
+            .ok_or_else(|| {
+                PipelineError::Invalid(format!(
+                    "{}: the dataset names no materials.csv",
+                    root.display()
+                ))
+            })?;
+        let path = root.join(rel);
+        let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Os {
+            path: path.clone(),
+            error: e,
+        })?;
+        let mut out = Vec::new();
+        for (k, line) in text
+            .lines()
+            .skip(1)
+            .filter(|l| !l.trim().is_empty())
+            .enumerate()
+        {
+            let c: Vec<&str> = line.split(',').map(str::trim).collect();
+            let num = |i: usize| c.get(i).and_then(|v| v.parse::<u16>().ok());
+            match (num(0), c.get(1), num(3), num(4), num(5)) {
+                (Some(id), Some(name), Some(r), Some(g), Some(b)) => {
+                    out.push((id, (*name).to_owned(), [r as u8, g as u8, b as u8]))
+                }
+                _ => {
+                    return Err(PipelineError::Invalid(format!(
+                        "{}: row {} is not id,name,class,red,green,blue",
+                        path.display(),
+                        k + 1
+                    )));
+                }
+            }
+        }
+        Ok(Materials(out))
+    }
+
+    pub fn id(&self, name: &str) -> Option<u16> {
+        self.0.iter().find(|m| m.1 == name).map(|m| m.0)
+    }
+
+    pub fn colour(&self, id: u16) -> [u8; 3] {
+        self.0
+            .iter()
+            .find(|m| m.0 == id)
+            .map_or([255, 0, 255], |m| m.2)
+    }
+
+    pub fn classes(&self) -> Vec<MaterialClass> {
+        self.0
+            .iter()
+            .map(|(id, name, _)| MaterialClass {
+                name: name.clone(),
+                material: *id,
+            })
+            .collect()
+    }
+}
+
+/// One multispectral capture, calibrated and demosaicked.
+pub struct Capture {
+    pub cube: SpectralImage,
+    pub exposure: ExposureReport,
+    pub files: std::collections::BTreeMap<String, String>,
+    pub station: usize,
+}
+
+fn image(root: &Path, rel: Option<&String>, what: &str) -> Result<fusemap_core::image::Image> {
+    let rel =
+        rel.ok_or_else(|| PipelineError::Invalid(format!("the capture has no {what} file")))?;
+    Ok(fusemap_io::png::read_png(&root.join(rel))?)
+}
+
+/// Reads capture `index` of the dataset at `root`.
+pub fn load_capture(
+    root: &Path,
+    index: usize,
+    method: Method,
+) -> Result<(DatasetManifest, Capture)> {
+    let m = read_manifest(&root.join("dataset.toml"))?;
+    let sensor = m
+        .sensors
+        .iter()
+        .find(|s| s.kind == "multispectral")
+        .ok_or_else(|| {
+            PipelineError::Invalid(format!("{}: no multispectral sensor", root.display()))
+        })?;
+    let bands = sensor.bands_nm.clone().unwrap_or_default();
+    let mosaic = Mosaic::new(sensor.mosaic.as_deref().unwrap_or(&[]))?;
+    if mosaic.bands() != bands.len() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: the mosaic has {} bands but bands_nm lists {}",
+            root.display(),
+            mosaic.bands(),
+            bands.len()
+        )));
+    }
+    let c = m
+        .captures
+        .iter()
+        .filter(|c| c.files.contains_key("multispectral_raw"))
+        .nth(index)
+        .ok_or_else(|| {
+            PipelineError::Invalid(format!(
+                "{}: no multispectral capture {index}",
+                root.display()
+            ))
+        })?
+        .clone();
+    let raw = image(root, c.files.get("multispectral_raw"), "multispectral_raw")?;
+    let dark = image(
+        root,
+        c.files.get("multispectral_dark"),
+        "multispectral_dark",
+    )?;
+    let white = image(
+        root,
+        c.files.get("multispectral_white"),
+        "multispectral_white",
+    )?;
+    let (refl, exposure) = calibrate(&raw, &dark, &white, &CalibrationSettings::default())?;
+    let data = demosaic(&refl, &mosaic, method);
+    let cube = SpectralImage::new(refl.width, refl.height, bands, data)?;
+    Ok((
+        m,
+        Capture {
+            cube,
+            exposure,
+            files: c.files,
+            station: c.station,
+        },
+    ))
+}
+
+/// The LabelMe polygons of a capture as (label, vertices); rectangles become four corners.
+fn polygons(root: &Path, capture: &Capture) -> Result<Vec<(String, Vec<[f64; 2]>)>> {
+    let rel = capture
+        .files
+        .get("labelme")
+        .ok_or_else(|| PipelineError::Invalid("the capture has no LabelMe file".into()))?;
+    let a = fusemap_io::labelme::read_labelme(&root.join(rel))?;
+    Ok(a.shapes
+        .into_iter()
+        .map(|s| {
+            let pts = if s.shape_type == "rectangle" && s.points.len() == 2 {
+                let [a, b] = [s.points[0], s.points[1]];
+                vec![a, [b[0], a[1]], b, [a[0], b[1]]]
+            } else {
+                s.points
+            };
+            (s.label, pts)
+        })
+        .collect())
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    Ok(write_atomic(path, |w| {
+        w.write_all(text.as_bytes()).map_err(os_err(path))
+    })?)
+}
+
+fn create_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
+        path: out.into(),
+        error: e,
+    })
+}
+
+/// Trains a model on the LabelMe polygons of capture `index`, balanced across classes.
+pub fn train_model(
+    root: &Path,
+    index: usize,
+    settings: &ClassifySettings,
+) -> Result<MaterialModel> {
+    let (m, capture) = load_capture(root, index, settings.demosaic)?;
+    let materials = Materials::read(root, &m)?;
+    let samples: LabelledSpectra = from_polygons(&capture.cube, &polygons(root, &capture)?)?;
+    if samples.is_empty() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: the LabelMe polygons of capture {index} hold no valid pixel",
+            root.display()
+        )));
+    }
+    let balanced = samples.balanced(settings.forest.seed);
+    // Only the classes the polygons name, in the material table's order.
+    let classes: Vec<MaterialClass> = materials
+        .classes()
+        .into_iter()
+        .filter(|c| balanced.labels.contains(&c.name))
+        .collect();
+    Ok(MaterialModel::train(
+        &balanced,
+        capture.cube.band_centres_nm(),
+        &classes,
+        settings.forest,
+    )?)
+}
+
+/// `classify train`: writes the model as JSON.
+pub fn train(root: &Path, index: usize, params: &toml::Table, out: &Path) -> Result<MaterialModel> {
+    let settings = ClassifySettings::from_params(params)?;
+    let model = train_model(root, index, &settings)?;
+    write_json(out, &model)?;
+    Ok(model)
+}
+
+/// Reads a model file.
+pub fn read_model(path: &Path) -> Result<MaterialModel> {
+    let text = std::fs::read_to_string(path).map_err(|e| PipelineError::Os {
+        path: path.into(),
+        error: e,
+    })?;
+    Ok(MaterialModel::from_json(
+        &text,
+        &path.display().to_string(),
+    )?)
+}
+
+/// What `classify predict` wrote.
+#[derive(Debug, Clone, Serialize)]
+pub struct PredictMetrics {
+    pub width: usize,
+    pub height: usize,
+    pub exposure: ExposureReport,
+    pub classify_seconds: f64,
+    pub regions: usize,
+    pub pixels_per_material: Vec<(String, usize)>,
+    pub outputs: Vec<String>,
+}
+
+/// Classifies and regularises a cube, and writes `labels.png`, `composite.png` into `out`.
+fn classify_into(
+    model: &MaterialModel,
+    capture: &Capture,
+    materials: &Materials,
+    settings: &ClassifySettings,
+    out: &Path,
+) -> Result<(MaterialImage, PredictMetrics)> {
+    let start = std::time::Instant::now();
+    let raw = model.classify(&capture.cube)?;
+    let classify_seconds = start.elapsed().as_secs_f64();
+    let (labels, regions) = regularise(&raw, settings.radius, settings.min_area);
+    create_dir(out)?;
+    fusemap_io::png::write_png(
+        &out.join("labels.png"),
+        &label_picture(&labels, &|id| materials.colour(id))?,
+    )?;
+    let bands = capture.cube.band_centres_nm().len();
+    fusemap_io::png::write_png(
+        &out.join("composite.png"),
+        &composite(&capture.cube, [bands - 1, bands / 2, 0])?,
+    )?;
+    let pixels_per_material = model
+        .classes
+        .iter()
+        .map(|c| {
+            (
+                c.name.clone(),
+                labels.labels.iter().filter(|&&l| l == c.material).count(),
+            )
+        })
+        .collect();
+    let metrics = PredictMetrics {
+        width: labels.width,
+        height: labels.height,
+        exposure: capture.exposure,
+        classify_seconds,
+        regions: regions.len(),
+        pixels_per_material,
+        outputs: vec![
+            "labels.png".into(),
+            "composite.png".into(),
+            "metrics.json".into(),
+        ],
+    };
+    Ok((labels, metrics))
+}
+
+/// `classify predict`: labels capture `index` with the model at `model`.
+pub fn predict(
+    model: &Path,
+    root: &Path,
+    index: usize,
+    params: &toml::Table,
+    out: &Path,
+) -> Result<PredictMetrics> {
+    let settings = ClassifySettings::from_params(params)?;
+    let model = read_model(model)?;
+    let (m, capture) = load_capture(root, index, settings.demosaic)?;
+    let materials = Materials::read(root, &m)?;
+    model.check_materials(&|name| materials.id(name))?;
+    let (_, metrics) = classify_into(&model, &capture, &materials, &settings, out)?;
+    write_json(&out.join("metrics.json"), &metrics)?;
+    Ok(metrics)
+}
+
+/// `classify predict --spectra`: classifies the rows of a spectra CSV (`class,b1,...,bB`; the
+/// class column may be empty) and writes them back with `predicted,confidence` appended.
+/// Returns the number of rows and, where classes were given, the fraction predicted right.
+pub fn predict_spectra(model: &Path, csv: &Path, out: &Path) -> Result<(usize, Option<f64>)> {
+    let model = read_model(model)?;
+    let text = std::fs::read_to_string(csv).map_err(|e| PipelineError::Os {
+        path: csv.into(),
+        error: e,
+    })?;
+    let spectra = fusemap_multispectral::training::from_csv(&text, &csv.display().to_string())?;
+    if spectra.bands != model.band_centres_nm.len() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: {} band columns, the model has {} bands",
+            csv.display(),
+            spectra.bands,
+            model.band_centres_nm.len()
+        )));
+    }
+    let mut body = String::from("class");
+    for nm in &model.band_centres_nm {
+        body.push_str(&format!(",r{nm}"));
+    }
+    body.push_str(",predicted,confidence\n");
+    let (mut right, mut labelled) = (0usize, 0usize);
+    for i in 0..spectra.len() {
+        let (id, conf) = model.predict(spectra.spectrum(i));
+        let name = model
+            .classes
+            .iter()
+            .find(|c| c.material == id)
+            .map_or("", |c| c.name.as_str());
+        let given = &spectra.labels[i];
+        if !given.is_empty() {
+            labelled += 1;
+            right += usize::from(given == name);
+        }
+        body.push_str(given);
+        for v in spectra.spectrum(i) {
+            body.push_str(&format!(",{v}"));
+        }
+        body.push_str(&format!(",{name},{conf:.3}\n"));
+    }
+    write_atomic(out, |w| w.write_all(body.as_bytes()).map_err(os_err(out)))?;
+    Ok((
+        spectra.len(),
+        (labelled > 0).then(|| right as f64 / labelled as f64),
+    ))
+}
+
+/// What `classify eval` measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalMetrics {
+    pub train_capture: usize,
+    pub test_capture: usize,
+    pub training: fusemap_multispectral::model::TrainingSummary,
+    /// Pixels at material boundaries, left out of the scores (see [`pure`]).
+    pub mixed_pixels: usize,
+    pub accuracy: f64,
+    pub mean_precision: f64,
+    pub mean_recall: f64,
+    pub per_class: Vec<ClassScore>,
+    pub confusion: Confusion,
+    pub lidar: Option<LabelStats>,
+    pub predict: PredictMetrics,
+}
+
+/// Whether the `(2p - 1)`-square window of pixel `i` holds a single material in `mask`: only
+/// such pixels are scored, since demosaicking mixes the spectra of the `p - 1` pixels around
+/// each pixel, so a pixel at a material boundary has no single true material.
+pub fn pure(mask: &[u16], w: usize, h: usize, i: usize, p: usize) -> bool {
+    let r = p.saturating_sub(1);
+    let (x, y) = (i % w, i / w);
+    let m = mask[i];
+    (y.saturating_sub(r)..(y + r + 1).min(h))
+        .all(|yy| (x.saturating_sub(r)..(x + r + 1).min(w)).all(|xx| mask[yy * w + xx] == m))
+}
+
+/// The confusion of `labels` against `truth` over pure pixels of the model's classes, and how
+/// many mixed pixels were left out.
+pub fn score(
+    model: &MaterialModel,
+    truth: &[u16],
+    labels: &MaterialImage,
+    period: usize,
+) -> (Confusion, usize) {
+    let names: Vec<String> = model.classes.iter().map(|c| c.name.clone()).collect();
+    let mut confusion = Confusion::new(names);
+    let index = |id: u16| model.classes.iter().position(|c| c.material == id);
+    let mut mixed = 0;
+    for (i, (&t, &p)) in truth.iter().zip(&labels.labels).enumerate() {
+        let (Some(t), Some(p)) = (index(t), index(p)) else {
+            continue;
+        };
+        if pure(truth, labels.width, labels.height, i, period) {
+            confusion.add(t, p);
+        } else {
+            mixed += 1;
+        }
+    }
+    (confusion, mixed)
+}
+
+/// The pose of a truth extrinsic `T_head_<sensor>`, or the manifest's.
+fn extrinsic(root: &Path, m: &DatasetManifest, sensor: &str) -> Option<Pose> {
+    let from_truth = m.truth.get("extrinsics").and_then(|rel| {
+        let text = std::fs::read_to_string(root.join(rel)).ok()?;
+        let t: toml::Table = text.parse().ok()?;
+        let rec: PoseRecord = t
+            .get(&format!("T_head_{sensor}"))?
+            .clone()
+            .try_into()
+            .ok()?;
+        rec.to_pose()
+    });
+    from_truth.or_else(|| {
+        let s = m.sensors.iter().find(|s| s.name == sensor)?;
+        s.extrinsic.or(s.initial_guess)?.to_pose()
+    })
+}
+
+/// `classify eval`: trains on capture `train` and evaluates capture `test` against its
+/// ground-truth mask; labels that station's LiDAR scan and writes the confusion matrix,
+/// pictures and `metrics.json` into `out`.
+pub fn eval(
+    root: &Path,
+    train_capture: usize,
+    test_capture: usize,
+    params: &toml::Table,
+    out: &Path,
+) -> Result<EvalMetrics> {
+    let settings = ClassifySettings::from_params(params)?;
+    let model = train_model(root, train_capture, &settings)?;
+    let (m, capture) = load_capture(root, test_capture, settings.demosaic)?;
+    let materials = Materials::read(root, &m)?;
+    let (labels, predict) = classify_into(&model, &capture, &materials, &settings, out)?;
+    let mask_key = format!("material_mask_{:03}", capture.station);
+    let mask_img = image(root, m.truth.get(&mask_key), &mask_key)?;
+    let mask: Vec<u16> = match mask_img.data() {
+        PixelData::U8(v) => v.iter().map(|&x| u16::from(x)).collect(),
+        PixelData::U16(v) => v.clone(),
+        _ => {
+            return Err(PipelineError::Invalid(format!(
+                "{mask_key}: not an integer mask"
+            )));
+        }
+    };
+    if mask.len() != labels.labels.len() {
+        return Err(PipelineError::Invalid(format!(
+            "{mask_key}: not the size of the capture"
+        )));
+    }
+    let (confusion, mixed_pixels) = score(&model, &mask, &labels, 3);
+    fusemap_io::png::write_png(&out.join("confusion.png"), &confusion.picture()?)?;
+    let per_class = confusion.scores();
+    // Means over the classes the test capture shows; predictions of an absent class still
+    // count against the recall of the class they were taken from.
+    let mean = |f: fn(&ClassScore) -> f64| {
+        let v: Vec<f64> = per_class.iter().filter(|c| c.support > 0).map(f).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let lidar = lidar_labels(root, &m, &capture, &labels)?.map(|(_, stats)| stats);
+    let metrics = EvalMetrics {
+        train_capture,
+        test_capture,
+        training: model.summary.clone(),
+        mixed_pixels,
+        accuracy: confusion.accuracy(),
+        mean_precision: mean(|c| c.precision),
+        mean_recall: mean(|c| c.recall),
+        per_class,
+        confusion,
+        lidar,
+        predict,
+    };
+    write_json(&out.join("metrics.json"), &metrics)?;
+    Ok(metrics)
+}
+
+/// Labels the capture's LiDAR scan (points in the LiDAR frame) through `T_camera_lidar` from
+/// the extrinsics; `None` when the capture has no scan or the extrinsics are unknown.
+pub fn lidar_labels(
+    root: &Path,
+    m: &DatasetManifest,
+    capture: &Capture,
+    labels: &MaterialImage,
+) -> Result<Option<(MapPoints, LabelStats)>> {
+    let Some(rel) = capture.files.get("lidar") else {
+        return Ok(None);
+    };
+    let cloud = fusemap_io::pcd::read_pcd(&root.join(rel))?;
+    let (Some(t_head_ms), Some(t_head_lidar)) = (
+        extrinsic(root, m, "multispectral"),
+        extrinsic(root, m, "lidar"),
+    ) else {
+        return Ok(None);
+    };
+    let sensor = m.sensors.iter().find(|s| s.kind == "multispectral");
+    let yaml = sensor.and_then(|s| s.intrinsics.as_ref()).ok_or_else(|| {
+        PipelineError::Invalid("the multispectral sensor has no intrinsics file".into())
+    })?;
+    let camera = fusemap_io::camera_yaml::read_camera_yaml(&root.join(yaml))?;
+    let mut points = MapPoints::from_positions(cloud.positions().to_vec(), "lidar scan")?;
+    let t_camera_lidar = t_head_ms.inverse() * t_head_lidar;
+    let stats = label_points(
+        &mut points,
+        &t_camera_lidar,
+        &camera,
+        labels,
+        Visibility::default(),
+    )?;
+    Ok(Some((points, stats)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector3};
+
+    fn room_small() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small")
+    }
+
+    /// Trained on station 0 (3000 K illuminant, LabelMe squares) and evaluated on station 1
+    /// (5500 K) against its ground-truth mask.
+    #[test]
+    fn room_small_materials_transfer_across_illuminants() {
+        let dir = tempfile::tempdir().unwrap();
+        let m = eval(&room_small(), 0, 1, &toml::Table::new(), dir.path()).unwrap();
+        for c in &m.per_class {
+            println!(
+                "{}: precision {:.3} recall {:.3} ({} px)",
+                c.class, c.precision, c.recall, c.support
+            );
+        }
+        println!(
+            "accuracy {:.4}, mean precision {:.4}, recall {:.4}, OOB {:.3}",
+            m.accuracy, m.mean_precision, m.mean_recall, m.training.oob_accuracy
+        );
+        println!("{:?}", m.lidar);
+        for f in [
+            "labels.png",
+            "composite.png",
+            "confusion.png",
+            "metrics.json",
+        ] {
+            assert!(dir.path().join(f).is_file(), "{f}");
+        }
+        for c in m.per_class.iter().filter(|c| c.support > 0) {
+            assert!(c.precision >= 0.95 && c.recall >= 0.95, "{c:?}");
+        }
+        assert!(m.mean_precision >= 0.98 && m.mean_recall >= 0.98);
+        // Every point the camera sees is labelled; the scan's 30,000 points are split three ways.
+        let l = m.lidar.unwrap();
+        assert_eq!(l.outside + l.occluded + l.labelled, l.points);
+        assert!(l.labelled > 1000);
+    }
+
+    /// Station 1 shows mostly cement; so station 0, whose view holds every material, is
+    /// rendered again by the simulator under the 5500 K illuminant (new noise) and classified
+    /// with the model trained on the dataset's 3000 K capture of it, against the simulator's
+    /// per-pixel materials.
+    #[test]
+    fn every_material_of_station_0_survives_a_new_illuminant() {
+        use fusemap_sim::bvh::Bvh;
+        use fusemap_sim::camera::PlacedCamera;
+        use fusemap_sim::geometry::Geometry;
+        use fusemap_sim::materials::Optics;
+        use fusemap_sim::scene::{LightDef, Scene, body_to_optical};
+        let root = room_small();
+        let settings = ClassifySettings::from_params(&toml::Table::new()).unwrap();
+        let model = train_model(&root, 0, &settings).unwrap();
+        let scene = Scene::load(&root.join("scene.toml")).unwrap();
+        let geometry = Geometry::of_scene(&scene);
+        let bvh = Bvh::new(&geometry);
+        let optics = Optics::new(&scene, &geometry, 1);
+        let light: LightDef = scene.light.clone().unwrap();
+        let def = scene.multispectral.as_ref().unwrap();
+        let cam = PlacedCamera {
+            model: def.camera.model(),
+            t_map_camera: scene.stations[0].head() * def.camera.mount.pose() * body_to_optical(),
+        };
+        let cap = fusemap_sim::multispectral::capture(&bvh, &optics, &light, &cam, def, 5500.0, 77);
+        let (refl, _) = calibrate(
+            &cap.raw,
+            &cap.dark,
+            &cap.white,
+            &CalibrationSettings::default(),
+        )
+        .unwrap();
+        let bands = fusemap_sim::multispectral::BANDS_NM.to_vec();
+        let cube = SpectralImage::new(
+            refl.width,
+            refl.height,
+            bands,
+            demosaic(&refl, &Mosaic::nine_band(), Method::Ppid),
+        )
+        .unwrap();
+        let (labels, _) = regularise(
+            &model.classify(&cube).unwrap(),
+            settings.radius,
+            settings.min_area,
+        );
+        let PixelData::U8(truth) = cap.labels.data() else {
+            panic!("8-bit labels")
+        };
+        let truth: Vec<u16> = truth.iter().map(|&t| u16::from(t)).collect();
+        let (confusion, mixed) = score(&model, &truth, &labels, 3);
+        println!(
+            "{mixed} mixed pixels left out; confusion {:?}",
+            confusion.counts
+        );
+        let scores = confusion.scores();
+        for c in &scores {
+            println!(
+                "relit {}: precision {:.4} recall {:.4} ({} px)",
+                c.class, c.precision, c.recall, c.support
+            );
+        }
+        assert!(scores.len() >= 4);
+        for c in &scores {
+            assert!(
+                c.support > 0 && c.precision >= 0.95 && c.recall >= 0.95,
+                "{c:?}"
+            );
+        }
+        let mean_p = scores.iter().map(|c| c.precision).sum::<f64>() / scores.len() as f64;
+        let mean_r = scores.iter().map(|c| c.recall).sum::<f64>() / scores.len() as f64;
+        assert!(mean_p >= 0.98 && mean_r >= 0.98, "{mean_p} {mean_r}");
+    }
+
+    /// Labels carried onto station 0's LiDAR scan agree with the material the simulator's ray
+    /// hits for each point, for at least 95 % of the points the camera sees; the points it does
+    /// not see (outside the image or hidden) stay unknown.
+    #[test]
+    fn labels_reach_the_lidar_points_the_camera_sees() {
+        use fusemap_sim::bvh::Bvh;
+        use fusemap_sim::geometry::Geometry;
+        use fusemap_sim::scene::Scene;
+        let root = room_small();
+        let settings = ClassifySettings::from_params(&toml::Table::new()).unwrap();
+        let model = train_model(&root, 0, &settings).unwrap();
+        let (m, capture) = load_capture(&root, 0, settings.demosaic).unwrap();
+        let (labels, _) = regularise(
+            &model.classify(&capture.cube).unwrap(),
+            settings.radius,
+            settings.min_area,
+        );
+        let (points, stats) = lidar_labels(&root, &m, &capture, &labels).unwrap().unwrap();
+        let scene = Scene::load(&root.join("scene.toml")).unwrap();
+        let bvh = Bvh::new(&Geometry::of_scene(&scene));
+        let t_map_lidar = scene.stations[0].head() * scene.lidar.as_ref().unwrap().mount.pose();
+        let origin = t_map_lidar * Point3::origin();
+        let (mut agree, mut seen) = (0, 0);
+        for (p, &label) in points.positions().iter().zip(points.material()) {
+            let q = t_map_lidar * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            let dir: Vector3<f64> = (q - origin).normalize();
+            let truth = bvh.cast(&origin, &dir, 100.0).map(|h| h.material);
+            if label == 0 {
+                continue;
+            }
+            seen += 1;
+            agree += usize::from(truth == Some(label));
+        }
+        println!("{stats:?}: {agree} of {seen} labelled points agree with the scene");
+        assert!(seen > 5000 && agree as f64 >= 0.95 * seen as f64);
+        let unknown = points.material().iter().filter(|&&l| l == 0).count();
+        assert!(unknown >= stats.outside + stats.occluded);
+    }
+
+    #[test]
+    fn model_files_round_trip_and_bad_models_are_refused() {
+        let root = room_small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.json");
+        let params: toml::Table = "trees = 20".parse().unwrap();
+        let model = train(&root, 0, &params, &path).unwrap();
+        assert_eq!(read_model(&path).unwrap(), model);
+        // Through the registry, as any material.classifier.
+        let mut registry = fusemap_core::Registry::new();
+        fusemap_multispectral::register(&mut registry);
+        let t: toml::Table = format!("model = {:?}", path.display().to_string())
+            .parse()
+            .unwrap();
+        let c = registry
+            .build::<fusemap_core::plugin::MaterialClassifierRole>("random-forest", &t)
+            .unwrap();
+        let (_, capture) = load_capture(&root, 0, Method::Bilinear).unwrap();
+        assert_eq!(
+            c.classify(&capture.cube).unwrap().labels,
+            model.classify(&capture.cube).unwrap().labels
+        );
+        // Band count mismatch.
+        let five = SpectralImage::new(2, 2, vec![500.0; 5], vec![0.5; 20]).unwrap();
+        let e = model.classify(&five).unwrap_err().to_string();
+        assert!(e.contains("5 bands"), "{e}");
+        // An unknown class name.
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace("\"cement\"", "\"unobtainium\"");
+        std::fs::write(&path, text).unwrap();
+        let e = predict(&path, &root, 0, &toml::Table::new(), dir.path())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown class name") && e.contains("unobtainium"),
+            "{e}"
+        );
+        // Spectra from CSV: the training pixels' own spectra come back as labelled.
+        std::fs::write(&path, serde_json::to_string(&model).unwrap()).unwrap();
+        let (cube, mut csv) = (
+            &capture.cube,
+            String::from("class,b1,b2,b3,b4,b5,b6,b7,b8,b9\n"),
+        );
+        for (x, y, name) in [(5, 5, "cement"), (20, 232, "wood")] {
+            let s: Vec<String> = cube
+                .spectrum(x, y)
+                .unwrap()
+                .iter()
+                .map(|v| v.to_string())
+                .collect();
+            csv.push_str(&format!("{name},{}\n", s.join(",")));
+        }
+        let (inp, out) = (dir.path().join("s.csv"), dir.path().join("p.csv"));
+        std::fs::write(&inp, csv).unwrap();
+        let (n, acc) = predict_spectra(&path, &inp, &out).unwrap();
+        assert_eq!((n, acc), (2, Some(1.0)));
+        assert!(std::fs::read_to_string(&out).unwrap().contains(",wood,"));
+    }
+}

@@ -1,0 +1,271 @@
+//! Demosaicking a reflectance mosaic into a cube of every band at every pixel.
+//!
+//! - **Weighted bilinear**: band `k` at a pixel is the tent-weighted mean of the band-`k`
+//!   samples within `p - 1` pixels, weights `(p - |dx|)(p - |dy|)`: on a regular `p x p` cell
+//!   this is bilinear interpolation between that band's samples (the per-band tent-kernel
+//!   convolution of Mihoubi et al., normalised by the weights of the samples present, so
+//!   borders and masked pixels need no special case).
+//! - **PPID** (pseudo-panchromatic image difference, after Mihoubi, Losson, Mathon and Macaire,
+//!   2017): the same tent kernel over all samples, divided by `p^2`, weighs every band of the
+//!   cell equally and gives a full-resolution pseudo-panchromatic image (PPI). Each band is the
+//!   PPI plus the bilinear interpolation of that band's difference to the PPI. Bands are
+//!   strongly correlated, so the difference is smooth where the image is not, and edges keep
+//!   the PPI's full resolution instead of the band's `p`-times coarser sampling. As in the
+//!   paper, the tent-filtered PPI is first given back its high frequencies from each pixel's
+//!   own band: the mean difference to that band one cell away in the eight directions, each
+//!   weighted `1 / (1 + |difference|)`.
+//!
+//! Masked (NaN) samples carry no weight; a band with no valid sample nearby stays NaN.
+
+use crate::mosaic::Mosaic;
+use crate::reflectance::ReflectanceMosaic;
+use rayon::prelude::*;
+
+/// Demosaicking method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Bilinear,
+    Ppid,
+}
+
+impl Method {
+    /// `bilinear` or `ppid`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "bilinear" => Some(Method::Bilinear),
+            "ppid" => Some(Method::Ppid),
+            _ => None,
+        }
+    }
+}
+
+/// The cube `[y][x][band]` of a mosaic.
+pub fn demosaic(m: &ReflectanceMosaic, mosaic: &Mosaic, method: Method) -> Vec<f32> {
+    match method {
+        Method::Bilinear => tent_per_band(m.width, m.height, &m.values, mosaic),
+        Method::Ppid => {
+            let ppi = pseudo_panchromatic(m, mosaic);
+            let diff: Vec<f32> = m.values.iter().zip(&ppi).map(|(v, p)| v - p).collect();
+            let mut cube = tent_per_band(m.width, m.height, &diff, mosaic);
+            let b = mosaic.bands();
+            cube.par_chunks_mut(b).zip(&ppi).for_each(|(px, p)| {
+                px.iter_mut().for_each(|v| *v += p);
+            });
+            cube
+        }
+    }
+}
+
+/// Offsets and tent weights of the `(2p - 1)^2` neighbourhood.
+fn kernel(p: usize) -> Vec<(isize, isize, f32)> {
+    let r = p as isize - 1;
+    let mut k = Vec::new();
+    for dy in -r..=r {
+        for dx in -r..=r {
+            let w = ((p as isize - dx.abs()) * (p as isize - dy.abs())) as f32;
+            k.push((dx, dy, w));
+        }
+    }
+    k
+}
+
+/// Every band at every pixel from the same band's samples, tent-weighted.
+fn tent_per_band(w: usize, h: usize, values: &[f32], mosaic: &Mosaic) -> Vec<f32> {
+    let b = mosaic.bands();
+    let k = kernel(mosaic.period());
+    let mut cube = vec![f32::NAN; w * h * b];
+    cube.par_chunks_mut(w * b).enumerate().for_each(|(y, row)| {
+        let mut acc = vec![0f32; b];
+        let mut wsum = vec![0f32; b];
+        for x in 0..w {
+            acc.fill(0.0);
+            wsum.fill(0.0);
+            for &(dx, dy, wt) in &k {
+                let (sx, sy) = (x as isize + dx, y as isize + dy);
+                if sx < 0 || sy < 0 || sx as usize >= w || sy as usize >= h {
+                    continue;
+                }
+                let (sx, sy) = (sx as usize, sy as usize);
+                let v = values[sy * w + sx];
+                if v.is_nan() {
+                    continue;
+                }
+                let band = mosaic.band_at(sx, sy);
+                acc[band] += wt * v;
+                wsum[band] += wt;
+            }
+            for ((o, a), s) in row[x * b..(x + 1) * b].iter_mut().zip(&acc).zip(&wsum) {
+                if *s > 0.0 {
+                    *o = a / s;
+                }
+            }
+        }
+    });
+    cube
+}
+
+/// The PPI: the tent-weighted mean of all valid samples around each pixel.
+fn pseudo_panchromatic(m: &ReflectanceMosaic, mosaic: &Mosaic) -> Vec<f32> {
+    let (w, h) = (m.width, m.height);
+    let k = kernel(mosaic.period());
+    let mut ppi = vec![f32::NAN; w * h];
+    ppi.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let (mut acc, mut ws) = (0f32, 0f32);
+            for &(dx, dy, wt) in &k {
+                let (sx, sy) = (x as isize + dx, y as isize + dy);
+                if sx < 0 || sy < 0 || sx as usize >= w || sy as usize >= h {
+                    continue;
+                }
+                let v = m.values[sy as usize * w + sx as usize];
+                if !v.is_nan() {
+                    acc += wt * v;
+                    ws += wt;
+                }
+            }
+            if ws > 0.0 {
+                *o = acc / ws;
+            }
+        }
+    });
+    // High frequencies the tent removed, from the pixel's own band (Mihoubi et al.'s PPI
+    // refinement): the weighted mean difference to the same band one cell away in the eight
+    // directions, weights 1 / (1 + |difference|) so that steps are not smeared across.
+    let p = mosaic.period() as isize;
+    let mut refined = ppi.clone();
+    refined.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let v = m.values[y * w + x];
+            if v.is_nan() || o.is_nan() {
+                continue;
+            }
+            let (mut acc, mut ws) = (0f32, 0f32);
+            for (dx, dy) in [
+                (-p, 0),
+                (p, 0),
+                (0, -p),
+                (0, p),
+                (-p, -p),
+                (p, p),
+                (-p, p),
+                (p, -p),
+            ] {
+                let (sx, sy) = (x as isize + dx, y as isize + dy);
+                if sx < 0 || sy < 0 || sx as usize >= w || sy as usize >= h {
+                    continue;
+                }
+                let q = m.values[sy as usize * w + sx as usize];
+                if q.is_nan() {
+                    continue;
+                }
+                let g = 1.0 / (1.0 + (v - q).abs());
+                acc += g * (v - q);
+                ws += g;
+            }
+            if ws > 0.0 {
+                *o += acc / ws;
+            }
+        }
+    });
+    refined
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cube whose bands share an edge (a vertical step at x = 20) on smooth spectra.
+    fn scene(w: usize, h: usize) -> Vec<f32> {
+        let mut cube = vec![0f32; w * h * 9];
+        for y in 0..h {
+            for x in 0..w {
+                for b in 0..9 {
+                    let smooth =
+                        0.3 + 0.1 * ((x as f32 * 0.05 + y as f32 * 0.03 + b as f32 * 0.4).sin());
+                    let step = if x >= 20 { 0.25 + 0.01 * b as f32 } else { 0.0 };
+                    cube[(y * w + x) * 9 + b] = smooth + step;
+                }
+            }
+        }
+        cube
+    }
+
+    fn mosaic_of(cube: &[f32], w: usize, h: usize, m: &Mosaic) -> ReflectanceMosaic {
+        let values = (0..w * h)
+            .map(|i| cube[i * 9 + m.band_at(i % w, i / w)])
+            .collect();
+        ReflectanceMosaic {
+            width: w,
+            height: h,
+            values,
+        }
+    }
+
+    /// PSNR (peak 1) over the pixels `keep` selects, away from the image border.
+    fn psnr(a: &[f32], b: &[f32], w: usize, h: usize, keep: impl Fn(usize, usize) -> bool) -> f64 {
+        let (mut se, mut n) = (0f64, 0usize);
+        for y in 3..h - 3 {
+            for x in 3..w - 3 {
+                if !keep(x, y) {
+                    continue;
+                }
+                for k in 0..9 {
+                    let i = (y * w + x) * 9 + k;
+                    se += f64::from(a[i] - b[i]).powi(2);
+                    n += 1;
+                }
+            }
+        }
+        10.0 * (n as f64 / se).log10()
+    }
+
+    /// Smooth areas come back above 40 dB with either method (the bilinear error of a
+    /// sinusoid of period 125 px sampled every 3 px is below 1e-3; PPID's refinement adds a
+    /// little high-pass noise: 49 dB); at the edge PPID, which keeps the edge at full
+    /// resolution, is at least 6 dB better than bilinear (measured 29.8 against 20.2 dB).
+    #[test]
+    fn bilinear_and_ppid_reproduce_a_cube_and_ppid_wins_at_edges() {
+        let (w, h) = (48, 36);
+        let m = Mosaic::nine_band();
+        let truth = scene(w, h);
+        let raw = mosaic_of(&truth, w, h, &m);
+        let bil = demosaic(&raw, &m, Method::Bilinear);
+        let ppid = demosaic(&raw, &m, Method::Ppid);
+        let flat = |x: usize, _| !(16..=24).contains(&x);
+        let edge = |x: usize, _| (18..=21).contains(&x);
+        let (sb, sp) = (
+            psnr(&bil, &truth, w, h, flat),
+            psnr(&ppid, &truth, w, h, flat),
+        );
+        let (eb, ep) = (
+            psnr(&bil, &truth, w, h, edge),
+            psnr(&ppid, &truth, w, h, edge),
+        );
+        println!(
+            "smooth: bilinear {sb:.1} dB, PPID {sp:.1} dB; edge: bilinear {eb:.1} dB, PPID {ep:.1} dB"
+        );
+        assert!(sb > 40.0 && sp > 40.0);
+        assert!(ep > eb + 6.0);
+    }
+
+    #[test]
+    fn masked_samples_are_skipped() {
+        let m = Mosaic::nine_band();
+        let mut raw = ReflectanceMosaic {
+            width: 9,
+            height: 9,
+            values: vec![0.5; 81],
+        };
+        raw.values[40] = f32::NAN;
+        let cube = demosaic(&raw, &m, Method::Bilinear);
+        // Pixel (4, 4) carries band 4 and is the only band-4 sample within two pixels of
+        // itself: that one value stays unknown, every other one is the flat 0.5.
+        for (i, v) in cube.iter().enumerate() {
+            if i == 40 * 9 + 4 {
+                assert!(v.is_nan());
+            } else {
+                assert!((v - 0.5).abs() < 1e-6, "{i}: {v}");
+            }
+        }
+    }
+}

@@ -1,0 +1,455 @@
+//! A random forest of classification trees (Breiman 2001): each tree grows on a bootstrap
+//! sample, choosing at every node the split that most lowers the Gini impurity
+//! `G = 1 - sum_c p_c^2` among `mtry` features drawn at random (default `sqrt(F)`); the forest
+//! predicts by majority vote and reports the fraction of trees that voted for the winner as the
+//! confidence. Samples a tree did not draw (out of bag, about 37 %) estimate the accuracy
+//! without a held-out set.
+//!
+//! Splits are searched on histograms (as LightGBM and scikit-learn's histogram trees do):
+//! every feature is cut once at up to 255 quantiles of the training data, a node counts its
+//! samples per (bin, class) in one pass, and the best threshold is found by a prefix sum over
+//! the bins. That makes a node `O(n mtry)` instead of the `O(n mtry log n)` of sorting, with
+//! thresholds at the quantiles. Training runs trees in parallel (rayon), prediction runs pixels
+//! in parallel; everything random is drawn from per-tree generators seeded from the forest's
+//! seed, so a model is reproducible.
+
+use fusemap_core::{CoreError, Result};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Training settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ForestSettings {
+    pub trees: usize,
+    /// Deepest node (root = 0).
+    pub max_depth: usize,
+    /// Nodes with fewer (bootstrap-weighted) samples become leaves.
+    pub min_samples_split: usize,
+    /// Features tried per split; 0 = `round(sqrt(F))`.
+    pub mtry: usize,
+    pub seed: u64,
+}
+
+impl Default for ForestSettings {
+    fn default() -> Self {
+        ForestSettings {
+            trees: 100,
+            max_depth: 12,
+            min_samples_split: 2,
+            mtry: 0,
+            seed: 1,
+        }
+    }
+}
+
+/// A node of a tree, in a flat array: a split (`feature < u16::MAX`) sends `x[feature] <=
+/// threshold` to `left`, else to `right`; a leaf holds its majority class.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Node {
+    pub feature: u16,
+    pub class: u16,
+    pub threshold: f32,
+    pub left: u32,
+    pub right: u32,
+}
+
+const LEAF: u16 = u16::MAX;
+
+/// A trained forest over `features`-long samples and `classes` classes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Forest {
+    pub features: usize,
+    pub classes: usize,
+    pub settings: ForestSettings,
+    pub trees: Vec<Vec<Node>>,
+    /// Out-of-bag accuracy (NaN when every sample was in every bag).
+    pub oob_accuracy: f64,
+}
+
+/// Samples as rows of `features` values and their class indices.
+#[derive(Debug, Clone, Copy)]
+pub struct Samples<'a> {
+    pub features: usize,
+    pub values: &'a [f32],
+    pub labels: &'a [u16],
+}
+
+impl Samples<'_> {
+    fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    fn check(&self) -> Result<usize> {
+        if self.features == 0 || self.values.len() != self.labels.len() * self.features {
+            return Err(CoreError::length(
+                "training samples",
+                self.values.len(),
+                self.labels.len() * self.features,
+            ));
+        }
+        if self.labels.is_empty() {
+            return Err(CoreError::invalid("training samples", "no samples"));
+        }
+        if let Some(i) = self.values.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::invalid(
+                "training samples",
+                format!(
+                    "sample {} feature {} is not finite",
+                    i / self.features,
+                    i % self.features
+                ),
+            ));
+        }
+        Ok(self
+            .labels
+            .iter()
+            .map(|&l| l as usize + 1)
+            .max()
+            .unwrap_or(0))
+    }
+}
+
+/// Per-feature quantile cuts: bin `b` holds values in `(cuts[b - 1], cuts[b]]`.
+struct Bins {
+    cuts: Vec<Vec<f32>>,
+    /// `[sample][feature]` bin indices.
+    codes: Vec<u8>,
+}
+
+impl Bins {
+    fn new(s: &Samples) -> Self {
+        let (n, f) = (s.len(), s.features);
+        let cuts: Vec<Vec<f32>> = (0..f)
+            .into_par_iter()
+            .map(|j| {
+                let mut col: Vec<f32> = (0..n).map(|i| s.values[i * f + j]).collect();
+                col.sort_by(f32::total_cmp);
+                col.dedup();
+                if col.len() <= 256 {
+                    // Every distinct value its own bin: thresholds midway between values.
+                    col.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+                } else {
+                    let mut c: Vec<f32> =
+                        (1..256).map(|q| col[q * (col.len() - 1) / 256]).collect();
+                    c.dedup();
+                    c
+                }
+            })
+            .collect();
+        let mut codes = vec![0u8; n * f];
+        codes.par_chunks_mut(f).enumerate().for_each(|(i, row)| {
+            for (j, c) in row.iter_mut().enumerate() {
+                let v = s.values[i * f + j];
+                *c = cuts[j].partition_point(|&t| t < v) as u8;
+            }
+        });
+        Bins { cuts, codes }
+    }
+}
+
+impl Forest {
+    /// Trains on `samples` (class indices `0..C`).
+    pub fn train(samples: &Samples, settings: ForestSettings) -> Result<Self> {
+        let classes = samples.check()?;
+        if settings.trees == 0 {
+            return Err(CoreError::invalid("random forest", "0 trees asked for"));
+        }
+        let f = samples.features;
+        let mtry = if settings.mtry == 0 {
+            ((f as f64).sqrt().round() as usize).clamp(1, f)
+        } else {
+            settings.mtry.min(f)
+        };
+        let bins = Bins::new(samples);
+        let n = samples.len();
+        let grown: Vec<(Vec<Node>, Vec<u32>)> = (0..settings.trees)
+            .into_par_iter()
+            .map(|t| {
+                let mut rng = rand::rngs::StdRng::seed_from_u64(
+                    settings.seed ^ (t as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                );
+                let mut weight = vec![0u32; n];
+                for _ in 0..n {
+                    weight[rng.gen_range(0..n)] += 1;
+                }
+                let tree = grow(samples, &bins, &weight, classes, mtry, &settings, &mut rng);
+                (tree, weight)
+            })
+            .collect();
+        let mut forest = Forest {
+            features: f,
+            classes,
+            settings,
+            trees: grown.iter().map(|(t, _)| t.clone()).collect(),
+            oob_accuracy: f64::NAN,
+        };
+        // Out-of-bag votes: each sample by the trees that did not draw it.
+        let (right, counted) = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let x = &samples.values[i * f..(i + 1) * f];
+                let mut votes = vec![0u32; classes];
+                for ((tree, weight), _) in grown.iter().zip(&forest.trees) {
+                    if weight[i] == 0 {
+                        votes[leaf_class(tree, x) as usize] += 1;
+                    }
+                }
+                let total: u32 = votes.iter().sum();
+                if total == 0 {
+                    return (0usize, 0usize);
+                }
+                (
+                    usize::from(argmax(&votes) == samples.labels[i] as usize),
+                    1usize,
+                )
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if counted > 0 {
+            forest.oob_accuracy = right as f64 / counted as f64;
+        }
+        Ok(forest)
+    }
+
+    /// The class and vote fraction of one sample.
+    pub fn predict(&self, x: &[f32]) -> (u16, f32) {
+        let mut votes = vec![0u32; self.classes];
+        self.vote(x, &mut votes)
+    }
+
+    fn vote(&self, x: &[f32], votes: &mut [u32]) -> (u16, f32) {
+        votes.fill(0);
+        for tree in &self.trees {
+            votes[leaf_class(tree, x) as usize] += 1;
+        }
+        let best = argmax(votes);
+        (
+            best as u16,
+            votes[best] as f32 / self.trees.len().max(1) as f32,
+        )
+    }
+
+    /// Classes and confidences of rows of `features` values, in parallel. Rows holding a
+    /// non-finite value get class `None`.
+    pub fn predict_rows(&self, values: &[f32]) -> Vec<Option<(u16, f32)>> {
+        values
+            .par_chunks(self.features.max(1))
+            .map_init(
+                || vec![0u32; self.classes],
+                |votes, x| x.iter().all(|v| v.is_finite()).then(|| self.vote(x, votes)),
+            )
+            .collect()
+    }
+}
+
+fn argmax(v: &[u32]) -> usize {
+    let mut best = 0;
+    for (i, &c) in v.iter().enumerate() {
+        if c > v[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+#[inline]
+fn leaf_class(tree: &[Node], x: &[f32]) -> u16 {
+    let mut i = 0usize;
+    loop {
+        let n = &tree[i];
+        if n.feature == LEAF {
+            return n.class;
+        }
+        i = if x[n.feature as usize] <= n.threshold {
+            n.left
+        } else {
+            n.right
+        } as usize;
+    }
+}
+
+/// Grows one tree on the bootstrap weights, depth first.
+fn grow(
+    s: &Samples,
+    bins: &Bins,
+    weight: &[u32],
+    classes: usize,
+    mtry: usize,
+    settings: &ForestSettings,
+    rng: &mut impl Rng,
+) -> Vec<Node> {
+    let f = s.features;
+    let mut idx: Vec<u32> = (0..s.len() as u32)
+        .filter(|&i| weight[i as usize] > 0)
+        .collect();
+    let mut nodes: Vec<Node> = Vec::new();
+    // (node index, start, end, depth) of nodes still to split.
+    let mut stack = vec![(0usize, 0usize, idx.len(), 0usize)];
+    nodes.push(leaf(0));
+    let mut hist = vec![0u32; 256 * classes];
+    let mut feats: Vec<usize> = (0..f).collect();
+    while let Some((node, lo, hi, depth)) = stack.pop() {
+        let mut counts = vec![0u32; classes];
+        for &i in &idx[lo..hi] {
+            counts[s.labels[i as usize] as usize] += weight[i as usize];
+        }
+        let total: u32 = counts.iter().sum();
+        nodes[node] = leaf(argmax(&counts) as u16);
+        let pure = counts.iter().filter(|&&c| c > 0).count() <= 1;
+        if pure || depth >= settings.max_depth || (total as usize) < settings.min_samples_split {
+            continue;
+        }
+        let parent = gini_sum(&counts, total);
+        let mut best: Option<(f64, usize, usize)> = None; // (impurity, feature, bin)
+        // Partial Fisher-Yates: the first mtry of a fresh shuffle.
+        for k in 0..mtry {
+            let j = rng.gen_range(k..f);
+            feats.swap(k, j);
+        }
+        for &j in &feats[..mtry] {
+            let nb = bins.cuts[j].len() + 1;
+            hist[..nb * classes].fill(0);
+            for &i in &idx[lo..hi] {
+                let b = bins.codes[i as usize * f + j] as usize;
+                hist[b * classes + s.labels[i as usize] as usize] += weight[i as usize];
+            }
+            let mut left = vec![0u32; classes];
+            let mut n_left = 0u32;
+            for b in 0..nb - 1 {
+                for c in 0..classes {
+                    left[c] += hist[b * classes + c];
+                    n_left += hist[b * classes + c];
+                }
+                if n_left == 0 || n_left == total {
+                    continue;
+                }
+                let right: Vec<u32> = counts.iter().zip(&left).map(|(t, l)| t - l).collect();
+                let imp = gini_sum(&left, n_left) + gini_sum(&right, total - n_left);
+                if best.is_none_or(|(bi, _, _)| imp < bi - 1e-12) {
+                    best = Some((imp, j, b));
+                }
+            }
+        }
+        let Some((imp, j, b)) = best else { continue };
+        if imp >= parent - 1e-12 {
+            continue;
+        }
+        // Partition idx[lo..hi] by bin <= b.
+        let mut mid = lo;
+        for k in lo..hi {
+            if (bins.codes[idx[k] as usize * f + j] as usize) <= b {
+                idx.swap(k, mid);
+                mid += 1;
+            }
+        }
+        let (l, r) = (nodes.len(), nodes.len() + 1);
+        nodes.push(leaf(0));
+        nodes.push(leaf(0));
+        nodes[node] = Node {
+            feature: j as u16,
+            class: nodes[node].class,
+            threshold: bins.cuts[j][b],
+            left: l as u32,
+            right: r as u32,
+        };
+        stack.push((r, mid, hi, depth + 1));
+        stack.push((l, lo, mid, depth + 1));
+    }
+    nodes
+}
+
+fn leaf(class: u16) -> Node {
+    Node {
+        feature: LEAF,
+        class,
+        threshold: 0.0,
+        left: 0,
+        right: 0,
+    }
+}
+
+/// `n G = n - sum_c n_c^2 / n`: the weighted Gini impurity of a node with these counts.
+fn gini_sum(counts: &[u32], n: u32) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let n = f64::from(n);
+    n - counts.iter().map(|&c| f64::from(c).powi(2)).sum::<f64>() / n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three Gaussian classes (sd 0.08) in 4 features, one of them uniform noise: centres are
+    /// at least 0.46 apart, 2.9 sd to the midway plane, so the Bayes error is about 0.5 % and a
+    /// forest should exceed 97 % and match its OOB estimate.
+    fn blobs(n: usize, seed: u64) -> (Vec<f32>, Vec<u16>) {
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, 0.08).unwrap();
+        let centres = [[0.2, 0.5, 0.3], [0.6, 0.4, 0.5], [0.4, 0.8, 0.2]];
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let c = i % 3;
+            for v in centres[c] {
+                x.push(v + noise.sample(&mut rng) as f32);
+            }
+            x.push(rng.r#gen::<f32>());
+            y.push(c as u16);
+        }
+        (x, y)
+    }
+
+    #[test]
+    fn a_forest_separates_blobs_reproducibly_and_its_oob_estimate_holds() {
+        let (x, y) = blobs(3000, 1);
+        let s = Samples {
+            features: 4,
+            values: &x,
+            labels: &y,
+        };
+        let settings = ForestSettings {
+            trees: 30,
+            ..Default::default()
+        };
+        let f = Forest::train(&s, settings).unwrap();
+        let (tx, ty) = blobs(3000, 2);
+        let pred = f.predict_rows(&tx);
+        let right = pred
+            .iter()
+            .zip(&ty)
+            .filter(|(p, t)| p.map(|p| p.0) == Some(**t))
+            .count();
+        let acc = right as f64 / ty.len() as f64;
+        println!("test accuracy {acc:.3}, OOB {:.3}", f.oob_accuracy);
+        assert!(acc > 0.97, "{acc}");
+        // The OOB estimate is within 3 points of held-out accuracy (3000 samples: sd ~0.5 %).
+        assert!((acc - f.oob_accuracy).abs() < 0.03);
+        assert_eq!(f, Forest::train(&s, settings).unwrap());
+        let (c, conf) = f.predict(&[0.2, 0.5, 0.3, 0.5]);
+        assert_eq!(c, 0);
+        assert!(conf > 0.8 && conf <= 1.0);
+        assert!(pred.iter().all(|p| p.is_some()));
+        assert!(f.predict_rows(&[f32::NAN, 0.0, 0.0, 0.0])[0].is_none());
+    }
+
+    #[test]
+    fn bad_samples_are_refused() {
+        let s = Samples {
+            features: 2,
+            values: &[0.0, 1.0, 2.0],
+            labels: &[0, 1],
+        };
+        assert!(Forest::train(&s, ForestSettings::default()).is_err());
+        let s = Samples {
+            features: 1,
+            values: &[0.0, f32::NAN],
+            labels: &[0, 1],
+        };
+        let e = Forest::train(&s, ForestSettings::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sample 1"), "{e}");
+    }
+}

@@ -1,0 +1,175 @@
+//! Material regions: the per-pixel labels regularised into a clustering of the image by
+//! material (seed 002 Fig. 19c). A majority (mode) filter over a `(2r + 1)^2` window removes
+//! isolated wrong pixels; then 4-connected regions smaller than a minimum area are merged into
+//! the label that borders them most.
+
+use fusemap_core::plugin::MaterialImage;
+
+/// One region of the result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Region {
+    pub material: u16,
+    pub pixels: usize,
+}
+
+/// The regularised labels (confidence kept per pixel, set to 0 where the label changed) and
+/// the regions, largest first.
+pub fn regularise(
+    img: &MaterialImage,
+    radius: usize,
+    min_area: usize,
+) -> (MaterialImage, Vec<Region>) {
+    let (w, h) = (img.width, img.height);
+    let mut labels = majority(&img.labels, w, h, radius);
+    let (comp, sizes) = components(&labels, w, h);
+    // Merge small regions into their most frequent neighbour label, smallest first.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); sizes.len()];
+    for (i, &c) in comp.iter().enumerate() {
+        members[c as usize].push(i);
+    }
+    let mut order: Vec<usize> = (0..sizes.len()).collect();
+    order.sort_by_key(|&c| sizes[c]);
+    for c in order {
+        if sizes[c] >= min_area {
+            continue;
+        }
+        let mut border: std::collections::BTreeMap<u16, usize> = Default::default();
+        for &i in &members[c] {
+            for (nx, ny) in neighbours(i % w, i / w, w, h) {
+                let j = ny * w + nx;
+                if comp[j] != c as u32 {
+                    *border.entry(labels[j]).or_default() += 1;
+                }
+            }
+        }
+        if let Some((&to, _)) = border.iter().max_by_key(|(_, n)| **n) {
+            for &i in &members[c] {
+                labels[i] = to;
+            }
+        }
+    }
+    let (comp, sizes) = components(&labels, w, h);
+    let mut material = vec![0u16; sizes.len()];
+    for (c, l) in comp.iter().zip(&labels) {
+        material[*c as usize] = *l;
+    }
+    let mut regions: Vec<Region> = sizes
+        .iter()
+        .zip(&material)
+        .map(|(&pixels, &material)| Region { material, pixels })
+        .collect();
+    regions.sort_by_key(|r| std::cmp::Reverse(r.pixels));
+    let confidence = img
+        .confidence
+        .iter()
+        .zip(&labels)
+        .zip(&img.labels)
+        .map(|((c, new), old)| if new == old { *c } else { 0.0 })
+        .collect();
+    (
+        MaterialImage {
+            width: w,
+            height: h,
+            labels,
+            confidence,
+        },
+        regions,
+    )
+}
+
+fn neighbours(x: usize, y: usize, w: usize, h: usize) -> impl Iterator<Item = (usize, usize)> {
+    [(-1isize, 0isize), (1, 0), (0, -1), (0, 1)]
+        .into_iter()
+        .map(move |(dx, dy)| (x as isize + dx, y as isize + dy))
+        .filter(move |&(a, b)| a >= 0 && b >= 0 && (a as usize) < w && (b as usize) < h)
+        .map(|(a, b)| (a as usize, b as usize))
+}
+
+/// The most frequent label in each pixel's window (ties keep the pixel's own label).
+fn majority(labels: &[u16], w: usize, h: usize, r: usize) -> Vec<u16> {
+    let r = r as isize;
+    let mut out = labels.to_vec();
+    let mut counts: std::collections::HashMap<u16, u32> = Default::default();
+    for y in 0..h as isize {
+        for x in 0..w as isize {
+            counts.clear();
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (sx, sy) = (x + dx, y + dy);
+                    if sx >= 0 && sy >= 0 && (sx as usize) < w && (sy as usize) < h {
+                        *counts
+                            .entry(labels[sy as usize * w + sx as usize])
+                            .or_default() += 1;
+                    }
+                }
+            }
+            let own = labels[y as usize * w + x as usize];
+            let own_n = counts.get(&own).copied().unwrap_or(0);
+            if let Some((&best, &n)) = counts.iter().max_by_key(|(l, n)| (**n, u16::MAX - **l))
+                && n > own_n
+            {
+                out[y as usize * w + x as usize] = best;
+            }
+        }
+    }
+    out
+}
+
+/// 4-connected components of equal labels: each pixel's component and each component's size.
+fn components(labels: &[u16], w: usize, h: usize) -> (Vec<u32>, Vec<usize>) {
+    let mut comp = vec![u32::MAX; w * h];
+    let mut sizes = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..w * h {
+        if comp[start] != u32::MAX {
+            continue;
+        }
+        let id = sizes.len() as u32;
+        let mut n = 0;
+        comp[start] = id;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            n += 1;
+            for (nx, ny) in neighbours(i % w, i / w, w, h) {
+                let j = ny * w + nx;
+                if comp[j] == u32::MAX && labels[j] == labels[start] {
+                    comp[j] = id;
+                    stack.push(j);
+                }
+            }
+        }
+        sizes.push(n);
+    }
+    (comp, sizes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speckle_is_removed_and_small_regions_merge() {
+        // Left half 1, right half 2, salt of 3s, and a 2 x 2 island of 4 in the left half.
+        let (w, h) = (20, 10);
+        let mut labels: Vec<u16> = (0..w * h).map(|i| if i % w < 10 { 1 } else { 2 }).collect();
+        for i in [23, 57, 91, 145, 166] {
+            labels[i] = 3;
+        }
+        for (x, y) in [(3, 6), (4, 6), (3, 7), (4, 7)] {
+            labels[y * w + x] = 4;
+        }
+        let img = MaterialImage {
+            width: w,
+            height: h,
+            labels,
+            confidence: vec![0.9; w * h],
+        };
+        let (out, regions) = regularise(&img, 1, 6);
+        assert!(out.labels.iter().all(|&l| l == 1 || l == 2));
+        assert_eq!(regions.len(), 2);
+        assert_eq!(regions[0].pixels + regions[1].pixels, w * h);
+        assert_eq!(out.labels[6 * w + 3], 1);
+        assert_eq!(out.confidence[6 * w + 3], 0.0);
+        assert_eq!(out.confidence[0], 0.9);
+    }
+}
