@@ -44,7 +44,8 @@ impl Default for ForestSettings {
 }
 
 /// A node of a tree, in a flat array: a split (`feature < u16::MAX`) sends `x[feature] <=
-/// threshold` to `left`, else to `right`; a leaf holds its majority class.
+/// threshold` to `left`, else to `right`, which is always `left + 1`; a leaf holds its
+/// majority class.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Node {
     pub feature: u16,
@@ -155,6 +156,15 @@ impl Forest {
         if settings.trees == 0 {
             return Err(CoreError::invalid("random forest", "0 trees asked for"));
         }
+        if samples.features >= COMPACT_LEAF as usize {
+            return Err(CoreError::invalid(
+                "random forest",
+                format!(
+                    "{} features: at most 254 (reduce a hyperspectral cube's bands first)",
+                    samples.features
+                ),
+            ));
+        }
         let f = samples.features;
         let mtry = if settings.mtry == 0 {
             ((f as f64).sqrt().round() as usize).clamp(1, f)
@@ -230,14 +240,49 @@ impl Forest {
     }
 
     /// Classes and confidences of rows of `features` values, in parallel. Rows holding a
-    /// non-finite value get class `None`.
+    /// non-finite value get class `None`. Rows go in blocks, each block through one tree after
+    /// another, so a tree's nodes stay in cache while the block's rows walk it.
     pub fn predict_rows(&self, values: &[f32]) -> Vec<Option<(u16, f32)>> {
+        const BLOCK: usize = 512;
+        let f = self.features.max(1);
+        let c = self.classes.max(1);
+        let trees = self.trees.len().max(1) as f32;
+        let compact: Vec<Vec<Compact>> = self.trees.iter().map(|t| compact(t)).collect();
         values
-            .par_chunks(self.features.max(1))
-            .map_init(
-                || vec![0u32; self.classes],
-                |votes, x| x.iter().all(|v| v.is_finite()).then(|| self.vote(x, votes)),
-            )
+            .par_chunks(f * BLOCK)
+            .flat_map_iter(|block| {
+                let rows = block.len() / f;
+                let mut votes = vec![0u32; rows * c];
+                for tree in &compact {
+                    let mut groups = block.chunks_exact(f * LANES);
+                    for (g, group) in groups.by_ref().enumerate() {
+                        for (k, class) in leaf_classes(tree, group, f).into_iter().enumerate() {
+                            votes[(g * LANES + k) * c + class as usize] += 1;
+                        }
+                    }
+                    let done = rows - groups.remainder().len() / f;
+                    if !groups.remainder().is_empty() {
+                        // The last rows, padded to a whole group; the padding's classes are
+                        // not counted.
+                        let mut padded = groups.remainder().to_vec();
+                        padded.resize(f * LANES, block[0]);
+                        let classes = leaf_classes(tree, &padded, f);
+                        for (r, class) in classes.iter().take(rows - done).enumerate() {
+                            votes[(done + r) * c + *class as usize] += 1;
+                        }
+                    }
+                }
+                block
+                    .chunks_exact(f)
+                    .zip(votes.chunks_exact(c))
+                    .map(|(x, v)| {
+                        x.iter().all(|v| v.is_finite()).then(|| {
+                            let best = argmax(v);
+                            (best as u16, v[best] as f32 / trees)
+                        })
+                    })
+                    .collect::<Vec<_>>()
+            })
             .collect()
     }
 }
@@ -252,6 +297,60 @@ fn argmax(v: &[u32]) -> usize {
     best
 }
 
+/// Rows walked through a tree together: their descents are independent, so the processor
+/// overlaps the node loads (a tree of depth 12 does not fit in L1, and one row's walk is a
+/// chain of dependent loads).
+const LANES: usize = 8;
+
+/// A node packed into 8 bytes for prediction, so a depth-12 tree fits in L1: the threshold,
+/// and `left << 8 | feature` (feature 255 marks a leaf, whose `left` field is its class).
+#[derive(Clone, Copy)]
+struct Compact {
+    threshold: f32,
+    packed: u32,
+}
+
+const COMPACT_LEAF: u32 = 0xFF;
+
+fn compact(tree: &[Node]) -> Vec<Compact> {
+    tree.iter()
+        .map(|n| {
+            if n.feature == LEAF {
+                Compact {
+                    threshold: 0.0,
+                    packed: (u32::from(n.class) << 8) | COMPACT_LEAF,
+                }
+            } else {
+                Compact {
+                    threshold: n.threshold,
+                    packed: (n.left << 8) | u32::from(n.feature),
+                }
+            }
+        })
+        .collect()
+}
+
+/// The leaf classes of `LANES` rows (`group` holds them, `f` values each).
+#[inline]
+fn leaf_classes(tree: &[Compact], group: &[f32], f: usize) -> [u16; LANES] {
+    let mut at = [0usize; LANES];
+    loop {
+        let mut moving = false;
+        for (k, i) in at.iter_mut().enumerate() {
+            let n = tree[*i];
+            let feature = n.packed & 0xFF;
+            if feature != COMPACT_LEAF {
+                let right = group[k * f + feature as usize] > n.threshold;
+                *i = (n.packed >> 8) as usize + usize::from(right);
+                moving = true;
+            }
+        }
+        if !moving {
+            return at.map(|i| (tree[i].packed >> 8) as u16);
+        }
+    }
+}
+
 #[inline]
 fn leaf_class(tree: &[Node], x: &[f32]) -> u16 {
     let mut i = 0usize;
@@ -260,11 +359,8 @@ fn leaf_class(tree: &[Node], x: &[f32]) -> u16 {
         if n.feature == LEAF {
             return n.class;
         }
-        i = if x[n.feature as usize] <= n.threshold {
-            n.left
-        } else {
-            n.right
-        } as usize;
+        // Children are adjacent (right = left + 1): a branch-free step.
+        i = n.left as usize + usize::from(x[n.feature as usize] > n.threshold);
     }
 }
 

@@ -1,0 +1,78 @@
+//! Random-forest speed for `bench/forest_vs_sklearn.py`: trains on a CSV of labelled samples,
+//! scores a test CSV, and classifies a cube of `width x height` pixels tiled from the test
+//! samples. Prints one JSON line of timings and accuracy.
+//!
+//!     forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT
+
+use anyhow::{Context, Result};
+use fusemap_multispectral::forest::{Forest, ForestSettings, Samples};
+use fusemap_multispectral::training::from_csv;
+use std::time::Instant;
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    anyhow::ensure!(
+        args.len() == 7,
+        "usage: forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT"
+    );
+    let read = |p: &str| -> Result<_> {
+        Ok(from_csv(
+            &std::fs::read_to_string(p).context(p.to_owned())?,
+            p,
+        )?)
+    };
+    let (train, test) = (read(&args[1])?, read(&args[2])?);
+    let num = |i: usize| -> Result<usize> { args[i].parse().context("a number") };
+    let names: Vec<String> = {
+        let mut v = train.labels.clone();
+        v.sort();
+        v.dedup();
+        v
+    };
+    let index = |l: &String| names.iter().position(|n| n == l).unwrap_or(0) as u16;
+    let labels: Vec<u16> = train.labels.iter().map(index).collect();
+    let settings = ForestSettings {
+        trees: num(3)?,
+        max_depth: num(4)?,
+        ..ForestSettings::default()
+    };
+    let start = Instant::now();
+    let forest = Forest::train(
+        &Samples {
+            features: train.bands,
+            values: &train.values,
+            labels: &labels,
+        },
+        settings,
+    )?;
+    let train_seconds = start.elapsed().as_secs_f64();
+    let pred = forest.predict_rows(&test.values);
+    let right = pred
+        .iter()
+        .zip(&test.labels)
+        .filter(|(p, l)| p.map(|p| p.0) == Some(index(l)))
+        .count();
+    let (w, h) = (num(5)?, num(6)?);
+    let cube: Vec<f32> = test
+        .values
+        .iter()
+        .copied()
+        .cycle()
+        .take(w * h * test.bands)
+        .collect();
+    let start = Instant::now();
+    let labels = forest.predict_rows(&cube);
+    let predict_seconds = start.elapsed().as_secs_f64();
+    println!(
+        "{}",
+        serde_json::json!({
+            "train_seconds": train_seconds,
+            "accuracy": right as f64 / test.len() as f64,
+            "oob_accuracy": forest.oob_accuracy,
+            "predict_seconds": predict_seconds,
+            "pixels": labels.len(),
+            "nodes": forest.trees.iter().map(Vec::len).sum::<usize>(),
+        })
+    );
+    Ok(())
+}
