@@ -11,7 +11,8 @@ little and accuracy is below 100 %. Both forests get 100 trees, depth at most 12
 behind fusemap's accuracy figures), sqrt(9) = 3 features per split, two threads; both are
 timed training on TRAIN_SAMPLES (default 100,000) samples, scored on 20,000 held-out ones, and
 timed predicting a 2048 x 1536 cube (3.1 M pixels). scikit-learn's timings are in-process;
-fusemap's come from its example binary (reading the CSVs excluded). Prints a Markdown table.
+fusemap's come from its example binary (reading the CSVs excluded). DEPTH=N in the environment
+changes the depth limit of both. Prints a Markdown table.
 """
 import json
 import os
@@ -29,7 +30,7 @@ from sklearn.ensemble import RandomForestClassifier
 ROOT = Path(__file__).resolve().parent.parent
 EXE = ROOT / "target/release/examples/forest_benchmark"
 BANDS = np.array([633, 653, 674, 690, 712, 732, 745, 764, 781], float)
-TREES, DEPTH, W, H = 100, int(os.environ.get("DEPTH", 12)), 2048, 1536
+TREES, DEPTH, W, H = 100, int(os.environ.get("DEPTH", "12")), 2048, 1536
 
 
 def samples(n, rng):

@@ -143,6 +143,9 @@ fn every_subcommand_has_help() {
         &["radar", "image"],
         &["radar", "calibrate"],
         &["radar", "detect"],
+        &["classify", "train"],
+        &["classify", "predict"],
+        &["classify", "eval"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -258,6 +261,70 @@ fn radar_detect_writes_frames_and_refuses_a_scan_capture() {
     ]);
     assert!(
         !o.status.success() && text(&o).contains("music"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn classify_trains_predicts_and_evaluates_room_small() {
+    let ws = workspace();
+    let room = ws.join("datasets/room-small");
+    let out = tempfile::tempdir().unwrap();
+    let model = out.path().join("model.json");
+    let o = run(&[
+        "classify",
+        "train",
+        room.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--params",
+        "trees = 30",
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("30 trees"),
+        "{}",
+        text(&o)
+    );
+    let pred = out.path().join("pred");
+    let o = run(&[
+        "classify",
+        "predict",
+        model.to_str().unwrap(),
+        room.to_str().unwrap(),
+        "--capture",
+        "1",
+        "--out",
+        pred.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(pred.join("labels.png").is_file() && pred.join("metrics.json").is_file());
+    let eval = out.path().join("eval");
+    let o = run(&[
+        "classify",
+        "eval",
+        room.to_str().unwrap(),
+        "--out",
+        eval.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("mean precision"),
+        "{}",
+        text(&o)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(eval.join("metrics.json")).unwrap()).unwrap();
+    assert!(m["mean_recall"].as_f64().unwrap() > 0.95);
+    // A dataset without multispectral captures is refused by name.
+    let o = run(&[
+        "classify",
+        "train",
+        ws.join("datasets/rail-iwr6843").to_str().unwrap(),
+        "--out",
+        "x.json",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("multispectral"),
         "{}",
         text(&o)
     );
