@@ -9,9 +9,9 @@
 //! every feature is cut once at up to 255 quantiles of the training data, a node counts its
 //! samples per (bin, class) in one pass, and the best threshold is found by a prefix sum over
 //! the bins. That makes a node `O(n mtry)` instead of the `O(n mtry log n)` of sorting, with
-//! thresholds at the quantiles. Training runs trees in parallel (rayon), prediction runs pixels
-//! in parallel; everything random is drawn from per-tree generators seeded from the forest's
-//! seed, so a model is reproducible.
+//! thresholds at the quantiles. Training runs trees in parallel (rayon), prediction runs blocks
+//! of pixels in parallel; everything random is drawn from per-tree generators seeded from the
+//! forest's seed, so a model is reproducible.
 
 use fusemap_core::{CoreError, Result};
 use rand::{Rng, SeedableRng};
@@ -156,11 +156,11 @@ impl Forest {
         if settings.trees == 0 {
             return Err(CoreError::invalid("random forest", "0 trees asked for"));
         }
-        if samples.features >= COMPACT_LEAF as usize {
+        if samples.features > 255 {
             return Err(CoreError::invalid(
                 "random forest",
                 format!(
-                    "{} features: at most 254 (reduce a hyperspectral cube's bands first)",
+                    "{} features: at most 255 (reduce a hyperspectral cube's bands first)",
                     samples.features
                 ),
             ));
@@ -247,31 +247,22 @@ impl Forest {
         let f = self.features.max(1);
         let c = self.classes.max(1);
         let trees = self.trees.len().max(1) as f32;
-        let compact: Vec<Vec<Compact>> = self.trees.iter().map(|t| compact(t)).collect();
+        let compact: Vec<Compact> = self.trees.iter().map(|t| compact(t)).collect();
+        let wide = wide_vectors();
         values
             .par_chunks(f * BLOCK)
             .flat_map_iter(|block| {
-                let rows = block.len() / f;
-                let mut votes = vec![0u32; rows * c];
-                for tree in &compact {
-                    let mut groups = block.chunks_exact(f * LANES);
-                    for (g, group) in groups.by_ref().enumerate() {
-                        for (k, class) in leaf_classes(tree, group, f).into_iter().enumerate() {
-                            votes[(g * LANES + k) * c + class as usize] += 1;
-                        }
+                let votes = if wide {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `wide_vectors` found AVX2 on this CPU.
+                    unsafe {
+                        block_votes_avx2(&compact, block, f, c)
                     }
-                    let done = rows - groups.remainder().len() / f;
-                    if !groups.remainder().is_empty() {
-                        // The last rows, padded to a whole group; the padding's classes are
-                        // not counted.
-                        let mut padded = groups.remainder().to_vec();
-                        padded.resize(f * LANES, block[0]);
-                        let classes = leaf_classes(tree, &padded, f);
-                        for (r, class) in classes.iter().take(rows - done).enumerate() {
-                            votes[(done + r) * c + *class as usize] += 1;
-                        }
-                    }
-                }
+                    #[cfg(not(target_arch = "x86_64"))]
+                    block_votes(&compact, block, f, c)
+                } else {
+                    block_votes(&compact, block, f, c)
+                };
                 block
                     .chunks_exact(f)
                     .zip(votes.chunks_exact(c))
@@ -287,6 +278,51 @@ impl Forest {
     }
 }
 
+/// Whether this CPU runs the AVX2 build of the prediction loop.
+fn wide_vectors() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`block_votes`] compiled for AVX2 (vector gathers for the rows' node and value loads).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn block_votes_avx2(trees: &[Compact], block: &[f32], f: usize, c: usize) -> Vec<u32> {
+    block_votes(trees, block, f, c)
+}
+
+/// Every tree's votes for the rows of `block` (`f` values each), `[row][class]`.
+#[inline(always)]
+fn block_votes(trees: &[Compact], block: &[f32], f: usize, c: usize) -> Vec<u32> {
+    let rows = block.len() / f;
+    let mut votes = vec![0u32; rows * c];
+    for tree in trees {
+        let mut groups = block.chunks_exact(f * LANES);
+        for (g, group) in groups.by_ref().enumerate() {
+            for (k, class) in leaf_classes(tree, group, f).into_iter().enumerate() {
+                votes[(g * LANES + k) * c + class as usize] += 1;
+            }
+        }
+        let done = rows - groups.remainder().len() / f;
+        if !groups.remainder().is_empty() {
+            // The last rows, padded to a whole group; the padding's classes are not counted.
+            let mut padded = groups.remainder().to_vec();
+            padded.resize(f * LANES, 0.0);
+            let classes = leaf_classes(tree, &padded, f);
+            for (r, class) in classes.iter().take(rows - done).enumerate() {
+                votes[(done + r) * c + *class as usize] += 1;
+            }
+        }
+    }
+    votes
+}
+
 fn argmax(v: &[u32]) -> usize {
     let mut best = 0;
     for (i, &c) in v.iter().enumerate() {
@@ -300,55 +336,57 @@ fn argmax(v: &[u32]) -> usize {
 /// Rows walked through a tree together: their descents are independent, so the processor
 /// overlaps the node loads (a tree of depth 12 does not fit in L1, and one row's walk is a
 /// chain of dependent loads).
-const LANES: usize = 8;
+const LANES: usize = 16;
 
-/// A node packed into 8 bytes for prediction, so a depth-12 tree fits in L1: the threshold,
-/// and `left << 8 | feature` (feature 255 marks a leaf, whose `left` field is its class).
-#[derive(Clone, Copy)]
+/// A tree packed for prediction: 8-byte nodes (the threshold, and `left << 8 | feature`), so a
+/// depth-12 tree fits in L1. A leaf points at itself with an infinite threshold, so every row
+/// takes exactly `depth` steps with no test for leaves, and the steps of the rows of a group
+/// run side by side without branches; the leaf's class is looked up at the end.
 struct Compact {
-    threshold: f32,
-    packed: u32,
+    nodes: Vec<(f32, u32)>,
+    class: Vec<u16>,
+    depth: usize,
 }
 
-const COMPACT_LEAF: u32 = 0xFF;
-
-fn compact(tree: &[Node]) -> Vec<Compact> {
-    tree.iter()
-        .map(|n| {
+fn compact(tree: &[Node]) -> Compact {
+    let nodes = tree
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
             if n.feature == LEAF {
-                Compact {
-                    threshold: 0.0,
-                    packed: (u32::from(n.class) << 8) | COMPACT_LEAF,
-                }
+                (f32::INFINITY, (i as u32) << 8)
             } else {
-                Compact {
-                    threshold: n.threshold,
-                    packed: (n.left << 8) | u32::from(n.feature),
-                }
+                (n.threshold, (n.left << 8) | u32::from(n.feature))
             }
         })
-        .collect()
+        .collect();
+    // Depth of the deepest leaf.
+    let mut depth = vec![0usize; tree.len()];
+    for (i, n) in tree.iter().enumerate() {
+        if n.feature != LEAF {
+            depth[n.left as usize] = depth[i] + 1;
+            depth[n.right as usize] = depth[i] + 1;
+        }
+    }
+    Compact {
+        nodes,
+        class: tree.iter().map(|n| n.class).collect(),
+        depth: depth.into_iter().max().unwrap_or(0),
+    }
 }
 
 /// The leaf classes of `LANES` rows (`group` holds them, `f` values each).
-#[inline]
-fn leaf_classes(tree: &[Compact], group: &[f32], f: usize) -> [u16; LANES] {
+#[inline(always)]
+fn leaf_classes(tree: &Compact, group: &[f32], f: usize) -> [u16; LANES] {
     let mut at = [0usize; LANES];
-    loop {
-        let mut moving = false;
+    for _ in 0..tree.depth {
         for (k, i) in at.iter_mut().enumerate() {
-            let n = tree[*i];
-            let feature = n.packed & 0xFF;
-            if feature != COMPACT_LEAF {
-                let right = group[k * f + feature as usize] > n.threshold;
-                *i = (n.packed >> 8) as usize + usize::from(right);
-                moving = true;
-            }
-        }
-        if !moving {
-            return at.map(|i| (tree[i].packed >> 8) as u16);
+            let (threshold, packed) = tree.nodes[*i];
+            let right = group[k * f + (packed & 0xFF) as usize] > threshold;
+            *i = (packed >> 8) as usize + usize::from(right);
         }
     }
+    at.map(|i| tree.class[i])
 }
 
 #[inline]
@@ -527,6 +565,11 @@ mod tests {
         assert_eq!(c, 0);
         assert!(conf > 0.8 && conf <= 1.0);
         assert!(pred.iter().all(|p| p.is_some()));
+        // The packed, blocked prediction agrees with the plain walk, remainder rows included
+        // (3000 rows are 5 blocks of 512 and 440, and 440 is not a multiple of 16).
+        for (x, p) in tx.chunks_exact(4).zip(&pred) {
+            assert_eq!(Some(f.predict(x)), *p);
+        }
         assert!(f.predict_rows(&[f32::NAN, 0.0, 0.0, 0.0])[0].is_none());
     }
 
