@@ -504,12 +504,14 @@ fn classify(job: ClassifyJob, quiet: bool, stdout: &mut impl std::io::Write) -> 
             if !quiet {
                 sayln!(
                     stdout,
-                    "{} trees on {} samples of {} classes in {:.2} s, out-of-bag accuracy {:.4}; written to {}",
+                    "{} trees on {} samples of {} classes in {:.2} s, out-of-bag accuracy {:.4}, {:.4} on {} held out; written to {}",
                     m.forest.trees.len(),
                     m.summary.samples,
                     m.classes.len(),
                     m.summary.seconds,
                     m.summary.oob_accuracy,
+                    m.summary.held_out_accuracy,
+                    m.summary.held_out,
                     out.display()
                 );
             }

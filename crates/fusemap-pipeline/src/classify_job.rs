@@ -25,13 +25,15 @@ use std::path::Path;
 
 /// The job's settings (`--params` TOML): `trees` (100), `max_depth` (12), `seed` (1),
 /// `demosaic` (`ppid` or `bilinear`), `radius` (2: a 5 x 5 majority window) and `min_area`
-/// (16 pixels) of the regularisation.
+/// (16 pixels) of the regularisation, `held_out` (0.2 of the training pixels).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClassifySettings {
     pub forest: ForestSettings,
     pub demosaic: Method,
     pub radius: usize,
     pub min_area: usize,
+    /// Fraction of each class's training pixels held out to score the model.
+    pub held_out: f64,
 }
 
 impl ClassifySettings {
@@ -65,6 +67,13 @@ impl ClassifySettings {
             demosaic,
             radius: int("radius", 2)?,
             min_area: int("min_area", 16)?,
+            held_out: match t.get("held_out") {
+                None => 0.2,
+                Some(v) => v
+                    .as_float()
+                    .filter(|f| (0.0..0.9).contains(f))
+                    .ok_or_else(|| PipelineError::Invalid("held_out must be in [0, 0.9)".into()))?,
+            },
         })
     }
 }
@@ -275,6 +284,7 @@ pub fn train_model(
         capture.cube.band_centres_nm(),
         &classes,
         settings.forest,
+        settings.held_out,
     )?)
 }
 
@@ -753,6 +763,10 @@ mod tests {
         let params: toml::Table = "trees = 20".parse().unwrap();
         let model = train(&root, 0, &params, &path).unwrap();
         assert_eq!(read_model(&path).unwrap(), model);
+        // A fifth of the 1,728 balanced LabelMe pixels is held out and scored.
+        let s = &model.summary;
+        assert!(s.held_out > 300 && s.held_out + s.samples == 1728, "{s:?}");
+        assert!(s.held_out_accuracy > 0.99 && s.oob_accuracy > 0.99, "{s:?}");
         // Through the registry, as any material.classifier.
         let mut registry = fusemap_core::Registry::new();
         fusemap_multispectral::register(&mut registry);

@@ -20,9 +20,13 @@ pub struct MaterialClass {
 /// What training saw.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainingSummary {
+    /// Samples trained on, and per class.
     pub samples: usize,
     pub per_class: Vec<usize>,
     pub oob_accuracy: f64,
+    /// Samples held out of training, and the accuracy on them (NaN when none were).
+    pub held_out: usize,
+    pub held_out_accuracy: f64,
     pub seconds: f64,
 }
 
@@ -38,13 +42,17 @@ pub struct MaterialModel {
 }
 
 impl MaterialModel {
-    /// Trains on `spectra`, whose class names must all appear in `classes`.
+    /// Trains on `spectra`, whose class names must all appear in `classes`, holding out the
+    /// fraction `held_out` of each class to score the model on.
     pub fn train(
-        spectra: &LabelledSpectra,
+        all: &LabelledSpectra,
         band_centres_nm: &[f64],
         classes: &[MaterialClass],
         settings: ForestSettings,
+        held_out: f64,
     ) -> Result<Self> {
+        let (train, test) = all.split(held_out.clamp(0.0, 0.9), settings.seed);
+        let spectra = &train;
         if spectra.bands != band_centres_nm.len() {
             return Err(CoreError::invalid(
                 "material model",
@@ -55,9 +63,8 @@ impl MaterialModel {
                 ),
             ));
         }
-        let mut labels = Vec::with_capacity(spectra.len());
-        for l in &spectra.labels {
-            let c = classes.iter().position(|c| &c.name == l).ok_or_else(|| {
+        let index = |l: &String| {
+            classes.iter().position(|c| &c.name == l).ok_or_else(|| {
                 CoreError::invalid(
                     "material model",
                     format!(
@@ -65,9 +72,13 @@ impl MaterialModel {
                         names(classes)
                     ),
                 )
-            })?;
-            labels.push(c as u16);
-        }
+            })
+        };
+        let labels = spectra
+            .labels
+            .iter()
+            .map(|l| index(l).map(|c| c as u16))
+            .collect::<Result<Vec<u16>>>()?;
         let start = std::time::Instant::now();
         let forest = Forest::train(
             &Samples {
@@ -81,6 +92,12 @@ impl MaterialModel {
         for &l in &labels {
             per_class[l as usize] += 1;
         }
+        let seconds = start.elapsed().as_secs_f64();
+        let mut right = 0;
+        for i in 0..test.len() {
+            let (c, _) = forest.predict(test.spectrum(i));
+            right += usize::from(Some(c as usize) == index(&test.labels[i]).ok());
+        }
         Ok(MaterialModel {
             version: env!("CARGO_PKG_VERSION").to_owned(),
             band_centres_nm: band_centres_nm.to_vec(),
@@ -89,7 +106,9 @@ impl MaterialModel {
                 samples: labels.len(),
                 per_class,
                 oob_accuracy: forest.oob_accuracy,
-                seconds: start.elapsed().as_secs_f64(),
+                held_out: test.len(),
+                held_out_accuracy: right as f64 / test.len() as f64,
+                seconds,
             },
             forest,
         })
