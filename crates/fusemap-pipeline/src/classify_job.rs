@@ -4,6 +4,7 @@
 //! LabelMe polygons, classify and regularise a capture, carry the labels onto the LiDAR points
 //! of the same station, and report precision and recall against the ground-truth mask.
 
+use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::image::{PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
@@ -240,21 +241,6 @@ fn polygons(root: &Path, capture: &Capture) -> Result<Vec<(String, Vec<[f64; 2]>
             (s.label, pts)
         })
         .collect())
-}
-
-fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text =
-        serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
-    Ok(write_atomic(path, |w| {
-        w.write_all(text.as_bytes()).map_err(os_err(path))
-    })?)
-}
-
-fn create_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
-        path: out.into(),
-        error: e,
-    })
 }
 
 /// Trains a model on the LabelMe polygons of capture `index`, balanced across classes.

@@ -85,10 +85,7 @@ fn metrics_of(map: &LabelledMap, input: &Path, read_seconds: f64) -> DemoMetrics
 /// Runs the demo on `input`, writing `map.glb`, `map.mcap`, `map.ply` and `metrics.json` into
 /// `out` (created if missing). `progress` is called with each file name before it is written.
 pub fn run_demo(input: &Path, out: &Path, mut progress: impl FnMut(&str)) -> Result<DemoMetrics> {
-    std::fs::create_dir_all(out).map_err(|error| PipelineError::Os {
-        path: out.to_owned(),
-        error,
-    })?;
+    crate::outputs::create_dir(out)?;
     let t = Instant::now();
     let map = read_map(input)?;
     let mut metrics = metrics_of(&map, input, t.elapsed().as_secs_f64());

@@ -1,11 +1,14 @@
 //! fusemap-pipeline: runs fusemap jobs and assembles their results into the labelled map.
 //!
-//! It holds the demo job ([`demo`]), the generator of the bundled sample map ([`sample_room`])
-//! and the radar imaging and calibration jobs ([`radar_job`]).
+//! It holds the demo job ([`demo`]), the generator of the bundled sample map ([`sample_room`]),
+//! the radar imaging, calibration and frame detection jobs ([`radar_job`]), the material
+//! classification jobs ([`classify_job`]) and the helpers that write their outputs
+//! ([`outputs`]).
 
 pub mod classify_job;
 pub mod demo;
 pub mod error;
+pub mod outputs;
 pub mod radar_job;
 pub mod sample_room;
 

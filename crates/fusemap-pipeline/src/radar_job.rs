@@ -3,11 +3,11 @@
 //! `.bin` or `.npy`), run an imager from the registry or the frame detector, and write the
 //! volume, pictures, points or detections, and metrics.
 
+use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
 use fusemap_core::radar::{FrameCapture, SarCapture};
-use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_radar_imager::calibration::ChannelCalibration;
 use fusemap_radar_imager::cfar::Threshold;
 use fusemap_radar_imager::detect::detect;
@@ -15,7 +15,6 @@ use fusemap_radar_imager::frame_detect::{AngleChoice, FrameDetector};
 use fusemap_radar_imager::mip::{Plane, heat_map, project, range_doppler_map, render};
 use nalgebra::Point3;
 use serde::Serialize;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -75,14 +74,6 @@ pub struct ImageMetrics {
     pub outputs: Vec<String>,
 }
 
-fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text =
-        serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
-    Ok(write_atomic(path, |w| {
-        w.write_all(text.as_bytes()).map_err(os_err(path))
-    })?)
-}
-
 /// Images `input` with the registered imager `name` onto `grid` (default: the capture's
 /// default grid), after applying `calibration` if given, and writes into `out`: `volume.npy`
 /// (complex64, shape `[z][y][x]`) with `volume.json`, `mip_xy.png`, `mip_xz.png`, `mip_yz.png`
@@ -109,10 +100,7 @@ pub fn image(
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(name, params)?;
-    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
-        path: out.into(),
-        error: e,
-    })?;
+    create_dir(out)?;
     let start = Instant::now();
     let volume = imager.image(&capture, &grid)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -265,10 +253,7 @@ pub struct DetectMetrics {
 pub fn detect_frames(input: &Path, params: &toml::Table, out: &Path) -> Result<DetectMetrics> {
     let detector = FrameDetector::from_params(params)?;
     let paths = frame_capture_paths(input)?;
-    std::fs::create_dir_all(out).map_err(|e| PipelineError::Os {
-        path: out.into(),
-        error: e,
-    })?;
+    create_dir(out)?;
     let mut scans = Vec::new();
     let mut outputs = Vec::new();
     let mut seconds = 0.0;

@@ -1,0 +1,25 @@
+//! Writing a job's outputs: its directory and its JSON files (atomically, so a failed run
+//! leaves no half-written file).
+
+use crate::{PipelineError, Result};
+use fusemap_io::atomic::{os_err, write_atomic};
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    Ok(write_atomic(path, |w| {
+        w.write_all(text.as_bytes()).map_err(os_err(path))
+    })?)
+}
+
+/// Creates the output directory `out` and its parents.
+pub fn create_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|error| PipelineError::Os {
+        path: out.into(),
+        error,
+    })
+}
