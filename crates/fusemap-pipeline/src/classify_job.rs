@@ -8,7 +8,7 @@ use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::image::{PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
-use fusemap_core::{MapPoints, Pose, PoseRecord};
+use fusemap_core::{AttributeColumn, MapPoints, Pose, PoseRecord};
 use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
 use fusemap_multispectral::demosaic::{Method, demosaic};
@@ -494,7 +494,8 @@ fn extrinsic(root: &Path, m: &DatasetManifest, sensor: &str) -> Option<Pose> {
 
 /// `classify eval`: trains on capture `train` and evaluates capture `test` against its
 /// ground-truth mask; labels that station's LiDAR scan and writes the confusion matrix,
-/// pictures and `metrics.json` into `out`.
+/// pictures, the labelled scan (`lidar_labelled.ply`, columns `material` and `confidence`) and
+/// `metrics.json` into `out`.
 pub fn eval(
     root: &Path,
     train_capture: usize,
@@ -532,7 +533,23 @@ pub fn eval(
         let v: Vec<f64> = per_class.iter().filter(|c| c.support > 0).map(f).collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
     };
-    let lidar = lidar_labels(root, &m, &capture, &labels)?.map(|(_, stats)| stats);
+    let lidar = match lidar_labels(root, &m, &capture, &labels)? {
+        Some((points, stats)) => {
+            // The labelled scan, in the LiDAR frame, with material id and confidence columns.
+            let cloud = fusemap_core::PointCloud::new(points.positions().to_vec(), "lidar", 0)
+                .with_column("material", AttributeColumn::U16(points.material().to_vec()))?
+                .with_column(
+                    "confidence",
+                    AttributeColumn::F32(points.confidence().to_vec()),
+                )?;
+            fusemap_io::ply::write_ply(
+                &out.join("lidar_labelled.ply"),
+                &fusemap_io::CloudView::from(&cloud),
+            )?;
+            Some(stats)
+        }
+        None => None,
+    };
     let metrics = EvalMetrics {
         train_capture,
         test_capture,
