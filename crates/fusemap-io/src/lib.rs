@@ -13,6 +13,7 @@ pub mod error;
 pub mod format;
 pub mod glb;
 pub mod inspect;
+pub mod kitti;
 pub mod labelme;
 pub mod manifest;
 pub mod mcap_file;

@@ -1,0 +1,140 @@
+//! The KITTI benchmark's formats, so users can try registration on public data: velodyne scans
+//! (`.bin`: little-endian `float32` x, y, z, reflectance per point, metres in the LiDAR frame)
+//! and the object benchmark's calibration text (`P0..P3` 3 x 4 projection matrices,
+//! `R0_rect` 3 x 3, `Tr_velo_to_cam` 3 x 4, one `KEY: values` line each).
+
+use crate::{IoError, Result};
+use fusemap_core::{AttributeColumn, PointCloud, Pose};
+use nalgebra::{Matrix3, Matrix3x4, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use std::path::Path;
+
+/// Reads a velodyne scan: positions and a `reflectance` column, in frame `velodyne`.
+pub fn read_velodyne(path: &Path) -> Result<PointCloud> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    if bytes.len() % 16 != 0 {
+        return Err(IoError::format(
+            path,
+            format!(
+                "{} bytes is not a whole number of 16-byte points (x, y, z, reflectance as float32)",
+                bytes.len()
+            ),
+        ));
+    }
+    let f = |c: &[u8]| f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+    let mut positions = Vec::with_capacity(bytes.len() / 16);
+    let mut reflectance = Vec::with_capacity(bytes.len() / 16);
+    for (i, p) in bytes.chunks_exact(16).enumerate() {
+        let v = [f(&p[0..4]), f(&p[4..8]), f(&p[8..12]), f(&p[12..16])];
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(IoError::format(path, format!("point {i} is not finite")));
+        }
+        positions.push([v[0], v[1], v[2]]);
+        reflectance.push(v[3]);
+    }
+    PointCloud::new(positions, "velodyne", 0)
+        .with_column("reflectance", AttributeColumn::F32(reflectance))
+        .map_err(|e| IoError::format(path, e.to_string()))
+}
+
+/// The calibration of one KITTI frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KittiCalib {
+    /// Left colour camera's rectified projection matrix.
+    pub p2: Matrix3x4<f64>,
+    pub r0_rect: Matrix3<f64>,
+    pub tr_velo_to_cam: Matrix3x4<f64>,
+}
+
+impl KittiCalib {
+    /// `T_rectcam_velodyne = R0_rect Tr_velo_to_cam`: LiDAR points into the rectified camera
+    /// frame that `P2` projects from.
+    pub fn t_camera_lidar(&self) -> Pose {
+        let mut r0 = Matrix4::identity();
+        r0.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.r0_rect);
+        let mut tr = Matrix4::identity();
+        tr.fixed_view_mut::<3, 4>(0, 0)
+            .copy_from(&self.tr_velo_to_cam);
+        let m = r0 * tr;
+        let rot = Rotation3::from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned());
+        Pose::from_parts(
+            Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+            UnitQuaternion::from_rotation_matrix(&rot),
+        )
+    }
+}
+
+/// Parses a calibration file (`P2`, `R0_rect` and `Tr_velo_to_cam` are required).
+pub fn read_calib(path: &Path) -> Result<KittiCalib> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let get = |key: &str, n: usize| -> Result<Vec<f64>> {
+        let line = text
+            .lines()
+            .find(|l| l.split_once(':').is_some_and(|(k, _)| k.trim() == key))
+            .ok_or_else(|| IoError::format(path, format!("no {key} line")))?;
+        let values: Vec<f64> = line
+            .split_once(':')
+            .map(|(_, v)| v)
+            .unwrap_or("")
+            .split_whitespace()
+            .map(|v| v.parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| IoError::format(path, format!("{key}: {e}")))?;
+        if values.len() != n {
+            return Err(IoError::format(
+                path,
+                format!("{key} has {} values, {n} expected", values.len()),
+            ));
+        }
+        Ok(values)
+    };
+    Ok(KittiCalib {
+        p2: Matrix3x4::from_row_slice(&get("P2", 12)?),
+        r0_rect: Matrix3::from_row_slice(&get("R0_rect", 9)?),
+        tr_velo_to_cam: Matrix3x4::from_row_slice(&get("Tr_velo_to_cam", 12)?),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scan_and_a_calibration_file_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let bin = dir.path().join("000000.bin");
+        let pts = [[1.0f32, 2.0, 3.0, 0.5], [-4.0, 5.5, 0.25, 0.0]];
+        let bytes: Vec<u8> = pts.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+        std::fs::write(&bin, &bytes).unwrap();
+        let c = read_velodyne(&bin).unwrap();
+        assert_eq!(c.positions(), &[[1.0, 2.0, 3.0], [-4.0, 5.5, 0.25]]);
+        std::fs::write(&bin, &bytes[..30]).unwrap();
+        assert!(
+            read_velodyne(&bin)
+                .unwrap_err()
+                .to_string()
+                .contains("30 bytes")
+        );
+        let calib = dir.path().join("000000.txt");
+        std::fs::write(
+            &calib,
+            "P0: 7.07e2 0 6.04e2 0 0 7.07e2 1.8e2 0 0 0 1 0\n\
+             P2: 7.07e2 0 6.04e2 4.5e1 0 7.07e2 1.8e2 -0.3 0 0 1 4.9e-3\n\
+             R0_rect: 1 0 0 0 1 0 0 0 1\n\
+             Tr_velo_to_cam: 0 -1 0 0.1 0 0 -1 -0.2 1 0 0 -0.3\n",
+        )
+        .unwrap();
+        let k = read_calib(&calib).unwrap();
+        assert_eq!(k.p2[(0, 3)], 45.0);
+        // The LiDAR's forward axis (x) is the camera's optical axis (z).
+        let t = k.t_camera_lidar();
+        let fwd = t * nalgebra::Point3::new(1.0, 0.0, 0.0);
+        assert!((fwd.coords - nalgebra::Vector3::new(0.1, -0.2, 0.7)).norm() < 1e-12);
+        std::fs::write(&calib, "P2: 1 2 3\n").unwrap();
+        assert!(
+            read_calib(&calib)
+                .unwrap_err()
+                .to_string()
+                .contains("P2 has 3 values")
+        );
+    }
+}

@@ -1,0 +1,273 @@
+//! The normalised direct linear transform (Hartley and Zisserman, algorithm 7.1; seed 002's
+//! equations): each pair `x ~ P X` gives two rows of `A p = 0` for the 12 entries of the
+//! 3 x 4 projection matrix `P`; after moving the points' centroids to the origin and scaling
+//! them to mean distance `sqrt 3` (3D) and `sqrt 2` (2D), `p` is the right singular vector of
+//! the smallest singular value, and the normalisation is undone. `P = K [R | t]` follows from
+//! the RQ decomposition of its left 3 x 3 block (`K` upper triangular with a positive
+//! diagonal, `R` a rotation) and `t = K^-1 p_4`.
+
+use crate::Pair;
+use fusemap_core::camera::CameraModel;
+use fusemap_core::{CoreError, Pose, Result};
+use nalgebra::{
+    DMatrix, Matrix3, Matrix3x4, Point2, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+
+/// A projection matrix and its decomposition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dlt {
+    pub p: Matrix3x4<f64>,
+    /// Intrinsics, `K[2][2] = 1`.
+    pub k: Matrix3<f64>,
+    /// `T_camera_lidar`.
+    pub pose: Pose,
+}
+
+impl Dlt {
+    /// Projects a LiDAR point with `P` (`None` behind the camera).
+    pub fn project(&self, x: &Point3<f64>) -> Option<Point2<f64>> {
+        let h = self.p * x.to_homogeneous();
+        (h.z > 0.0).then(|| Point2::new(h.x / h.z, h.y / h.z))
+    }
+
+    /// The pinhole camera of `K` (no distortion) with the given image size.
+    pub fn camera(&self, width: u32, height: u32) -> CameraModel {
+        CameraModel {
+            width,
+            height,
+            fx: self.k[(0, 0)],
+            fy: self.k[(1, 1)],
+            cx: self.k[(0, 2)],
+            cy: self.k[(1, 2)],
+            distortion: [0.0; 5],
+        }
+    }
+}
+
+/// Similarity that moves the points' centroid to the origin and their mean distance to
+/// `target`; fails when every point is the same.
+fn normaliser<const D: usize>(pts: &[[f64; D]], target: f64) -> Result<([f64; D], f64)> {
+    let n = pts.len() as f64;
+    let mut c = [0.0; D];
+    for p in pts {
+        for k in 0..D {
+            c[k] += p[k] / n;
+        }
+    }
+    let mean: f64 = pts
+        .iter()
+        .map(|p| (0..D).map(|k| (p[k] - c[k]).powi(2)).sum::<f64>().sqrt())
+        .sum::<f64>()
+        / n;
+    if mean.is_nan() || mean <= 1e-12 {
+        return Err(CoreError::invalid("DLT", "all points coincide"));
+    }
+    Ok((c, target / mean))
+}
+
+/// Fits `P` to at least 6 pairs. Fails with fewer, on non-finite input, and when the 3D points
+/// are coplanar or collinear (the DLT is then degenerate: a plane fixes only a homography).
+pub fn dlt(pairs: &[Pair]) -> Result<Dlt> {
+    if pairs.len() < 6 {
+        return Err(CoreError::invalid(
+            "DLT",
+            format!("{} point pairs; at least 6 are needed", pairs.len()),
+        ));
+    }
+    let finite = |p: &Pair| {
+        p.point
+            .coords
+            .iter()
+            .chain(p.pixel.coords.iter())
+            .all(|v| v.is_finite())
+    };
+    if let Some(i) = pairs.iter().position(|p| !finite(p)) {
+        return Err(CoreError::invalid("DLT", format!("pair {i} is not finite")));
+    }
+    let xs: Vec<[f64; 3]> = pairs.iter().map(|p| p.point.coords.into()).collect();
+    let us: Vec<[f64; 2]> = pairs.iter().map(|p| p.pixel.coords.into()).collect();
+    let (c3, s3) = normaliser(&xs, 3f64.sqrt())?;
+    let (c2, s2) = normaliser(&us, 2f64.sqrt())?;
+    // Planarity: the smallest spread of the centred 3D points against the largest.
+    let mut cov = Matrix3::zeros();
+    for x in &xs {
+        let d = Vector3::new(x[0] - c3[0], x[1] - c3[1], x[2] - c3[2]);
+        cov += d * d.transpose();
+    }
+    let ev = cov.symmetric_eigenvalues();
+    let (lo, hi) = (ev.min(), ev.max());
+    if lo.is_nan() || lo <= 1e-6 * hi {
+        return Err(CoreError::invalid(
+            "DLT",
+            "the 3D points are coplanar (or collinear): use PnP with known intrinsics",
+        ));
+    }
+    let mut a = DMatrix::<f64>::zeros(2 * pairs.len(), 12);
+    for (i, (x, u)) in xs.iter().zip(&us).enumerate() {
+        let xn = [
+            (x[0] - c3[0]) * s3,
+            (x[1] - c3[1]) * s3,
+            (x[2] - c3[2]) * s3,
+            1.0,
+        ];
+        let (un, vn) = ((u[0] - c2[0]) * s2, (u[1] - c2[1]) * s2);
+        for k in 0..4 {
+            a[(2 * i, 4 + k)] = -xn[k];
+            a[(2 * i, 8 + k)] = vn * xn[k];
+            a[(2 * i + 1, k)] = xn[k];
+            a[(2 * i + 1, 8 + k)] = -un * xn[k];
+        }
+    }
+    let svd = a.svd(false, true);
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| CoreError::invalid("DLT", "the singular value decomposition failed"))?;
+    let (imin, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))
+        .ok_or_else(|| CoreError::invalid("DLT", "no singular values"))?;
+    let row = v_t.row(imin);
+    let pn = Matrix3x4::from_row_slice(&row.iter().copied().collect::<Vec<_>>());
+    // Undo the normalisations: P = T2^-1 Pn T3.
+    let t2_inv = Matrix3::new(1.0 / s2, 0.0, c2[0], 0.0, 1.0 / s2, c2[1], 0.0, 0.0, 1.0);
+    let mut t3 = nalgebra::Matrix4::identity() * s3;
+    t3[(3, 3)] = 1.0;
+    for k in 0..3 {
+        t3[(k, 3)] = -c3[k] * s3;
+    }
+    let mut p = t2_inv * pn * t3;
+    // The sign that puts the points in front of the camera.
+    let depth = |p: &Matrix3x4<f64>| {
+        pairs
+            .iter()
+            .filter(|q| (p * q.point.to_homogeneous()).z > 0.0)
+            .count()
+    };
+    if depth(&p) * 2 < pairs.len() {
+        p = -p;
+    }
+    let m = p.fixed_view::<3, 3>(0, 0).into_owned();
+    let (mut k, r) = rq(&m);
+    if r.determinant() < 0.0 {
+        // The scale's sign is fixed by the depths; a reflection means the fit is not a camera.
+        return Err(CoreError::invalid(
+            "DLT",
+            "the fitted matrix is not a camera (its rotation part is a reflection)",
+        ));
+    }
+    let scale = k[(2, 2)];
+    let p4 = p.column(3) / scale;
+    k /= scale;
+    let t = k
+        .try_inverse()
+        .ok_or_else(|| CoreError::invalid("DLT", "singular intrinsics"))?
+        * p4;
+    Ok(Dlt {
+        p: p / scale,
+        k,
+        pose: Pose::from_parts(
+            Translation3::from(t),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+        ),
+    })
+}
+
+/// `M = K R` with `K` upper triangular, positive diagonal, `R` orthonormal (by QR of the
+/// row-reversed transpose).
+pub fn rq(m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+    let flip = Matrix3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0);
+    let qr = (flip * m).transpose().qr();
+    let (q, r) = (qr.q(), qr.r());
+    let mut k = flip * r.transpose() * flip;
+    let mut rot = flip * q.transpose();
+    for i in 0..3 {
+        if k[(i, i)] < 0.0 {
+            for row in 0..3 {
+                k[(row, i)] = -k[(row, i)];
+            }
+            for col in 0..3 {
+                rot[(i, col)] = -rot[(i, col)];
+            }
+        }
+    }
+    (k, rot)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+
+    pub(crate) fn truth() -> (Matrix3<f64>, Pose) {
+        let k = Matrix3::new(900.0, 0.5, 640.0, 0.0, 905.0, 360.0, 0.0, 0.0, 1.0);
+        // LiDAR x forward, camera z forward: a rotation of the axes plus a few degrees.
+        let axes = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0),
+        ));
+        let tweak = UnitQuaternion::from_euler_angles(0.03, -0.02, 0.05);
+        (
+            k,
+            Pose::from_parts(Translation3::new(0.06, -0.04, 0.1), tweak * axes),
+        )
+    }
+
+    pub(crate) fn pairs(n: usize, noise_px: f64, seed: u64) -> Vec<Pair> {
+        let (k, pose) = truth();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, noise_px.max(1e-12)).unwrap();
+        (0..n)
+            .map(|_| {
+                let x = Point3::new(
+                    rng.gen_range(2.0..8.0),
+                    rng.gen_range(-2.0..2.0),
+                    rng.gen_range(-1.0..1.5),
+                );
+                let c = pose * x;
+                let h = k * c.coords;
+                let px = Point2::new(
+                    h.x / h.z + noise.sample(&mut rng),
+                    h.y / h.z + noise.sample(&mut rng),
+                );
+                Pair {
+                    point: x,
+                    pixel: px,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn exact_pairs_give_back_the_camera() {
+        let (k, pose) = truth();
+        let d = dlt(&pairs(12, 0.0, 1)).unwrap();
+        assert!((d.k - k).abs().max() < 1e-6, "{}", d.k);
+        assert!((d.pose.translation.vector - pose.translation.vector).norm() < 1e-9);
+        assert!(d.pose.rotation.angle_to(&pose.rotation) < 1e-9);
+    }
+
+    #[test]
+    fn too_few_coplanar_and_nan_pairs_are_refused() {
+        let p = pairs(12, 0.0, 2);
+        assert!(dlt(&p[..5]).unwrap_err().to_string().contains("at least 6"));
+        let mut flat = p.clone();
+        for q in &mut flat {
+            q.point.z = 0.3;
+        }
+        assert!(dlt(&flat).unwrap_err().to_string().contains("coplanar"));
+        let mut bad = p;
+        bad[3].pixel.x = f64::NAN;
+        assert!(dlt(&bad).unwrap_err().to_string().contains("pair 3"));
+    }
+
+    #[test]
+    fn rq_factors_upper_triangular_times_rotation() {
+        let m = Matrix3::new(2.0, 1.0, 0.5, 0.3, 3.0, 0.2, 0.1, 0.4, 1.0);
+        let (k, r) = rq(&m);
+        assert!((k * r - m).abs().max() < 1e-12);
+        assert!(k[(1, 0)].abs() < 1e-12 && k[(2, 0)].abs() < 1e-12 && k[(2, 1)].abs() < 1e-12);
+        assert!((r * r.transpose() - Matrix3::identity()).abs().max() < 1e-12);
+    }
+}

@@ -1,0 +1,17 @@
+//! fusemap's LiDAR-camera registration (seed 002 section 5.1): a first extrinsic from
+//! LiDAR-pixel pairs by the normalised direct linear transform with RQ decomposition
+//! ([`dlt`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
+//! per-point reprojection report of the paper's Tables 1-2 ([`report`]).
+
+pub mod dlt;
+pub mod pnp;
+pub mod report;
+
+use nalgebra::{Point2, Point3};
+
+/// One LiDAR point (LiDAR frame, metres) and the pixel it appears at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    pub point: Point3<f64>,
+    pub pixel: Point2<f64>,
+}

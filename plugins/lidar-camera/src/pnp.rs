@@ -1,0 +1,279 @@
+//! The extrinsic when the intrinsics are known (PnP): a linear start, the DLT on normalised,
+//! undistorted image coordinates (`[R | t]` up to scale, `R` projected onto the rotations by
+//! SVD), refined by Levenberg-Marquardt on the pixel reprojection error over SE(3); inside
+//! RANSAC (minimal samples of 6 pairs) so wrong pairs do not pull the fit.
+
+use crate::Pair;
+use crate::dlt::dlt;
+use fusemap_core::camera::CameraModel;
+use fusemap_core::{CoreError, Pose, Result};
+use nalgebra::{
+    DMatrix, DVector, Matrix3, Point2, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+use rand::SeedableRng;
+use rand::seq::index::sample;
+
+/// RANSAC settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ransac {
+    pub iterations: usize,
+    /// A pair is an inlier within this reprojection error, pixels.
+    pub threshold_px: f64,
+    pub seed: u64,
+}
+
+impl Default for Ransac {
+    fn default() -> Self {
+        Ransac {
+            iterations: 200,
+            threshold_px: 4.0,
+            seed: 1,
+        }
+    }
+}
+
+/// A PnP result: `T_camera_lidar` and which pairs it explains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PnpFit {
+    pub pose: Pose,
+    pub inliers: Vec<bool>,
+}
+
+/// Reprojection residuals `(u - u_obs, v - v_obs)` of every pair; a point behind the camera
+/// costs a large constant.
+fn residuals(camera: &CameraModel, pose: &Pose, pairs: &[Pair]) -> DVector<f64> {
+    let mut r = DVector::zeros(2 * pairs.len());
+    for (i, p) in pairs.iter().enumerate() {
+        match camera.project(&(pose * p.point)) {
+            Some(px) => {
+                r[2 * i] = px.x - p.pixel.x;
+                r[2 * i + 1] = px.y - p.pixel.y;
+            }
+            None => {
+                r[2 * i] = 1e4;
+                r[2 * i + 1] = 1e4;
+            }
+        }
+    }
+    r
+}
+
+fn perturb(pose: &Pose, d: &Vector6<f64>) -> Pose {
+    let dr = UnitQuaternion::from_scaled_axis(Vector3::new(d[0], d[1], d[2]));
+    Pose::from_parts(
+        Translation3::from(pose.translation.vector + Vector3::new(d[3], d[4], d[5])),
+        dr * pose.rotation,
+    )
+}
+
+/// Levenberg-Marquardt on the reprojection error, from `start`, numerical Jacobian.
+pub fn refine(camera: &CameraModel, start: Pose, pairs: &[Pair]) -> Pose {
+    let mut pose = start;
+    let mut lambda = 1e-3;
+    let mut r = residuals(camera, &pose, pairs);
+    let mut cost = r.norm_squared();
+    for _ in 0..100 {
+        let mut j = DMatrix::zeros(r.len(), 6);
+        for k in 0..6 {
+            let mut d = Vector6::zeros();
+            d[k] = 1e-6;
+            let col = (residuals(camera, &perturb(&pose, &d), pairs)
+                - residuals(camera, &perturb(&pose, &(-d)), pairs))
+                / 2e-6;
+            j.set_column(k, &col);
+        }
+        let jt = j.transpose();
+        let g = &jt * &r;
+        let h = &jt * &j;
+        let mut improved = false;
+        for _ in 0..10 {
+            let mut a = h.clone();
+            for k in 0..6 {
+                a[(k, k)] *= 1.0 + lambda;
+            }
+            let Some(step) = a.lu().solve(&(-&g)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let d = Vector6::from_iterator(step.iter().copied());
+            let candidate = perturb(&pose, &d);
+            let rc = residuals(camera, &candidate, pairs);
+            let c = rc.norm_squared();
+            if c < cost {
+                let done = (cost - c) < 1e-12 * cost.max(1e-300) || d.norm() < 1e-12;
+                pose = candidate;
+                r = rc;
+                cost = c;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = !done;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    pose
+}
+
+/// The linear start: DLT on normalised undistorted coordinates, `[R | t]` up to scale.
+pub fn linear(camera: &CameraModel, pairs: &[Pair]) -> Result<Pose> {
+    let normalised: Vec<Pair> = pairs
+        .iter()
+        .map(|p| {
+            let (x, y) = camera.unproject(&p.pixel);
+            Pair {
+                point: p.point,
+                pixel: Point2::new(x, y),
+            }
+        })
+        .collect();
+    let fit = dlt(&normalised)?;
+    // P = K [R | t] with K close to the identity here; the rotation part of K^-1 P is
+    // projected onto SO(3).
+    let m: Matrix3<f64> = fit.p.fixed_view::<3, 3>(0, 0).into_owned();
+    let svd = m.svd(true, true);
+    let (u, v_t) = (svd.u.unwrap_or_default(), svd.v_t.unwrap_or_default());
+    let mut r = u * v_t;
+    if r.determinant() < 0.0 {
+        r = -r;
+    }
+    let scale = svd.singular_values.mean();
+    let t = fit.p.column(3) / scale;
+    Ok(Pose::from_parts(
+        Translation3::from(Vector3::new(t[0], t[1], t[2])),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+    ))
+}
+
+/// PnP with RANSAC: the best linear fit of random 6-pair samples by inlier count, refined on
+/// its inliers. With `initial`, it is tried too (a hand-measured extrinsic, which also covers
+/// pairs on one plane, where the linear start is degenerate).
+pub fn pnp(
+    camera: &CameraModel,
+    pairs: &[Pair],
+    initial: Option<Pose>,
+    ransac: Ransac,
+) -> Result<PnpFit> {
+    if pairs.len() < 6 {
+        return Err(CoreError::invalid(
+            "PnP",
+            format!("{} point pairs; at least 6 are needed", pairs.len()),
+        ));
+    }
+    let inliers_of = |pose: &Pose| -> Vec<bool> {
+        let r = residuals(camera, pose, pairs);
+        (0..pairs.len())
+            .map(|i| r[2 * i].hypot(r[2 * i + 1]) <= ransac.threshold_px)
+            .collect()
+    };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(ransac.seed);
+    let mut best: Option<(usize, Pose)> = None;
+    let mut consider = |pose: Pose| {
+        let pose = refine(camera, pose, pairs);
+        let n = inliers_of(&pose).iter().filter(|&&b| b).count();
+        if best.as_ref().is_none_or(|(m, _)| n > *m) {
+            best = Some((n, pose));
+        }
+    };
+    if let Some(p) = initial {
+        consider(p);
+    }
+    for _ in 0..ransac.iterations {
+        let pick: Vec<Pair> = sample(&mut rng, pairs.len(), 6)
+            .iter()
+            .map(|i| pairs[i])
+            .collect();
+        if let Ok(pose) = linear(camera, &pick) {
+            let n = inliers_of(&pose).iter().filter(|&&b| b).count();
+            if best.as_ref().is_none_or(|(m, _)| n > *m) {
+                best = Some((n, pose));
+            }
+        }
+    }
+    let (n, pose) = best.ok_or_else(|| {
+        CoreError::invalid(
+            "PnP",
+            "no sample gave a camera: the pairs may be coplanar; give an initial extrinsic",
+        )
+    })?;
+    if n < 6 {
+        return Err(CoreError::invalid(
+            "PnP",
+            format!(
+                "only {n} pairs agree with any fit within {} px",
+                ransac.threshold_px
+            ),
+        ));
+    }
+    let mask = inliers_of(&pose);
+    let good: Vec<Pair> = pairs
+        .iter()
+        .zip(&mask)
+        .filter(|(_, m)| **m)
+        .map(|(p, _)| *p)
+        .collect();
+    let pose = refine(camera, pose, &good);
+    Ok(PnpFit {
+        inliers: inliers_of(&pose),
+        pose,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dlt::tests::{pairs, truth};
+
+    fn camera() -> CameraModel {
+        let (k, _) = truth();
+        CameraModel {
+            width: 1280,
+            height: 720,
+            fx: k[(0, 0)],
+            fy: k[(1, 1)],
+            cx: k[(0, 2)],
+            cy: k[(1, 2)],
+            distortion: [0.0; 5],
+        }
+    }
+
+    /// 24 pairs with 0.5 px noise and 4 gross outliers: RANSAC finds the 20 good ones and the
+    /// refined pose is within 0.1 deg and 1 cm (the noise over 24 points at 2-8 m moves a
+    /// least-squares pose by about 0.02 deg and 3 mm).
+    #[test]
+    fn ransac_pnp_ignores_wrong_pairs() {
+        let (_, pose) = truth();
+        let mut p = pairs(24, 0.5, 3);
+        for q in &mut p[..4] {
+            q.pixel.x += 80.0;
+        }
+        let fit = pnp(&camera(), &p, None, Ransac::default()).unwrap();
+        assert_eq!(fit.inliers.iter().filter(|&&b| b).count(), 20);
+        assert!(!fit.inliers[0]);
+        let angle = fit.pose.rotation.angle_to(&pose.rotation).to_degrees();
+        let dt = (fit.pose.translation.vector - pose.translation.vector).norm();
+        assert!(angle < 0.1 && dt < 0.01, "{angle} deg, {dt} m");
+        assert!(pnp(&camera(), &p[..5], None, Ransac::default()).is_err());
+    }
+
+    /// On 24 pairs with 1 px noise, the DLT (which also fits the 5 intrinsics) reprojects check
+    /// points worse than PnP with the known intrinsics, as seed 002 reports; both errors stay
+    /// at the pixel-noise scale.
+    #[test]
+    fn dlt_alone_is_worse_than_pnp_with_known_intrinsics() {
+        use crate::report::reprojection;
+        let fit_pairs = pairs(24, 1.0, 4);
+        let check = pairs(24, 0.0, 5);
+        let d = dlt(&fit_pairs).unwrap();
+        let p = pnp(&camera(), &fit_pairs, None, Ransac::default()).unwrap();
+        let rd = reprojection(&check, |x| d.project(x));
+        let rp = reprojection(&check, |x| camera().project(&(p.pose * x)));
+        println!(
+            "DLT: U {:.2} V {:.2} px; PnP: U {:.2} V {:.2} px",
+            rd.mean_abs_u, rd.mean_abs_v, rp.mean_abs_u, rp.mean_abs_v
+        );
+        assert!(rp.rms < rd.rms && rd.rms < 3.0 && rp.rms < 1.0);
+    }
+}
