@@ -1,9 +1,11 @@
-//! fusemap's LiDAR-camera registration (seed 002 section 5.1): a first extrinsic from
+//! fusemap's LiDAR-camera registration (seed 002 section 5.1): camera intrinsics from views of
+//! a chessboard's corners ([`intrinsics`], Zhang's method); a first extrinsic from
 //! LiDAR-pixel pairs by the normalised direct linear transform with RQ decomposition
 //! ([`dlt`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
 //! per-point reprojection report of the paper's Tables 1-2 ([`report`]).
 
 pub mod dlt;
+pub mod intrinsics;
 pub mod pnp;
 pub mod report;
 

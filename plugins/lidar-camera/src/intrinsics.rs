@@ -1,0 +1,424 @@
+//! Camera intrinsics from views of a planar target with known corner positions (Zhang 2000):
+//! a homography per view by the normalised DLT; Zhang's closed form for `K` from the
+//! constraints `h1^T B h2 = 0`, `h1^T B h1 = h2^T B h2` on `B = K^-T K^-1`; each view's pose from
+//! its homography; then Levenberg-Marquardt over `fx, fy, cx, cy`, Brown-Conrady
+//! `k1 k2 p1 p2 k3` and every view's pose on the pixel reprojection error. Corner detection is
+//! not part of this module: it takes the detected corners.
+
+use fusemap_core::camera::CameraModel;
+use fusemap_core::{CoreError, Pose, Result};
+use nalgebra::{
+    DMatrix, DVector, Matrix3, Point2, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+
+/// One view: the target's corners (target frame, z = 0) and where they were detected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    pub target: Vec<Point2<f64>>,
+    pub image: Vec<Point2<f64>>,
+}
+
+/// The calibration result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    pub camera: CameraModel,
+    /// `T_camera_target` per view.
+    pub poses: Vec<Pose>,
+    /// RMS reprojection error per view and over all corners, pixels.
+    pub view_rms: Vec<f64>,
+    pub rms: f64,
+    /// Standard deviations of `fx, fy, cx, cy, k1, k2, p1, p2, k3` from the residual variance
+    /// and `(J^T J)^-1` at the solution (as OpenCV's `stdDeviationsIntrinsics`).
+    pub std_dev: [f64; 9],
+}
+
+/// The homography `x ~ H X` of a view (normalised DLT, at least 4 corners).
+pub fn homography(from: &[Point2<f64>], to: &[Point2<f64>]) -> Result<Matrix3<f64>> {
+    if from.len() != to.len() || from.len() < 4 {
+        return Err(CoreError::invalid(
+            "homography",
+            format!(
+                "{} and {} points; at least 4 pairs are needed",
+                from.len(),
+                to.len()
+            ),
+        ));
+    }
+    let norm = |p: &[Point2<f64>]| -> Result<Matrix3<f64>> {
+        let n = p.len() as f64;
+        let c = p
+            .iter()
+            .fold(Vector3::zeros(), |a, q| a + Vector3::new(q.x, q.y, 0.0))
+            / n;
+        let d = p.iter().map(|q| (q.x - c.x).hypot(q.y - c.y)).sum::<f64>() / n;
+        if d.is_nan() || d <= 1e-12 {
+            return Err(CoreError::invalid("homography", "all points coincide"));
+        }
+        let s = 2f64.sqrt() / d;
+        Ok(Matrix3::new(
+            s,
+            0.0,
+            -s * c.x,
+            0.0,
+            s,
+            -s * c.y,
+            0.0,
+            0.0,
+            1.0,
+        ))
+    };
+    let (ta, tb) = (norm(from)?, norm(to)?);
+    let mut a = DMatrix::<f64>::zeros(2 * from.len(), 9);
+    for (i, (p, q)) in from.iter().zip(to).enumerate() {
+        let x = ta * p.to_homogeneous();
+        let u = tb * q.to_homogeneous();
+        for k in 0..3 {
+            a[(2 * i, 3 + k)] = -x[k];
+            a[(2 * i, 6 + k)] = u.y * x[k];
+            a[(2 * i + 1, k)] = x[k];
+            a[(2 * i + 1, 6 + k)] = -u.x * x[k];
+        }
+    }
+    let svd = a.svd(false, true);
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| CoreError::invalid("homography", "SVD failed"))?;
+    let (imin, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))
+        .ok_or_else(|| CoreError::invalid("homography", "no singular values"))?;
+    let h = Matrix3::from_row_slice(&v_t.row(imin).iter().copied().collect::<Vec<_>>());
+    let inv = tb
+        .try_inverse()
+        .ok_or_else(|| CoreError::invalid("homography", "singular normalisation"))?;
+    Ok(inv * h * ta)
+}
+
+/// Zhang's closed-form `K` (zero skew) from at least three homographies.
+fn closed_form(hs: &[Matrix3<f64>]) -> Result<Matrix3<f64>> {
+    let v = |h: &Matrix3<f64>, i: usize, j: usize| {
+        let (a, b) = (h.column(i), h.column(j));
+        [
+            a[0] * b[0],
+            a[0] * b[1] + a[1] * b[0],
+            a[1] * b[1],
+            a[2] * b[0] + a[0] * b[2],
+            a[2] * b[1] + a[1] * b[2],
+            a[2] * b[2],
+        ]
+    };
+    // Rows: v12, v11 - v22 per view, and zero skew (B12 = 0).
+    let mut m = DMatrix::<f64>::zeros(2 * hs.len() + 1, 6);
+    for (k, h) in hs.iter().enumerate() {
+        let (v12, v11, v22) = (v(h, 0, 1), v(h, 0, 0), v(h, 1, 1));
+        for c in 0..6 {
+            m[(2 * k, c)] = v12[c];
+            m[(2 * k + 1, c)] = v11[c] - v22[c];
+        }
+    }
+    m[(2 * hs.len(), 1)] = 1.0;
+    let svd = m.svd(false, true);
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| CoreError::invalid("intrinsics", "SVD failed"))?;
+    let (imin, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))
+        .ok_or_else(|| CoreError::invalid("intrinsics", "no singular values"))?;
+    let b: Vec<f64> = v_t.row(imin).iter().copied().collect();
+    let (b11, b12, b22, b13, b23, b33) = (b[0], b[1], b[2], b[3], b[4], b[5]);
+    let v0 = (b12 * b13 - b11 * b23) / (b11 * b22 - b12 * b12);
+    let lambda = b33 - (b13 * b13 + v0 * (b12 * b13 - b11 * b23)) / b11;
+    let alpha = (lambda / b11).sqrt();
+    let beta = (lambda * b11 / (b11 * b22 - b12 * b12)).sqrt();
+    let u0 = -b13 * alpha * alpha / lambda;
+    if ![alpha, beta, u0, v0].iter().all(|x| x.is_finite()) || alpha <= 0.0 || beta <= 0.0 {
+        return Err(CoreError::invalid(
+            "intrinsics",
+            "the views do not constrain the camera (too few, or all parallel to each other)",
+        ));
+    }
+    Ok(Matrix3::new(alpha, 0.0, u0, 0.0, beta, v0, 0.0, 0.0, 1.0))
+}
+
+/// A view's pose from its homography and `K`: `[r1 r2 t] ~ K^-1 H`, `r3 = r1 x r2`, projected
+/// onto SO(3).
+fn pose_from_homography(k: &Matrix3<f64>, h: &Matrix3<f64>) -> Option<Pose> {
+    let m = k.try_inverse()? * h;
+    let s = 1.0 / m.column(0).norm();
+    let (r1, r2, t) = (m.column(0) * s, m.column(1) * s, m.column(2) * s);
+    let (r1, r2, t) = if t.z < 0.0 {
+        (-r1, -r2, -t)
+    } else {
+        (r1, r2, t)
+    };
+    let r = Matrix3::from_columns(&[r1, r2, r1.cross(&r2)]);
+    let svd = r.svd(true, true);
+    let rot = svd.u? * svd.v_t?;
+    Some(Pose::from_parts(
+        Translation3::from(t),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
+    ))
+}
+
+/// Parameters: `[fx, fy, cx, cy, k1, k2, p1, p2, k3]`, then 6 per view (rotation vector,
+/// translation).
+fn unpack(p: &DVector<f64>, width: u32, height: u32, views: usize) -> (CameraModel, Vec<Pose>) {
+    let camera = CameraModel {
+        width,
+        height,
+        fx: p[0],
+        fy: p[1],
+        cx: p[2],
+        cy: p[3],
+        distortion: [p[4], p[5], p[6], p[7], p[8]],
+    };
+    let poses = (0..views)
+        .map(|v| {
+            let o = 9 + 6 * v;
+            Pose::from_parts(
+                Translation3::new(p[o + 3], p[o + 4], p[o + 5]),
+                UnitQuaternion::from_scaled_axis(Vector3::new(p[o], p[o + 1], p[o + 2])),
+            )
+        })
+        .collect();
+    (camera, poses)
+}
+
+fn residuals(p: &DVector<f64>, views: &[View], width: u32, height: u32) -> DVector<f64> {
+    let (camera, poses) = unpack(p, width, height, views.len());
+    let n: usize = views.iter().map(|v| v.target.len()).sum();
+    let mut r = DVector::zeros(2 * n);
+    let mut i = 0;
+    for (view, pose) in views.iter().zip(&poses) {
+        for (t, u) in view.target.iter().zip(&view.image) {
+            let px = camera
+                .project(&(pose * Point3::new(t.x, t.y, 0.0)))
+                .unwrap_or(Point2::new(1e6, 1e6));
+            r[i] = px.x - u.x;
+            r[i + 1] = px.y - u.y;
+            i += 2;
+        }
+    }
+    r
+}
+
+/// Calibrates a `width x height` camera from at least three views of at least 6 corners.
+pub fn calibrate(views: &[View], width: u32, height: u32) -> Result<Calibration> {
+    if views.len() < 3 {
+        return Err(CoreError::invalid(
+            "intrinsics",
+            format!("{} views; at least 3 are needed", views.len()),
+        ));
+    }
+    if let Some(i) = views
+        .iter()
+        .position(|v| v.target.len() != v.image.len() || v.target.len() < 6)
+    {
+        return Err(CoreError::invalid(
+            "intrinsics",
+            format!("view {i} has fewer than 6 corners or a count mismatch"),
+        ));
+    }
+    let hs = views
+        .iter()
+        .map(|v| homography(&v.target, &v.image))
+        .collect::<Result<Vec<_>>>()?;
+    let k = closed_form(&hs)?;
+    let mut p = DVector::zeros(9 + 6 * views.len());
+    p[0] = k[(0, 0)];
+    p[1] = k[(1, 1)];
+    p[2] = k[(0, 2)];
+    p[3] = k[(1, 2)];
+    for (v, h) in hs.iter().enumerate() {
+        let pose = pose_from_homography(&k, h)
+            .ok_or_else(|| CoreError::invalid("intrinsics", format!("view {v}: no pose")))?;
+        let o = 9 + 6 * v;
+        let rv = pose.rotation.scaled_axis();
+        for c in 0..3 {
+            p[o + c] = rv[c];
+            p[o + 3 + c] = pose.translation.vector[c];
+        }
+    }
+    let f = |q: &DVector<f64>| residuals(q, views, width, height);
+    p = levenberg_marquardt(p, f);
+    let r = f(&p);
+    let j = jacobian(&p, &r, &f);
+    let dof = (r.len() as f64 - p.len() as f64).max(1.0);
+    let variance = r.norm_squared() / dof;
+    let cov = (j.transpose() * &j)
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::from_element(p.len(), p.len(), f64::NAN));
+    let std_dev = std::array::from_fn(|k| (cov[(k, k)] * variance).sqrt());
+    let (camera, poses) = unpack(&p, width, height, views.len());
+    let mut view_rms = Vec::new();
+    let mut at = 0;
+    for v in views {
+        let n = v.target.len();
+        let se: f64 = r.rows(at, 2 * n).norm_squared();
+        view_rms.push((se / n as f64).sqrt());
+        at += 2 * n;
+    }
+    let total: usize = views.iter().map(|v| v.target.len()).sum();
+    Ok(Calibration {
+        camera,
+        poses,
+        view_rms,
+        rms: (r.norm_squared() / total as f64).sqrt(),
+        std_dev,
+    })
+}
+
+/// The central-difference Jacobian of `f` at `p` (`r = f(p)` gives the size).
+fn jacobian(
+    p: &DVector<f64>,
+    r: &DVector<f64>,
+    f: &impl Fn(&DVector<f64>) -> DVector<f64>,
+) -> DMatrix<f64> {
+    let mut j = DMatrix::zeros(r.len(), p.len());
+    for k in 0..p.len() {
+        let h = 1e-6 * p[k].abs().max(1e-3);
+        let (mut q, mut s) = (p.clone(), p.clone());
+        q[k] += h;
+        s[k] -= h;
+        j.set_column(k, &((f(&q) - f(&s)) / (2.0 * h)));
+    }
+    j
+}
+
+/// Levenberg-Marquardt with a central-difference Jacobian.
+fn levenberg_marquardt(
+    mut p: DVector<f64>,
+    f: impl Fn(&DVector<f64>) -> DVector<f64>,
+) -> DVector<f64> {
+    let mut r = f(&p);
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    for _ in 0..300 {
+        let j = jacobian(&p, &r, &f);
+        let jt = j.transpose();
+        let (g, h) = (&jt * &r, &jt * &j);
+        let mut stepped = false;
+        for _ in 0..10 {
+            let mut a = h.clone();
+            for k in 0..p.len() {
+                a[(k, k)] += lambda * h[(k, k)].max(1e-12);
+            }
+            let Some(d) = a.lu().solve(&(-&g)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let q = &p + &d;
+            let rq = f(&q);
+            let c = rq.norm_squared();
+            if c < cost {
+                let small = cost - c < 1e-14 * cost;
+                p = q;
+                r = rq;
+                cost = c;
+                lambda = (lambda / 10.0).max(1e-15);
+                stepped = !small;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !stepped {
+            break;
+        }
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    /// 16 synthetic views of the 8 x 6 inner corners of a 30 mm board at 0.6-1.1 m, with
+    /// 0.1 px noise, from a camera with the `chessboard` dataset's intrinsics and distortion.
+    #[test]
+    fn synthetic_views_give_back_the_intrinsics() {
+        let truth = CameraModel {
+            width: 640,
+            height: 480,
+            fx: 600.0,
+            fy: 598.0,
+            cx: 321.7,
+            cy: 238.2,
+            distortion: [-0.21, 0.09, 0.0011, -0.0007, -0.02],
+        };
+        let target: Vec<Point2<f64>> = (0..6)
+            .flat_map(|j| {
+                (0..8).map(move |i| Point2::new(0.03 * i as f64 - 0.105, 0.03 * j as f64 - 0.075))
+            })
+            .collect();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(4);
+        let noise = Normal::new(0.0, 0.1).unwrap();
+        let views: Vec<View> = (0..16)
+            .map(|v| {
+                let a = v as f64;
+                let pose = Pose::from_parts(
+                    Translation3::new(
+                        0.2 * (a * 1.3).sin(),
+                        0.14 * (a * 0.7).cos(),
+                        0.6 + 0.03 * a,
+                    ),
+                    UnitQuaternion::from_euler_angles(
+                        0.6 * (a * 0.9).sin(),
+                        0.6 * (a * 1.7).cos(),
+                        0.3 * (a * 0.5).sin(),
+                    ),
+                );
+                let image = target
+                    .iter()
+                    .map(|t| {
+                        let px = truth.project(&(pose * Point3::new(t.x, t.y, 0.0))).unwrap();
+                        Point2::new(px.x + noise.sample(&mut rng), px.y + noise.sample(&mut rng))
+                    })
+                    .collect();
+                View {
+                    target: target.clone(),
+                    image,
+                }
+            })
+            .collect();
+        let c = calibrate(&views, 640, 480).unwrap();
+        let k = c.camera;
+        let got = [
+            k.fx,
+            k.fy,
+            k.cx,
+            k.cy,
+            k.distortion[0],
+            k.distortion[1],
+            k.distortion[2],
+            k.distortion[3],
+            k.distortion[4],
+        ];
+        let want = [
+            600.0, 598.0, 321.7, 238.2, -0.21, 0.09, 0.0011, -0.0007, -0.02,
+        ];
+        println!("{k:?} rms {:.3}, sd {:?}", c.rms, c.std_dev);
+        // Focal lengths within 0.5 %; every parameter within 3 standard deviations of the
+        // estimate's noise-driven uncertainty (the principal point trades off against the
+        // tangential terms: its standard deviation is 1.8 px here).
+        assert!((k.fx / 600.0 - 1.0).abs() < 0.005 && (k.fy / 598.0 - 1.0).abs() < 0.005);
+        for i in 0..9 {
+            assert!(
+                (got[i] - want[i]).abs() < 3.0 * c.std_dev[i],
+                "parameter {i}: {} vs {} (sd {})",
+                got[i],
+                want[i],
+                c.std_dev[i]
+            );
+        }
+        // 0.1 px noise on 2 coordinates: RMS of the residual near 0.1 * sqrt(2).
+        assert!(c.rms < 0.3 && c.view_rms.len() == 16);
+        assert!(calibrate(&views[..2], 640, 480).is_err());
+    }
+}
