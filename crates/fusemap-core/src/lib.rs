@@ -15,6 +15,7 @@ pub mod pose;
 pub mod radar;
 pub mod registry;
 pub mod trajectory;
+pub mod visibility;
 
 pub use error::{CoreError, Result};
 pub use frame_tree::{FrameTransform, FrameTree};

@@ -2,8 +2,10 @@
 //! a chessboard's corners ([`intrinsics`], Zhang's method); a first extrinsic from
 //! LiDAR-pixel pairs by the normalised direct linear transform with RQ decomposition
 //! ([`dlt`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
-//! per-point reprojection report of the paper's Tables 1-2 ([`report`]).
+//! per-point reprojection report of the paper's Tables 1-2 ([`report`]), and LiDAR points
+//! coloured from the RGB image ([`colourise`]).
 
+pub mod colourise;
 pub mod dlt;
 pub mod intrinsics;
 pub mod pnp;

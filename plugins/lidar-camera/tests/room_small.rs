@@ -80,3 +80,100 @@ fn pnp_recovers_the_rgb_extrinsic_from_picked_pairs() {
     assert!(angle < 0.2 && dt < 0.01, "{angle} deg, {dt} m");
     assert!(r.mean_abs_u < 1.5 && r.mean_abs_v < 1.5);
 }
+
+/// Colourising station 0's scan from the RGB image with the true extrinsic: for every material
+/// the points land on (by the simulator's ray cast), the mean chromaticity `(r, g) / (r + g +
+/// b)` of its points (sRGB decoded to linear) is nearer that material's own albedo than any
+/// other material's of a different chromaticity (shading scales the three channels alike).
+#[test]
+fn points_take_the_colour_of_the_surface_they_lie_on() {
+    use fusemap_core::visibility::Visibility;
+    use fusemap_lidar_camera::colourise::colourise;
+    use fusemap_sim::bvh::Bvh;
+    use fusemap_sim::geometry::Geometry;
+    use fusemap_sim::scene::Scene;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small");
+    let camera =
+        fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
+    let truth: toml::Table = std::fs::read_to_string(root.join("truth/extrinsics.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let t_cam_lidar = pose_of(&truth, "T_camera_lidar");
+    let cloud = fusemap_io::pcd::read_pcd(&root.join("lidar/scan_000.pcd")).unwrap();
+    let image = fusemap_io::png::read_png(&root.join("rgb/image_000.png")).unwrap();
+    let mut points =
+        fusemap_core::MapPoints::from_positions(cloud.positions().to_vec(), "scan").unwrap();
+    let n = colourise(
+        &mut points,
+        &t_cam_lidar,
+        &camera,
+        &image,
+        Visibility::default(),
+    )
+    .unwrap();
+    assert!(n > 5000, "{n}");
+    let scene = Scene::load(&root.join("scene.toml")).unwrap();
+    let bvh = Bvh::new(&Geometry::of_scene(&scene));
+    let t_map_lidar = scene.stations[0].head() * scene.lidar.as_ref().unwrap().mount.pose();
+    let origin = t_map_lidar * Point3::origin();
+    let linear = |v: u8| {
+        let v = f64::from(v) / 255.0;
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let chroma = |c: [f64; 3]| {
+        let s = (c[0] + c[1] + c[2]).max(1e-9);
+        [c[0] / s, c[1] / s]
+    };
+    let mut sums: std::collections::BTreeMap<u16, ([f64; 3], usize)> = Default::default();
+    for (p, c) in points.positions().iter().zip(points.rgb()) {
+        if *c == [128, 128, 128] {
+            continue;
+        }
+        let q = t_map_lidar * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+        let Some(hit) = bvh.cast(&origin, &(q - origin).normalize(), 100.0) else {
+            continue;
+        };
+        let e = sums.entry(hit.material).or_default();
+        for k in 0..3 {
+            e.0[k] += linear(c[k]);
+        }
+        e.1 += 1;
+    }
+    // The renderer shades the linear albedo and encodes sRGB; compare in linear RGB.
+    let table: Vec<(u16, [f64; 3])> = scene.materials.iter().map(|m| (m.id, m.albedo)).collect();
+    let mut checked = 0;
+    for (id, (sum, count)) in &sums {
+        if *count < 50 {
+            continue;
+        }
+        let mean = chroma(*sum);
+        let dist = |c: [f64; 3]| {
+            let t = chroma(c);
+            (t[0] - mean[0]).hypot(t[1] - mean[1])
+        };
+        // Greys (cement, paint) share a chromaticity: only materials whose table chromaticity
+        // differs from this one's by more than 0.02 compete.
+        let own = table.iter().find(|m| m.0 == *id).unwrap().1;
+        let apart = |c: [f64; 3]| {
+            let (a, b) = (chroma(c), chroma(own));
+            (a[0] - b[0]).hypot(a[1] - b[1]) > 0.02
+        };
+        let rival = table
+            .iter()
+            .filter(|m| apart(m.1))
+            .map(|m| dist(m.1))
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "material {id}: {count} points, {:.4} from its colour, {rival:.4} from the nearest other",
+            dist(own)
+        );
+        assert!(dist(own) < rival, "material {id}");
+        checked += 1;
+    }
+    assert!(checked >= 2);
+}
