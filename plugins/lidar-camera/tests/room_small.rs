@@ -139,8 +139,8 @@ fn points_take_the_colour_of_the_surface_they_lie_on() {
             continue;
         };
         let e = sums.entry(hit.material).or_default();
-        for k in 0..3 {
-            e.0[k] += linear(c[k]);
+        for (acc, v) in e.0.iter_mut().zip(c) {
+            *acc += linear(*v);
         }
         e.1 += 1;
     }
