@@ -146,6 +146,7 @@ fn every_subcommand_has_help() {
         &["classify", "train"],
         &["classify", "predict"],
         &["classify", "eval"],
+        &["calibrate", "intrinsics"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -325,6 +326,40 @@ fn classify_trains_predicts_and_evaluates_room_small() {
     ]);
     assert!(
         !o.status.success() && text(&o).contains("multispectral"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn calibrate_intrinsics_writes_opencv_yaml() {
+    let ws = workspace();
+    let out = tempfile::tempdir().unwrap();
+    let yaml = out.path().join("rgb.yaml");
+    let o = run(&[
+        "calibrate",
+        "intrinsics",
+        ws.join("datasets/chessboard").to_str().unwrap(),
+        "--out",
+        yaml.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("16 views"),
+        "{}",
+        text(&o)
+    );
+    let cam = fusemap_io::camera_yaml::read_camera_yaml(&yaml).unwrap();
+    assert!((cam.fx / 600.0 - 1.0).abs() < 0.005, "{cam:?}");
+    assert!(out.path().join("rgb.json").is_file());
+    let o = run(&[
+        "calibrate",
+        "intrinsics",
+        ws.join("datasets/corridor-odometry").to_str().unwrap(),
+        "--out",
+        "x.yaml",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("no rgb captures"),
         "{}",
         text(&o)
     );

@@ -66,6 +66,11 @@ enum Command {
         #[command(subcommand)]
         job: ClassifyJob,
     },
+    /// Sensor calibration.
+    Calibrate {
+        #[command(subcommand)]
+        job: CalibrateJob,
+    },
     /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd), chosen by extension.
     Convert {
         /// Input file.
@@ -127,6 +132,26 @@ enum RadarJob {
         /// Detector parameters as TOML, e.g. 'pfa = 1e-5'.
         #[arg(long, default_value = "")]
         params: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum CalibrateJob {
+    /// Camera intrinsics from the chessboard in a dataset's RGB captures: writes OpenCV YAML
+    /// and, beside it, a .json with per-view errors and parameter standard deviations.
+    Intrinsics {
+        dataset: PathBuf,
+        /// Inner corners per row and per column of the board.
+        #[arg(long, default_value_t = 8)]
+        cols: usize,
+        #[arg(long, default_value_t = 6)]
+        rows: usize,
+        /// Square side, metres.
+        #[arg(long, default_value_t = 0.03)]
+        square: f64,
+        /// Output camera file (.yaml).
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -435,6 +460,42 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Classify { job } => classify(job, cli.quiet, &mut stdout)?,
+        Command::Calibrate {
+            job:
+                CalibrateJob::Intrinsics {
+                    dataset,
+                    cols,
+                    rows,
+                    square,
+                    out,
+                },
+        } => {
+            let bar = spinner(cli.quiet);
+            bar.set_message("finding chessboards");
+            let board = fusemap_pipeline::calibrate_job::Board {
+                cols,
+                rows,
+                square_m: square,
+            };
+            let m = fusemap_pipeline::calibrate_job::intrinsics(&dataset, board, &out)
+                .context("calibrate intrinsics")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} views ({} skipped): fx {:.2} fy {:.2} cx {:.2} cy {:.2}, distortion {:?}, RMS {:.3} px; written to {}",
+                    m.views_found.len(),
+                    m.views_skipped.len(),
+                    m.fx,
+                    m.fy,
+                    m.cx,
+                    m.cy,
+                    m.distortion,
+                    m.rms_px,
+                    out.display()
+                );
+            }
+        }
         Command::Convert { input, output } => {
             let bar = spinner(cli.quiet);
             bar.set_message(format!("reading {}", input.display()));

@@ -5,6 +5,7 @@
 //! classification jobs ([`classify_job`]) and the helpers that write their outputs
 //! ([`outputs`]).
 
+pub mod calibrate_job;
 pub mod classify_job;
 pub mod demo;
 pub mod error;

@@ -5,6 +5,7 @@
 //! per-point reprojection report of the paper's Tables 1-2 ([`report`]), and LiDAR points
 //! coloured from the RGB image ([`colourise`]).
 
+pub mod chessboard;
 pub mod colourise;
 pub mod dlt;
 pub mod intrinsics;
