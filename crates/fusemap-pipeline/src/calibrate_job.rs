@@ -32,6 +32,10 @@ pub struct IntrinsicsMetrics {
     pub std_dev: [f64; 9],
     pub rms_px: f64,
     pub view_rms_px: Vec<f64>,
+    /// Seconds of the calibration proper (detection excluded).
+    pub calibrate_seconds: f64,
+    /// The detected corners of each view found, pixels, row by row.
+    pub corners: Vec<Vec<[f64; 2]>>,
 }
 
 /// Calibrates the camera of the dataset at `root` from its `rgb` captures; writes the camera
@@ -69,7 +73,9 @@ pub fn intrinsics(root: &Path, board: Board, out: &Path) -> Result<IntrinsicsMet
             root.display()
         ))
     })?;
+    let start = std::time::Instant::now();
     let cal = calibrate(&views, w, h)?;
+    let calibrate_seconds = start.elapsed().as_secs_f64();
     fusemap_io::camera_yaml::write_camera_yaml(out, "rgb", &cal.camera)?;
     let k = cal.camera;
     let metrics = IntrinsicsMetrics {
@@ -83,6 +89,11 @@ pub fn intrinsics(root: &Path, board: Board, out: &Path) -> Result<IntrinsicsMet
         std_dev: cal.std_dev,
         rms_px: cal.rms,
         view_rms_px: cal.view_rms,
+        calibrate_seconds,
+        corners: views
+            .iter()
+            .map(|v| v.image.iter().map(|p| [p.x, p.y]).collect())
+            .collect(),
     };
     write_json(&out.with_extension("json"), &metrics)?;
     Ok(metrics)
