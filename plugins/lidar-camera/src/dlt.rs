@@ -7,6 +7,7 @@
 //! diagonal, `R` a rotation) and `t = K^-1 p_4`.
 
 use crate::Pair;
+use crate::least_squares::null_vector;
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{
@@ -118,18 +119,7 @@ pub fn dlt(pairs: &[Pair]) -> Result<Dlt> {
             a[(2 * i + 1, 8 + k)] = -un * xn[k];
         }
     }
-    let svd = a.svd(false, true);
-    let v_t = svd
-        .v_t
-        .ok_or_else(|| CoreError::invalid("DLT", "the singular value decomposition failed"))?;
-    let (imin, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))
-        .ok_or_else(|| CoreError::invalid("DLT", "no singular values"))?;
-    let row = v_t.row(imin);
-    let pn = Matrix3x4::from_row_slice(&row.iter().copied().collect::<Vec<_>>());
+    let pn = Matrix3x4::from_row_slice(&null_vector(a, "DLT")?);
     // Undo the normalisations: P = T2^-1 Pn T3.
     let t2_inv = Matrix3::new(1.0 / s2, 0.0, c2[0], 0.0, 1.0 / s2, c2[1], 0.0, 0.0, 1.0);
     let mut t3 = nalgebra::Matrix4::identity() * s3;

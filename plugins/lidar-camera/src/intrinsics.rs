@@ -5,6 +5,7 @@
 //! `k1 k2 p1 p2 k3` and every view's pose on the pixel reprojection error. Corner detection is
 //! not part of this module: it takes the detected corners.
 
+use crate::least_squares::{jacobian, levenberg_marquardt, null_vector};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{
@@ -79,17 +80,8 @@ pub fn homography(from: &[Point2<f64>], to: &[Point2<f64>]) -> Result<Matrix3<f6
             a[(2 * i + 1, 6 + k)] = -u.x * x[k];
         }
     }
-    let svd = a.svd(false, true);
-    let v_t = svd
-        .v_t
-        .ok_or_else(|| CoreError::invalid("homography", "SVD failed"))?;
-    let (imin, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))
-        .ok_or_else(|| CoreError::invalid("homography", "no singular values"))?;
-    let h = Matrix3::from_row_slice(&v_t.row(imin).iter().copied().collect::<Vec<_>>());
+    let null = null_vector(a, "homography")?;
+    let h = Matrix3::from_row_slice(&null);
     let inv = tb
         .try_inverse()
         .ok_or_else(|| CoreError::invalid("homography", "singular normalisation"))?;
@@ -119,17 +111,8 @@ fn closed_form(hs: &[Matrix3<f64>]) -> Result<Matrix3<f64>> {
         }
     }
     m[(2 * hs.len(), 1)] = 1.0;
-    let svd = m.svd(false, true);
-    let v_t = svd
-        .v_t
-        .ok_or_else(|| CoreError::invalid("intrinsics", "SVD failed"))?;
-    let (imin, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))
-        .ok_or_else(|| CoreError::invalid("intrinsics", "no singular values"))?;
-    let b: Vec<f64> = v_t.row(imin).iter().copied().collect();
+    let null = null_vector(m, "intrinsics")?;
+    let b = null;
     let (b11, b12, b22, b13, b23, b33) = (b[0], b[1], b[2], b[3], b[4], b[5]);
     let v0 = (b12 * b13 - b11 * b23) / (b11 * b22 - b12 * b12);
     let lambda = b33 - (b13 * b13 + v0 * (b12 * b13 - b11 * b23)) / b11;
@@ -271,66 +254,6 @@ pub fn calibrate(views: &[View], width: u32, height: u32) -> Result<Calibration>
         rms: (r.norm_squared() / total as f64).sqrt(),
         std_dev,
     })
-}
-
-/// The central-difference Jacobian of `f` at `p` (`r = f(p)` gives the size).
-fn jacobian(
-    p: &DVector<f64>,
-    r: &DVector<f64>,
-    f: &impl Fn(&DVector<f64>) -> DVector<f64>,
-) -> DMatrix<f64> {
-    let mut j = DMatrix::zeros(r.len(), p.len());
-    for k in 0..p.len() {
-        let h = 1e-6 * p[k].abs().max(1e-3);
-        let (mut q, mut s) = (p.clone(), p.clone());
-        q[k] += h;
-        s[k] -= h;
-        j.set_column(k, &((f(&q) - f(&s)) / (2.0 * h)));
-    }
-    j
-}
-
-/// Levenberg-Marquardt with a central-difference Jacobian.
-fn levenberg_marquardt(
-    mut p: DVector<f64>,
-    f: impl Fn(&DVector<f64>) -> DVector<f64>,
-) -> DVector<f64> {
-    let mut r = f(&p);
-    let mut cost = r.norm_squared();
-    let mut lambda = 1e-3;
-    for _ in 0..300 {
-        let j = jacobian(&p, &r, &f);
-        let jt = j.transpose();
-        let (g, h) = (&jt * &r, &jt * &j);
-        let mut stepped = false;
-        for _ in 0..10 {
-            let mut a = h.clone();
-            for k in 0..p.len() {
-                a[(k, k)] += lambda * h[(k, k)].max(1e-12);
-            }
-            let Some(d) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let q = &p + &d;
-            let rq = f(&q);
-            let c = rq.norm_squared();
-            if c < cost {
-                let small = cost - c < 1e-14 * cost;
-                p = q;
-                r = rq;
-                cost = c;
-                lambda = (lambda / 10.0).max(1e-15);
-                stepped = !small;
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !stepped {
-            break;
-        }
-    }
-    p
 }
 
 #[cfg(test)]

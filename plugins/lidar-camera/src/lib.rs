@@ -9,6 +9,7 @@ pub mod chessboard;
 pub mod colourise;
 pub mod dlt;
 pub mod intrinsics;
+pub mod least_squares;
 pub mod pnp;
 pub mod report;
 

@@ -1,15 +1,15 @@
 //! The extrinsic when the intrinsics are known (PnP): a linear start, the DLT on normalised,
 //! undistorted image coordinates (`[R | t]` up to scale, `R` projected onto the rotations by
-//! SVD), refined by Levenberg-Marquardt on the pixel reprojection error over SE(3); inside
+//! SVD), refined by Levenberg-Marquardt on the pixel reprojection error over the pose
+//! (rotation vector and translation); inside
 //! RANSAC (minimal samples of 6 pairs) so wrong pairs do not pull the fit.
 
 use crate::Pair;
 use crate::dlt::dlt;
+use crate::least_squares::levenberg_marquardt;
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{CoreError, Pose, Result};
-use nalgebra::{
-    DMatrix, DVector, Matrix3, Point2, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6,
-};
+use nalgebra::{DVector, Matrix3, Point2, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand::seq::index::sample;
 
@@ -58,63 +58,21 @@ fn residuals(camera: &CameraModel, pose: &Pose, pairs: &[Pair]) -> DVector<f64> 
     r
 }
 
-fn perturb(pose: &Pose, d: &Vector6<f64>) -> Pose {
-    let dr = UnitQuaternion::from_scaled_axis(Vector3::new(d[0], d[1], d[2]));
+/// A pose as six parameters: rotation vector, translation.
+fn pose_of(p: &DVector<f64>) -> Pose {
     Pose::from_parts(
-        Translation3::from(pose.translation.vector + Vector3::new(d[3], d[4], d[5])),
-        dr * pose.rotation,
+        Translation3::new(p[3], p[4], p[5]),
+        UnitQuaternion::from_scaled_axis(Vector3::new(p[0], p[1], p[2])),
     )
 }
 
-/// Levenberg-Marquardt on the reprojection error, from `start`, numerical Jacobian.
+/// Levenberg-Marquardt on the reprojection error, from `start`.
 pub fn refine(camera: &CameraModel, start: Pose, pairs: &[Pair]) -> Pose {
-    let mut pose = start;
-    let mut lambda = 1e-3;
-    let mut r = residuals(camera, &pose, pairs);
-    let mut cost = r.norm_squared();
-    for _ in 0..100 {
-        let mut j = DMatrix::zeros(r.len(), 6);
-        for k in 0..6 {
-            let mut d = Vector6::zeros();
-            d[k] = 1e-6;
-            let col = (residuals(camera, &perturb(&pose, &d), pairs)
-                - residuals(camera, &perturb(&pose, &(-d)), pairs))
-                / 2e-6;
-            j.set_column(k, &col);
-        }
-        let jt = j.transpose();
-        let g = &jt * &r;
-        let h = &jt * &j;
-        let mut improved = false;
-        for _ in 0..10 {
-            let mut a = h.clone();
-            for k in 0..6 {
-                a[(k, k)] *= 1.0 + lambda;
-            }
-            let Some(step) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let d = Vector6::from_iterator(step.iter().copied());
-            let candidate = perturb(&pose, &d);
-            let rc = residuals(camera, &candidate, pairs);
-            let c = rc.norm_squared();
-            if c < cost {
-                let done = (cost - c) < 1e-12 * cost.max(1e-300) || d.norm() < 1e-12;
-                pose = candidate;
-                r = rc;
-                cost = c;
-                lambda = (lambda / 10.0).max(1e-12);
-                improved = !done;
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    pose
+    let rv = start.rotation.scaled_axis();
+    let t = start.translation.vector;
+    let p0 = DVector::from_vec(vec![rv.x, rv.y, rv.z, t.x, t.y, t.z]);
+    let p = levenberg_marquardt(p0, |p| residuals(camera, &pose_of(p), pairs));
+    pose_of(&p)
 }
 
 /// The linear start: DLT on normalised undistorted coordinates, `[R | t]` up to scale.

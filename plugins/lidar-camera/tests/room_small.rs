@@ -17,11 +17,8 @@ fn pose_of(t: &toml::Table, key: &str) -> Pose {
     rec.to_pose().unwrap()
 }
 
-/// PnP lands within 0.2 deg and 1 cm of the true extrinsic and reprojects 24 independent
-/// check points to under 1.5 px mean |U| and |V| (the pick noise is 0.5 px); the DLT from the
-/// same pairs, which fits the intrinsics too, is reported beside it.
-#[test]
-fn pnp_recovers_the_rgb_extrinsic_from_picked_pairs() {
+/// The dataset, its RGB camera and the true `T_camera_lidar`.
+fn station_0() -> (std::path::PathBuf, fusemap_core::camera::CameraModel, Pose) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small");
     let camera =
         fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
@@ -29,7 +26,16 @@ fn pnp_recovers_the_rgb_extrinsic_from_picked_pairs() {
         .unwrap()
         .parse()
         .unwrap();
-    let t_cam_lidar = pose_of(&truth, "T_camera_lidar");
+    let t = pose_of(&truth, "T_camera_lidar");
+    (root, camera, t)
+}
+
+/// PnP lands within 0.2 deg and 1 cm of the true extrinsic and reprojects 24 independent
+/// check points to under 1.5 px mean |U| and |V| (the pick noise is 0.5 px); the DLT from the
+/// same pairs, which fits the intrinsics too, is reported beside it.
+#[test]
+fn pnp_recovers_the_rgb_extrinsic_from_picked_pairs() {
+    let (root, camera, t_cam_lidar) = station_0();
     let manifest = fusemap_io::manifest::read_manifest(&root.join("dataset.toml")).unwrap();
     let rgb = manifest.sensors.iter().find(|s| s.name == "rgb").unwrap();
     let lidar = manifest.sensors.iter().find(|s| s.name == "lidar").unwrap();
@@ -92,14 +98,7 @@ fn points_take_the_colour_of_the_surface_they_lie_on() {
     use fusemap_sim::bvh::Bvh;
     use fusemap_sim::geometry::Geometry;
     use fusemap_sim::scene::Scene;
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small");
-    let camera =
-        fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
-    let truth: toml::Table = std::fs::read_to_string(root.join("truth/extrinsics.toml"))
-        .unwrap()
-        .parse()
-        .unwrap();
-    let t_cam_lidar = pose_of(&truth, "T_camera_lidar");
+    let (root, camera, t_cam_lidar) = station_0();
     let cloud = fusemap_io::pcd::read_pcd(&root.join("lidar/scan_000.pcd")).unwrap();
     let image = fusemap_io::png::read_png(&root.join("rgb/image_000.png")).unwrap();
     let mut points =
