@@ -140,6 +140,7 @@ enum CalibrateJob {
     /// Camera intrinsics from the chessboard in a dataset's RGB captures: writes OpenCV YAML
     /// and, beside it, a .json with per-view errors and parameter standard deviations.
     Intrinsics {
+        /// Dataset directory (its captures' rgb images).
         dataset: PathBuf,
         /// Inner corners per row and per column of the board.
         #[arg(long, default_value_t = 8)]
@@ -177,6 +178,7 @@ enum ClassifyJob {
         model: PathBuf,
         /// Dataset directory (with --capture), or omit and give --spectra.
         dataset: Option<PathBuf>,
+        /// Which multispectral capture (0-based).
         #[arg(long, default_value_t = 0)]
         capture: usize,
         /// A CSV of spectra (class,b1,...,bB; class may be empty) to classify instead.
@@ -192,13 +194,18 @@ enum ClassifyJob {
     /// Train on one capture and evaluate on another (different illumination): per-class
     /// precision and recall, confusion matrix, pictures, labels on the LiDAR scan.
     Eval {
+        /// Dataset directory.
         dataset: PathBuf,
+        /// Capture to train on (its LabelMe polygons).
         #[arg(long, default_value_t = 0)]
         train: usize,
+        /// Capture to score (against its ground-truth material mask).
         #[arg(long, default_value_t = 1)]
         test: usize,
+        /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Settings as TOML, as for train and predict.
         #[arg(long, default_value = "")]
         params: String,
     },
