@@ -66,6 +66,8 @@ pub struct Forest {
     pub trees: Vec<Vec<Node>>,
     /// Out-of-bag accuracy (NaN when every sample was in every bag).
     pub oob_accuracy: f64,
+    /// The quantile cuts of each feature the thresholds were chosen from.
+    pub cuts: Vec<Vec<f32>>,
 }
 
 /// Samples as rows of `features` values and their class indices.
@@ -156,6 +158,15 @@ impl Forest {
         if settings.trees == 0 {
             return Err(CoreError::invalid("random forest", "0 trees asked for"));
         }
+        if settings.max_depth > 15 {
+            return Err(CoreError::invalid(
+                "random forest",
+                format!(
+                    "max_depth {}: at most 15 (2^16 nodes a tree)",
+                    settings.max_depth
+                ),
+            ));
+        }
         if samples.features > 255 {
             return Err(CoreError::invalid(
                 "random forest",
@@ -193,6 +204,7 @@ impl Forest {
             settings,
             trees: grown.iter().map(|(t, _)| t.clone()).collect(),
             oob_accuracy: f64::NAN,
+            cuts: bins.cuts.clone(),
         };
         // Out-of-bag votes: each sample by the trees that did not draw it.
         let (right, counted) = (0..n)
@@ -247,21 +259,27 @@ impl Forest {
         let f = self.features.max(1);
         let c = self.classes.max(1);
         let trees = self.trees.len().max(1) as f32;
-        let compact: Vec<Compact> = self.trees.iter().map(|t| compact(t)).collect();
+        let compact: Vec<Compact> = self.trees.iter().map(|t| compact(t, &self.cuts)).collect();
         let wide = wide_vectors();
         values
             .par_chunks(f * BLOCK)
             .flat_map_iter(|block| {
+                // Bin codes: the number of a feature's cuts below the value.
+                let codes: Vec<u8> = block
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| self.cuts[i % f].partition_point(|&t| t < *v) as u8)
+                    .collect();
                 let votes = if wide {
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: `wide_vectors` found AVX2 on this CPU.
                     unsafe {
-                        block_votes_avx2(&compact, block, f, c)
+                        block_votes_avx2(&compact, &codes, f, c)
                     }
                     #[cfg(not(target_arch = "x86_64"))]
-                    block_votes(&compact, block, f, c)
+                    block_votes(&compact, &codes, f, c)
                 } else {
-                    block_votes(&compact, block, f, c)
+                    block_votes(&compact, &codes, f, c)
                 };
                 block
                     .chunks_exact(f)
@@ -293,13 +311,13 @@ fn wide_vectors() -> bool {
 /// [`block_votes`] compiled for AVX2 (vector gathers for the rows' node and value loads).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn block_votes_avx2(trees: &[Compact], block: &[f32], f: usize, c: usize) -> Vec<u32> {
+fn block_votes_avx2(trees: &[Compact], block: &[u8], f: usize, c: usize) -> Vec<u32> {
     block_votes(trees, block, f, c)
 }
 
-/// Every tree's votes for the rows of `block` (`f` values each), `[row][class]`.
+/// Every tree's votes for the rows of `block` (`f` bin codes each), `[row][class]`.
 #[inline(always)]
-fn block_votes(trees: &[Compact], block: &[f32], f: usize, c: usize) -> Vec<u32> {
+fn block_votes(trees: &[Compact], block: &[u8], f: usize, c: usize) -> Vec<u32> {
     let rows = block.len() / f;
     let mut votes = vec![0u32; rows * c];
     for tree in trees {
@@ -313,7 +331,7 @@ fn block_votes(trees: &[Compact], block: &[f32], f: usize, c: usize) -> Vec<u32>
         if !groups.remainder().is_empty() {
             // The last rows, padded to a whole group; the padding's classes are not counted.
             let mut padded = groups.remainder().to_vec();
-            padded.resize(f * LANES, 0.0);
+            padded.resize(f * LANES, 0);
             let classes = leaf_classes(tree, &padded, f);
             for (r, class) in classes.iter().take(rows - done).enumerate() {
                 votes[(done + r) * c + *class as usize] += 1;
@@ -336,27 +354,32 @@ fn argmax(v: &[u32]) -> usize {
 /// Rows walked through a tree together: their descents are independent, so the processor
 /// overlaps the node loads (a tree of depth 12 does not fit in L1, and one row's walk is a
 /// chain of dependent loads).
-const LANES: usize = 16;
+const LANES: usize = 8;
 
-/// A tree packed for prediction: 8-byte nodes (the threshold, and `left << 8 | feature`), so a
-/// depth-12 tree fits in L1. A leaf points at itself with an infinite threshold, so every row
-/// takes exactly `depth` steps with no test for leaves, and the steps of the rows of a group
-/// run side by side without branches; the leaf's class is looked up at the end.
+/// A tree packed for prediction into 4-byte nodes, `left << 16 | bin << 8 | feature`, compared
+/// on the rows' bin codes (one byte per feature, from the forest's quantile cuts), so a
+/// depth-12 tree fits in L1 and a row's values in a few bytes. A leaf points at itself with bin
+/// 255 (no code exceeds it), so every row takes exactly `depth` steps with no test for leaves,
+/// and the steps of the rows of a group run side by side without branches; the leaf's class is
+/// looked up at the end.
 struct Compact {
-    nodes: Vec<(f32, u32)>,
+    nodes: Vec<u32>,
     class: Vec<u16>,
     depth: usize,
 }
 
-fn compact(tree: &[Node]) -> Compact {
+fn compact(tree: &[Node], cuts: &[Vec<f32>]) -> Compact {
     let nodes = tree
         .iter()
         .enumerate()
         .map(|(i, n)| {
             if n.feature == LEAF {
-                (f32::INFINITY, (i as u32) << 8)
+                ((i as u32) << 16) | (255 << 8)
             } else {
-                (n.threshold, (n.left << 8) | u32::from(n.feature))
+                // The threshold is one of the feature's cuts: its bin.
+                let c = &cuts[n.feature as usize];
+                let bin = c.partition_point(|&t| t < n.threshold) as u32;
+                (n.left << 16) | (bin << 8) | u32::from(n.feature)
             }
         })
         .collect();
@@ -375,15 +398,16 @@ fn compact(tree: &[Node]) -> Compact {
     }
 }
 
-/// The leaf classes of `LANES` rows (`group` holds them, `f` values each).
+/// The leaf classes of `LANES` rows (`group` holds their bin codes, `f` each).
 #[inline(always)]
-fn leaf_classes(tree: &Compact, group: &[f32], f: usize) -> [u16; LANES] {
+fn leaf_classes(tree: &Compact, group: &[u8], f: usize) -> [u16; LANES] {
     let mut at = [0usize; LANES];
     for _ in 0..tree.depth {
         for (k, i) in at.iter_mut().enumerate() {
-            let (threshold, packed) = tree.nodes[*i];
-            let right = group[k * f + (packed & 0xFF) as usize] > threshold;
-            *i = (packed >> 8) as usize + usize::from(right);
+            let packed = tree.nodes[*i];
+            let code = group[k * f + (packed & 0xFF) as usize];
+            let right = u32::from(code) > (packed >> 8) & 0xFF;
+            *i = (packed >> 16) as usize + usize::from(right);
         }
     }
     at.map(|i| tree.class[i])
