@@ -614,5 +614,20 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("sample 1"), "{e}");
+        let deep = ForestSettings {
+            max_depth: 16,
+            ..ForestSettings::default()
+        };
+        let ok = Samples {
+            features: 1,
+            values: &[0.0, 1.0],
+            labels: &[0, 1],
+        };
+        assert!(
+            Forest::train(&ok, deep)
+                .unwrap_err()
+                .to_string()
+                .contains("at most 15")
+        );
     }
 }
