@@ -193,7 +193,10 @@ impl FrameDetector {
             if range < self.min_range_m {
                 continue;
             }
-            let cell = rd.cell(p.index[1].round() as usize, p.index[0].round() as usize);
+            let cell = rd.cell(
+                (p.index[1].round() as usize).min(rd.range_bins - 1),
+                (p.index[0].round() as usize).min(rd.doppler_bins - 1),
+            );
             for d in angles.directions(cell, self.angle_peaks, self.angle_within_db)? {
                 detections.push(Detection {
                     range,
