@@ -109,10 +109,11 @@ impl Materials {
             .enumerate()
         {
             let c: Vec<&str> = line.split(',').map(str::trim).collect();
-            let num = |i: usize| c.get(i).and_then(|v| v.parse::<u16>().ok());
-            match (num(0), c.get(1), num(3), num(4), num(5)) {
+            let id = c.first().and_then(|v| v.parse::<u16>().ok());
+            let byte = |i: usize| c.get(i).and_then(|v| v.parse::<u8>().ok());
+            match (id, c.get(1), byte(3), byte(4), byte(5)) {
                 (Some(id), Some(name), Some(r), Some(g), Some(b)) => {
-                    out.push((id, (*name).to_owned(), [r as u8, g as u8, b as u8]))
+                    out.push((id, (*name).to_owned(), [r, g, b]))
                 }
                 _ => {
                     return Err(PipelineError::Invalid(format!(
