@@ -7,8 +7,7 @@
 //! diagonal, `R` a rotation) and `t = K^-1 p_4`.
 
 use crate::Pair;
-use crate::least_squares::null_vector;
-use fusemap_core::camera::CameraModel;
+use crate::least_squares::{normaliser, null_vector};
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{
     DMatrix, Matrix3, Matrix3x4, Point2, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
@@ -30,40 +29,6 @@ impl Dlt {
         let h = self.p * x.to_homogeneous();
         (h.z > 0.0).then(|| Point2::new(h.x / h.z, h.y / h.z))
     }
-
-    /// The pinhole camera of `K` (no distortion) with the given image size.
-    pub fn camera(&self, width: u32, height: u32) -> CameraModel {
-        CameraModel {
-            width,
-            height,
-            fx: self.k[(0, 0)],
-            fy: self.k[(1, 1)],
-            cx: self.k[(0, 2)],
-            cy: self.k[(1, 2)],
-            distortion: [0.0; 5],
-        }
-    }
-}
-
-/// Similarity that moves the points' centroid to the origin and their mean distance to
-/// `target`; fails when every point is the same.
-fn normaliser<const D: usize>(pts: &[[f64; D]], target: f64) -> Result<([f64; D], f64)> {
-    let n = pts.len() as f64;
-    let mut c = [0.0; D];
-    for p in pts {
-        for k in 0..D {
-            c[k] += p[k] / n;
-        }
-    }
-    let mean: f64 = pts
-        .iter()
-        .map(|p| (0..D).map(|k| (p[k] - c[k]).powi(2)).sum::<f64>().sqrt())
-        .sum::<f64>()
-        / n;
-    if mean.is_nan() || mean <= 1e-12 {
-        return Err(CoreError::invalid("DLT", "all points coincide"));
-    }
-    Ok((c, target / mean))
 }
 
 /// Fits `P` to at least 6 pairs. Fails with fewer, on non-finite input, and when the 3D points
@@ -87,8 +52,8 @@ pub fn dlt(pairs: &[Pair]) -> Result<Dlt> {
     }
     let xs: Vec<[f64; 3]> = pairs.iter().map(|p| p.point.coords.into()).collect();
     let us: Vec<[f64; 2]> = pairs.iter().map(|p| p.pixel.coords.into()).collect();
-    let (c3, s3) = normaliser(&xs, 3f64.sqrt())?;
-    let (c2, s2) = normaliser(&us, 2f64.sqrt())?;
+    let (c3, s3) = normaliser(&xs, 3f64.sqrt(), "DLT")?;
+    let (c2, s2) = normaliser(&us, 2f64.sqrt(), "DLT")?;
     // Planarity: the smallest spread of the centred 3D points against the largest.
     let mut cov = Matrix3::zeros();
     for x in &xs {

@@ -5,7 +5,7 @@
 //! `k1 k2 p1 p2 k3` and every view's pose on the pixel reprojection error. Corner detection is
 //! not part of this module: it takes the detected corners.
 
-use crate::least_squares::{jacobian, levenberg_marquardt, null_vector};
+use crate::least_squares::{jacobian, levenberg_marquardt, normaliser, null_vector};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{
@@ -45,24 +45,17 @@ pub fn homography(from: &[Point2<f64>], to: &[Point2<f64>]) -> Result<Matrix3<f6
             ),
         ));
     }
+    // Hartley's normalisation of each side, as a matrix.
     let norm = |p: &[Point2<f64>]| -> Result<Matrix3<f64>> {
-        let n = p.len() as f64;
-        let c = p
-            .iter()
-            .fold(Vector3::zeros(), |a, q| a + Vector3::new(q.x, q.y, 0.0))
-            / n;
-        let d = p.iter().map(|q| (q.x - c.x).hypot(q.y - c.y)).sum::<f64>() / n;
-        if d.is_nan() || d <= 1e-12 {
-            return Err(CoreError::invalid("homography", "all points coincide"));
-        }
-        let s = 2f64.sqrt() / d;
+        let pts: Vec<[f64; 2]> = p.iter().map(|q| [q.x, q.y]).collect();
+        let (c, s) = normaliser(&pts, 2f64.sqrt(), "homography")?;
         Ok(Matrix3::new(
             s,
             0.0,
-            -s * c.x,
+            -s * c[0],
             0.0,
             s,
-            -s * c.y,
+            -s * c[1],
             0.0,
             0.0,
             1.0,

@@ -1,9 +1,35 @@
-//! Least-squares tools shared by the fits: the null vector of a homogeneous linear system
-//! (the right singular vector of the smallest singular value, as the DLT and Zhang's method
-//! need), and Levenberg-Marquardt with a central-difference Jacobian.
+//! Least-squares tools shared by the fits: Hartley's point normalisation, the null vector of a
+//! homogeneous linear system (the right singular vector of the smallest singular value, as the
+//! DLT and Zhang's method need), and Levenberg-Marquardt with a central-difference Jacobian.
 
 use fusemap_core::{CoreError, Result};
 use nalgebra::{DMatrix, DVector};
+
+/// Similarity that moves the points' centroid to the origin and their mean distance to
+/// `target` (Hartley's normalisation): the centroid and the scale. Fails, naming `what`, when
+/// every point is the same.
+pub fn normaliser<const D: usize>(
+    pts: &[[f64; D]],
+    target: f64,
+    what: &str,
+) -> Result<([f64; D], f64)> {
+    let n = pts.len() as f64;
+    let mut c = [0.0; D];
+    for p in pts {
+        for k in 0..D {
+            c[k] += p[k] / n;
+        }
+    }
+    let mean: f64 = pts
+        .iter()
+        .map(|p| (0..D).map(|k| (p[k] - c[k]).powi(2)).sum::<f64>().sqrt())
+        .sum::<f64>()
+        / n;
+    if mean.is_nan() || mean <= 1e-12 {
+        return Err(CoreError::invalid(what, "all points coincide"));
+    }
+    Ok((c, target / mean))
+}
 
 /// The unit `x` minimising `|A x|` (`what` names the fit in errors).
 pub fn null_vector(a: DMatrix<f64>, what: &str) -> Result<Vec<f64>> {

@@ -134,8 +134,9 @@ impl MaterialModel {
         Ok(m)
     }
 
-    /// The material id of each class name in `table`, failing on a class the table does not
-    /// know (a model trained for other materials).
+    /// Checks every class against the dataset's material table (`known` gives a name's id):
+    /// fails on a name the table lacks (a model trained for other materials) or an id that
+    /// differs.
     pub fn check_materials(&self, known: &dyn Fn(&str) -> Option<u16>) -> Result<()> {
         for c in &self.classes {
             match known(&c.name) {

@@ -4,6 +4,7 @@
 //! the label that borders them most.
 
 use fusemap_core::plugin::MaterialImage;
+use rayon::prelude::*;
 
 /// One region of the result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,33 +86,35 @@ fn neighbours(x: usize, y: usize, w: usize, h: usize) -> impl Iterator<Item = (u
         .map(|(a, b)| (a as usize, b as usize))
 }
 
-/// The most frequent label in each pixel's window (ties keep the pixel's own label).
+/// The most frequent label in each pixel's window (ties keep the pixel's own label, and among
+/// others the smaller id wins). Rows run in parallel; a window holds few distinct labels, so
+/// they are counted in a short list.
 fn majority(labels: &[u16], w: usize, h: usize, r: usize) -> Vec<u16> {
-    let r = r as isize;
     let mut out = labels.to_vec();
-    let mut counts: std::collections::HashMap<u16, u32> = Default::default();
-    for y in 0..h as isize {
-        for x in 0..w as isize {
-            counts.clear();
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    let (sx, sy) = (x + dx, y + dy);
-                    if sx >= 0 && sy >= 0 && (sx as usize) < w && (sy as usize) < h {
-                        *counts
-                            .entry(labels[sy as usize * w + sx as usize])
-                            .or_default() += 1;
+    out.par_chunks_mut(w.max(1)).enumerate().for_each_init(
+        Vec::<(u16, u32)>::new,
+        |counts, (y, row)| {
+            for (x, o) in row.iter_mut().enumerate() {
+                counts.clear();
+                for sy in y.saturating_sub(r)..(y + r + 1).min(h) {
+                    for sx in x.saturating_sub(r)..(x + r + 1).min(w) {
+                        let l = labels[sy * w + sx];
+                        match counts.iter_mut().find(|(k, _)| *k == l) {
+                            Some((_, n)) => *n += 1,
+                            None => counts.push((l, 1)),
+                        }
                     }
                 }
+                let own = *o;
+                let own_n = counts.iter().find(|(k, _)| *k == own).map_or(0, |c| c.1);
+                if let Some(&(best, n)) = counts.iter().max_by_key(|(l, n)| (*n, u16::MAX - *l))
+                    && n > own_n
+                {
+                    *o = best;
+                }
             }
-            let own = labels[y as usize * w + x as usize];
-            let own_n = counts.get(&own).copied().unwrap_or(0);
-            if let Some((&best, &n)) = counts.iter().max_by_key(|(l, n)| (**n, u16::MAX - **l))
-                && n > own_n
-            {
-                out[y as usize * w + x as usize] = best;
-            }
-        }
-    }
+        },
+    );
     out
 }
 

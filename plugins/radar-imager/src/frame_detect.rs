@@ -113,7 +113,12 @@ impl FrameDetector {
             },
             Some("cs-amp") => AngleChoice::Amp {
                 grid: count("grid", 2, 4096)?.unwrap_or(0),
-                kappa: number(t, "kappa").transpose()?.map(|k| k as f32),
+                kappa: match number(t, "kappa").transpose()? {
+                    Some(k) if k <= 0.0 => {
+                        return Err(CoreError::invalid("kappa", "must be > 0"));
+                    }
+                    k => k.map(|k| k as f32),
+                },
             },
             Some(other) => {
                 return Err(CoreError::invalid(
