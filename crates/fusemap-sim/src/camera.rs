@@ -31,7 +31,12 @@ impl PlacedCamera {
 
     /// The nearest hit through the centre of pixel `(col, row)`.
     pub fn cast(&self, bvh: &Bvh, col: usize, row: usize) -> Option<Hit> {
-        let (o, d) = self.ray(col as f64 + 0.5, row as f64 + 0.5);
+        self.cast_at(bvh, col as f64 + 0.5, row as f64 + 0.5)
+    }
+
+    /// The nearest hit through pixel coordinates `(u, v)`.
+    pub fn cast_at(&self, bvh: &Bvh, u: f64, v: f64) -> Option<Hit> {
+        let (o, d) = self.ray(u, v);
         bvh.cast(&o, &d, 1e3)
     }
 }
@@ -52,8 +57,14 @@ fn srgb(v: f64) -> f64 {
     }
 }
 
-/// Renders an 8-bit RGB image: linear radiance `albedo x texture x shading`, sRGB encoded, plus
-/// Gaussian noise of `def.noise_dn`; pixels that see nothing are black. Rows render in parallel,
+/// Sub-samples per pixel side of the RGB renderer.
+const SUPERSAMPLE: usize = 4;
+
+/// Renders an 8-bit RGB image: linear radiance `albedo x texture x shading`, averaged over the
+/// pixel's area (4 x 4 samples, as a sensor integrates light over its pixel; the pixel `i`
+/// covers `[i - 1/2, i + 1/2)`, OpenCV's convention, so edges fall where the camera model
+/// puts them), sRGB encoded, plus Gaussian noise of `def.noise_dn`; what sees nothing adds
+/// black. Rows render in parallel,
 /// each with its own random stream derived from `seed`, so the image does not depend on the
 /// thread count.
 pub fn render_rgb(
@@ -72,10 +83,21 @@ pub fn render_rgb(
         .for_each(|(row, out)| {
             let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ ((row as u64) << 20));
             for col in 0..w {
-                let rgb = cam.cast(bvh, col, row).map_or([0.0; 3], |hit| {
-                    let s = shading(light, &hit);
-                    optics.rgb(hit.object, &hit.point).map(|a| a * s)
-                });
+                let mut rgb = [0.0; 3];
+                for k in 0..SUPERSAMPLE * SUPERSAMPLE {
+                    let step = |i: usize| (i as f64 + 0.5) / SUPERSAMPLE as f64 - 0.5;
+                    let (u, v) = (
+                        col as f64 + step(k % SUPERSAMPLE),
+                        row as f64 + step(k / SUPERSAMPLE),
+                    );
+                    if let Some(hit) = cam.cast_at(bvh, u, v) {
+                        let s = shading(light, &hit) / (SUPERSAMPLE * SUPERSAMPLE) as f64;
+                        let a = optics.rgb(hit.object, &hit.point);
+                        for (c, a) in rgb.iter_mut().zip(a) {
+                            *c += a * s;
+                        }
+                    }
+                }
                 for k in 0..3 {
                     let v = srgb(rgb[k].clamp(0.0, 1.0)) * 255.0 + noise.sample(&mut rng);
                     out[col * 3 + k] = v.round().clamp(0.0, 255.0) as u8;

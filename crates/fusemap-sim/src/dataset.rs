@@ -51,13 +51,19 @@ fn text_file(path: &Path, text: &str) -> Result<()> {
     })?)
 }
 
-/// A hand measurement of a pose: the truth moved by Gaussian noise of `sigma = [m, deg]`.
-fn perturb(p: &Pose, sigma: [f64; 2], rng: &mut StdRng) -> Pose {
-    let t = crate::noise::gaussian(sigma[0]);
-    let a = crate::noise::gaussian(sigma[1].to_radians());
-    let dt = Vector3::new(t.sample(rng), t.sample(rng), t.sample(rng));
-    let dr =
-        UnitQuaternion::from_scaled_axis(Vector3::new(a.sample(rng), a.sample(rng), a.sample(rng)));
+/// A hand measurement of a pose: the truth moved by at most `max = [m, deg]`. Each of the
+/// translation and the rotation vector takes the direction of three standard normal draws `g`
+/// and the length `max (1 - exp(-|g|^2 / 2))`, below `max` and near `0.7 max` on average.
+fn perturb(p: &Pose, max: [f64; 2], rng: &mut StdRng) -> Pose {
+    let g = crate::noise::gaussian(1.0);
+    let mut bounded = |max: f64| {
+        let v = Vector3::new(g.sample(rng), g.sample(rng), g.sample(rng));
+        v.try_normalize(1e-12).unwrap_or_else(Vector3::x)
+            * max
+            * (1.0 - (-v.norm_squared() / 2.0).exp())
+    };
+    let dt = bounded(max[0]);
+    let dr = UnitQuaternion::from_scaled_axis(bounded(max[1].to_radians()));
     Pose::from_parts((p.translation.vector + dt).into(), dr * p.rotation)
 }
 
@@ -138,7 +144,7 @@ pub fn simulate(
             parent: "head".into(),
             intrinsics: Some("rgb/intrinsics.yaml".into()),
             extrinsic: None,
-            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_max, &mut rng))),
             bands_nm: None,
             fwhm_nm: None,
             mosaic: None,
@@ -158,7 +164,7 @@ pub fn simulate(
             parent: "head".into(),
             intrinsics: Some("multispectral/intrinsics.yaml".into()),
             extrinsic: None,
-            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_max, &mut rng))),
             bands_nm: Some(BANDS_NM.to_vec()),
             fwhm_nm: Some(def.fwhm_nm),
             mosaic: Some((0..9).collect()),
@@ -182,7 +188,7 @@ pub fn simulate(
             parent: "head".into(),
             intrinsics: None,
             extrinsic: None,
-            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_sigma, &mut rng))),
+            initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_max, &mut rng))),
             bands_nm: None,
             fwhm_nm: None,
             mosaic: None,

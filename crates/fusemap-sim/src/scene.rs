@@ -390,14 +390,14 @@ pub struct Scene {
     #[serde(default)]
     pub radar_scans: Vec<RadarScanDef>,
     pub odometry: Option<crate::radar::detections::OdometryDef>,
-    /// Standard deviation of the perturbation of the initial extrinsic guesses written to the
-    /// manifest (as a hand measurement would be): metres and degrees.
+    /// Largest perturbation of the initial extrinsic guesses written to the manifest (as a
+    /// hand measurement would be): metres and degrees.
     #[serde(default = "d_guess")]
-    pub guess_sigma: [f64; 2],
+    pub guess_max: [f64; 2],
 }
 
 fn d_guess() -> [f64; 2] {
-    [0.02, 2.0]
+    [0.10, 3.0]
 }
 
 /// `R_body_optical`: optical z = body x, optical x = -body y, optical y = -body z.
