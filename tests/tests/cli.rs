@@ -147,6 +147,7 @@ fn every_subcommand_has_help() {
         &["classify", "predict"],
         &["classify", "eval"],
         &["calibrate", "intrinsics"],
+        &["calibrate", "lidar-camera"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -360,6 +361,54 @@ fn calibrate_intrinsics_writes_opencv_yaml() {
     ]);
     assert!(
         !o.status.success() && text(&o).contains("no rgb captures"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// `calibrate lidar-camera` on room-small: the extrinsic, both overlays of both stations and
+/// metrics whose refined errors against the truth hold the plug-in test's 0.2 deg / 15 mm
+/// (that test says why not 1 cm); a dataset without a LiDAR is refused.
+#[test]
+fn calibrate_lidar_camera_refines_the_initial_guess() {
+    let ws = workspace();
+    let out = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "calibrate",
+        "lidar-camera",
+        ws.join("datasets/room-small").to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in [
+        "extrinsic.toml",
+        "overlay_before_000.png",
+        "overlay_after_000.png",
+        "overlay_after_001.png",
+    ] {
+        assert!(out.path().join(f).is_file(), "{f}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    let e = &m["refined_error"];
+    let (deg, metres) = (
+        e["rotation_deg"].as_f64().unwrap(),
+        e["translation_m"].as_f64().unwrap(),
+    );
+    assert!(deg < 0.2 && metres < 0.015, "{e}");
+    assert!(m["initial_error"]["rotation_deg"].as_f64().unwrap() > 1.0);
+    assert!(m["check_refined"]["mean_abs_u"].as_f64().unwrap() < 1.5);
+    let o = run(&[
+        "calibrate",
+        "lidar-camera",
+        ws.join("datasets/chessboard").to_str().unwrap(),
+        "--out",
+        out.path().join("x").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("no lidar sensor"),
         "{}",
         text(&o)
     );

@@ -154,6 +154,22 @@ enum CalibrateJob {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The camera's extrinsic to the LiDAR, refined on scene edges from the dataset's initial
+    /// guess: writes extrinsic.toml, overlays of the scan before and after, metrics.json.
+    LidarCamera {
+        /// Dataset directory (captures with a lidar scan and a camera image).
+        dataset: PathBuf,
+        /// The camera sensor's name.
+        #[arg(long, default_value = "rgb")]
+        camera: String,
+        /// Voxel side for the LiDAR planes, metres. livox_camera_calib's 0.5 m suits dense
+        /// accumulated clouds; a 100,000-point scan with 2 cm range noise needs 1 m.
+        #[arg(long, default_value_t = 1.0)]
+        voxel: f64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -467,6 +483,49 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Classify { job } => classify(job, cli.quiet, &mut stdout)?,
+        Command::Calibrate {
+            job:
+                CalibrateJob::LidarCamera {
+                    dataset,
+                    camera,
+                    voxel,
+                    out,
+                },
+        } => {
+            let bar = spinner(cli.quiet);
+            bar.set_message("matching LiDAR and image edges");
+            let mut job = fusemap_pipeline::lidar_camera_job::LidarCameraJob {
+                camera,
+                ..Default::default()
+            };
+            job.edges.planes.voxel_m = voxel;
+            let m =
+                fusemap_pipeline::lidar_camera_job::calibrate_lidar_camera(&dataset, &job, &out)
+                    .context("calibrate lidar-camera")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                let last = m.stages.last();
+                sayln!(
+                    stdout,
+                    "{} scenes, {} matched edge points, RMS {:.2} px, {:.2} s; written to {}",
+                    m.scenes.len(),
+                    last.map_or(0, |s| s.matches),
+                    last.map_or(0.0, |s| s.rms_px),
+                    m.seconds,
+                    out.display()
+                );
+                if let (Some(a), Some(b)) = (m.initial_error, m.refined_error) {
+                    sayln!(
+                        stdout,
+                        "against the truth: {:.3} deg {:.1} mm before, {:.3} deg {:.1} mm after",
+                        a.rotation_deg,
+                        a.translation_m * 1e3,
+                        b.rotation_deg,
+                        b.translation_m * 1e3
+                    );
+                }
+            }
+        }
         Command::Calibrate {
             job:
                 CalibrateJob::Intrinsics {

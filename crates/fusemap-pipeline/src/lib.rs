@@ -9,6 +9,7 @@ pub mod calibrate_job;
 pub mod classify_job;
 pub mod demo;
 pub mod error;
+pub mod lidar_camera_job;
 pub mod outputs;
 pub mod radar_job;
 pub mod sample_room;

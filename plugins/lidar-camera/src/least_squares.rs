@@ -63,15 +63,24 @@ pub fn jacobian(
     j
 }
 
-/// Levenberg-Marquardt with a central-difference Jacobian.
+/// Levenberg-Marquardt with a central-difference Jacobian, up to 300 iterations.
 pub fn levenberg_marquardt(
+    p: DVector<f64>,
+    f: impl Fn(&DVector<f64>) -> DVector<f64>,
+) -> DVector<f64> {
+    levenberg_marquardt_steps(p, f, 300)
+}
+
+/// Levenberg-Marquardt with a central-difference Jacobian, up to `iterations` steps.
+pub fn levenberg_marquardt_steps(
     mut p: DVector<f64>,
     f: impl Fn(&DVector<f64>) -> DVector<f64>,
+    iterations: usize,
 ) -> DVector<f64> {
     let mut r = f(&p);
     let mut cost = r.norm_squared();
     let mut lambda = 1e-3;
-    for _ in 0..300 {
+    for _ in 0..iterations {
         let j = jacobian(&p, &r, &f);
         let jt = j.transpose();
         let (g, h) = (&jt * &r, &jt * &j);

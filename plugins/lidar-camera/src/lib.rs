@@ -2,16 +2,24 @@
 //! a chessboard's corners ([`intrinsics`], Zhang's method); a first extrinsic from
 //! LiDAR-pixel pairs by the normalised direct linear transform with RQ decomposition
 //! ([`dlt`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
-//! per-point reprojection report of the paper's Tables 1-2 ([`report`]), and LiDAR points
-//! coloured from the RGB image ([`colourise`]).
+//! per-point reprojection report of the paper's Tables 1-2 ([`report`]); the refinement on
+//! edges after Yuan et al. 2021: planes in voxels ([`voxel_planes`]), their intersections as
+//! LiDAR edges ([`lidar_edges`]), sub-pixel Canny edges in a kiddo tree ([`image_edges`]) and
+//! the coarse search and point-to-line fit ([`edge_refine`]); and LiDAR points coloured from
+//! the RGB image ([`colourise`]).
 
 pub mod chessboard;
 pub mod colourise;
 pub mod dlt;
+pub mod edge_refine;
+pub mod image_edges;
 pub mod intrinsics;
 pub mod least_squares;
+pub mod lidar_edges;
 pub mod pnp;
+pub mod pose_vector;
 pub mod report;
+pub mod voxel_planes;
 
 use nalgebra::{Point2, Point3};
 

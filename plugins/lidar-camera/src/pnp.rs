@@ -7,6 +7,7 @@
 use crate::Pair;
 use crate::dlt::dlt;
 use crate::least_squares::levenberg_marquardt;
+use crate::pose_vector::{params_of, pose_of};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{DVector, Matrix3, Point2, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -58,20 +59,9 @@ fn residuals(camera: &CameraModel, pose: &Pose, pairs: &[Pair]) -> DVector<f64> 
     r
 }
 
-/// A pose as six parameters: rotation vector, translation.
-fn pose_of(p: &DVector<f64>) -> Pose {
-    Pose::from_parts(
-        Translation3::new(p[3], p[4], p[5]),
-        UnitQuaternion::from_scaled_axis(Vector3::new(p[0], p[1], p[2])),
-    )
-}
-
 /// Levenberg-Marquardt on the reprojection error, from `start`.
 pub fn refine(camera: &CameraModel, start: Pose, pairs: &[Pair]) -> Pose {
-    let rv = start.rotation.scaled_axis();
-    let t = start.translation.vector;
-    let p0 = DVector::from_vec(vec![rv.x, rv.y, rv.z, t.x, t.y, t.z]);
-    let p = levenberg_marquardt(p0, |p| residuals(camera, &pose_of(p), pairs));
+    let p = levenberg_marquardt(params_of(&start), |p| residuals(camera, &pose_of(p), pairs));
     pose_of(&p)
 }
 

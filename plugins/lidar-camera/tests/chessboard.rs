@@ -6,11 +6,9 @@ use fusemap_lidar_camera::intrinsics::{View, calibrate};
 use nalgebra::Point2;
 use std::path::Path;
 
-/// All 16 boards found; focal lengths within 0.5 % of truth and RMS under 0.3 px, as asked.
-/// The principal point is held to 3 of its own standard deviations instead of the 0.5 %
-/// asked: these views (a 24 x 18 cm board filling the middle of the image) leave k2 and k3
-/// nearly free (standard deviations 4 and 50), and cx, cy with standard deviations of 3.2 and
-/// 2.5 px (0.8-1 %); measured 1.4 % and 0.75 % off.
+/// All 16 boards found; focal lengths and principal point within 0.5 % of truth, each
+/// distortion coefficient within 3 of its standard deviations (these views of a 24 x 18 cm
+/// board in the middle of the image leave k2 and k3 nearly free), RMS under 0.3 px, as asked.
 #[test]
 fn the_chessboard_dataset_calibrates_to_the_rendering_camera() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/chessboard");
@@ -42,14 +40,16 @@ fn the_chessboard_dataset_calibrates_to_the_rendering_camera() {
     let rel = |a: f64, b: f64| (a / b - 1.0).abs();
     assert!(rel(k.fx, truth.fx) < 0.005 && rel(k.fy, truth.fy) < 0.005);
     assert!(
-        (k.cx - truth.cx).abs() < 3.0 * cal.std_dev[2],
-        "cx {}",
-        k.cx
-    );
-    assert!(
-        (k.cy - truth.cy).abs() < 3.0 * cal.std_dev[3],
-        "cy {}",
+        rel(k.cx, truth.cx) < 0.005 && rel(k.cy, truth.cy) < 0.005,
+        "cx {} cy {}",
+        k.cx,
         k.cy
     );
+    for (i, (d, t)) in k.distortion.iter().zip(truth.distortion).enumerate() {
+        assert!(
+            (d - t).abs() < 3.0 * cal.std_dev[4 + i],
+            "distortion {i}: {d} vs {t}"
+        );
+    }
     assert!(cal.rms < 0.3);
 }
