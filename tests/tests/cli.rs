@@ -148,6 +148,7 @@ fn every_subcommand_has_help() {
         &["classify", "eval"],
         &["calibrate", "intrinsics"],
         &["calibrate", "lidar-camera"],
+        &["calibrate", "radar-map"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -409,6 +410,53 @@ fn calibrate_lidar_camera_refines_the_initial_guess() {
     ]);
     assert!(
         !o.status.success() && text(&o).contains("no lidar sensor"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// `calibrate radar-map` on the workbench set with a given p: the three models' rows, the
+/// metrics and charts; an unknown model name is refused.
+#[test]
+fn calibrate_radar_map_reports_the_three_models() {
+    let ws = workspace();
+    let w = ws.join("datasets/workbench/workbench");
+    let out = tempfile::tempdir().unwrap();
+    let arg = |f: &str| w.join(f).to_str().unwrap().to_owned();
+    let (radar, truth, plane) = (
+        arg("radar_estimates.csv"),
+        arg("camera_markers.csv"),
+        arg("surface_markers.csv"),
+    );
+    let out_dir = out.path().to_str().unwrap();
+    let with = |extra: &[&str]| {
+        let base = [
+            "calibrate",
+            "radar-map",
+            "--radar",
+            &radar,
+            "--truth",
+            &truth,
+            "--out",
+            out_dir,
+        ];
+        run(&[&base[..], extra].concat())
+    };
+    let o = with(&["--plane", &plane, "--p", "0.9", "--splits", "100"]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    for model in ["similarity", "affine", "tps"] {
+        assert!(t.contains(model), "{t}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["splits"], 100);
+    assert_eq!(m["models"].as_array().unwrap().len(), 3);
+    assert!(out.path().join("residuals.png").is_file());
+    let o = with(&["--model", "cubic"]);
+    assert!(
+        !o.status.success() && text(&o).contains("--model cubic"),
         "{}",
         text(&o)
     );

@@ -154,6 +154,32 @@ enum CalibrateJob {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Radar-to-true-position mappings (similarity, affine, thin-plate spline) from seed 000
+    /// style point sets, evaluated over random divisions: metrics.json and charts.
+    RadarMap {
+        /// Radar estimates, CSV `id,x_m,y_m[,z_m]`.
+        #[arg(long)]
+        radar: PathBuf,
+        /// True positions with the same ids, CSV (3-D truth of 2-D estimates is projected
+        /// into its workspace plane).
+        #[arg(long)]
+        truth: PathBuf,
+        /// Ground markers, CSV, defining that plane (default: the truth points' own plane).
+        #[arg(long)]
+        plane: Option<PathBuf>,
+        /// similarity, affine, tps or all.
+        #[arg(long, default_value = "all")]
+        model: String,
+        /// Random 70 / 30 divisions.
+        #[arg(long, default_value_t = 1000)]
+        splits: usize,
+        /// The spline's data weight in [0, 1] (default: chosen by cross-validation).
+        #[arg(long)]
+        p: Option<f64>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// The camera's extrinsic to the LiDAR, refined on scene edges from the dataset's initial
     /// guess: writes extrinsic.toml, overlays of the scan before and after, metrics.json.
     LidarCamera {
@@ -483,6 +509,61 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Classify { job } => classify(job, cli.quiet, &mut stdout)?,
+        Command::Calibrate {
+            job:
+                CalibrateJob::RadarMap {
+                    radar,
+                    truth,
+                    plane,
+                    model,
+                    splits,
+                    p,
+                    out,
+                },
+        } => {
+            use fusemap_pipeline::radar_map_job::{Models, RadarMapJob, radar_map};
+            let models = match model.as_str() {
+                "similarity" => Models::Similarity,
+                "affine" => Models::Affine,
+                "tps" => Models::Tps,
+                "all" => Models::All,
+                other => anyhow::bail!("--model {other}: expected similarity, affine, tps or all"),
+            };
+            let mut job = RadarMapJob {
+                models,
+                p,
+                ..Default::default()
+            };
+            job.splits.count = splits;
+            let bar = spinner(cli.quiet);
+            bar.set_message("fitting mappings over random divisions");
+            let m = radar_map(&radar, &truth, plane.as_deref(), &job, &out)
+                .context("calibrate radar-map")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                if let Some(p) = m.p {
+                    sayln!(
+                        stdout,
+                        "{} pairs ({}-D), spline p = {:.3}",
+                        m.pairs,
+                        m.dims,
+                        p.used
+                    );
+                }
+                for s in &m.models {
+                    sayln!(
+                        stdout,
+                        "{:<10} test RMSE median {:.2} mm, mean {:.2} mm (train {:.2} / {:.2} mm)",
+                        s.model.name(),
+                        s.test_rmse.median * 1e3,
+                        s.test_rmse.mean * 1e3,
+                        s.train_rmse.median * 1e3,
+                        s.train_rmse.mean * 1e3
+                    );
+                }
+                sayln!(stdout, "written to {}", out.display());
+            }
+        }
         Command::Calibrate {
             job:
                 CalibrateJob::LidarCamera {

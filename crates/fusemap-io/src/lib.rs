@@ -21,6 +21,7 @@ pub mod npy;
 pub mod pcd;
 pub mod ply;
 pub mod png;
+pub mod points_csv;
 pub mod radar_scans;
 mod scalar;
 #[cfg(test)]

@@ -6,12 +6,14 @@
 //! ([`outputs`]).
 
 pub mod calibrate_job;
+pub mod chart;
 pub mod classify_job;
 pub mod demo;
 pub mod error;
 pub mod lidar_camera_job;
 pub mod outputs;
 pub mod radar_job;
+pub mod radar_map_job;
 pub mod sample_room;
 
 pub use error::{PipelineError, Result};

@@ -1,0 +1,43 @@
+//! fusemap's radar spatial calibration (seed 000 sections III-V, seed 002 section 6): the
+//! mappings from radar estimates to true positions in 2-D and 3-D, rigid and similarity
+//! ([`procrustes`]), affine ([`affine`]) and thin-plate spline ([`tps`]) behind one
+//! [`mapping::SpatialMapping`]; the choice of the spline's weight by cross-validation and the
+//! break point of seed 000's eq 30 ([`p_choice`]); the plane projection of 3-D marker points
+//! (eqs 9-17, [`plane_projection`]); and the random-split evaluation of Table II
+//! ([`evaluation`]).
+
+pub mod affine;
+pub mod evaluation;
+pub mod mapping;
+pub mod p_choice;
+pub mod plane_projection;
+pub mod procrustes;
+pub mod tps;
+
+use fusemap_core::{CoreError, Result};
+use nalgebra::SVector;
+
+/// Checks a fit's pairs: as many of each, at least `min`, all finite (`what` names the fit).
+fn check_pairs<const D: usize>(
+    x: &[SVector<f64, D>],
+    y: &[SVector<f64, D>],
+    min: usize,
+    what: &str,
+) -> Result<()> {
+    if x.len() != y.len() {
+        return Err(CoreError::invalid(
+            what,
+            format!("{} source points but {} targets", x.len(), y.len()),
+        ));
+    }
+    if x.len() < min {
+        return Err(CoreError::invalid(
+            what,
+            format!("{} point pairs, at least {min} needed", x.len()),
+        ));
+    }
+    if x.iter().chain(y).any(|p| p.iter().any(|v| !v.is_finite())) {
+        return Err(CoreError::invalid(what, "a coordinate is not finite"));
+    }
+    Ok(())
+}
