@@ -13,10 +13,10 @@
 //! scan and an image taken together) count at once.
 
 use crate::image_edges::{EdgeLine, ImageEdges};
-use crate::least_squares::levenberg_marquardt_steps;
 use crate::lidar_edges::EdgePoint;
-use crate::pose_vector::{params_of, pose_of};
 use fusemap_core::camera::CameraModel;
+use fusemap_core::least_squares::levenberg_marquardt_steps;
+use fusemap_core::pose_vector::{params_of, pose_of};
 use fusemap_core::visibility::{Seen, Visibility, visible_pixels};
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{DVector, Point2, Point3, Translation3, UnitQuaternion, Vector3};

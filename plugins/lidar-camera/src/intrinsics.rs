@@ -5,8 +5,9 @@
 //! `k1 k2 p1 p2 k3` and every view's pose on the pixel reprojection error. Corner detection is
 //! not part of this module: it takes the detected corners.
 
-use crate::least_squares::{jacobian, levenberg_marquardt, normaliser, null_vector};
+use crate::least_squares::{normaliser, null_vector};
 use fusemap_core::camera::CameraModel;
+use fusemap_core::least_squares::{jacobian, levenberg_marquardt};
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{
     DMatrix, DVector, Matrix3, Point2, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,

@@ -17,7 +17,6 @@ pub mod intrinsics;
 pub mod least_squares;
 pub mod lidar_edges;
 pub mod pnp;
-pub mod pose_vector;
 pub mod report;
 pub mod voxel_planes;
 

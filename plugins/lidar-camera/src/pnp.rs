@@ -6,9 +6,9 @@
 
 use crate::Pair;
 use crate::dlt::dlt;
-use crate::least_squares::levenberg_marquardt;
-use crate::pose_vector::{params_of, pose_of};
 use fusemap_core::camera::CameraModel;
+use fusemap_core::least_squares::levenberg_marquardt;
+use fusemap_core::pose_vector::{params_of, pose_of};
 use fusemap_core::{CoreError, Pose, Result};
 use nalgebra::{DVector, Matrix3, Point2, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::SeedableRng;

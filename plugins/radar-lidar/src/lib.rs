@@ -3,8 +3,9 @@
 //! ([`procrustes`]), affine ([`affine`]) and thin-plate spline ([`tps`]) behind one
 //! [`mapping::SpatialMapping`]; the choice of the spline's weight by cross-validation and the
 //! break point of seed 000's eq 30 ([`p_choice`]); the plane projection of 3-D marker points
-//! (eqs 9-17, [`plane_projection`]); and the random-split evaluation of Table II
-//! ([`evaluation`]).
+//! (eqs 9-17, [`plane_projection`]); the random-split evaluation of Table II
+//! ([`evaluation`]); and the 6-DoF extrinsic of a radar without elevation from reflectors'
+//! range and azimuth ([`range_azimuth`]).
 
 pub mod affine;
 pub mod evaluation;
@@ -12,6 +13,7 @@ pub mod mapping;
 pub mod p_choice;
 pub mod plane_projection;
 pub mod procrustes;
+pub mod range_azimuth;
 pub mod tps;
 
 use fusemap_core::{CoreError, Result};

@@ -1,7 +1,7 @@
 //! A pose as the six parameters the least-squares fits move: the rotation vector (axis times
 //! angle, radians) and the translation (metres).
 
-use fusemap_core::Pose;
+use crate::Pose;
 use nalgebra::{DVector, Translation3, UnitQuaternion, Vector3};
 
 /// `[rx, ry, rz, tx, ty, tz]` of `pose`.

@@ -1,0 +1,180 @@
+//! The 6-DoF radar-LiDAR extrinsic for a radar that measures range and azimuth but no
+//! elevation (after Persic et al. 2019 and Domhof et al. 2019): each reflector's LiDAR
+//! position `l_i` is moved into the radar frame, `p = T l_i`, and projected onto the radar's
+//! range-azimuth plane keeping its range and azimuth, `(|p| cos phi, |p| sin phi)` with
+//! `phi = atan2(p_y, p_x)`; Levenberg-Marquardt over the pose (rotation vector, translation)
+//! minimises the distance of that projection from the measurement `(r cos theta, r sin theta)`.
+//! The elevation reaches the fit only through the range, so reflectors at several heights
+//! and a starting pose are needed.
+
+use fusemap_core::least_squares::levenberg_marquardt;
+use fusemap_core::pose_vector::{params_of, pose_of};
+use fusemap_core::{CoreError, Pose, Result};
+use nalgebra::{DVector, Point3};
+
+/// A reflector as a 2-D radar sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeAzimuth {
+    pub range_m: f64,
+    /// Radians, counter-clockwise from the radar's x axis (x forward, y left).
+    pub azimuth_rad: f64,
+}
+
+/// The fitted `T_radar_lidar` and each reflector's remaining distance, metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RangeAzimuthFit {
+    pub pose: Pose,
+    pub residuals_m: Vec<f64>,
+}
+
+/// The range-azimuth plane offsets of each reflector at `pose`, two per reflector.
+fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVector<f64> {
+    DVector::from_iterator(
+        2 * lidar.len(),
+        lidar.iter().zip(radar).flat_map(|(l, m)| {
+            let p = pose * l;
+            let (range, phi) = (p.coords.norm(), p.y.atan2(p.x));
+            [
+                range * phi.cos() - m.range_m * m.azimuth_rad.cos(),
+                range * phi.sin() - m.range_m * m.azimuth_rad.sin(),
+            ]
+        }),
+    )
+}
+
+/// Fits `T_radar_lidar` from `initial`. Fails for fewer than 3 reflectors, unequal counts or
+/// non-finite values.
+pub fn range_azimuth_extrinsic(
+    lidar: &[Point3<f64>],
+    radar: &[RangeAzimuth],
+    initial: Pose,
+) -> Result<RangeAzimuthFit> {
+    const WHAT: &str = "range-azimuth extrinsic";
+    if lidar.len() != radar.len() || lidar.len() < 3 {
+        return Err(CoreError::invalid(
+            WHAT,
+            format!(
+                "{} LiDAR reflectors and {} radar measurements: equal counts of at least 3 needed",
+                lidar.len(),
+                radar.len()
+            ),
+        ));
+    }
+    let finite = lidar.iter().all(|l| l.coords.iter().all(|v| v.is_finite()))
+        && radar
+            .iter()
+            .all(|m| m.range_m.is_finite() && m.azimuth_rad.is_finite() && m.range_m > 0.0);
+    if !finite {
+        return Err(CoreError::invalid(
+            WHAT,
+            "a position or measurement is not finite (or a range is not positive)",
+        ));
+    }
+    let p = levenberg_marquardt(params_of(&initial), |p| offsets(&pose_of(p), lidar, radar));
+    let pose = pose_of(&p);
+    let r = offsets(&pose, lidar, radar);
+    Ok(RangeAzimuthFit {
+        pose,
+        residuals_m: r.as_slice().chunks(2).map(|c| c[0].hypot(c[1])).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    /// Eight reflectors 1.5-4 m out, within +-40 deg, at heights -0.5..0.5 m (LiDAR frame).
+    fn reflectors() -> Vec<Point3<f64>> {
+        (0..8)
+            .map(|i| {
+                let t = i as f64;
+                let (r, az, z) = (
+                    1.5 + 0.35 * t,
+                    (-40.0 + 11.0 * t).to_radians(),
+                    0.5 * (1.3 * t).sin(),
+                );
+                Point3::new(r * az.cos(), r * az.sin(), z)
+            })
+            .collect()
+    }
+
+    fn truth() -> Pose {
+        Pose::from_parts(
+            Translation3::new(0.1, -0.05, 0.2),
+            UnitQuaternion::from_euler_angles(0.035, -0.017, 0.052),
+        )
+    }
+
+    fn measure(pose: &Pose, l: &[Point3<f64>], sigma: [f64; 2], seed: u64) -> Vec<RangeAzimuth> {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let (nr, na) = (
+            Normal::new(0.0, sigma[0]).unwrap(),
+            Normal::new(0.0, sigma[1]).unwrap(),
+        );
+        l.iter()
+            .map(|x| {
+                let p = pose * x;
+                RangeAzimuth {
+                    range_m: p.coords.norm() + nr.sample(&mut rng),
+                    azimuth_rad: p.y.atan2(p.x) + na.sample(&mut rng),
+                }
+            })
+            .collect()
+    }
+
+    fn start() -> Pose {
+        Pose::from_parts(
+            Translation3::from(truth().translation.vector + Vector3::new(0.06, 0.05, -0.06)),
+            UnitQuaternion::from_euler_angles(0.03, 0.02, -0.03) * truth().rotation,
+        )
+    }
+
+    #[test]
+    fn exact_measurements_give_the_extrinsic_back() {
+        let l = reflectors();
+        let m = measure(&truth(), &l, [0.0, 0.0], 1);
+        let f = range_azimuth_extrinsic(&l, &m, start()).unwrap();
+        assert!(f.pose.rotation.angle_to(&truth().rotation) < 1e-6);
+        assert!((f.pose.translation.vector - truth().translation.vector).norm() < 1e-6);
+        assert!(f.residuals_m.iter().all(|r| *r < 1e-8));
+    }
+
+    /// 2 mm of range and 0.2 deg of azimuth noise (a cascade radar's figures). A rotation about
+    /// the radar keeps every range, so pitch and roll show only in the azimuths of raised
+    /// reflectors: the yaw ends within 0.2 deg and the horizontal translation within 1 cm,
+    /// pitch and roll within 2 deg (1.0 deg measured here) and the whole pose within 2 cm;
+    /// every residual within 4 sigma of the azimuth noise at the furthest range (5.6 cm).
+    #[test]
+    fn noisy_measurements_give_it_back_within_their_noise() {
+        let l = reflectors();
+        let m = measure(&truth(), &l, [0.002, 0.2f64.to_radians()], 2);
+        let f = range_azimuth_extrinsic(&l, &m, start()).unwrap();
+        let (roll, pitch, yaw) = (f.pose.rotation * truth().rotation.inverse()).euler_angles();
+        let d = f.pose.translation.vector - truth().translation.vector;
+        println!(
+            "roll {:.3} pitch {:.3} yaw {:.3} deg, {d:?}",
+            roll.to_degrees(),
+            pitch.to_degrees(),
+            yaw.to_degrees()
+        );
+        assert!(yaw.to_degrees().abs() < 0.2, "yaw {}", yaw.to_degrees());
+        assert!(roll.to_degrees().abs() < 2.0 && pitch.to_degrees().abs() < 2.0);
+        assert!(d.xy().norm() < 0.01 && d.norm() < 0.02, "{d:?}");
+        assert!(f.residuals_m.iter().all(|r| *r < 0.056));
+    }
+
+    #[test]
+    fn too_few_or_broken_measurements_are_refused() {
+        let l = reflectors();
+        let m = measure(&truth(), &l, [0.0, 0.0], 1);
+        assert!(range_azimuth_extrinsic(&l[..2], &m[..2], start()).is_err());
+        assert!(range_azimuth_extrinsic(&l, &m[..5], start()).is_err());
+        let mut bad = m.clone();
+        bad[3].range_m = f64::NAN;
+        let e = range_azimuth_extrinsic(&l, &bad, start()).unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+    }
+}
