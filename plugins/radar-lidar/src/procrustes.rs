@@ -28,7 +28,17 @@ pub fn rigid<const D: usize>(
     x: &[SVector<f64, D>],
     y: &[SVector<f64, D>],
 ) -> Result<Similarity<D>> {
-    procrustes(x, y, false)
+    procrustes(x, y, false, true)
+}
+
+/// The rigid fit for aligning trajectories: as [`rigid`], but collinear points (a straight
+/// run) are accepted, the rotation about their line then being the SVD's choice, which moves
+/// no point of the line.
+pub fn rigid_alignment<const D: usize>(
+    x: &[SVector<f64, D>],
+    y: &[SVector<f64, D>],
+) -> Result<Similarity<D>> {
+    procrustes(x, y, false, false)
 }
 
 /// The rotation, isotropic scale and translation best taking `x` onto `y` (Umeyama, with
@@ -37,13 +47,14 @@ pub fn similarity<const D: usize>(
     x: &[SVector<f64, D>],
     y: &[SVector<f64, D>],
 ) -> Result<Similarity<D>> {
-    procrustes(x, y, true)
+    procrustes(x, y, true, true)
 }
 
 fn procrustes<const D: usize>(
     x: &[SVector<f64, D>],
     y: &[SVector<f64, D>],
     scaled: bool,
+    strict: bool,
 ) -> Result<Similarity<D>> {
     let what = if scaled {
         "similarity fit"
@@ -75,7 +86,7 @@ fn procrustes<const D: usize>(
     // The spread must reach D - 1 dimensions: collinear points fix no 3-D rotation.
     let mut sv: Vec<f64> = svd.singular_values.iter().copied().collect();
     sv.sort_by(|a, b| b.total_cmp(a));
-    if D >= 3 && sv[D - 2] <= 1e-12 * sv[0] {
+    if strict && D >= 3 && sv[D - 2] <= 1e-12 * sv[0] {
         return Err(CoreError::invalid(
             what,
             "the points are collinear: a rotation about their line is free",

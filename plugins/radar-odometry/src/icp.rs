@@ -1,0 +1,318 @@
+//! Planar ICP between radar scans, in two forms. Point-to-point ([`icp`]): the source points
+//! are moved by the current estimate, each takes its nearest target point (a kiddo 2-D tree)
+//! when within the pair distance, and the rigid motion of the pairs is solved in closed form
+//! (the 2-D Kabsch step: the angle of the pairs' centred cross-covariance). Point-to-line
+//! with a prior ([`icp_point_to_line`]): each target point carries the normal of its local
+//! line (the principal axes of its nearest neighbours), the residual of a pair is its
+//! distance along that normal, and a prior pose enters as three weighted residuals, so
+//! motion along a corridor's walls, which the walls cannot fix, comes from the prior (the
+//! Doppler) while the walls fix the sideways motion and the heading; Gauss-Newton on
+//! `(tx, ty, theta)`. Both repeat until the motion stops changing, the pair distance shrinking
+//! from `max_pair_m` to a third of it.
+
+use fusemap_core::{CoreError, Result};
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use nalgebra::{Isometry2, Point2, Vector2};
+
+/// How ICP iterates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IcpSettings {
+    pub max_pair_m: f64,
+    pub iterations: usize,
+    /// Fewest pairs a step needs.
+    pub min_pairs: usize,
+}
+
+impl Default for IcpSettings {
+    fn default() -> Self {
+        IcpSettings {
+            max_pair_m: 0.6,
+            iterations: 100,
+            min_pairs: 6,
+        }
+    }
+}
+
+/// The kiddo tree of `target`, after checking there are at least `min_target` target and
+/// `min_pairs` source points.
+fn target_tree(
+    source: &[Point2<f64>],
+    target: &[Point2<f64>],
+    min_target: usize,
+    s: &IcpSettings,
+) -> Result<ImmutableKdTree<f64, 2>> {
+    if target.len() < min_target || source.len() < s.min_pairs {
+        return Err(CoreError::invalid(
+            "ICP",
+            format!(
+                "{} source and {} target points: at least {} and {min_target} needed",
+                source.len(),
+                target.len(),
+                s.min_pairs
+            ),
+        ));
+    }
+    let pts: Vec<[f64; 2]> = target.iter().map(|p| [p.x, p.y]).collect();
+    ImmutableKdTree::<f64, 2>::new_from_slice(&pts)
+        .map_err(|e| CoreError::invalid("ICP", format!("target index: {e}")))
+}
+
+/// The motion taking `source` onto `target`, from `initial`. Fails when fewer than
+/// `min_pairs` points pair up.
+pub fn icp(
+    source: &[Point2<f64>],
+    target: &[Point2<f64>],
+    initial: Isometry2<f64>,
+    s: &IcpSettings,
+) -> Result<Isometry2<f64>> {
+    let tree = target_tree(source, target, 1, s)?;
+    let mut t = initial;
+    for it in 0..s.iterations {
+        let frac = it as f64 / (s.iterations.max(2) - 1) as f64;
+        let max_d = s.max_pair_m * (1.0 - frac * 2.0 / 3.0);
+        let pairs: Vec<(Point2<f64>, Point2<f64>)> = source
+            .iter()
+            .filter_map(|p| {
+                let q = t * p;
+                let n = tree
+                    .query(&[q.x, q.y])
+                    .nearest_one::<SquaredEuclidean<f64>>()
+                    .execute();
+                (n.distance <= max_d * max_d).then(|| (*p, target[n.item as usize]))
+            })
+            .collect();
+        if pairs.len() < s.min_pairs {
+            return Err(CoreError::invalid(
+                "ICP",
+                format!(
+                    "only {} points pair within {max_d:.2} m (at least {} needed)",
+                    pairs.len(),
+                    s.min_pairs
+                ),
+            ));
+        }
+        let n = pairs.len() as f64;
+        let (ms, mt) = pairs
+            .iter()
+            .fold((Vector2::zeros(), Vector2::zeros()), |(a, b), (p, q)| {
+                (a + p.coords / n, b + q.coords / n)
+            });
+        let (mut sxx, mut sxy) = (0.0, 0.0);
+        for (p, q) in &pairs {
+            let (a, b) = (p.coords - ms, q.coords - mt);
+            sxx += a.dot(&b);
+            sxy += a.x * b.y - a.y * b.x;
+        }
+        let angle = sxy.atan2(sxx);
+        let r = nalgebra::Rotation2::new(angle);
+        let next = Isometry2::from_parts((mt - r * ms).into(), nalgebra::UnitComplex::new(angle));
+        let moved = (next.translation.vector - t.translation.vector).norm()
+            + (next.rotation.angle() - t.rotation.angle()).abs();
+        t = next;
+        if moved < 1e-7 {
+            break;
+        }
+    }
+    Ok(t)
+}
+
+/// A prior pose and the standard deviations that weigh it: along x and y (metres) and in
+/// heading (radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prior {
+    pub pose: Isometry2<f64>,
+    pub sigma: [f64; 3],
+}
+
+/// The pose taking `source` into the frame of `target`, from `prior.pose`, minimising the
+/// point-to-line distances and the weighted deviation from the prior. Fails when fewer than
+/// `min_pairs` points pair up.
+pub fn icp_point_to_line(
+    source: &[Point2<f64>],
+    target: &[Point2<f64>],
+    prior: Prior,
+    s: &IcpSettings,
+) -> Result<Isometry2<f64>> {
+    let tree = target_tree(source, target, 3, s)?;
+    let k = std::num::NonZero::new(6.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
+    let normals: Vec<Vector2<f64>> = target
+        .iter()
+        .map(|p| {
+            let near = tree
+                .query(&[p.x, p.y])
+                .nearest_n::<SquaredEuclidean<f64>>(k)
+                .execute();
+            let m = near
+                .iter()
+                .map(|n| target[n.item as usize].coords)
+                .sum::<Vector2<f64>>()
+                / near.len() as f64;
+            let cov = near.iter().fold(nalgebra::Matrix2::zeros(), |a, n| {
+                let d = target[n.item as usize].coords - m;
+                a + d * d.transpose()
+            });
+            let e = cov.symmetric_eigen();
+            let i = if e.eigenvalues[0] <= e.eigenvalues[1] {
+                0
+            } else {
+                1
+            };
+            e.eigenvectors.column(i).into_owned()
+        })
+        .collect();
+    let (mut x, mut y, mut th) = (
+        prior.pose.translation.x,
+        prior.pose.translation.y,
+        prior.pose.rotation.angle(),
+    );
+    let w = prior.sigma.map(|v| 1.0 / v.max(1e-9));
+    for it in 0..s.iterations {
+        let frac = it as f64 / (s.iterations.max(2) - 1) as f64;
+        let max_d = s.max_pair_m * (1.0 - frac * 2.0 / 3.0);
+        let t = Isometry2::new(Vector2::new(x, y), th);
+        let mut h = nalgebra::Matrix3::<f64>::zeros();
+        let mut g = nalgebra::Vector3::<f64>::zeros();
+        let mut pairs = 0;
+        for p in source {
+            let q = t * p;
+            let near = tree
+                .query(&[q.x, q.y])
+                .nearest_one::<SquaredEuclidean<f64>>()
+                .execute();
+            if near.distance > max_d * max_d {
+                continue;
+            }
+            let (tq, n) = (target[near.item as usize], normals[near.item as usize]);
+            let r = n.dot(&(q - tq));
+            let rp = t.rotation * p.coords;
+            let j = nalgebra::Vector3::new(n.x, n.y, n.dot(&Vector2::new(-rp.y, rp.x)));
+            h += j * j.transpose();
+            g += j * r;
+            pairs += 1;
+        }
+        if pairs < s.min_pairs {
+            return Err(CoreError::invalid(
+                "ICP",
+                format!(
+                    "only {pairs} points pair within {max_d:.2} m (at least {} needed)",
+                    s.min_pairs
+                ),
+            ));
+        }
+        // The prior: (x - x0) w0, (y - y0) w1, (theta - theta0) w2, in the prior's own axes.
+        let c = prior.pose.rotation;
+        let d =
+            c.inverse() * Vector2::new(x - prior.pose.translation.x, y - prior.pose.translation.y);
+        let ax = c * Vector2::x();
+        let ay = c * Vector2::y();
+        for (axis, dev, wt) in [(ax, d.x, w[0]), (ay, d.y, w[1])] {
+            let j = nalgebra::Vector3::new(axis.x, axis.y, 0.0) * wt;
+            h += j * j.transpose();
+            g += j * dev * wt;
+        }
+        let dth = (th - prior.pose.rotation.angle() + std::f64::consts::PI)
+            .rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+        h[(2, 2)] += w[2] * w[2];
+        g[2] += w[2] * w[2] * dth;
+        let Some(step) = h.lu().solve(&(-g)) else {
+            return Err(CoreError::invalid(
+                "ICP",
+                "the normal equations are singular",
+            ));
+        };
+        x += step[0];
+        y += step[1];
+        th += step[2];
+        if step.norm() < 1e-8 {
+            break;
+        }
+    }
+    Ok(Isometry2::new(Vector2::new(x, y), th))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An L of wall points: two walls, so the motion is fixed in every direction.
+    fn corner() -> Vec<Point2<f64>> {
+        let mut p: Vec<Point2<f64>> = (0..40).map(|i| Point2::new(i as f64 * 0.1, 1.5)).collect();
+        p.extend((0..20).map(|i| Point2::new(4.0, 1.5 - i as f64 * 0.1)));
+        p
+    }
+
+    #[test]
+    fn a_known_motion_is_recovered() {
+        let target = corner();
+        // What is left after the Doppler prior: centimetres and a degree.
+        let truth = Isometry2::new(Vector2::new(0.06, -0.04), 0.02);
+        // Source points are the targets seen from the moved pose.
+        let source: Vec<Point2<f64>> = target.iter().map(|p| truth.inverse() * p).collect();
+        let t = icp(
+            &source,
+            &target,
+            Isometry2::identity(),
+            &IcpSettings::default(),
+        )
+        .unwrap();
+        assert!(
+            (t.translation.vector - truth.translation.vector).norm() < 1e-6,
+            "{t:?}"
+        );
+        assert!((t.rotation.angle() - 0.02).abs() < 1e-6);
+    }
+
+    /// A corridor's two walls fix the sideways motion and the heading; the prior, wrong by 5 cm
+    /// along the corridor and trusted to 1 cm there, sets the motion along it.
+    #[test]
+    fn point_to_line_takes_the_walls_and_the_prior() {
+        let target: Vec<Point2<f64>> = (0..80)
+            .flat_map(|i| {
+                let x = i as f64 * 0.1;
+                [Point2::new(x, 1.2), Point2::new(x + 0.05, -1.3)]
+            })
+            .collect();
+        let truth = Isometry2::new(Vector2::new(0.24, 0.03), 0.015);
+        let source: Vec<Point2<f64>> = target
+            .iter()
+            .filter(|p| p.x > 1.0 && p.x < 6.0)
+            .map(|p| truth.inverse() * p)
+            .collect();
+        let prior = Prior {
+            pose: Isometry2::new(Vector2::new(0.29, 0.0), 0.0),
+            sigma: [0.01, 1.0, 1.0],
+        };
+        let t = icp_point_to_line(&source, &target, prior, &IcpSettings::default()).unwrap();
+        // Sideways and heading within 3 mm and 1 mrad: the prior's 5 cm error along walls
+        // turned by 15 mrad puts the walls' ends about a millimetre off.
+        assert!((t.translation.y - 0.03).abs() < 3e-3, "{t:?}");
+        assert!((t.rotation.angle() - 0.015).abs() < 1e-3);
+        // Along the walls the prior wins: its 0.29 m.
+        assert!((t.translation.x - 0.29).abs() < 0.01);
+    }
+
+    #[test]
+    fn scans_that_do_not_overlap_are_an_error() {
+        let target = corner();
+        let far: Vec<Point2<f64>> = target.iter().map(|p| p + Vector2::new(50.0, 0.0)).collect();
+        assert!(
+            icp(
+                &far,
+                &target,
+                Isometry2::identity(),
+                &IcpSettings::default()
+            )
+            .is_err()
+        );
+        assert!(
+            icp(
+                &far[..3],
+                &target,
+                Isometry2::identity(),
+                &IcpSettings::default()
+            )
+            .is_err()
+        );
+    }
+}

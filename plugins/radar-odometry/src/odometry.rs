@@ -1,0 +1,204 @@
+//! Planar radar odometry over a sequence of frames. For each frame after the first the motion
+//! from the previous frame is found one of three ways:
+//! - `doppler-icp`: the Doppler ego-velocities of both frames (averaged, times the time
+//!   step) and the last turn rate give a prior, and point-to-line ICP of this frame's static
+//!   points onto a local map (the static points of the last `map_frames` frames, placed by
+//!   their poses) refines it, the prior weighed in: along a corridor the walls fix the
+//!   sideways motion and the heading, the Doppler the motion along it;
+//! - `icp`: ICP of all points onto the previous frame's, from no motion (the baseline of plain
+//!   scan-to-scan ICP);
+//! - `doppler`: the Doppler prior alone (dead reckoning, no turn).
+//!
+//! The motions are chained into the trajectory of the radar in the first frame's coordinates.
+//! A frame whose ego-velocity or ICP fails keeps the prior and is reported as skipped.
+
+use crate::ego_velocity::{EgoSettings, ego_velocity};
+use crate::frames::Frame;
+use crate::icp::{IcpSettings, Prior, icp, icp_point_to_line};
+use fusemap_core::{CoreError, Pose, Result, Trajectory};
+use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3};
+
+/// How each frame's motion is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    DopplerIcp,
+    Icp,
+    Doppler,
+}
+
+/// Odometry settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometrySettings {
+    pub method: Method,
+    pub ego: EgoSettings,
+    pub icp: IcpSettings,
+    /// Frames in the local map `doppler-icp` registers onto.
+    pub map_frames: usize,
+    /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
+    /// (radians).
+    pub prior_sigma: [f64; 3],
+}
+
+impl Default for OdometrySettings {
+    fn default() -> Self {
+        OdometrySettings {
+            method: Method::DopplerIcp,
+            ego: EgoSettings::default(),
+            icp: IcpSettings {
+                max_pair_m: 0.4,
+                ..IcpSettings::default()
+            },
+            map_frames: 10,
+            prior_sigma: [0.01, 0.05, 0.002],
+        }
+    }
+}
+
+/// What happened at one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameReport {
+    pub stamp_ns: u64,
+    /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
+    pub velocity: Option<Vector3<f64>>,
+    pub static_points: usize,
+    /// Why the frame kept its prior, if it did.
+    pub skipped: Option<String>,
+}
+
+/// Runs the odometry over `frames` (at least two, in time order).
+pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, Vec<FrameReport>)> {
+    if frames.len() < 2 {
+        return Err(CoreError::invalid(
+            "odometry",
+            "at least two frames are needed",
+        ));
+    }
+    let mut reports: Vec<FrameReport> = Vec::with_capacity(frames.len());
+    let mut clouds: Vec<Vec<Point2<f64>>> = Vec::with_capacity(frames.len());
+    for f in frames {
+        let all = || {
+            f.detections
+                .iter()
+                .map(|d| d.position.xy())
+                .collect::<Vec<_>>()
+        };
+        let (report, cloud) = match (s.method, ego_velocity(&f.detections, &s.ego, f.stamp_ns)) {
+            (Method::Icp, _) => (report(f.stamp_ns, None, f.detections.len(), None), all()),
+            (_, Ok(e)) => {
+                let pts: Vec<Point2<f64>> = f
+                    .detections
+                    .iter()
+                    .zip(&e.is_static)
+                    .filter(|(_, st)| **st)
+                    .map(|(d, _)| d.position.xy())
+                    .collect();
+                (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
+            }
+            (_, Err(err)) => {
+                tracing::warn!("{err}");
+                (report(f.stamp_ns, None, 0, Some(err.to_string())), all())
+            }
+        };
+        reports.push(report);
+        clouds.push(cloud);
+    }
+    let mut trajectory = Trajectory::new();
+    let mut pose = Isometry2::identity();
+    let mut placed = vec![pose];
+    trajectory.push(frames[0].stamp_ns, lift(&pose))?;
+    let (mut last_v, mut turn_rate) = (Vector2::zeros(), 0.0);
+    for k in 1..frames.len() {
+        if frames[k].stamp_ns <= frames[k - 1].stamp_ns {
+            return Err(CoreError::invalid(
+                format!("frame {}", frames[k].stamp_ns),
+                "frames are not in time order",
+            ));
+        }
+        let dt = (frames[k].stamp_ns - frames[k - 1].stamp_ns) as f64 * 1e-9;
+        let v = |r: &FrameReport| r.velocity.map(|v| v.xy());
+        let v_now = v(&reports[k]).or(v(&reports[k - 1])).unwrap_or(last_v);
+        let v_before = v(&reports[k - 1]).unwrap_or(v_now);
+        last_v = v_now;
+        let prior = Isometry2::new((v_now + v_before) * 0.5 * dt, turn_rate * dt);
+        let next = match s.method {
+            Method::Doppler => pose * prior,
+            Method::Icp => match icp(&clouds[k], &clouds[k - 1], Isometry2::identity(), &s.icp) {
+                Ok(t) => pose * t,
+                Err(err) => {
+                    tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
+                    reports[k].skipped.get_or_insert(err.to_string());
+                    pose
+                }
+            },
+            Method::DopplerIcp => {
+                let from = k.saturating_sub(s.map_frames.max(1));
+                let map: Vec<Point2<f64>> = (from..k)
+                    .flat_map(|j| clouds[j].iter().map(move |p| (j, p)))
+                    .map(|(j, p)| placed[j] * p)
+                    .collect();
+                let guess = Prior {
+                    pose: pose * prior,
+                    sigma: s.prior_sigma,
+                };
+                match icp_point_to_line(&clouds[k], &map, guess, &s.icp) {
+                    Ok(t) => {
+                        turn_rate = (t.rotation.angle() - pose.rotation.angle()) / dt;
+                        t
+                    }
+                    Err(err) => {
+                        tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
+                        reports[k].skipped.get_or_insert(err.to_string());
+                        guess.pose
+                    }
+                }
+            }
+        };
+        pose = next;
+        placed.push(pose);
+        trajectory.push(frames[k].stamp_ns, lift(&pose))?;
+    }
+    Ok((trajectory, reports))
+}
+
+fn report(
+    stamp_ns: u64,
+    velocity: Option<Vector3<f64>>,
+    n: usize,
+    skipped: Option<String>,
+) -> FrameReport {
+    FrameReport {
+        stamp_ns,
+        velocity,
+        static_points: n,
+        skipped,
+    }
+}
+
+/// A planar pose as a 3-D one (z up).
+fn lift(p: &Isometry2<f64>) -> Pose {
+    Pose::from_parts(
+        Translation3::new(p.translation.x, p.translation.y, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), p.rotation.angle()),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_frame_or_frames_out_of_order_are_errors() {
+        let f = |stamp_ns| Frame {
+            stamp_ns,
+            detections: Vec::new(),
+        };
+        let s = OdometrySettings::default();
+        assert!(odometry(&[f(0)], &s).is_err());
+        let e = odometry(&[f(10), f(5)], &s).unwrap_err();
+        assert!(e.to_string().contains("time order"), "{e}");
+        // Two empty frames: the ego-velocity fails, both are reported, no panic.
+        let (t, r) = odometry(&[f(0), f(200_000_000)], &s).unwrap();
+        assert_eq!(t.len(), 2);
+        assert!(r.iter().all(|r| r.skipped.is_some()));
+    }
+}
