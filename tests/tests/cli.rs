@@ -368,8 +368,8 @@ fn calibrate_intrinsics_writes_opencv_yaml() {
 }
 
 /// `calibrate lidar-camera` on room-small: the extrinsic, both overlays of both stations and
-/// metrics whose refined errors against the truth hold the plug-in test's 0.2 deg / 15 mm
-/// (that test says why not 1 cm); a dataset without a LiDAR is refused.
+/// metrics whose refined errors against the truth are within the 0.2 deg and 1 cm;
+/// a dataset without a LiDAR is refused.
 #[test]
 fn calibrate_lidar_camera_refines_the_initial_guess() {
     let ws = workspace();
@@ -398,7 +398,7 @@ fn calibrate_lidar_camera_refines_the_initial_guess() {
         e["rotation_deg"].as_f64().unwrap(),
         e["translation_m"].as_f64().unwrap(),
     );
-    assert!(deg < 0.2 && metres < 0.015, "{e}");
+    assert!(deg < 0.2 && metres < 0.01, "{e}");
     assert!(m["initial_error"]["rotation_deg"].as_f64().unwrap() > 1.0);
     assert!(m["check_refined"]["mean_abs_u"].as_f64().unwrap() < 1.5);
     let o = run(&[

@@ -21,8 +21,8 @@ pub struct CannySettings {
 impl Default for CannySettings {
     fn default() -> Self {
         CannySettings {
-            low: 10.0,
-            high: 30.0,
+            low: 6.0,
+            high: 20.0,
         }
     }
 }

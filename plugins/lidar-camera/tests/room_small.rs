@@ -186,11 +186,9 @@ fn points_take_the_colour_of_the_surface_they_lie_on() {
 /// Edge refinement from the dataset's perturbed initial extrinsic (2.7 deg and 79 mm off),
 /// on both stations' scans and images at once, with 1 m voxels (the 1 s scans hold too few
 /// points per 0.5 m cube at the 2 cm range noise), and from six random starts up to 3 deg and
-/// 10 cm off: within 0.2 deg of the truth (0.04-0.05 deg measured), and 24 check points of
-/// the scan (their true pixels exact) under 1.5 px mean |U| and |V|. The translation ends
-/// 10-13 mm off, not within the 1 cm: station 0's view offers Canny only horizontal
-/// plane-plane edges, so the sideways translation rests on the cabinet's vertical edges in
-/// station 1's view, at one depth, where it trades against yaw; 15 mm holds that spread.
+/// 10 cm off: within 0.2 deg and 1 cm of the truth, as asked (0.12-0.14 deg and 7.0-8.6 mm
+/// measured), and 24 check points of the scan (their true pixels exact) under 1.5 px mean |U|
+/// and |V|.
 #[test]
 fn edge_refinement_recovers_the_rgb_extrinsic() {
     use fusemap_lidar_camera::edge_refine::{EdgeScene, RefineSettings, refine, visible_edges};
@@ -259,7 +257,7 @@ fn edge_refinement_recovers_the_rgb_extrinsic() {
         let r = refine(&scenes, start, &RefineSettings::default()).unwrap();
         let (a, t) = err(&r.pose);
         assert!(
-            a < 0.2 && t < 0.015,
+            a < 0.2 && t < 0.01,
             "from {:?}: {a} deg, {t} m",
             err(&start)
         );
@@ -281,7 +279,7 @@ fn edge_refinement_recovers_the_rgb_extrinsic() {
         r.stages
     );
     assert!(start > 2.0, "the start is a real perturbation");
-    assert!(angle < 0.2 && dt < 0.015, "{angle} deg, {dt} m");
+    assert!(angle < 0.2 && dt < 0.01, "{angle} deg, {dt} m");
     assert!(
         after.mean_abs_u < 1.5 && after.mean_abs_v < 1.5,
         "{after:?}"
