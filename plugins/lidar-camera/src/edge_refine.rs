@@ -264,8 +264,9 @@ fn prior(at: &Pose, initial: &Pose, s: &RefineSettings) -> [f64; 6] {
     [r.x, r.y, r.z, t.x, t.y, t.z]
 }
 
-/// The coarse search: a rotation grid, a translation grid, then both again at a third of the
-/// step with half the tolerance; each grid keeps its best-scoring pose.
+/// The coarse search: a rotation grid, a translation grid, then both again over one and a half
+/// of the first steps (a quarter of the rotation step, three-eighths of the translation step)
+/// with half the tolerance; each grid keeps its best-scoring pose.
 fn coarse_search(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Pose {
     let mut pose = initial;
     let (mut deg, mut metres, mut tau) = (s.coarse_deg, s.coarse_m, s.coarse_px);
