@@ -64,6 +64,26 @@ impl Image {
         &self.data
     }
 
+    /// The mean over channels of every pixel as 8-bit grey, row by row (16-bit samples keep
+    /// their high byte, f32 samples are taken as `[0, 1]`).
+    pub fn grey8(&self) -> Vec<u8> {
+        let c = self.channels.max(1);
+        match &self.data {
+            PixelData::U8(v) => v
+                .chunks_exact(c)
+                .map(|p| (p.iter().map(|&x| u32::from(x)).sum::<u32>() / c as u32) as u8)
+                .collect(),
+            PixelData::U16(v) => v
+                .chunks_exact(c)
+                .map(|p| ((p.iter().map(|&x| u32::from(x)).sum::<u32>() / c as u32) >> 8) as u8)
+                .collect(),
+            PixelData::F32(v) => v
+                .chunks_exact(c)
+                .map(|p| (p.iter().sum::<f32>() / c as f32 * 255.0).clamp(0.0, 255.0) as u8)
+                .collect(),
+        }
+    }
+
     /// Channel `c` of pixel `(x, y)` as f32 (`None` outside the image).
     pub fn get(&self, x: usize, y: usize, c: usize) -> Option<f32> {
         if x >= self.width || y >= self.height || c >= self.channels {
@@ -142,6 +162,16 @@ impl SpectralImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grey_is_the_channel_mean_in_8_bits() {
+        let rgb = Image::new(2, 1, 3, PixelData::U8(vec![30, 60, 90, 255, 255, 0])).unwrap();
+        assert_eq!(rgb.grey8(), vec![60, 170]);
+        let deep = Image::new(1, 1, 1, PixelData::U16(vec![0x8000])).unwrap();
+        assert_eq!(deep.grey8(), vec![0x80]);
+        let float = Image::new(2, 1, 1, PixelData::F32(vec![0.5, 2.0])).unwrap();
+        assert_eq!(float.grey8(), vec![127, 255]);
+    }
 
     #[test]
     fn shapes_are_checked() {

@@ -9,7 +9,7 @@ use crate::{PipelineError, Result};
 use fusemap_core::image::{PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
 use fusemap_core::visibility::Visibility;
-use fusemap_core::{AttributeColumn, MapPoints, Pose, PoseRecord};
+use fusemap_core::{AttributeColumn, MapPoints, Pose};
 use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
 use fusemap_multispectral::demosaic::{Method, demosaic};
@@ -478,17 +478,7 @@ pub fn score(
 
 /// The pose of a truth extrinsic `T_head_<sensor>`, or the manifest's.
 fn extrinsic(root: &Path, m: &DatasetManifest, sensor: &str) -> Option<Pose> {
-    let from_truth = m.truth.get("extrinsics").and_then(|rel| {
-        let text = std::fs::read_to_string(root.join(rel)).ok()?;
-        let t: toml::Table = text.parse().ok()?;
-        let rec: PoseRecord = t
-            .get(&format!("T_head_{sensor}"))?
-            .clone()
-            .try_into()
-            .ok()?;
-        rec.to_pose()
-    });
-    from_truth.or_else(|| {
+    crate::truth::truth_extrinsic(root, m, &format!("T_head_{sensor}")).or_else(|| {
         let s = m.sensors.iter().find(|s| s.name == sensor)?;
         s.extrinsic.or(s.initial_guess)?.to_pose()
     })

@@ -15,5 +15,6 @@ pub mod outputs;
 pub mod radar_job;
 pub mod radar_map_job;
 pub mod sample_room;
+pub mod truth;
 
 pub use error::{PipelineError, Result};

@@ -4,12 +4,12 @@
 //! the extrinsic, the per-radius report, overlays of the projected scan before and after, and
 //! the errors against the dataset's truth when it has one.
 
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::{create_dir, write_json, write_toml};
+use crate::truth::truth_extrinsic;
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::image::{Image, PixelData};
 use fusemap_core::{Pose, PoseRecord};
-use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_io::manifest::DatasetManifest;
 use fusemap_lidar_camera::Pair;
 use fusemap_lidar_camera::edge_refine::{EdgeScene, RefineSettings, Stage, refine, visible_edges};
@@ -18,7 +18,6 @@ use fusemap_lidar_camera::lidar_edges::{EdgePoint, EdgeSettings, lidar_edges};
 use fusemap_lidar_camera::report::{Reprojection, reprojection};
 use nalgebra::Point3;
 use serde::Serialize;
-use std::io::Write;
 use std::path::Path;
 
 /// What the job is asked to do.
@@ -142,7 +141,7 @@ pub fn calibrate_lidar_camera(
         }
     }
     write_extrinsic(&out.join("extrinsic.toml"), &r.pose, &t_head_lidar)?;
-    let truth = truth_extrinsic(root, &m);
+    let truth = truth_extrinsic(root, &m, "T_camera_lidar");
     let error = |p: &Pose| {
         truth.map(|t| PoseError {
             rotation_deg: p.rotation.angle_to(&t.rotation).to_degrees(),
@@ -238,14 +237,6 @@ fn load_captures(
     Ok(captures)
 }
 
-/// The truth's `T_camera_lidar`, when the dataset has one.
-fn truth_extrinsic(root: &Path, m: &DatasetManifest) -> Option<Pose> {
-    let text = std::fs::read_to_string(root.join(m.truth.get("extrinsics")?)).ok()?;
-    let t: toml::Table = text.parse().ok()?;
-    let rec: PoseRecord = t.get("T_camera_lidar")?.clone().try_into().ok()?;
-    rec.to_pose()
-}
-
 /// 24 scan points spread over the first capture's view, each with its pixel at the truth.
 fn check_pairs(captures: &[Capture], truth: &Pose, camera: &CameraModel) -> Option<Vec<Pair>> {
     let seen: Vec<Pair> = captures
@@ -275,14 +266,13 @@ fn write_extrinsic(path: &Path, t_camera_lidar: &Pose, t_head_lidar: &Pose) -> R
         T_camera_lidar: PoseRecord,
         T_head_camera: PoseRecord,
     }
-    let e = Extrinsic {
-        T_camera_lidar: PoseRecord::from(t_camera_lidar),
-        T_head_camera: PoseRecord::from(&(t_head_lidar * t_camera_lidar.inverse())),
-    };
-    let text = toml::to_string(&e).map_err(|e| PipelineError::Invalid(e.to_string()))?;
-    Ok(write_atomic(path, |w| {
-        w.write_all(text.as_bytes()).map_err(os_err(path))
-    })?)
+    write_toml(
+        path,
+        &Extrinsic {
+            T_camera_lidar: PoseRecord::from(t_camera_lidar),
+            T_head_camera: PoseRecord::from(&(t_head_lidar * t_camera_lidar.inverse())),
+        },
+    )
 }
 
 /// The image, darkened, with the scan projected at `pose`: every fourth point a dot coloured

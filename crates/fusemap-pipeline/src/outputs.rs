@@ -1,5 +1,5 @@
-//! Writing a job's outputs: its directory and its JSON files (atomically, so a failed run
-//! leaves no half-written file).
+//! Writing a job's outputs: its directory and its JSON and TOML files (atomically, so a failed
+//! run leaves no half-written file).
 
 use crate::{PipelineError, Result};
 use fusemap_io::atomic::{os_err, write_atomic};
@@ -11,6 +11,16 @@ use std::path::Path;
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     let text =
         serde_json::to_string_pretty(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    write_text(path, &text)
+}
+
+/// Writes `value` as TOML to `path`.
+pub fn write_toml(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text = toml::to_string(value).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    write_text(path, &text)
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
     Ok(write_atomic(path, |w| {
         w.write_all(text.as_bytes()).map_err(os_err(path))
     })?)

@@ -13,16 +13,12 @@ use fusemap_core::{CoreError, Result};
 use nalgebra::{Point2, Vector2};
 use std::collections::{HashMap, VecDeque};
 
-/// The grey levels of an image (the mean of its channels), 8-bit.
+/// The grey levels of an 8-bit image (the mean of its channels).
 fn grey(image: &Image) -> Result<Vec<u8>> {
-    let PixelData::U8(data) = image.data() else {
+    if !matches!(image.data(), PixelData::U8(_)) {
         return Err(CoreError::invalid("chessboard", "the image is not 8-bit"));
-    };
-    let c = image.channels().max(1);
-    Ok(data
-        .chunks_exact(c)
-        .map(|px| (px.iter().map(|&v| u32::from(v)).sum::<u32>() / c as u32) as u8)
-        .collect())
+    }
+    Ok(image.grey8())
 }
 
 /// The `cols x rows` inner corners of a chessboard in `image`, row by row.

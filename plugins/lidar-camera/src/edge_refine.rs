@@ -158,9 +158,10 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
                 s.steps,
             );
             let next = pose_of(&p);
-            let moved = (next.rotation.angle_to(&pose.rotation), {
-                (next.translation.vector - pose.translation.vector).norm()
-            });
+            let moved = (
+                next.rotation.angle_to(&pose.rotation),
+                (next.translation.vector - pose.translation.vector).norm(),
+            );
             pose = next;
             let d: Vec<f64> = matches.iter().map(|m| m.offsets(&pose, radius).0).collect();
             stage.matches = matches.len();
@@ -175,7 +176,8 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
         pose.rotation.angle_to(&initial.rotation).to_degrees(),
         (pose.translation.vector - initial.translation.vector).norm(),
     );
-    // The coarse search alone reaches 1.25 times its half-widths.
+    // The coarse search alone reaches 1.25 (rotation) and 1.375 (translation) times its
+    // half-widths.
     if turn > 1.5 * s.coarse_deg || shift > 1.5 * s.coarse_m {
         return Err(CoreError::invalid(
             "edge refinement",
@@ -458,9 +460,12 @@ mod tests {
         let r = refine(&sc, initial, &RefineSettings::default()).unwrap();
         let angle = r.pose.rotation.angle_to(&truth.rotation).to_degrees();
         let dt = (r.pose.translation.vector - truth.translation.vector).norm();
-        // Pixel rounding is the only noise: +-0.5 px on each edge pixel.
-        assert!(angle < 0.2 && dt < 0.01, "{angle} deg, {dt} m");
-        assert!(r.stages.last().unwrap().rms_px < 0.5);
+        // Pixel rounding is the only noise: uniform +-0.5 px, 0.29 px RMS, on thousands of
+        // edge pixels, so the pose ends far inside a pixel's worth (0.11 deg at 520 px focal
+        // length): within 0.05 deg and 2 mm (0.021 deg and 0.8 mm measured), the fit's RMS at
+        // most the rounding's 0.29 px plus a little (0.27 measured).
+        assert!(angle < 0.05 && dt < 0.002, "{angle} deg, {dt} m");
+        assert!(r.stages.last().unwrap().rms_px < 0.35);
     }
 
     /// A start further off than the search allows (1.5 x a 1 deg half-width) is not trusted

@@ -4,7 +4,7 @@
 //! point: the principal axis of its nearest edge pixels (Yuan et al. 2021 fit a line to the
 //! k nearest Canny pixels of each projected LiDAR edge point).
 
-use fusemap_core::image::{Image, PixelData};
+use fusemap_core::image::Image;
 use fusemap_core::{CoreError, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix2, Point2, Vector2};
@@ -52,7 +52,7 @@ impl ImageEdges {
     /// Canny edges of `image` (grey, RGB or any channel count, 8 or 16 bit; channels are
     /// averaged). Fails, naming `what`, when the image has no edges.
     pub fn detect(image: &Image, canny: CannySettings, what: &str) -> Result<Self> {
-        let grey = grey_of(image);
+        let grey = image.grey8();
         let (w, h) = (image.width() as u32, image.height() as u32);
         let grey = image::GrayImage::from_raw(w, h, grey)
             .ok_or_else(|| CoreError::invalid(what, "the image buffer does not match its size"))?;
@@ -66,11 +66,11 @@ impl ImageEdges {
             ));
         }
         let edges = imageproc::edges::canny(&grey, canny.low, canny.high);
-        let magnitude = gradient_magnitude(&grey);
+        let blurred = Blurred::new(&grey);
         let pixels: Vec<[f64; 2]> = edges
             .enumerate_pixels()
             .filter(|(_, _, p)| p.0[0] > 0)
-            .map(|(x, y, _)| subpixel(&magnitude, x as usize, y as usize))
+            .map(|(x, y, _)| subpixel(&blurred, x as usize, y as usize))
             .collect();
         Self::from_pixels(pixels, what)
     }
@@ -138,21 +138,44 @@ impl ImageEdges {
     }
 }
 
-/// The gradient of the grey image after Canny's Gaussian blur (sigma 1.4), by central
-/// differences: `(gx, gy)` per pixel, row by row, with the image's width.
-struct Gradient {
+/// The grey image after Canny's Gaussian blur (sigma 1.4); its gradient by central
+/// differences, taken where it is asked for (only around edge pixels).
+struct Blurred {
     width: usize,
     height: usize,
-    g: Vec<[f32; 2]>,
+    v: Vec<f32>,
 }
 
-impl Gradient {
+impl Blurred {
+    fn new(grey: &image::GrayImage) -> Self {
+        let f: image::ImageBuffer<image::Luma<f32>, Vec<f32>> =
+            image::ImageBuffer::from_fn(grey.width(), grey.height(), |x, y| {
+                image::Luma([f32::from(grey.get_pixel(x, y).0[0])])
+            });
+        let b = imageproc::filter::gaussian_blur_f32(&f, 1.4);
+        Blurred {
+            width: grey.width() as usize,
+            height: grey.height() as usize,
+            v: b.into_raw(),
+        }
+    }
+
+    /// `(gx, gy)` at pixel `(x, y)` (inside the image).
+    fn gradient(&self, x: usize, y: usize) -> [f32; 2] {
+        let (w, h) = (self.width, self.height);
+        let at = |x: usize, y: usize| self.v[y * w + x];
+        [
+            (at((x + 1).min(w - 1), y) - at(x.saturating_sub(1), y)) / 2.0,
+            (at(x, (y + 1).min(h - 1)) - at(x, y.saturating_sub(1))) / 2.0,
+        ]
+    }
+
     fn magnitude(&self, x: usize, y: usize) -> f32 {
-        let [gx, gy] = self.g[y * self.width + x];
+        let [gx, gy] = self.gradient(x, y);
         gx.hypot(gy)
     }
 
-    /// Bilinear magnitude at `(x, y)`, 0 outside.
+    /// Bilinear gradient magnitude at `(x, y)`, 0 outside.
     fn magnitude_at(&self, x: f64, y: f64) -> f64 {
         if !(x >= 0.0 && y >= 0.0) {
             return 0.0;
@@ -169,35 +192,12 @@ impl Gradient {
     }
 }
 
-fn gradient_magnitude(grey: &image::GrayImage) -> Gradient {
-    let (w, h) = (grey.width() as usize, grey.height() as usize);
-    let f: image::ImageBuffer<image::Luma<f32>, Vec<f32>> =
-        image::ImageBuffer::from_fn(grey.width(), grey.height(), |x, y| {
-            image::Luma([f32::from(grey.get_pixel(x, y).0[0])])
-        });
-    let b = imageproc::filter::gaussian_blur_f32(&f, 1.4);
-    let at = |x: usize, y: usize| b.get_pixel(x as u32, y as u32).0[0];
-    let g = (0..w * h)
-        .map(|i| {
-            let (x, y) = (i % w, i / w);
-            let gx = (at((x + 1).min(w - 1), y) - at(x.saturating_sub(1), y)) / 2.0;
-            let gy = (at(x, (y + 1).min(h - 1)) - at(x, y.saturating_sub(1))) / 2.0;
-            [gx, gy]
-        })
-        .collect();
-    Gradient {
-        width: w,
-        height: h,
-        g,
-    }
-}
-
 /// The sub-pixel position of the edge at pixel `(x, y)`: the vertex of the parabola through
 /// the gradient magnitude one pixel either side along the gradient (Devernay 1995), within
 /// half a pixel of the pixel centre. Canny's whole pixels alone put a straight edge up to
 /// half a pixel off, to the same side along its length.
-fn subpixel(g: &Gradient, x: usize, y: usize) -> [f64; 2] {
-    let [gx, gy] = g.g[y * g.width + x];
+fn subpixel(g: &Blurred, x: usize, y: usize) -> [f64; 2] {
+    let [gx, gy] = g.gradient(x, y);
     let norm = gx.hypot(gy);
     let (px, py) = (x as f64, y as f64);
     if norm <= 0.0 {
@@ -215,28 +215,10 @@ fn subpixel(g: &Gradient, x: usize, y: usize) -> [f64; 2] {
     [px + delta * nx, py + delta * ny]
 }
 
-/// The mean over channels of every pixel, as 8-bit grey.
-fn grey_of(image: &Image) -> Vec<u8> {
-    let c = image.channels().max(1);
-    match image.data() {
-        PixelData::U8(v) => v
-            .chunks_exact(c)
-            .map(|p| (p.iter().map(|&x| u32::from(x)).sum::<u32>() / c as u32) as u8)
-            .collect(),
-        PixelData::U16(v) => v
-            .chunks_exact(c)
-            .map(|p| ((p.iter().map(|&x| u32::from(x)).sum::<u32>() / c as u32) >> 8) as u8)
-            .collect(),
-        PixelData::F32(v) => v
-            .chunks_exact(c)
-            .map(|p| (p.iter().sum::<f32>() / c as f32 * 255.0).clamp(0.0, 255.0) as u8)
-            .collect(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fusemap_core::image::PixelData;
 
     /// A dark square on a light ground: its four sides are edges.
     fn square() -> Image {

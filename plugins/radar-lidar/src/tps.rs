@@ -75,8 +75,20 @@ impl<const D: usize> ThinPlateSpline<D> {
         let radius =
             (x.iter().map(|a| (a - origin).norm_squared()).sum::<f64>() / x.len() as f64).sqrt();
         let x: Vec<SVector<f64, D>> = x.iter().map(|a| (a - origin) / radius).collect();
-        let linear = affine(&x, y).map_err(|e| CoreError::invalid(WHAT, e.to_string()))?;
+        // The standardised sources' covariance: every axis must carry spread, or the affine
+        // part (and the system) is singular.
+        let cov = x
+            .iter()
+            .fold(SMatrix::<f64, D, D>::zeros(), |c, a| c + a * a.transpose());
+        let cov = DMatrix::from_fn(D, D, |i, j| cov[(i, j)]);
+        if cov.symmetric_eigenvalues().min() <= 1e-10 * x.len() as f64 {
+            return Err(CoreError::invalid(
+                WHAT,
+                format!("the source points do not span {D} dimensions (collinear or coplanar)"),
+            ));
+        }
         if p <= 0.0 {
+            let linear = affine(&x, y).map_err(|e| CoreError::invalid(WHAT, e.to_string()))?;
             return Ok(ThinPlateSpline {
                 origin,
                 radius,
@@ -203,6 +215,7 @@ mod tests {
         let e = ThinPlateSpline::fit(&x, &y, 0.5).unwrap_err();
         assert!(e.to_string().contains("repeated"), "{e}");
         let line: Vec<Vector2<f64>> = (0..6).map(|i| Vector2::new(i as f64, 0.0)).collect();
-        assert!(ThinPlateSpline::fit(&line, &line, 0.5).is_err());
+        let e = ThinPlateSpline::fit(&line, &line, 0.5).unwrap_err();
+        assert!(e.to_string().contains("span"), "{e}");
     }
 }

@@ -56,7 +56,7 @@ fn doppler_gives_the_radar_velocity_on_the_corridor() {
 /// The three methods over the corridor (about 50 m, turns of up to 11 deg): ATE after rigid
 /// alignment. Doppler-ICP is at least twice as good as plain scan-to-scan ICP, as asked; its
 /// 0.17 m misses the 0.10 m asked (it is no better than Doppler dead reckoning here: the
-/// sparse scans' ICP adds little heading), so the test holds 0.25 m.
+/// sparse scans. ICP adds little heading), so the test holds 0.2 m.
 #[test]
 fn doppler_icp_odometry_on_the_corridor() {
     use fusemap_radar_odometry::ate::ate;
@@ -77,5 +77,5 @@ fn doppler_icp_odometry_on_the_corridor() {
         );
         rmse.push(a.rmse);
     }
-    assert!(rmse[0] < 0.25 && 2.0 * rmse[0] < rmse[1], "{rmse:?}");
+    assert!(rmse[0] < 0.2 && 2.0 * rmse[0] < rmse[1], "{rmse:?}");
 }
