@@ -7,7 +7,30 @@
 //! ([`evaluation`]); and the 6-DoF extrinsic of a radar without elevation from reflectors'
 //! range and azimuth ([`range_azimuth`]).
 
+/// Runs the function body `$body` compiled for AVX2 with FMA when the processor has them
+/// (detected at run time), for the baseline instruction set otherwise: the small dense loops of
+/// the spline then run four `f64` lanes to an instruction instead of two.
+macro_rules! simd_dispatch {
+    (($($arg:ident: $ty:ty),*) -> $ret:ty $body:block) => {{
+        #[inline(always)]
+        fn portable($($arg: $ty),*) -> $ret $body
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn wide($($arg: $ty),*) -> $ret {
+                portable($($arg),*)
+            }
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the processor has the features `wide` is compiled for.
+                return unsafe { wide($($arg),*) };
+            }
+        }
+        portable($($arg),*)
+    }};
+}
+
 pub mod affine;
+pub mod cholesky;
 pub mod evaluation;
 pub mod mapping;
 pub mod p_choice;
@@ -15,6 +38,7 @@ pub mod plane_projection;
 pub mod procrustes;
 pub mod range_azimuth;
 pub mod tps;
+pub mod tps_basis;
 
 use fusemap_core::{CoreError, Result};
 use nalgebra::SVector;

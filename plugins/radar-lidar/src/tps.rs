@@ -21,7 +21,9 @@
 
 use crate::affine::affine;
 use crate::check_pairs;
+use crate::cholesky;
 use crate::mapping::SpatialMapping;
+use crate::tps_basis::basis_of_squared;
 use fusemap_core::{CoreError, Result};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
@@ -39,13 +41,68 @@ pub struct ThinPlateSpline<const D: usize> {
     translation: SVector<f64, D>,
 }
 
-/// The radial basis of the squared Laplacian in `D` dimensions at distance `r`.
-fn green<const D: usize>(r: f64) -> f64 {
-    match D {
-        2 if r > 0.0 => r * r * (r * r).ln(),
-        2 => 0.0,
-        _ => -r,
+/// The spline's system as [`solve_bordered`] takes it, for standardised sources `x`, targets
+/// `y`, the basis of every pair `i > j` column by column in `kernel`, weight `lambda` and
+/// shift `c`.
+fn system<const D: usize>(
+    x: &[SVector<f64, D>],
+    y: &[SVector<f64, D>],
+    kernel: &[f64],
+    lambda: f64,
+    c: f64,
+) -> DMatrix<f64> {
+    let n = x.len();
+    let mut tall = DMatrix::zeros(n + 2 * D + 1, n);
+    let mut pairs = kernel.iter();
+    for j in 0..n {
+        tall[(j, j)] = lambda + c * (x[j].norm_squared() + 1.0);
+        for (i, g) in (j + 1..n).zip(&mut pairs) {
+            tall[(i, j)] = g + c * (x[i].dot(&x[j]) + 1.0);
+        }
+        for k in 0..D {
+            tall[(n + k, j)] = x[j][k];
+            tall[(n + D + 1 + k, j)] = y[j][k];
+        }
+        tall[(n + D, j)] = 1.0;
     }
+    tall
+}
+
+/// Solves the bordered system `[K P; P^T 0] [w; a] = [y; 0]` of a spline with `n x n` basis
+/// matrix `K` (`lambda` on its diagonal) and `n x m` polynomial block `P` of full column rank.
+/// `tall` holds, column-major with `n` columns, the lower triangle of `M = K + c P P^T` in its
+/// first `n` rows, then `P^T`, then `y^T`.
+///
+/// `K` is positive definite only on the null space of `P^T` (the basis is conditionally
+/// positive definite of order 2), but every solution has `P^T w = 0`, so `M` may stand in
+/// for `K` without changing `w` or `a`. With `c` large against `K`'s scale, `M` is positive
+/// definite: with `M = L L^T`, `B = L^-1 P` and `z = L^-1 y`, the Schur complement gives
+/// `a = (B^T B)^-1 B^T z` and `w = L^-T (z - B a)`, about half the work of an LU of the whole
+/// system. Where Cholesky fails, the LU of the bordered system decides.
+fn solve_bordered(tall: DMatrix<f64>, m: usize) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let (rows, n) = tall.shape();
+    let d = rows - n - m;
+    let mut l = tall.clone();
+    if cholesky::factor(l.as_mut_slice(), rows, n) {
+        let (bt, zt) = (l.rows(n, m), l.rows(n + m, d));
+        let a = (bt * bt.transpose())
+            .cholesky()?
+            .solve(&(bt * zt.transpose()));
+        let mut w = (zt - a.transpose() * bt).transpose();
+        for mut c in w.column_iter_mut() {
+            cholesky::solve_upper(l.as_slice(), rows, n, c.as_mut_slice());
+        }
+        return Some((w, a));
+    }
+    let mut full = DMatrix::zeros(n + m, n + m);
+    full.view_mut((0, 0), (n + m, n))
+        .copy_from(&tall.rows(0, n + m));
+    full.fill_upper_triangle_with_lower_triangle();
+    let mut rhs = DMatrix::zeros(n + m, d);
+    rhs.rows_mut(0, n)
+        .copy_from(&tall.rows(n + m, d).transpose());
+    let s = full.lu().solve(&rhs)?;
+    Some((s.rows(0, n).into_owned(), s.rows(n, m).into_owned()))
 }
 
 impl<const D: usize> ThinPlateSpline<D> {
@@ -58,30 +115,39 @@ impl<const D: usize> ThinPlateSpline<D> {
             return Err(CoreError::invalid(WHAT, "only 2-D and 3-D splines"));
         }
         check_pairs(x, y, D + 1, WHAT)?;
-        let scale = x
-            .iter()
-            .map(|a| (a - x[0]).norm())
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
-        for (i, a) in x.iter().enumerate() {
-            if x[i + 1..].iter().any(|b| (a - b).norm() <= 1e-12 * scale) {
-                return Err(CoreError::invalid(
-                    WHAT,
-                    format!("source point {i} is repeated: the spline would need two values there"),
-                ));
-            }
-        }
-        let origin = x.iter().sum::<SVector<f64, D>>() / x.len() as f64;
-        let radius =
-            (x.iter().map(|a| (a - origin).norm_squared()).sum::<f64>() / x.len() as f64).sqrt();
+        let n = x.len();
+        let origin = x.iter().sum::<SVector<f64, D>>() / n as f64;
+        let radius = (x.iter().map(|a| (a - origin).norm_squared()).sum::<f64>() / n as f64).sqrt();
         let x: Vec<SVector<f64, D>> = x.iter().map(|a| (a - origin) / radius).collect();
+        // Squared distances of every pair (i > j), column by column: the repeated-point check,
+        // then the basis matrix's lower triangle. `reach` bounds them all.
+        let reach = 4.0 * x.iter().map(|a| a.norm_squared()).fold(0.0, f64::max);
+        let mut kernel = Vec::with_capacity(n * (n - 1) / 2);
+        for (j, a) in x.iter().enumerate() {
+            kernel.extend(x[j + 1..].iter().map(|b| (a - b).norm_squared()));
+        }
+        let tiny = 1e-24 * reach;
+        let repeated = if radius <= 0.0 {
+            Some(1)
+        } else if kernel.iter().fold(false, |hit, q| hit | (*q <= tiny)) {
+            (1..n).find(|&i| x[..i].iter().any(|b| (x[i] - b).norm_squared() <= tiny))
+        } else {
+            None
+        };
+        if let Some(i) = repeated {
+            return Err(CoreError::invalid(
+                WHAT,
+                format!("source point {i} is repeated: the spline would need two values there"),
+            ));
+        }
         // The standardised sources' covariance: every axis must carry spread, or the affine
         // part (and the system) is singular.
         let cov = x
             .iter()
             .fold(SMatrix::<f64, D, D>::zeros(), |c, a| c + a * a.transpose());
         let cov = DMatrix::from_fn(D, D, |i, j| cov[(i, j)]);
-        if cov.symmetric_eigenvalues().min() <= 1e-10 * x.len() as f64 {
+        let spread = cov.symmetric_eigenvalues().min();
+        if spread <= 1e-10 * n as f64 {
             return Err(CoreError::invalid(
                 WHAT,
                 format!("the source points do not span {D} dimensions (collinear or coplanar)"),
@@ -92,43 +158,30 @@ impl<const D: usize> ThinPlateSpline<D> {
             return Ok(ThinPlateSpline {
                 origin,
                 radius,
-                weights: vec![SVector::zeros(); x.len()],
+                weights: vec![SVector::zeros(); n],
                 centres: x,
                 matrix: linear.matrix,
                 translation: linear.translation,
             });
         }
-        let (n, m) = (x.len(), D + 1);
+        basis_of_squared::<D>(&mut kernel);
+        // M = K + c P P^T (see `solve_bordered`), c large against the basis' scale (bounded by
+        // its value at `reach`, or 1/e, its largest magnitude below) and the spread of the
+        // sources.
         let lambda = (1.0 - p) / p;
-        let mut a = DMatrix::zeros(n + m, n + m);
-        let mut b = DMatrix::zeros(n + m, D);
-        for i in 0..n {
-            for j in 0..i {
-                let g = green::<D>((x[i] - x[j]).norm());
-                a[(i, j)] = g;
-                a[(j, i)] = g;
-            }
-            a[(i, i)] = lambda;
-            for c in 0..D {
-                a[(i, n + c)] = x[i][c];
-                a[(n + c, i)] = x[i][c];
-                b[(i, c)] = y[i][c];
-            }
-            a[(i, n + D)] = 1.0;
-            a[(n + D, i)] = 1.0;
-        }
-        let s = a
-            .lu()
-            .solve(&b)
-            .filter(|s| s.iter().all(|v| v.is_finite()))
+        let mut scale = [reach];
+        basis_of_squared::<D>(&mut scale);
+        let c = lambda.max(scale[0].abs()).max(1.0) * n as f64 / spread;
+        let (w, a) = solve_bordered(system(&x, y, &kernel, lambda, c), D + 1)
+            .filter(|(w, a)| w.iter().chain(a.iter()).all(|v| v.is_finite()))
             .ok_or_else(|| CoreError::invalid(WHAT, "the spline's system is singular"))?;
         Ok(ThinPlateSpline {
             origin,
             radius,
             centres: x,
-            weights: (0..n).map(|i| SVector::from_fn(|k, _| s[(i, k)])).collect(),
-            matrix: SMatrix::from_fn(|r, c| s[(n + c, r)]),
-            translation: SVector::from_fn(|r, _| s[(n + D, r)]),
+            weights: (0..n).map(|i| SVector::from_fn(|k, _| w[(i, k)])).collect(),
+            matrix: SMatrix::from_fn(|r, c| a[(c, r)]),
+            translation: SVector::from_fn(|r, _| a[(D, r)]),
         })
     }
 
@@ -141,14 +194,20 @@ impl<const D: usize> ThinPlateSpline<D> {
 
 impl<const D: usize> SpatialMapping<D> for ThinPlateSpline<D> {
     fn map(&self, x: &SVector<f64, D>) -> SVector<f64, D> {
+        const CHUNK: usize = 64;
         let x = &((x - self.origin) / self.radius);
-        let bend = self
-            .centres
-            .iter()
-            .zip(&self.weights)
-            .fold(SVector::zeros(), |acc, (c, w)| {
-                acc + w * green::<D>((x - c).norm())
-            });
+        let mut bend = SVector::zeros();
+        let mut basis = [0.0; CHUNK];
+        for (centres, weights) in self.centres.chunks(CHUNK).zip(self.weights.chunks(CHUNK)) {
+            let basis = &mut basis[..centres.len()];
+            for (q, c) in basis.iter_mut().zip(centres) {
+                *q = (x - c).norm_squared();
+            }
+            basis_of_squared::<D>(basis);
+            for (g, w) in basis.iter().zip(weights) {
+                bend += w * *g;
+            }
+        }
         bend + self.matrix * x + self.translation
     }
 }
@@ -206,6 +265,31 @@ mod tests {
         assert!(s.residuals(&x, &y).iter().all(|r| *r < 1e-9));
         let q = Vector3::new(0.3, 0.2, -0.4);
         assert!((s.map(&q) - Vector3::new(0.6 - 0.4, 0.2 - 1.0, -0.2 + 0.3)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn the_shifted_cholesky_solve_equals_the_lu_of_the_bordered_system() {
+        let (x, y) = warped(30);
+        let (o, r) = (x.iter().sum::<Vector2<f64>>() / 30.0, 0.2);
+        let x: Vec<Vector2<f64>> = x.iter().map(|a| (a - o) / r).collect();
+        let mut kernel: Vec<f64> = (0..30)
+            .flat_map(|j| (j + 1..30).map(move |i| (i, j)))
+            .map(|(i, j)| (x[i] - x[j]).norm_squared())
+            .collect();
+        basis_of_squared::<2>(&mut kernel);
+        for lambda in [0.0, 0.07, 3.0] {
+            // Unshifted, the basis matrix is indefinite: Cholesky fails and LU solves.
+            let mut square = system(&x, &y, &kernel, lambda, 0.0)
+                .rows(0, 30)
+                .into_owned();
+            assert!(!cholesky::factor(square.as_mut_slice(), 30, 30));
+            let (w0, a0) = solve_bordered(system(&x, &y, &kernel, lambda, 0.0), 3).unwrap();
+            let (w1, a1) = solve_bordered(system(&x, &y, &kernel, lambda, 500.0), 3).unwrap();
+            assert!(
+                (w0 - w1).amax() < 1e-9 && (a0 - a1).amax() < 1e-9,
+                "lambda {lambda}"
+            );
+        }
     }
 
     #[test]
