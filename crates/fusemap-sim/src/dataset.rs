@@ -8,6 +8,7 @@ use crate::error::{Result, SimError};
 use crate::geometry::Geometry;
 use crate::materials::Optics;
 use crate::multispectral::{BANDS_NM, capture};
+use crate::radar::calibration_capture::{CALIBRATION_EDGE_M, calibration_capture};
 use crate::scene::{LightDef, Scene, body_to_optical};
 use crate::{labels, lidar, workbench};
 use fusemap_core::image::PixelData;
@@ -42,6 +43,34 @@ pub struct Summary {
     pub lidar_seconds: f64,
     pub camera_pixels: usize,
     pub camera_seconds: f64,
+}
+
+/// Writes a SAR capture as `radar/NAME.json` and `radar/NAME.bin` (TI DCA1000 with fusemap's
+/// description); returns both paths relative to the dataset.
+fn write_capture(
+    out: &Path,
+    name: &str,
+    def: &crate::scene::RadarDef,
+    scan: &crate::radar::sar::Scan,
+    stamp_ns: u64,
+) -> Result<(String, String)> {
+    let dir = out.join("radar");
+    std::fs::create_dir_all(&dir).map_err(|error| SimError::Os {
+        path: dir.clone(),
+        error,
+    })?;
+    let json = format!("radar/{name}.json");
+    let desc = fusemap_io::dca1000::CaptureDescription {
+        device: def.array.clone(),
+        chirp: def.chirp,
+        array: scan.array.clone(),
+        aperture: scan.aperture.clone(),
+        layout: scan.cube.layout(),
+        data: format!("{name}.bin"),
+        stamp_ns,
+    };
+    fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, &scan.cube)?;
+    Ok((json, format!("radar/{name}.bin")))
 }
 
 fn text_file(path: &Path, text: &str) -> Result<()> {
@@ -90,6 +119,7 @@ pub fn simulate(
     let geometry = Geometry::of_scene(&scene);
     let bvh = Bvh::new(&geometry);
     let optics = Optics::new(&scene, &geometry, seed);
+    let mirrors = crate::retroreflector::mirrors(&scene, &geometry);
     let light = scene.light.clone().unwrap_or(DEFAULT_LIGHT);
     let mut rng = StdRng::seed_from_u64(seed);
     let mut summary = Summary::default();
@@ -209,7 +239,7 @@ pub fn simulate(
         if let (true, Some(def), Some(m)) = (station.lidar, &scene.lidar, lidar_mount) {
             let pose = head * m;
             let t = std::time::Instant::now();
-            let cloud = lidar::scan(&bvh, &optics, def, &pose, stamp, &mut rng);
+            let cloud = lidar::scan(&bvh, &optics, &mirrors, def, &pose, stamp, &mut rng);
             summary.lidar_seconds += t.elapsed().as_secs_f64();
             summary.lidar_rays += (def.points_per_second * def.scan_seconds).round() as usize;
             let name = format!("lidar/scan_{i:03}.pcd");
@@ -318,23 +348,9 @@ pub fn simulate(
             };
             summary.radar_seconds += t.elapsed().as_secs_f64();
             summary.radar_samples += scan.echo_samples;
-            std::fs::create_dir_all(out.join("radar")).map_err(os(&out.join("radar")))?;
-            let json = format!("radar/scan_{k:03}.json");
-            let desc = fusemap_io::dca1000::CaptureDescription {
-                device: def.array.clone(),
-                chirp: def.chirp,
-                array: scan.array.clone(),
-                aperture: scan.aperture.clone(),
-                layout: scan.cube.layout(),
-                data: format!("scan_{k:03}.bin"),
-                stamp_ns: stamp,
-            };
-            fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, &scan.cube)?;
+            let (json, bin) = write_capture(out, &format!("scan_{k:03}"), def, &scan, stamp)?;
             files.insert(format!("radar_scan_{k:03}"), json);
-            files.insert(
-                format!("radar_scan_{k:03}_bin"),
-                format!("radar/scan_{k:03}.bin"),
-            );
+            files.insert(format!("radar_scan_{k:03}_bin"), bin);
             let mut traj = Trajectory::new();
             for (j, p) in scan.poses.iter().enumerate() {
                 traj.push(stamp + j as u64 * 1_000_000, *p)?;
@@ -357,6 +373,31 @@ pub fn simulate(
         let file = format!("truth/{name}_poses.tum");
         fusemap_io::tum::write_tum(&out.join(&file), traj)?;
         manifest.truth.insert(format!("{name}_poses"), file);
+    }
+    if let (Some(def), Some(errors), Some(apex)) = (
+        &scene.radar,
+        &radar_errors,
+        scene.radar.as_ref().and_then(|r| r.calibration_reflector),
+    ) {
+        progress("radar calibration capture");
+        let seed = seed ^ 0xCA1B_0000_0000_0000;
+        if let Some(scan) = calibration_capture(&scene, apex, errors, seed) {
+            let (json, bin) = write_capture(out, "calibration", def, &scan, T0_NS)?;
+            let reflector = "radar/calibration_reflector.toml";
+            text_file(
+                &out.join(reflector),
+                &format!(
+                    "# The lone corner reflector of radar/calibration.json, radar frame (x boresight, y left, z up)\n\
+                     apex_m = [{}, {}, {}]\nedge_m = {CALIBRATION_EDGE_M}\n",
+                    apex[0], apex[1], apex[2]
+                ),
+            )?;
+            manifest.files.insert("radar_calibration".into(), json);
+            manifest.files.insert("radar_calibration_bin".into(), bin);
+            manifest
+                .files
+                .insert("radar_calibration_reflector".into(), reflector.into());
+        }
     }
     if let Some(e) = &radar_errors {
         let mut text = String::from(

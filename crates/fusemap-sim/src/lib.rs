@@ -14,6 +14,7 @@ pub mod multispectral;
 pub mod noise;
 pub mod radar;
 pub mod radar_material;
+pub mod retroreflector;
 pub mod scene;
 pub mod spectra;
 pub mod workbench;

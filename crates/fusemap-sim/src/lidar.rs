@@ -4,6 +4,7 @@
 
 use crate::bvh::Bvh;
 use crate::materials::Optics;
+use crate::retroreflector::{RETRO_REFLECTIVITY, retro_range};
 use crate::scene::LidarDef;
 use fusemap_core::{AttributeColumn, PointCloud, Pose};
 use nalgebra::Vector3;
@@ -42,9 +43,12 @@ pub fn rosette(t: f64, half_fov: f64) -> Vector3<f64> {
 
 /// One scan from `T_map_lidar`: points in the LiDAR frame with an `intensity` column (Livox
 /// reflectivity scale: 0-150 for diffuse 0-100 %, `150 rho cos(theta)`), stamped `stamp_ns`.
+/// Objects flagged in `mirrors` (metal corner reflectors) return only beams that they
+/// retroreflect, at the apex's range and [`RETRO_REFLECTIVITY`].
 pub fn scan(
     bvh: &Bvh,
     optics: &Optics,
+    mirrors: &[bool],
     def: &LidarDef,
     t_map_lidar: &Pose,
     stamp_ns: u64,
@@ -67,7 +71,17 @@ pub fn scan(
         let grazing = cos < GRAZING_DEG.to_radians().cos();
         let dark = rng.r#gen::<f64>() > (rho / DARK).min(1.0);
         // Draw the noise for every return so the random stream does not depend on dropouts.
-        let r = hit.t + noise.sample(rng);
+        let jitter = noise.sample(rng);
+        if mirrors.get(hit.object as usize) == Some(&true) {
+            let mirror = |o: u32| mirrors.get(o as usize) == Some(&true);
+            if let Some(r) = retro_range(bvh, &origin, &d_map, &hit, mirror) {
+                let p = d_lidar * (r + jitter);
+                positions.push([p.x as f32, p.y as f32, p.z as f32]);
+                intensity.push(RETRO_REFLECTIVITY);
+            }
+            continue;
+        }
+        let r = hit.t + jitter;
         if grazing || dark {
             continue;
         }
@@ -136,6 +150,7 @@ walls = "cement"
         let cloud = scan(
             &bvh,
             &optics,
+            &[],
             &def,
             &pose,
             0,

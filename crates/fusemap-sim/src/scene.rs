@@ -326,6 +326,10 @@ pub struct RadarDef {
     /// Standard deviations of per-channel errors: gain dB, phase degrees, range metres.
     #[serde(default)]
     pub channel_errors: [f64; 3],
+    /// Where a channel-calibration capture sees its lone corner reflector, radar frame
+    /// (`radar/calibration.json`; none when absent).
+    #[serde(default)]
+    pub calibration_reflector: Option<[f64; 3]>,
 }
 
 fn d_snr() -> f64 {

@@ -3,6 +3,7 @@
 //! detection-level frames with Doppler for radar odometry.
 
 pub mod arrays;
+pub mod calibration_capture;
 pub mod detections;
 pub mod sar;
 pub mod scatterers;
