@@ -149,6 +149,7 @@ fn every_subcommand_has_help() {
         &["calibrate", "intrinsics"],
         &["calibrate", "lidar-camera"],
         &["calibrate", "radar-map"],
+        &["calibrate", "radar-lidar"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -457,6 +458,77 @@ fn calibrate_radar_map_reports_the_three_models() {
     let o = with(&["--model", "cubic"]);
     assert!(
         !o.status.success() && text(&o).contains("--model cubic"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// `calibrate radar-lidar` on cascade-stage (seed 002 Fig. 14): the four reflectors found in
+/// both sensors and paired, the extrinsic within the 0.3 deg and 5 mm of the truth,
+/// each reflector's apex within the averaging of its sensor's noise; a dataset without a
+/// LiDAR scan and a missing calibration file are refused, naming the problem.
+#[test]
+fn calibrate_radar_lidar_pairs_the_four_reflectors() {
+    let ws = workspace();
+    let out = tempfile::tempdir().unwrap();
+    let data = ws.join("datasets/cascade-stage");
+    let o = run(&[
+        "calibrate",
+        "radar-lidar",
+        data.to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in ["extrinsic.toml", "reflectors.csv", "radar_mip_yz.png"] {
+        assert!(out.path().join(f).is_file(), "{f}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    let e = &m["error"];
+    let (deg, metres) = (
+        e["rotation_deg"].as_f64().unwrap(),
+        e["translation_m"].as_f64().unwrap(),
+    );
+    assert!(deg < 0.3 && metres < 0.005, "{e}");
+    assert!(m["initial_error"]["rotation_deg"].as_f64().unwrap() > 1.0);
+    let pairs = m["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 4, "{m}");
+    for p in pairs {
+        // The LiDAR apex averages n returns of 2 cm range noise: within 3 sigma of that. The
+        // radar peak sits on a 12 cm range lobe: within 5 mm (1/25 of it).
+        let n = p["lidar_points"].as_f64().unwrap();
+        assert!(
+            p["lidar_error_m"].as_f64().unwrap() < 3.0 * 0.02 / n.sqrt(),
+            "{p}"
+        );
+        assert!(p["radar_error_m"].as_f64().unwrap() < 0.005, "{p}");
+        assert!(p["leave_one_out_m"].as_f64().unwrap() < 0.01, "{p}");
+    }
+    let o = run(&[
+        "calibrate",
+        "radar-lidar",
+        ws.join("datasets/chessboard").to_str().unwrap(),
+        "--out",
+        out.path().join("x").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("no capture has a lidar scan"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "calibrate",
+        "radar-lidar",
+        data.to_str().unwrap(),
+        "--calibration",
+        "/nonexistent/cal.json",
+        "--out",
+        out.path().join("y").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("/nonexistent/cal.json"),
         "{}",
         text(&o)
     );

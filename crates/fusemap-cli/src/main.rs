@@ -111,7 +111,12 @@ enum RadarJob {
         /// Dataset directory or capture description (.json).
         input: PathBuf,
         /// Reflector position x,y,z in metres, radar frame at the first scan position.
-        #[arg(long, value_delimiter = ',', num_args = 3)]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            required = true
+        )]
         reflector: Vec<f64>,
         /// Output calibration file (.json).
         #[arg(long)]
@@ -191,6 +196,25 @@ enum CalibrateJob {
         /// Voxel side for the LiDAR planes, metres. livox_camera_calib's 0.5 m suits dense
         /// accumulated clouds; a 100,000-point scan with 2 cm range noise needs 1 m.
         #[arg(long, default_value_t = 1.0)]
+        voxel: f64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The radar's extrinsic to the LiDAR from corner reflectors seen by both (seed 002
+    /// section 6): writes extrinsic.toml, reflectors.csv, radar MIPs, metrics.json.
+    RadarLidar {
+        /// Dataset directory (a lidar scan and a radar scan capture).
+        dataset: PathBuf,
+        /// A channel calibration from `fusemap radar calibrate` (default: the dataset's
+        /// calibration capture, if it has one).
+        #[arg(long)]
+        calibration: Option<PathBuf>,
+        /// The radar imager.
+        #[arg(long, default_value = "backprojection")]
+        imager: String,
+        /// Voxel of the coarse radar image, metres (peaks are refined on 1/8 of it).
+        #[arg(long, default_value_t = 0.02)]
         voxel: f64,
         /// Output directory.
         #[arg(long)]
@@ -490,7 +514,13 @@ fn run(cli: Cli) -> Result<()> {
                     out,
                 },
         } => {
-            let r = nalgebra::Point3::new(reflector[0], reflector[1], reflector[2]);
+            let [x, y, z] = reflector[..] else {
+                anyhow::bail!(
+                    "radar calibrate: --reflector takes x,y,z (three numbers), got {}",
+                    reflector.len()
+                );
+            };
+            let r = nalgebra::Point3::new(x, y, z);
             let cal = fusemap_pipeline::radar_job::calibrate(&input, r, &out)
                 .context("radar calibrate")?;
             if !cli.quiet {
@@ -562,6 +592,48 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 sayln!(stdout, "written to {}", out.display());
+            }
+        }
+        Command::Calibrate {
+            job:
+                CalibrateJob::RadarLidar {
+                    dataset,
+                    calibration,
+                    imager,
+                    voxel,
+                    out,
+                },
+        } => {
+            let bar = spinner(cli.quiet);
+            bar.set_message("finding corner reflectors in the LiDAR scan and the radar image");
+            let job = fusemap_pipeline::radar_lidar_job::RadarLidarJob {
+                calibration,
+                imager,
+                voxel_m: voxel,
+                ..Default::default()
+            };
+            let m = fusemap_pipeline::radar_lidar_job::calibrate_radar_lidar(&dataset, &job, &out)
+                .context("calibrate radar-lidar")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} LiDAR reflectors, {} radar peaks, {} pairs, RMS {:.1} mm, {:.2} s; written to {}",
+                    m.lidar_reflectors,
+                    m.radar_peaks,
+                    m.pairs.len(),
+                    m.rms_m * 1e3,
+                    m.seconds,
+                    out.display()
+                );
+                if let Some(e) = m.error {
+                    sayln!(
+                        stdout,
+                        "against the truth: {:.3} deg, {:.1} mm",
+                        e.rotation_deg,
+                        e.translation_m * 1e3
+                    );
+                }
             }
         }
         Command::Calibrate {

@@ -13,6 +13,7 @@ pub mod error;
 pub mod lidar_camera_job;
 pub mod outputs;
 pub mod radar_job;
+pub mod radar_lidar_job;
 pub mod radar_map_job;
 pub mod sample_room;
 pub mod truth;

@@ -5,7 +5,7 @@
 //! the errors against the dataset's truth when it has one.
 
 use crate::outputs::{create_dir, write_json, write_toml};
-use crate::truth::truth_extrinsic;
+use crate::truth::{PoseError, truth_extrinsic};
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::image::{Image, PixelData};
@@ -41,13 +41,6 @@ impl Default for LidarCameraJob {
             refine: RefineSettings::default(),
         }
     }
-}
-
-/// Errors of an extrinsic against the truth.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PoseError {
-    pub rotation_deg: f64,
-    pub translation_m: f64,
 }
 
 /// One capture's share of the fit.
@@ -142,12 +135,7 @@ pub fn calibrate_lidar_camera(
     }
     write_extrinsic(&out.join("extrinsic.toml"), &r.pose, &t_head_lidar)?;
     let truth = truth_extrinsic(root, &m, "T_camera_lidar");
-    let error = |p: &Pose| {
-        truth.map(|t| PoseError {
-            rotation_deg: p.rotation.angle_to(&t.rotation).to_degrees(),
-            translation_m: (p.translation.vector - t.translation.vector).norm(),
-        })
-    };
+    let error = |p: &Pose| truth.map(|t| PoseError::between(p, &t));
     let checks = truth.and_then(|t| check_pairs(&captures, &t, &camera));
     let check = |p: &Pose| {
         checks

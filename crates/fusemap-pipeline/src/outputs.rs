@@ -20,7 +20,8 @@ pub fn write_toml(path: &Path, value: &impl Serialize) -> Result<()> {
     write_text(path, &text)
 }
 
-fn write_text(path: &Path, text: &str) -> Result<()> {
+/// Writes `text` to `path`.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
     Ok(write_atomic(path, |w| {
         w.write_all(text.as_bytes()).map_err(os_err(path))
     })?)

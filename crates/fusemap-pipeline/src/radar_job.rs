@@ -6,7 +6,7 @@
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
-use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
+use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
 use fusemap_core::radar::{FrameCapture, SarCapture};
 use fusemap_radar_imager::calibration::ChannelCalibration;
 use fusemap_radar_imager::cfar::Threshold;
@@ -125,11 +125,7 @@ pub fn image(
             frame: "radar at the first scan position (x boresight, y left, z up)",
         },
     )?;
-    for plane in [Plane::Xy, Plane::Xz, Plane::Yz] {
-        let f = format!("mip_{}.png", plane.name());
-        fusemap_io::png::write_png(&out.join(&f), &render(&project(&volume, plane), 40.0)?)?;
-        outputs.push(f);
-    }
+    outputs.extend(write_mips(out, &volume, "")?);
     if name == "range-azimuth" {
         let ra = fusemap_radar_imager::range_azimuth::RangeAzimuth::from_params(params)?;
         let map = fusemap_radar_imager::range_azimuth::range_azimuth_map(
@@ -187,6 +183,18 @@ pub fn image(
     };
     write_json(&out.join("metrics.json"), &metrics)?;
     Ok(metrics)
+}
+
+/// Writes the volume's maximum-intensity projections as `{prefix}mip_xy.png`, `_xz` and
+/// `_yz` (dB, 40 dB range) into `out`; returns their names.
+pub fn write_mips(out: &Path, volume: &RadarVolume, prefix: &str) -> Result<Vec<String>> {
+    let mut names = Vec::new();
+    for plane in [Plane::Xy, Plane::Xz, Plane::Yz] {
+        let f = format!("{prefix}mip_{}.png", plane.name());
+        fusemap_io::png::write_png(&out.join(&f), &render(&project(volume, plane), 40.0)?)?;
+        names.push(f);
+    }
+    Ok(names)
 }
 
 /// Estimates the channel calibration of a reflector capture and writes it as JSON to `out`.

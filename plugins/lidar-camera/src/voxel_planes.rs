@@ -116,7 +116,7 @@ pub fn voxel_planes(points: &[Point3<f64>], s: &PlaneSettings) -> Vec<Voxel> {
             let seed = key
                 .iter()
                 .fold(17u64, |h, &k| h.wrapping_mul(31) ^ k as u64);
-            let planes = planes_of(pts, s, &mut StdRng::seed_from_u64(seed));
+            let planes = planes_in(pts, s, seed);
             (!planes.is_empty()).then(|| Voxel {
                 min: Point3::from(key.map(|k| k as f64 * half)),
                 size: s.voxel_m,
@@ -129,7 +129,9 @@ pub fn voxel_planes(points: &[Point3<f64>], s: &PlaneSettings) -> Vec<Voxel> {
 /// RANSAC planes out of one voxel's points, largest first, each then refitted on the points
 /// that lie on it alone: near an edge the tolerance band of one plane holds points of the
 /// other, which would tilt it.
-fn planes_of(all: Vec<Point3<f64>>, s: &PlaneSettings, rng: &mut StdRng) -> Vec<Plane> {
+/// The random draws are seeded with `seed`, so a run repeats. `s.voxel_m` plays no part.
+pub fn planes_in(all: Vec<Point3<f64>>, s: &PlaneSettings, seed: u64) -> Vec<Plane> {
+    let rng = &mut StdRng::seed_from_u64(seed);
     let mut pts = all.clone();
     let mut planes = Vec::new();
     let min_points = s

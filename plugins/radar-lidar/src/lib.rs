@@ -30,15 +30,19 @@ macro_rules! simd_dispatch {
 }
 
 pub mod affine;
+pub mod association;
 pub mod cholesky;
 pub mod evaluation;
+pub mod lidar_reflectors;
 pub mod mapping;
 pub mod p_choice;
 pub mod plane_projection;
 pub mod procrustes;
+pub mod radar_peaks;
 pub mod range_azimuth;
 pub mod tps;
 pub mod tps_basis;
+pub mod weighted_fit;
 
 use fusemap_core::{CoreError, Result};
 use nalgebra::SVector;
