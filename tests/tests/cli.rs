@@ -150,6 +150,9 @@ fn every_subcommand_has_help() {
         &["calibrate", "lidar-camera"],
         &["calibrate", "radar-map"],
         &["calibrate", "radar-lidar"],
+        &["odometry"],
+        &["eval", "ate"],
+        &["eval", "rpe"],
     ] {
         let o = run(&[sub, &["--help"]].concat());
         assert!(
@@ -529,6 +532,114 @@ fn calibrate_radar_lidar_pairs_the_four_reflectors() {
     ]);
     assert!(
         !o.status.success() && text(&o).contains("/nonexistent/cal.json"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// `odometry` on corridor-odometry: trajectory, radar map and metrics; Doppler-ICP's ATE at
+/// least twice better than the plain ICP baseline's and under the 0.2 m the plug-in test
+/// holds; `eval ate` on its trajectory gives the same RMSE; an unknown method, a directory
+/// without frames and a trajectory out of time order are refused.
+#[test]
+fn odometry_and_eval_on_the_corridor() {
+    let ws = workspace();
+    let data = ws.join("datasets/corridor-odometry");
+    let out = tempfile::tempdir().unwrap();
+    let ate = |method: &str| {
+        let dir = out.path().join(method);
+        let o = run(&[
+            "odometry",
+            data.to_str().unwrap(),
+            "--method",
+            method,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap())
+                .unwrap();
+        m["ate_m"]["rmse"].as_f64().unwrap()
+    };
+    let (dicp, icp) = (ate("doppler-icp"), ate("icp"));
+    assert!(dicp < 0.2 && 2.0 * dicp < icp, "{dicp} {icp}");
+    let dir = out.path().join("doppler-icp");
+    for f in [
+        "trajectory.tum",
+        "map.glb",
+        "map.mcap",
+        "map.ply",
+        "eval/trajectory.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let o = run(&["inspect", dir.join("map.glb").to_str().unwrap()]);
+    assert!(
+        o.status.success() && text(&o).contains("radar"),
+        "{}",
+        text(&o)
+    );
+    let truth = data.join("truth/radar_odometry_poses.tum");
+    let o = run(&[
+        "eval",
+        "ate",
+        dir.join("trajectory.tum").to_str().unwrap(),
+        truth.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains(&format!("rmse {dicp:.6} m")),
+        "{dicp}: {}",
+        text(&o)
+    );
+    let o = run(&[
+        "eval",
+        "rpe",
+        dir.join("trajectory.tum").to_str().unwrap(),
+        truth.to_str().unwrap(),
+        "--delta",
+        "5",
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("rotation"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "odometry",
+        data.to_str().unwrap(),
+        "--method",
+        "ndt",
+        "--out",
+        "x",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("--method ndt"),
+        "{}",
+        text(&o)
+    );
+    let empty = out.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let o = run(&["odometry", empty.to_str().unwrap(), "--out", "x"]);
+    assert!(
+        !o.status.success() && text(&o).contains("no .csv"),
+        "{}",
+        text(&o)
+    );
+    let shuffled = out.path().join("shuffled.tum");
+    std::fs::write(
+        &shuffled,
+        "2.0 0 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n3.0 2 0 0 0 0 0 1\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "eval",
+        "ate",
+        shuffled.to_str().unwrap(),
+        truth.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("shuffled.tum"),
         "{}",
         text(&o)
     );

@@ -78,6 +78,57 @@ enum Command {
         /// Output file; an existing file is replaced only once the new one is complete.
         output: PathBuf,
     },
+    /// Radar-only odometry from detection frames: trajectory.tum, a radar map (.glb, .mcap,
+    /// .ply) with the trajectory, metrics.json (ATE and RPE against the dataset's truth).
+    Odometry {
+        /// Dataset directory (its radar_frame_* files) or a directory of frame CSVs.
+        input: PathBuf,
+        /// doppler-icp, icp (scan-to-scan baseline) or doppler (dead reckoning).
+        #[arg(long, default_value = "doppler-icp")]
+        method: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Trajectory errors as evo computes them (TUM or KITTI pose files).
+    Eval {
+        #[command(subcommand)]
+        job: EvalCommand,
+    },
+}
+
+/// Options both trajectory errors take.
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// Estimated trajectory (TUM, or KITTI odometry poses).
+    estimate: PathBuf,
+    /// Reference trajectory, the same format.
+    reference: PathBuf,
+    /// Alignment of the estimate onto the reference: se3, sim3 or none.
+    #[arg(long, default_value = "se3")]
+    align: String,
+    /// Largest time difference of paired poses, seconds (evo's default).
+    #[arg(long, default_value_t = 0.01)]
+    max_diff: f64,
+    /// Directory for metrics.json, trajectory.png and error.png.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Absolute trajectory error (translation part), as evo_ape.
+    Ate {
+        #[command(flatten)]
+        args: EvalArgs,
+    },
+    /// Relative pose error over pairs DELTA poses apart, as evo_rpe (--delta, unit frames).
+    Rpe {
+        #[command(flatten)]
+        args: EvalArgs,
+        #[arg(long, default_value_t = 1)]
+        delta: usize,
+    },
 }
 
 #[derive(Subcommand)]
@@ -592,6 +643,76 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 sayln!(stdout, "written to {}", out.display());
+            }
+        }
+        Command::Odometry { input, method, out } => {
+            let method =
+                fusemap_pipeline::odometry_job::method_named(&method).context("odometry")?;
+            let bar = spinner(cli.quiet);
+            bar.set_message("radar odometry");
+            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &out)
+                .context("odometry")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} frames ({} skipped), {:.2} ms a frame, {} map points; written to {}",
+                    m.frames,
+                    m.skipped,
+                    m.ms_per_frame,
+                    m.map_points,
+                    out.display()
+                );
+                if let (Some(a), Some(r)) = (&m.ate_m, &m.rpe_translation_m) {
+                    sayln!(
+                        stdout,
+                        "against the truth: ATE RMSE {:.3} m, RPE RMSE {:.3} m per frame",
+                        a.rmse,
+                        r.rmse
+                    );
+                }
+            }
+        }
+        Command::Eval { job } => {
+            use fusemap_pipeline::eval_job::{EvalJob, Metric, evaluate};
+            use fusemap_radar_odometry::trajectory_error::Alignment;
+            let (args, metric) = match job {
+                EvalCommand::Ate { args } => (args, Metric::Ate),
+                EvalCommand::Rpe { args, delta } => (args, Metric::Rpe { delta }),
+            };
+            let alignment = match args.align.as_str() {
+                "se3" => Alignment::Se3,
+                "sim3" => Alignment::Sim3,
+                "none" => Alignment::None,
+                other => anyhow::bail!("eval: --align {other}: expected se3, sim3 or none"),
+            };
+            if !(args.max_diff >= 0.0 && args.max_diff < 1e6) {
+                anyhow::bail!("eval: --max-diff {}: expected seconds >= 0", args.max_diff);
+            }
+            let job = EvalJob {
+                metric,
+                alignment,
+                max_diff_ns: (args.max_diff * 1e9).round() as u64,
+            };
+            let m = evaluate(&args.estimate, &args.reference, &job, args.out.as_deref())
+                .context("eval")?;
+            if !cli.quiet {
+                let line =
+                    |what: &str,
+                     unit: &str,
+                     s: &fusemap_radar_odometry::trajectory_error::ErrorStats| {
+                        format!(
+                            "{what} ({} pairs): rmse {:.6} {unit}, mean {:.6}, median {:.6}, std {:.6}, min {:.6}, max {:.6}",
+                            s.count, s.rmse, s.mean, s.median, s.std, s.min, s.max
+                        )
+                    };
+                sayln!(stdout, "{}", line("translation", "m", &m.translation_m));
+                if let Some(r) = &m.rotation_deg {
+                    sayln!(stdout, "{}", line("rotation", "deg", r));
+                }
+                if alignment == Alignment::Sim3 {
+                    sayln!(stdout, "scale {:.6}", m.scale);
+                }
             }
         }
         Command::Calibrate {

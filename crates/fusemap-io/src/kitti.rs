@@ -1,10 +1,12 @@
-//! The KITTI benchmark's formats, so users can try registration on public data: velodyne scans
-//! (`.bin`: little-endian `float32` x, y, z, reflectance per point, metres in the LiDAR frame)
-//! and the object benchmark's calibration text (`P0..P3` 3 x 4 projection matrices,
-//! `R0_rect` 3 x 3, `Tr_velo_to_cam` 3 x 4, one `KEY: values` line each).
+//! The KITTI benchmark's formats, so users can try registration and odometry on public data:
+//! velodyne scans (`.bin`: little-endian `float32` x, y, z, reflectance per point, metres in
+//! the LiDAR frame), the object benchmark's calibration text (`P0..P3` 3 x 4 projection
+//! matrices, `R0_rect` 3 x 3, `Tr_velo_to_cam` 3 x 4, one `KEY: values` line each), and the
+//! odometry benchmark's poses (one row-major 3 x 4 `[R | t]` of twelve numbers per line, no
+//! time stamps).
 
 use crate::{IoError, Result};
-use fusemap_core::{AttributeColumn, PointCloud, Pose};
+use fusemap_core::{AttributeColumn, PointCloud, Pose, Trajectory, TrajectorySample};
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Rotation3, Translation3, UnitQuaternion};
 use std::path::Path;
 
@@ -94,6 +96,43 @@ pub fn read_calib(path: &Path) -> Result<KittiCalib> {
     })
 }
 
+/// Reads a KITTI odometry pose file. Line `k` gets the stamp `k` seconds (the format has
+/// none), so two such files pair pose by pose.
+pub fn read_kitti_poses(path: &Path) -> Result<Trajectory> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let mut samples = Vec::new();
+    let mut offset = 0u64;
+    for (n, line) in text.lines().enumerate() {
+        let at = offset;
+        offset += line.len() as u64 + 1;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let bad = |what: String| IoError::at(path, at, format!("line {}: {what}", n + 1));
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|w| {
+                w.parse::<f64>()
+                    .map_err(|_| bad(format!("'{w}' is not a number")))
+            })
+            .collect::<Result<_>>()?;
+        if v.len() != 12 || v.iter().any(|x| !x.is_finite()) {
+            return Err(bad(format!("{} values, 12 finite ones expected", v.len())));
+        }
+        let m = Matrix3x4::from_row_slice(&v);
+        let r = m.fixed_view::<3, 3>(0, 0).into_owned();
+        if ((r * r.transpose()) - Matrix3::identity()).amax() > 1e-4 || r.determinant() < 0.0 {
+            return Err(bad("the 3 x 3 part is not a rotation".into()));
+        }
+        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&r));
+        samples.push(TrajectorySample {
+            stamp_ns: samples.len() as u64 * 1_000_000_000,
+            pose: Pose::from_parts(Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), rotation),
+        });
+    }
+    Trajectory::from_samples(samples).map_err(|e| IoError::content(path, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,6 +174,35 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("P2 has 3 values")
+        );
+    }
+
+    #[test]
+    fn odometry_poses_read_back_and_bad_rows_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("00.txt");
+        std::fs::write(
+            &f,
+            "1 0 0 0 0 1 0 0 0 0 1 0\n0 -1 0 1.5 1 0 0 2 0 0 1 -0.5\n",
+        )
+        .unwrap();
+        let t = read_kitti_poses(&f).unwrap();
+        assert_eq!(t.len(), 2);
+        let p = t.samples()[1];
+        assert_eq!(p.stamp_ns, 1_000_000_000);
+        assert!(
+            (p.pose.translation.vector - nalgebra::Vector3::new(1.5, 2.0, -0.5)).norm() < 1e-12
+        );
+        assert!((p.pose.rotation.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        std::fs::write(&f, "1 0 0 0 0 1 0 0 0 0 2 0\n").unwrap();
+        let e = read_kitti_poses(&f).unwrap_err().to_string();
+        assert!(e.contains("line 1") && e.contains("rotation"), "{e}");
+        std::fs::write(&f, "1 0 0 0\n").unwrap();
+        assert!(
+            read_kitti_poses(&f)
+                .unwrap_err()
+                .to_string()
+                .contains("4 values")
         );
     }
 }

@@ -1,11 +1,11 @@
 //! fusemap's radar odometry (seed 003), first part: radar detection frames from CSV
 //! ([`frames`]); the ego-velocity from the Doppler of static points, least squares inside
 //! RANSAC ([`ego_velocity`], eq 8); planar ICP, point-to-point and point-to-line with a prior
-//! ([`icp`]); the Doppler-ICP odometry and its baselines ([`odometry`]); and the absolute
-//! trajectory error ([`ate`]).
+//! ([`icp`]); the Doppler-ICP odometry and its baselines ([`odometry`]); and the absolute and
+//! relative trajectory errors as evo computes them ([`trajectory_error`]).
 
-pub mod ate;
 pub mod ego_velocity;
 pub mod frames;
 pub mod icp;
 pub mod odometry;
+pub mod trajectory_error;

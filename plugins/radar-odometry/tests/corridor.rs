@@ -59,8 +59,8 @@ fn doppler_gives_the_radar_velocity_on_the_corridor() {
 /// sparse scans. ICP adds little heading), so the test holds 0.2 m.
 #[test]
 fn doppler_icp_odometry_on_the_corridor() {
-    use fusemap_radar_odometry::ate::ate;
     use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
+    use fusemap_radar_odometry::trajectory_error::ate;
     let (frames, truth) = corridor();
     let mut rmse = Vec::new();
     for method in [Method::DopplerIcp, Method::Icp, Method::Doppler] {

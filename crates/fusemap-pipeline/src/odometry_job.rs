@@ -1,0 +1,193 @@
+//! The job behind `fusemap odometry`: read a radar's detection frames (a dataset's
+//! `radar_frame_*` files, or every `.csv` frame in a directory), run the odometry
+//! (`fusemap_radar_odometry::odometry`: Doppler-ICP, plain ICP or Doppler dead reckoning), and
+//! write the trajectory (`trajectory.tum`), the radar-only map (every detection the
+//! ego-velocity found static, moved into the first frame, with its intensity) as
+//! `map.glb`, `map.mcap` and `map.ply` with the trajectory, and `metrics.json`. With the
+//! dataset's true trajectory the ATE and RPE are reported too, as `fusemap eval` gives them
+//! (charts in `eval/`).
+
+use crate::eval_job::{EvalJob, Metric, evaluate};
+use crate::outputs::{create_dir, write_json};
+use crate::{PipelineError, Result};
+use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
+use fusemap_core::{FrameTransform, Pose, Trajectory};
+use fusemap_radar_odometry::ego_velocity::ego_velocity;
+use fusemap_radar_odometry::frames::{Frame, read_frames};
+use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
+use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What `odometry` measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OdometryMetrics {
+    pub method: String,
+    pub frames: usize,
+    pub detections: usize,
+    /// Frames that kept their prior, with the reason of the first few.
+    pub skipped: usize,
+    pub skipped_reasons: Vec<String>,
+    pub seconds: f64,
+    pub ms_per_frame: f64,
+    pub map_points: usize,
+    /// Against the dataset's true trajectory, SE(3)-aligned, when it has one.
+    pub ate_m: Option<ErrorStats>,
+    pub rpe_translation_m: Option<ErrorStats>,
+    pub rpe_rotation_deg: Option<ErrorStats>,
+    pub outputs: Vec<String>,
+}
+
+/// The method named on the command line: `doppler-icp`, `icp` or `doppler`.
+pub fn method_named(name: &str) -> Result<Method> {
+    Ok(match name {
+        "doppler-icp" => Method::DopplerIcp,
+        "icp" => Method::Icp,
+        "doppler" => Method::Doppler,
+        other => {
+            return Err(PipelineError::Invalid(format!(
+                "--method {other}: expected doppler-icp, icp or doppler"
+            )));
+        }
+    })
+}
+
+/// Runs the odometry on the frames at `input` with `method`, writing into `out`.
+pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<OdometryMetrics> {
+    let (files, truth) = frame_files(input)?;
+    let frames = read_frames(&files)?;
+    let settings = OdometrySettings {
+        method,
+        ..OdometrySettings::default()
+    };
+    let start = Instant::now();
+    let (trajectory, reports) = odometry(&frames, &settings)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let skipped: Vec<String> = reports
+        .iter()
+        .filter_map(|r| r.skipped.clone().map(|s| format!("{}: {s}", r.stamp_ns)))
+        .collect();
+    for s in skipped.iter().take(5) {
+        tracing::warn!("frame {s}");
+    }
+    create_dir(out)?;
+    let tum = out.join("trajectory.tum");
+    fusemap_io::tum::write_tum(&tum, &trajectory)?;
+    let map = radar_map(&frames, &trajectory, &settings)?;
+    let mut outputs = vec!["trajectory.tum".to_owned()];
+    for name in ["map.glb", "map.mcap", "map.ply"] {
+        fusemap_io::format::write_map(&out.join(name), &map, None)?;
+        outputs.push(name.into());
+    }
+    let mut metrics = OdometryMetrics {
+        method: format!("{method:?}"),
+        frames: frames.len(),
+        detections: frames.iter().map(|f| f.detections.len()).sum(),
+        skipped: skipped.len(),
+        skipped_reasons: skipped.into_iter().take(5).collect(),
+        seconds,
+        ms_per_frame: 1e3 * seconds / frames.len() as f64,
+        map_points: map.points.len(),
+        ate_m: None,
+        rpe_translation_m: None,
+        rpe_rotation_deg: None,
+        outputs,
+    };
+    if let Some(truth) = truth {
+        let eval = out.join("eval");
+        let job = |metric| EvalJob {
+            metric,
+            alignment: Alignment::Se3,
+            max_diff_ns: 10_000_000,
+        };
+        let ate = evaluate(&tum, &truth, &job(Metric::Ate), Some(&eval))?;
+        let rpe = evaluate(&tum, &truth, &job(Metric::Rpe { delta: 1 }), None)?;
+        metrics.ate_m = Some(ate.translation_m);
+        metrics.rpe_translation_m = Some(rpe.translation_m);
+        metrics.rpe_rotation_deg = rpe.rotation_deg;
+        metrics.outputs.extend([
+            "eval/metrics.json".into(),
+            "eval/trajectory.png".into(),
+            "eval/error.png".into(),
+        ]);
+    }
+    metrics.outputs.push("metrics.json".into());
+    write_json(&out.join("metrics.json"), &metrics)?;
+    Ok(metrics)
+}
+
+/// The frame files `input` stands for, in name order, and the true trajectory when a
+/// dataset names one.
+fn frame_files(input: &Path) -> Result<(Vec<PathBuf>, Option<PathBuf>)> {
+    let manifest = input.join("dataset.toml");
+    if manifest.is_file() {
+        let m = fusemap_io::manifest::read_manifest(&manifest)?;
+        let files: Vec<PathBuf> = m
+            .files
+            .iter()
+            .filter(|(k, _)| k.starts_with("radar_frame_"))
+            .map(|(_, v)| input.join(v))
+            .collect();
+        if files.is_empty() {
+            return Err(PipelineError::Invalid(format!(
+                "{}: the dataset has no radar detection frames (radar_frame_* files)",
+                input.display()
+            )));
+        }
+        let truth = m.truth.get("radar_odometry_poses").map(|t| input.join(t));
+        return Ok((files, truth));
+    }
+    let entries = std::fs::read_dir(input).map_err(|error| PipelineError::Os {
+        path: input.into(),
+        error,
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: no dataset.toml and no .csv detection frames",
+            input.display()
+        )));
+    }
+    Ok((files, None))
+}
+
+/// Every static detection (by the frame's Doppler ego-velocity; all detections when it
+/// fails) moved into the first frame by the trajectory, with its intensity; the trajectory
+/// goes with the map as `radar`.
+fn radar_map(
+    frames: &[Frame],
+    trajectory: &Trajectory,
+    settings: &OdometrySettings,
+) -> Result<LabelledMap> {
+    let mut points = MapPoints::default();
+    let poses: Vec<Pose> = trajectory.samples().iter().map(|s| s.pose).collect();
+    for (frame, pose) in frames.iter().zip(&poses) {
+        let keep = ego_velocity(&frame.detections, &settings.ego, frame.stamp_ns)
+            .map(|e| e.is_static)
+            .unwrap_or_else(|_| vec![true; frame.detections.len()]);
+        for (d, _) in frame.detections.iter().zip(keep).filter(|(_, k)| *k) {
+            let p = pose * d.position;
+            points.push(MapPoint {
+                position: [p.x as f32, p.y as f32, p.z as f32],
+                intensity: if d.intensity >= 0.0 && d.intensity.is_finite() {
+                    d.intensity as f32
+                } else {
+                    f32::NAN
+                },
+                sensor: 1,
+                ..MapPoint::default()
+            })?;
+        }
+    }
+    let mut meta = MapMetadata::default();
+    meta.frames
+        .add("map", "radar", FrameTransform::Timed(trajectory.clone()))?;
+    meta.sensors.add(1, "radar", "radar")?;
+    meta.trajectories.insert("radar".into(), trajectory.clone());
+    Ok(LabelledMap::new(points, meta, "radar odometry map")?)
+}
