@@ -581,6 +581,30 @@ fn odometry_and_eval_on_the_corridor() {
         text(&o)
     );
     let truth = data.join("truth/radar_odometry_poses.tum");
+    // The same frames as the dataset's MCAP of foxglove.PointCloud messages.
+    let mcap = out.path().join("mcap");
+    let o = run(&[
+        "odometry",
+        data.join("detections/detections.mcap").to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&[
+        "eval",
+        "ate",
+        mcap.join("trajectory.tum").to_str().unwrap(),
+        truth.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    let rmse: f64 = t
+        .split("rmse ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f64::NAN);
+    // f32 positions in the MCAP against the CSV's decimals: the same run to a millimetre.
+    assert!((rmse - dicp).abs() < 1e-3, "{rmse} vs {dicp}: {t}");
     let o = run(&[
         "eval",
         "ate",

@@ -81,7 +81,8 @@ enum Command {
     /// Radar-only odometry from detection frames: trajectory.tum, a radar map (.glb, .mcap,
     /// .ply) with the trajectory, metrics.json (ATE and RPE against the dataset's truth).
     Odometry {
-        /// Dataset directory (its radar_frame_* files) or a directory of frame CSVs.
+        /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, or an MCAP
+        /// of foxglove.PointCloud detections on /radar/points.
         input: PathBuf,
         /// doppler-icp, icp (scan-to-scan baseline) or doppler (dead reckoning).
         #[arg(long, default_value = "doppler-icp")]

@@ -1,5 +1,6 @@
 //! The job behind `fusemap odometry`: read a radar's detection frames (a dataset's
-//! `radar_frame_*` files, or every `.csv` frame in a directory), run the odometry
+//! `radar_frame_*` files, every `.csv` frame in a directory, or an MCAP of
+//! `foxglove.PointCloud` messages on `/radar/points`), run the odometry
 //! (`fusemap_radar_odometry::odometry`: Doppler-ICP, plain ICP or Doppler dead reckoning), and
 //! write the trajectory (`trajectory.tum`), the radar-only map (every detection the
 //! ego-velocity found static, moved into the first frame, with its intensity) as
@@ -13,7 +14,7 @@ use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory};
 use fusemap_radar_odometry::ego_velocity::ego_velocity;
-use fusemap_radar_odometry::frames::{Frame, read_frames};
+use fusemap_radar_odometry::frames::{Frame, frames_of_scans, read_frames};
 use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
 use serde::Serialize;
@@ -55,8 +56,13 @@ pub fn method_named(name: &str) -> Result<Method> {
 
 /// Runs the odometry on the frames at `input` with `method`, writing into `out`.
 pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<OdometryMetrics> {
-    let (files, truth) = frame_files(input)?;
-    let frames = read_frames(&files)?;
+    let (frames, truth) = if input.extension().is_some_and(|x| x == "mcap") {
+        let scans = fusemap_io::radar_scans::read_scans_mcap(input)?;
+        (frames_of_scans(&scans)?, None)
+    } else {
+        let (files, truth) = frame_files(input)?;
+        (read_frames(&files)?, truth)
+    };
     let settings = OdometrySettings {
         method,
         ..OdometrySettings::default()

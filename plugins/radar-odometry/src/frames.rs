@@ -5,6 +5,7 @@
 //! `intensity`); other columns are ignored, and a header with neither form is an error naming
 //! what it lacks.
 
+use fusemap_core::radar::RadarScan;
 use fusemap_core::{CoreError, Result};
 use nalgebra::{Point3, Vector3};
 use std::path::Path;
@@ -123,19 +124,46 @@ pub fn read_frame(path: &Path) -> Result<Frame> {
 
 /// Reads frame files in order; fails when a stamp does not follow the one before.
 pub fn read_frames(paths: &[impl AsRef<Path>]) -> Result<Vec<Frame>> {
-    let mut frames: Vec<Frame> = Vec::with_capacity(paths.len());
-    for p in paths {
-        let f = read_frame(p.as_ref())?;
-        if let Some(prev) = frames.last().filter(|prev| prev.stamp_ns >= f.stamp_ns) {
+    let frames = paths
+        .iter()
+        .map(|p| read_frame(p.as_ref()))
+        .collect::<Result<Vec<_>>>()?;
+    in_time_order(frames, |k| paths[k].as_ref().display().to_string())
+}
+
+/// The frames of a detection sequence (e.g. an MCAP of `foxglove.PointCloud` messages read by
+/// `fusemap_io::radar_scans`), in order; fails when a stamp does not follow the one before.
+pub fn frames_of_scans(scans: &[RadarScan]) -> Result<Vec<Frame>> {
+    let frames = scans
+        .iter()
+        .map(|s| Frame {
+            stamp_ns: s.stamp_ns,
+            detections: s
+                .detections
+                .iter()
+                .map(|d| Detection {
+                    position: d.position(),
+                    radial_velocity: d.radial_velocity,
+                    intensity: d.intensity,
+                })
+                .collect(),
+        })
+        .collect();
+    in_time_order(frames, |k| format!("message {k}"))
+}
+
+/// `frames` if every stamp follows the one before; `name(k)` names frame `k` in the error.
+fn in_time_order(frames: Vec<Frame>, name: impl Fn(usize) -> String) -> Result<Vec<Frame>> {
+    for (k, w) in frames.windows(2).enumerate() {
+        if w[0].stamp_ns >= w[1].stamp_ns {
             return Err(CoreError::invalid(
-                p.as_ref().display().to_string(),
+                name(k + 1),
                 format!(
                     "stamp {} does not follow the previous frame's {}",
-                    f.stamp_ns, prev.stamp_ns
+                    w[1].stamp_ns, w[0].stamp_ns
                 ),
             ));
         }
-        frames.push(f);
     }
     Ok(frames)
 }
@@ -143,6 +171,33 @@ pub fn read_frames(paths: &[impl AsRef<Path>]) -> Result<Vec<Frame>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scans_become_frames_in_time_order_or_are_refused() {
+        let scan = |stamp_ns| RadarScan {
+            stamp_ns,
+            frame_id: "radar".into(),
+            detections: vec![fusemap_core::radar::Detection {
+                range: 2.0,
+                azimuth: 0.5,
+                elevation: 0.0,
+                radial_velocity: -0.3,
+                intensity: 4.0,
+            }],
+        };
+        let f = frames_of_scans(&[scan(10), scan(20)]).unwrap();
+        let p = f[1].detections[0].position;
+        assert!(
+            (p.x - 2.0 * 0.5f64.cos()).abs() < 1e-12 && (p.y - 2.0 * 0.5f64.sin()).abs() < 1e-12
+        );
+        let e = frames_of_scans(&[scan(20), scan(10)])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("message 1") && e.contains("does not follow"),
+            "{e}"
+        );
+    }
 
     fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
         let p = dir.join(name);
