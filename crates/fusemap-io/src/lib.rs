@@ -26,6 +26,7 @@ pub mod radar_scans;
 mod scalar;
 #[cfg(test)]
 pub(crate) mod test_map;
+pub mod text_lines;
 pub mod tum;
 
 pub use cloud_view::CloudView;

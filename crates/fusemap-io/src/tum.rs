@@ -12,10 +12,7 @@ use std::path::Path;
 pub fn read_tum(path: &Path) -> Result<Trajectory> {
     let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
     let mut samples = Vec::new();
-    let mut offset = 0u64;
-    for (n, line) in text.lines().enumerate() {
-        let at = offset;
-        offset += line.len() as u64 + 1;
+    for (n, at, line) in crate::text_lines::numbered_lines(&text) {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;

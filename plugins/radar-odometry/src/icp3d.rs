@@ -1,0 +1,348 @@
+//! ICP in 3-D (the SE(3) mode): each source point, moved by the current estimate, pairs with
+//! its nearest target point (a kiddo 3-D tree, queried in parallel with rayon, the queries in
+//! Morton order so that neighbouring ones share cached tree nodes) within the correspondence
+//! distance. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch: the
+//! SVD of their centred cross-covariance, `R = V diag(1, 1, d) U^T`, `d` the sign of
+//! `det(V U^T)`). Point-to-plane (Chen and Medioni 1992) measures each pair along the
+//! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
+//! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
+//! `r + w . (T p x n) + d . n`, as the update `exp(w, d) T`: far fewer iterations on walls
+//! and floors, and a smaller final error. Both stop, as Open3D's `registration_icp` does,
+//! when the fitness (share of source points paired) and the pairs' RMS distance change by
+//! less than their relative tolerances, or after `max_iterations`.
+
+use fusemap_core::{CoreError, Pose, Result};
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// What a pair's residual is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Icp3dMethod {
+    PointToPoint,
+    PointToPlane,
+}
+
+/// How the 3-D ICP iterates (Open3D's defaults, but for the distance, which has none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Icp3dSettings {
+    pub method: Icp3dMethod,
+    /// Pairs farther apart are left out, metres.
+    pub max_correspondence_m: f64,
+    pub max_iterations: usize,
+    pub relative_fitness: f64,
+    pub relative_rmse: f64,
+    /// Fewest pairs a step needs.
+    pub min_pairs: usize,
+}
+
+impl Default for Icp3dSettings {
+    fn default() -> Self {
+        Icp3dSettings {
+            method: Icp3dMethod::PointToPoint,
+            max_correspondence_m: 0.1,
+            max_iterations: 30,
+            relative_fitness: 1e-6,
+            relative_rmse: 1e-6,
+            min_pairs: 10,
+        }
+    }
+}
+
+/// The result: `T_target_source`, the share of source points paired and their RMS distance
+/// at it, and the iterations taken.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Icp3dResult {
+    pub pose: Pose,
+    pub fitness: f64,
+    pub rmse_m: f64,
+    pub iterations: usize,
+}
+
+/// The rigid motion taking `source` onto `target`, from `initial`. Fails for too few points
+/// or pairs, or non-finite coordinates.
+pub fn icp_3d(
+    source: &[Point3<f64>],
+    target: &[Point3<f64>],
+    initial: Pose,
+    s: &Icp3dSettings,
+) -> Result<Icp3dResult> {
+    const WHAT: &str = "3-D ICP";
+    if source.len() < s.min_pairs || target.is_empty() {
+        return Err(CoreError::invalid(
+            WHAT,
+            format!(
+                "{} source and {} target points: at least {} and 1 needed",
+                source.len(),
+                target.len(),
+                s.min_pairs
+            ),
+        ));
+    }
+    if source
+        .iter()
+        .chain(target)
+        .any(|p| !p.iter().all(|v| v.is_finite()))
+    {
+        return Err(CoreError::invalid(WHAT, "a point is not finite"));
+    }
+    let coords: Vec<[f64; 3]> = target.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&coords)
+        .map_err(|e| CoreError::invalid(WHAT, format!("target index: {e}")))?;
+    // Queries in space-filling-curve order: neighbouring queries walk the same tree nodes, so
+    // they stay in cache (a scan's own order jumps across the room from one return to the
+    // next).
+    let source = &morton_order(source, s.max_correspondence_m);
+    let normals = match s.method {
+        Icp3dMethod::PointToPlane => target_normals(target, &tree),
+        Icp3dMethod::PointToPoint => Vec::new(),
+    };
+    let max_sq = s.max_correspondence_m * s.max_correspondence_m;
+    let pair = |t: &Pose| -> Vec<Pair> {
+        source
+            .par_iter()
+            .filter_map(|p| {
+                let q = t * p;
+                let n = tree
+                    .query(&[q.x, q.y, q.z])
+                    .nearest_one::<SquaredEuclidean<f64>>()
+                    .execute();
+                (n.distance <= max_sq).then_some(Pair {
+                    source: *p,
+                    target: n.item as usize,
+                    squared: n.distance,
+                })
+            })
+            .collect()
+    };
+    let score = |pairs: &[Pair]| {
+        let fitness = pairs.len() as f64 / source.len() as f64;
+        let rmse =
+            (pairs.iter().map(|p| p.squared).sum::<f64>() / pairs.len().max(1) as f64).sqrt();
+        (fitness, rmse)
+    };
+    let mut pose = initial;
+    let mut pairs = pair(&pose);
+    let (mut fitness, mut rmse) = score(&pairs);
+    let mut iterations = 0;
+    while iterations < s.max_iterations {
+        if pairs.len() < s.min_pairs {
+            return Err(CoreError::invalid(
+                WHAT,
+                format!(
+                    "only {} points pair within {} m (at least {} needed)",
+                    pairs.len(),
+                    s.max_correspondence_m,
+                    s.min_pairs
+                ),
+            ));
+        }
+        pose = match s.method {
+            Icp3dMethod::PointToPoint => kabsch(&pairs, target)?,
+            Icp3dMethod::PointToPlane => plane_step(&pairs, target, &normals, &pose)?,
+        };
+        iterations += 1;
+        pairs = pair(&pose);
+        let (f, r) = score(&pairs);
+        let settled =
+            (f - fitness).abs() < s.relative_fitness && (r - rmse).abs() < s.relative_rmse;
+        (fitness, rmse) = (f, r);
+        if settled {
+            break;
+        }
+    }
+    Ok(Icp3dResult {
+        pose,
+        fitness,
+        rmse_m: rmse,
+        iterations,
+    })
+}
+
+/// `points` sorted along a Morton (Z-order) curve over cells of side `cell`.
+fn morton_order(points: &[Point3<f64>], cell: f64) -> Vec<Point3<f64>> {
+    let lo = points
+        .iter()
+        .fold(Vector3::repeat(f64::MAX), |a, p| a.inf(&p.coords));
+    let key = |p: &Point3<f64>| {
+        let c = ((p.coords - lo) / cell.max(1e-6)).map(|v| (v as u64).min((1 << 21) - 1));
+        (0..21).fold(0u64, |k, b| {
+            k | ((c.x >> b & 1) << (3 * b))
+                | ((c.y >> b & 1) << (3 * b + 1))
+                | ((c.z >> b & 1) << (3 * b + 2))
+        })
+    };
+    let mut keyed: Vec<(u64, Point3<f64>)> = points.iter().map(|p| (key(p), *p)).collect();
+    keyed.sort_unstable_by_key(|k| k.0);
+    keyed.into_iter().map(|k| k.1).collect()
+}
+
+/// A source point and its partner (an index into the target).
+struct Pair {
+    source: Point3<f64>,
+    target: usize,
+    squared: f64,
+}
+
+/// Unit normals of `target`: the smallest principal axis of each point's 10 nearest
+/// neighbours (in parallel).
+fn target_normals(target: &[Point3<f64>], tree: &ImmutableKdTree<f64, 3>) -> Vec<Vector3<f64>> {
+    let k = std::num::NonZero::new(10.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
+    target
+        .par_iter()
+        .map(|p| {
+            let near = tree
+                .query(&[p.x, p.y, p.z])
+                .nearest_n::<SquaredEuclidean<f64>>(k)
+                .execute();
+            let m = near
+                .iter()
+                .map(|n| target[n.item as usize].coords)
+                .sum::<Vector3<f64>>()
+                / near.len() as f64;
+            let cov = near.iter().fold(Matrix3::zeros(), |c, n| {
+                let d = target[n.item as usize].coords - m;
+                c + d * d.transpose()
+            });
+            let e = cov.symmetric_eigen();
+            let i = e.eigenvalues.imin();
+            e.eigenvectors.column(i).into_owned()
+        })
+        .collect()
+}
+
+/// One Gauss-Newton step of the point-to-plane residuals from `pose`.
+fn plane_step(
+    pairs: &[Pair],
+    target: &[Point3<f64>],
+    normals: &[Vector3<f64>],
+    pose: &Pose,
+) -> Result<Pose> {
+    let (h, g) = pairs
+        .par_iter()
+        .map(|p| {
+            let q = pose * p.source;
+            let n = normals[p.target];
+            let r = (q - target[p.target]).dot(&n);
+            let j = nalgebra::Vector6::from_iterator(
+                q.coords.cross(&n).iter().chain(n.iter()).copied(),
+            );
+            (j * j.transpose(), j * r)
+        })
+        .reduce(
+            || (nalgebra::Matrix6::zeros(), nalgebra::Vector6::zeros()),
+            |a, b| (a.0 + b.0, a.1 + b.1),
+        );
+    let step = h.cholesky().map(|c| c.solve(&(-g))).ok_or_else(|| {
+        CoreError::invalid(
+            "3-D ICP",
+            "the pairs do not fix the motion (point-to-plane)",
+        )
+    })?;
+    let update = Pose::from_parts(
+        Translation3::new(step[3], step[4], step[5]),
+        UnitQuaternion::from_scaled_axis(Vector3::new(step[0], step[1], step[2])),
+    );
+    Ok(update * pose)
+}
+
+/// The rigid motion best taking each pair's source point onto its target point.
+fn kabsch(pairs: &[Pair], target: &[Point3<f64>]) -> Result<Pose> {
+    let n = pairs.len() as f64;
+    let (ms, mt) = pairs
+        .iter()
+        .fold((Vector3::zeros(), Vector3::zeros()), |(a, b), p| {
+            (a + p.source.coords, b + target[p.target].coords)
+        });
+    let (ms, mt) = (ms / n, mt / n);
+    let h = pairs.iter().fold(Matrix3::zeros(), |h, p| {
+        h + (p.source.coords - ms) * (target[p.target].coords - mt).transpose()
+    });
+    let svd = h.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return Err(CoreError::invalid(
+            "3-D ICP",
+            "the pairs' covariance has no SVD",
+        ));
+    };
+    let v = v_t.transpose();
+    let d = (v * u.transpose()).determinant().signum();
+    let r = v * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Pose::from_parts(
+        Translation3::from(mt - rotation * ms),
+        rotation,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three walls and a floor of a room corner, 4 cm apart.
+    fn corner() -> Vec<Point3<f64>> {
+        let mut out = Vec::new();
+        for i in 0..50 {
+            for j in 0..50 {
+                let (a, b) = (i as f64 * 0.04, j as f64 * 0.04);
+                out.push(Point3::new(a, b, 0.0));
+                out.push(Point3::new(a, 0.0, b));
+                out.push(Point3::new(0.0, a, b));
+                out.push(Point3::new(a, 2.0, b * 0.5));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_known_motion_comes_back_and_bad_input_is_refused() {
+        let target = corner();
+        let truth = Pose::new(
+            Vector3::new(0.03, -0.02, 0.015),
+            Vector3::new(0.01, -0.02, 0.03),
+        );
+        let source: Vec<Point3<f64>> = target.iter().map(|p| truth.inverse() * p).collect();
+        let r = icp_3d(
+            &source,
+            &target,
+            Pose::identity(),
+            &Icp3dSettings::default(),
+        )
+        .unwrap();
+        assert!(
+            (r.pose.translation.vector - truth.translation.vector).norm() < 1e-6,
+            "{r:?}"
+        );
+        assert!(r.pose.rotation.angle_to(&truth.rotation) < 1e-6);
+        assert!(r.fitness > 0.99 && r.rmse_m < 1e-6);
+        let plane = Icp3dSettings {
+            method: Icp3dMethod::PointToPlane,
+            ..Icp3dSettings::default()
+        };
+        let r = icp_3d(&source, &target, Pose::identity(), &plane).unwrap();
+        assert!(
+            (r.pose.translation.vector - truth.translation.vector).norm() < 1e-6,
+            "{r:?}"
+        );
+        assert!(r.pose.rotation.angle_to(&truth.rotation) < 1e-6);
+        assert!(
+            icp_3d(
+                &source[..3],
+                &target,
+                Pose::identity(),
+                &Icp3dSettings::default()
+            )
+            .is_err()
+        );
+        let far: Vec<Point3<f64>> = source
+            .iter()
+            .map(|p| p + Vector3::new(5.0, 0.0, 0.0))
+            .collect();
+        let e = icp_3d(&far, &target, Pose::identity(), &Icp3dSettings::default()).unwrap_err();
+        assert!(e.to_string().contains("pair within"), "{e}");
+        let mut nan = source.clone();
+        nan[7].x = f64::NAN;
+        assert!(icp_3d(&nan, &target, Pose::identity(), &Icp3dSettings::default()).is_err());
+    }
+}
