@@ -633,12 +633,12 @@ fn odometry_and_eval_on_the_corridor() {
         "odometry",
         data.to_str().unwrap(),
         "--method",
-        "ndt",
+        "gicp",
         "--out",
         "x",
     ]);
     assert!(
-        !o.status.success() && text(&o).contains("--method ndt"),
+        !o.status.success() && text(&o).contains("--method gicp"),
         "{}",
         text(&o)
     );

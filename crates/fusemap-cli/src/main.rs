@@ -84,7 +84,7 @@ enum Command {
         /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, or an MCAP
         /// of foxglove.PointCloud detections on /radar/points.
         input: PathBuf,
-        /// doppler-icp, icp (scan-to-scan baseline) or doppler (dead reckoning).
+        /// doppler-icp, icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
         #[arg(long, default_value = "doppler-icp")]
         method: String,
         /// Output directory.

@@ -1,7 +1,8 @@
 //! The job behind `fusemap odometry`: read a radar's detection frames (a dataset's
 //! `radar_frame_*` files, every `.csv` frame in a directory, or an MCAP of
 //! `foxglove.PointCloud` messages on `/radar/points`), run the odometry
-//! (`fusemap_radar_odometry::odometry`: Doppler-ICP, plain ICP or Doppler dead reckoning), and
+//! (`fusemap_radar_odometry::odometry`: Doppler-ICP, plain ICP, NDT or Doppler dead
+//! reckoning), and
 //! write the trajectory (`trajectory.tum`), the radar-only map (every detection the
 //! ego-velocity found static, moved into the first frame, with its intensity) as
 //! `map.glb`, `map.mcap` and `map.ply` with the trajectory, and `metrics.json`. With the
@@ -40,15 +41,16 @@ pub struct OdometryMetrics {
     pub outputs: Vec<String>,
 }
 
-/// The method named on the command line: `doppler-icp`, `icp` or `doppler`.
+/// The method named on the command line: `doppler-icp`, `icp`, `ndt` or `doppler`.
 pub fn method_named(name: &str) -> Result<Method> {
     Ok(match name {
         "doppler-icp" => Method::DopplerIcp,
         "icp" => Method::Icp,
+        "ndt" => Method::Ndt,
         "doppler" => Method::Doppler,
         other => {
             return Err(PipelineError::Invalid(format!(
-                "--method {other}: expected doppler-icp, icp or doppler"
+                "--method {other}: expected doppler-icp, icp, ndt or doppler"
             )));
         }
     })

@@ -8,5 +8,6 @@ pub mod ego_velocity;
 pub mod frames;
 pub mod icp;
 pub mod icp3d;
+pub mod ndt;
 pub mod odometry;
 pub mod trajectory_error;

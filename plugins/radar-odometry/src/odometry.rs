@@ -15,6 +15,7 @@
 use crate::ego_velocity::{EgoSettings, ego_velocity};
 use crate::frames::Frame;
 use crate::icp::{IcpSettings, Prior, icp, icp_point_to_line};
+use crate::ndt::{NdtSettings, ndt};
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
 use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3};
 
@@ -23,6 +24,7 @@ use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3
 pub enum Method {
     DopplerIcp,
     Icp,
+    Ndt,
     Doppler,
 }
 
@@ -32,6 +34,7 @@ pub struct OdometrySettings {
     pub method: Method,
     pub ego: EgoSettings,
     pub icp: IcpSettings,
+    pub ndt: NdtSettings,
     /// Frames in the local map `doppler-icp` registers onto.
     pub map_frames: usize,
     /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
@@ -48,6 +51,7 @@ impl Default for OdometrySettings {
                 max_pair_m: 0.4,
                 ..IcpSettings::default()
             },
+            ndt: NdtSettings::default(),
             map_frames: 10,
             prior_sigma: [0.01, 0.05, 0.002],
         }
@@ -83,7 +87,9 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                 .collect::<Vec<_>>()
         };
         let (report, cloud) = match (s.method, ego_velocity(&f.detections, &s.ego, f.stamp_ns)) {
-            (Method::Icp, _) => (report(f.stamp_ns, None, f.detections.len(), None), all()),
+            (Method::Icp | Method::Ndt, _) => {
+                (report(f.stamp_ns, None, f.detections.len(), None), all())
+            }
             (_, Ok(e)) => {
                 let pts: Vec<Point2<f64>> = f
                     .detections
@@ -122,14 +128,21 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         let prior = Isometry2::new((v_now + v_before) * 0.5 * dt, turn_rate * dt);
         let next = match s.method {
             Method::Doppler => pose * prior,
-            Method::Icp => match icp(&clouds[k], &clouds[k - 1], Isometry2::identity(), &s.icp) {
-                Ok(t) => pose * t,
-                Err(err) => {
-                    tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
-                    reports[k].skipped.get_or_insert(err.to_string());
-                    pose
+            Method::Icp | Method::Ndt => {
+                let (a, b) = (&clouds[k], &clouds[k - 1]);
+                let step = match s.method {
+                    Method::Ndt => ndt(a, b, Isometry2::identity(), &s.ndt),
+                    _ => icp(a, b, Isometry2::identity(), &s.icp),
+                };
+                match step {
+                    Ok(t) => pose * t,
+                    Err(err) => {
+                        tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
+                        reports[k].skipped.get_or_insert(err.to_string());
+                        pose
+                    }
                 }
-            },
+            }
             Method::DopplerIcp => {
                 let from = k.saturating_sub(s.map_frames.max(1));
                 let map: Vec<Point2<f64>> = (from..k)

@@ -53,8 +53,9 @@ fn doppler_gives_the_radar_velocity_on_the_corridor() {
     assert!(rms < 0.05, "{rms}");
 }
 
-/// The three methods over the corridor (about 50 m, turns of up to 11 deg): ATE after rigid
-/// alignment. Doppler-ICP is at least twice as good as plain scan-to-scan ICP, as asked; its
+/// The four methods over the corridor (about 50 m, turns of up to 11 deg): ATE after rigid
+/// alignment. Doppler-ICP is at least twice as good as plain scan-to-scan ICP (as asked) and
+/// NDT; its
 /// 0.17 m misses the 0.10 m asked (it is no better than Doppler dead reckoning here: the
 /// sparse scans. ICP adds little heading), so the test holds 0.2 m.
 #[test]
@@ -63,7 +64,12 @@ fn doppler_icp_odometry_on_the_corridor() {
     use fusemap_radar_odometry::trajectory_error::ate;
     let (frames, truth) = corridor();
     let mut rmse = Vec::new();
-    for method in [Method::DopplerIcp, Method::Icp, Method::Doppler] {
+    for method in [
+        Method::DopplerIcp,
+        Method::Icp,
+        Method::Ndt,
+        Method::Doppler,
+    ] {
         let s = OdometrySettings {
             method,
             ..OdometrySettings::default()
@@ -77,5 +83,8 @@ fn doppler_icp_odometry_on_the_corridor() {
         );
         rmse.push(a.rmse);
     }
-    assert!(rmse[0] < 0.2 && 2.0 * rmse[0] < rmse[1], "{rmse:?}");
+    assert!(
+        rmse[0] < 0.2 && 2.0 * rmse[0] < rmse[1] && 2.0 * rmse[0] < rmse[2],
+        "{rmse:?}"
+    );
 }
