@@ -1,4 +1,4 @@
-//! Ego-velocity on `corridor-odometry` (209 frames at 5 Hz, about 60 detections each, with
+//! Ego-velocity on `corridor-odometry` (197 frames at 5 Hz, about 60 detections each, with
 //! two walking people, multipath ghosts, clutter and misses; range-rate noise 0.02 m/s, angle
 //! noise 1.5 deg): against the true radar velocity (central differences of the true poses,
 //! rotated into the radar frame), the RMS error over the frames is under 0.05 m/s, as asked.
