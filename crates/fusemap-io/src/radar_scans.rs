@@ -120,8 +120,80 @@ pub fn write_scans_mcap(path: &Path, scans: &[RadarScan]) -> Result<()> {
     })
 }
 
-/// Reads the frames of an MCAP written by [`write_scans_mcap`]; positions are turned back into
-/// range, azimuth and elevation.
+/// Where a point cloud message keeps each detection value: byte offset and
+/// `foxglove.NumericType` of `x`, `y`, optional `z`, the radial velocity and an optional
+/// intensity.
+struct FieldLayout {
+    x: (usize, u8),
+    y: (usize, u8),
+    z: Option<(usize, u8)>,
+    velocity: (usize, u8),
+    intensity: Option<(usize, u8)>,
+}
+
+impl FieldLayout {
+    /// The layout the message's fields declare: `x`, `y` (and `z`) by name, the radial
+    /// velocity as `velocity`, `radial_velocity`, `doppler` or `v_r`, the intensity as
+    /// `intensity`, `rcs`, `power` or `snr`; every field inside the stride.
+    fn of(fields: &[PackedElementField], stride: usize) -> std::result::Result<Self, String> {
+        let find = |names: &[&str]| -> std::result::Result<Option<(usize, u8)>, String> {
+            let Some(f) = fields.iter().find(|f| names.contains(&f.name.as_str())) else {
+                return Ok(None);
+            };
+            let ty = u8::try_from(f.r#type).unwrap_or(0);
+            let size = match ty {
+                1 | 2 => 1,
+                3 | 4 => 2,
+                5..=7 => 4,
+                8 => 8,
+                _ => {
+                    return Err(format!(
+                        "field {} has unknown numeric type {}",
+                        f.name, f.r#type
+                    ));
+                }
+            };
+            if f.offset as usize + size > stride {
+                return Err(format!(
+                    "field {} lies outside the {stride}-byte point",
+                    f.name
+                ));
+            }
+            Ok(Some((f.offset as usize, ty)))
+        };
+        let need =
+            |names: &[&str]| find(names)?.ok_or_else(|| format!("no {} field", names.join(" / ")));
+        Ok(FieldLayout {
+            x: need(&["x"])?,
+            y: need(&["y"])?,
+            z: find(&["z"])?,
+            velocity: need(&["velocity", "radial_velocity", "doppler", "v_r"])?,
+            intensity: find(&["intensity", "rcs", "power", "snr"])?,
+        })
+    }
+}
+
+/// The little-endian number of `foxglove.NumericType` `ty` (checked by `FieldLayout::of`) at
+/// `b[at..]`.
+fn read_number(b: &[u8], at: usize, ty: u8) -> f64 {
+    let four = || [b[at], b[at + 1], b[at + 2], b[at + 3]];
+    match ty {
+        1 => f64::from(b[at]),
+        2 => f64::from(b[at] as i8),
+        3 => f64::from(u16::from_le_bytes([b[at], b[at + 1]])),
+        4 => f64::from(i16::from_le_bytes([b[at], b[at + 1]])),
+        5 => f64::from(u32::from_le_bytes(four())),
+        6 => f64::from(i32::from_le_bytes(four())),
+        7 => f64::from(f32::from_le_bytes(four())),
+        _ => f64::from_le_bytes(std::array::from_fn(|k| b[at + k])),
+    }
+}
+
+/// Reads the detection frames of an MCAP: every `foxglove.PointCloud` message on
+/// `/radar/points` ([`write_scans_mcap`] writes them), its fields found by name whatever their
+/// order and numeric type (`x`, `y`, `z`; `velocity`, `radial_velocity`, `doppler` or `v_r`;
+/// `intensity`, `rcs`, `power` or `snr`); positions are turned back into range, azimuth and
+/// elevation.
 pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
     let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
     if !data.starts_with(mcap::MAGIC) {
@@ -135,38 +207,39 @@ pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
         let bad = |p: String| IoError::format(path, format!("{topic} message {seq}: {p}"));
         let msg = PointCloud::decode(payload).map_err(|e| bad(e.to_string()))?;
         let stride = msg.point_stride as usize;
-        if stride < 20 || !msg.data.len().is_multiple_of(stride) {
+        let layout = FieldLayout::of(&msg.fields, stride).map_err(bad)?;
+        if stride == 0 || !msg.data.len().is_multiple_of(stride) {
             return Err(bad(format!(
-                "stride {stride} does not fit {} bytes of x y z velocity intensity",
+                "{} bytes are not a whole number of {stride}-byte points",
                 msg.data.len()
             )));
         }
-        let f = |b: &[u8], k: usize| {
-            f64::from(f32::from_le_bytes([
-                b[4 * k],
-                b[4 * k + 1],
-                b[4 * k + 2],
-                b[4 * k + 3],
-            ]))
-        };
         let t = msg.timestamp.map_or(0, |t| {
             u64::from(t.sec()) * 1_000_000_000 + u64::from(t.nsec())
         });
-        let detections = msg
+        let detections: Vec<Detection> = msg
             .data
             .chunks_exact(stride)
             .map(|b| {
-                let (x, y, z) = (f(b, 0), f(b, 1), f(b, 2));
+                let get = |f: Option<(usize, u8)>| f.map_or(0.0, |(at, ty)| read_number(b, at, ty));
+                let (x, y, z) = (get(Some(layout.x)), get(Some(layout.y)), get(layout.z));
                 let range = (x * x + y * y + z * z).sqrt();
                 Detection {
                     range,
                     azimuth: y.atan2(x),
                     elevation: if range > 0.0 { (z / range).asin() } else { 0.0 },
-                    radial_velocity: f(b, 3),
-                    intensity: f(b, 4),
+                    radial_velocity: get(Some(layout.velocity)),
+                    intensity: get(layout.intensity),
                 }
             })
             .collect();
+        if detections.iter().any(|d| {
+            ![d.range, d.radial_velocity, d.intensity]
+                .iter()
+                .all(|v| v.is_finite())
+        }) {
+            return Err(bad("a detection holds a non-finite value".into()));
+        }
         scans.push(RadarScan {
             stamp_ns: t,
             frame_id: msg.frame_id,
@@ -223,6 +296,42 @@ mod tests {
                 && (d.azimuth + 0.6).abs() < 1e-5
                 && (d.elevation - 0.1).abs() < 1e-5
         );
+        // Another tool's layout: float64 coordinates, `doppler` first, no intensity.
+        let other = dir.path().join("other.mcap");
+        write_atomic(&other, |file| {
+            let mut out = Out::create(file, &other)?;
+            let ch = out.channel::<PointCloud>(TOPIC)?;
+            let field = |name: &str, offset: u32, ty: i32| PackedElementField {
+                name: name.into(),
+                offset,
+                r#type: ty,
+            };
+            let mut data = (-0.25f32).to_le_bytes().to_vec();
+            for v in [1.0f64, 2.0, -0.5] {
+                data.extend_from_slice(&v.to_le_bytes());
+            }
+            let msg = PointCloud {
+                timestamp: Some(stamp(&other, 5)?),
+                frame_id: "radar".into(),
+                pose: None,
+                point_stride: 28,
+                fields: vec![
+                    field("doppler", 0, 7),
+                    field("x", 4, 8),
+                    field("y", 12, 8),
+                    field("z", 20, 8),
+                ],
+                data: data.into(),
+            };
+            out.encoded(ch, 5, &msg)?;
+            out.w.finish().map_err(out.err())?;
+            Ok(())
+        })
+        .unwrap();
+        let d = read_scans_mcap(&other).unwrap()[0].detections[0];
+        let p = d.position();
+        assert!((p - nalgebra::Point3::new(1.0, 2.0, -0.5)).norm() < 1e-12);
+        assert_eq!((d.radial_velocity, d.intensity), (-0.25, 0.0));
         std::fs::write(&f, "range,az\n1,2\n").unwrap();
         assert!(
             read_scan_csv(&f)
