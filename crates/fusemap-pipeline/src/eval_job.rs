@@ -77,13 +77,21 @@ pub fn evaluate(
     out: Option<&Path>,
 ) -> Result<EvalMetrics> {
     let (est, gt) = (read_trajectory(estimate)?, read_trajectory(reference)?);
-    let a = associate(&gt, &est, job.max_diff_ns, 3).map_err(|e| {
-        PipelineError::Invalid(format!(
-            "{} against {}: {e}",
-            estimate.display(),
-            reference.display()
-        ))
-    })?;
+    let names = [estimate, reference].map(|p| p.display().to_string());
+    evaluate_trajectories(&est, &gt, names, job, out)
+}
+
+/// [`evaluate`] on trajectories already read; `names` (estimate, reference) name them in the
+/// metrics and in errors.
+pub fn evaluate_trajectories(
+    est: &Trajectory,
+    gt: &Trajectory,
+    [estimate, reference]: [String; 2],
+    job: &EvalJob,
+    out: Option<&Path>,
+) -> Result<EvalMetrics> {
+    let a = associate(gt, est, job.max_diff_ns, 3)
+        .map_err(|e| PipelineError::Invalid(format!("{estimate} against {reference}: {e}")))?;
     let (_, scale) = umeyama(&a, job.alignment)?;
     let (translation, rotation, times) = match job.metric {
         Metric::Ate => (ape(&a, job.alignment)?, None, a.stamps_ns.clone()),
@@ -95,8 +103,8 @@ pub fn evaluate(
     };
     let mut metrics = EvalMetrics {
         metric: job.metric,
-        estimate: estimate.display().to_string(),
-        reference: reference.display().to_string(),
+        estimate,
+        reference,
         alignment: job.alignment,
         scale,
         pairs: a.reference.len(),

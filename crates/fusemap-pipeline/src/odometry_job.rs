@@ -9,7 +9,7 @@
 //! dataset's true trajectory the ATE and RPE are reported too, as `fusemap eval` gives them
 //! (charts in `eval/`).
 
-use crate::eval_job::{EvalJob, Metric, evaluate};
+use crate::eval_job::{EvalJob, Metric, evaluate_trajectories, read_trajectory};
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
@@ -109,8 +109,16 @@ pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<Odometry
             alignment: Alignment::Se3,
             max_diff_ns: 10_000_000,
         };
-        let ate = evaluate(&tum, &truth, &job(Metric::Ate), Some(&eval))?;
-        let rpe = evaluate(&tum, &truth, &job(Metric::Rpe { delta: 1 }), None)?;
+        let gt = read_trajectory(&truth)?;
+        let names = || [tum.display().to_string(), truth.display().to_string()];
+        let ate = evaluate_trajectories(&trajectory, &gt, names(), &job(Metric::Ate), Some(&eval))?;
+        let rpe = evaluate_trajectories(
+            &trajectory,
+            &gt,
+            names(),
+            &job(Metric::Rpe { delta: 1 }),
+            None,
+        )?;
         metrics.ate_m = Some(ate.translation_m);
         metrics.rpe_translation_m = Some(rpe.translation_m);
         metrics.rpe_rotation_deg = rpe.rotation_deg;

@@ -215,12 +215,7 @@ pub fn icp_point_to_line(
             - std::f64::consts::PI;
         h[(2, 2)] += w[2] * w[2];
         g[2] += w[2] * w[2] * dth;
-        let Some(step) = h.lu().solve(&(-g)) else {
-            return Err(CoreError::invalid(
-                "ICP",
-                "the normal equations are singular",
-            ));
-        };
+        let step = planar_step(&h, &g, "ICP")?;
         x += step[0];
         y += step[1];
         th += step[2];
@@ -229,6 +224,18 @@ pub fn icp_point_to_line(
         }
     }
     Ok(Isometry2::new(Vector2::new(x, y), th))
+}
+
+/// The Gauss-Newton step `-H^-1 g` of a planar fit on `(tx, ty, theta)`; `what` names the fit
+/// when the normal equations are singular.
+pub(crate) fn planar_step(
+    h: &nalgebra::Matrix3<f64>,
+    g: &nalgebra::Vector3<f64>,
+    what: &str,
+) -> Result<nalgebra::Vector3<f64>> {
+    h.lu()
+        .solve(&(-g))
+        .ok_or_else(|| CoreError::invalid(what, "the normal equations are singular"))
 }
 
 #[cfg(test)]

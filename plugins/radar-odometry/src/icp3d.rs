@@ -1,9 +1,8 @@
 //! ICP in 3-D (the SE(3) mode): each source point, moved by the current estimate, pairs with
 //! its nearest target point (a kiddo 3-D tree, queried in parallel with rayon, the queries in
 //! Morton order so that neighbouring ones share cached tree nodes) within the correspondence
-//! distance. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch: the
-//! SVD of their centred cross-covariance, `R = V diag(1, 1, d) U^T`, `d` the sign of
-//! `det(V U^T)`). Point-to-plane (Chen and Medioni 1992) measures each pair along the
+//! distance. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
+//! [`crate::umeyama`] without scale). Point-to-plane (Chen and Medioni 1992) measures each pair along the
 //! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
 //! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
 //! `r + w . (T p x n) + d . n`, as the update `exp(w, d) T`: far fewer iterations on walls
@@ -13,7 +12,7 @@
 
 use fusemap_core::{CoreError, Pose, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
-use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -247,33 +246,14 @@ fn plane_step(
     Ok(update * pose)
 }
 
-/// The rigid motion best taking each pair's source point onto its target point.
+/// The rigid motion best taking each pair's source point onto its target point (Kabsch, as
+/// [`crate::umeyama`] without scale).
 fn kabsch(pairs: &[Pair], target: &[Point3<f64>]) -> Result<Pose> {
-    let n = pairs.len() as f64;
-    let (ms, mt) = pairs
+    let (x, y): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) = pairs
         .iter()
-        .fold((Vector3::zeros(), Vector3::zeros()), |(a, b), p| {
-            (a + p.source.coords, b + target[p.target].coords)
-        });
-    let (ms, mt) = (ms / n, mt / n);
-    let h = pairs.iter().fold(Matrix3::zeros(), |h, p| {
-        h + (p.source.coords - ms) * (target[p.target].coords - mt).transpose()
-    });
-    let svd = h.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return Err(CoreError::invalid(
-            "3-D ICP",
-            "the pairs' covariance has no SVD",
-        ));
-    };
-    let v = v_t.transpose();
-    let d = (v * u.transpose()).determinant().signum();
-    let r = v * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    Ok(Pose::from_parts(
-        Translation3::from(mt - rotation * ms),
-        rotation,
-    ))
+        .map(|p| (p.source.coords, target[p.target].coords))
+        .unzip();
+    Ok(crate::umeyama::umeyama(&x, &y, false, "3-D ICP")?.0)
 }
 
 #[cfg(test)]

@@ -11,3 +11,4 @@ pub mod icp3d;
 pub mod ndt;
 pub mod odometry;
 pub mod trajectory_error;
+pub mod umeyama;

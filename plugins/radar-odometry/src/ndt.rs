@@ -6,6 +6,7 @@
 //! each moved point and its eight neighbours. Solved by iteratively reweighted Gauss-Newton on
 //! `(tx, ty, theta)`: each term weighs `q^T Sigma^-1 q` by its own score.
 
+use crate::icp::planar_step;
 use fusemap_core::{CoreError, Result};
 use nalgebra::{Isometry2, Matrix2, Matrix3, Point2, Vector2, Vector3};
 use std::collections::HashMap;
@@ -123,12 +124,7 @@ pub fn ndt(
                 ),
             ));
         }
-        let Some(step) = h.lu().solve(&(-g)) else {
-            return Err(CoreError::invalid(
-                "NDT",
-                "the normal equations are singular",
-            ));
-        };
+        let step = planar_step(&h, &g, "NDT")?;
         x += step[0];
         y += step[1];
         th += step[2];

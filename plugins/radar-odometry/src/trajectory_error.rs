@@ -4,16 +4,15 @@
 //! - association: for each reference pose, the estimate pose nearest in time within `max_diff`
 //!   (evo's `matching_time_indices`: the closer of the two neighbours, the later one on a tie
 //!   of distances from above);
-//! - alignment of the estimate onto the reference by Umeyama's least squares (1991): rotation
-//!   `R = U S V^T` from the SVD of the positions' cross-covariance with `S` fixing a
-//!   reflection, scale `c = tr(D S) / sigma_x^2` for Sim(3) (1 for SE(3)), `t = mu_y - c R mu_x`;
+//! - alignment of the estimate's positions onto the reference's by Umeyama's least squares
+//!   ([`crate::umeyama`]), with scale for Sim(3);
 //! - the absolute pose error on the translation part, `|t(Q_i^-1 P_i)| = |t_P - t_Q|`;
 //! - the relative pose error over pairs `(i, i + delta)` taken every `delta` poses,
 //!   `E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j)`, its translation norm and its rotation angle;
 //! - statistics over the errors: RMSE, mean, median, population standard deviation, min, max.
 
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
-use nalgebra::{Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Translation3, Vector3};
 use serde::Serialize;
 
 /// How the estimate is aligned onto the reference before the errors are taken.
@@ -129,44 +128,14 @@ pub fn associate(
 }
 
 /// The similarity `(R, t, c)` best taking the estimate's positions onto the reference's
-/// (Umeyama); `c = 1` unless `alignment` is Sim(3).
+/// ([`crate::umeyama`]); `c = 1` unless `alignment` is Sim(3).
 pub fn umeyama(a: &Associated, alignment: Alignment) -> Result<(Pose, f64)> {
     if alignment == Alignment::None {
         return Ok((Pose::identity(), 1.0));
     }
     let x: Vec<Vector3<f64>> = a.estimate.iter().map(|p| p.translation.vector).collect();
     let y: Vec<Vector3<f64>> = a.reference.iter().map(|p| p.translation.vector).collect();
-    let n = x.len() as f64;
-    let (mx, my) = (
-        x.iter().sum::<Vector3<f64>>() / n,
-        y.iter().sum::<Vector3<f64>>() / n,
-    );
-    let sigma_x = x.iter().map(|v| (v - mx).norm_squared()).sum::<f64>() / n;
-    let cov = x.iter().zip(&y).fold(Matrix3::zeros(), |c, (a, b)| {
-        c + (b - my) * (a - mx).transpose()
-    }) / n;
-    if sigma_x <= 0.0 {
-        return Err(CoreError::invalid(
-            "trajectory alignment",
-            "the estimate does not move: nothing to align",
-        ));
-    }
-    let svd = cov.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return Err(CoreError::invalid("trajectory alignment", "no SVD"));
-    };
-    let mut s = Matrix3::identity();
-    if u.determinant() * v_t.determinant() < 0.0 {
-        s[(2, 2)] = -1.0;
-    }
-    let r = u * s * v_t;
-    let c = match alignment {
-        Alignment::Sim3 => (Matrix3::from_diagonal(&svd.singular_values) * s).trace() / sigma_x,
-        _ => 1.0,
-    };
-    let t = my - r * mx * c;
-    let rotation = UnitQuaternion::from_matrix(&r);
-    Ok((Pose::from_parts(Translation3::from(t), rotation), c))
+    crate::umeyama::umeyama(&x, &y, alignment == Alignment::Sim3, "trajectory alignment")
 }
 
 /// The estimate's poses moved by the alignment: `P' = (R, t) P` with its translation scaled.
