@@ -386,18 +386,18 @@ impl Truth {
                 (v.len() >= 4).then(|| Point3::new(v[1], v[2], v[3]))
             })
             .collect();
-        let first = |key: &str| {
+        // Pose `k` (or the last) of a truth trajectory.
+        let pose = |key: &str, k: usize| {
             let t = fusemap_io::tum::read_tum(&root.join(m.truth.get(key)?)).ok()?;
-            t.samples()
-                .get(station.min(t.samples().len().saturating_sub(1)))
+            let samples = t.samples();
+            samples
+                .get(k.min(samples.len().saturating_sub(1)))
                 .map(|s| s.pose)
         };
-        let radar =
-            fusemap_io::tum::read_tum(&root.join(m.truth.get("radar_scan_000_poses")?)).ok()?;
         Some(Truth {
             apexes,
-            t_map_lidar: first("lidar_poses")?,
-            t_map_radar: radar.samples().first()?.pose,
+            t_map_lidar: pose("lidar_poses", station)?,
+            t_map_radar: pose("radar_scan_000_poses", 0)?,
         })
     }
 
