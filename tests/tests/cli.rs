@@ -537,7 +537,7 @@ fn calibrate_radar_lidar_pairs_the_four_reflectors() {
     );
 }
 
-/// `odometry` on corridor-odometry: trajectory, radar map and metrics; Doppler-ICP's ATE at
+/// `odometry` on corridor-odometry: trajectory, radar map and metrics; landmark-ICP's ATE at
 /// least twice better than the plain ICP baseline's and under the 0.2 m the plug-in test
 /// holds; `eval ate` on its trajectory gives the same RMSE; an unknown method, a directory
 /// without frames and a trajectory out of time order are refused.
@@ -560,11 +560,15 @@ fn odometry_and_eval_on_the_corridor() {
         let m: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap())
                 .unwrap();
-        m["ate_m"]["rmse"].as_f64().unwrap()
+        (
+            m["ate_m"]["rmse"].as_f64().unwrap(),
+            m["landmarks_per_frame"].as_f64().unwrap(),
+        )
     };
-    let (dicp, icp) = (ate("doppler-icp"), ate("icp"));
-    assert!(dicp < 0.2 && 2.0 * dicp < icp, "{dicp} {icp}");
-    let dir = out.path().join("doppler-icp");
+    let ((licp, marks), (icp, _)) = (ate("landmark-icp"), ate("icp"));
+    assert!(licp < 0.2 && 2.0 * licp < icp, "{licp} {icp}");
+    assert!(marks >= 2.0, "{marks} landmarks a frame");
+    let dir = out.path().join("landmark-icp");
     for f in [
         "trajectory.tum",
         "map.glb",
@@ -604,7 +608,7 @@ fn odometry_and_eval_on_the_corridor() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(f64::NAN);
     // f32 positions in the MCAP against the CSV's decimals: the same run to a millimetre.
-    assert!((rmse - dicp).abs() < 1e-3, "{rmse} vs {dicp}: {t}");
+    assert!((rmse - licp).abs() < 1e-3, "{rmse} vs {licp}: {t}");
     let o = run(&[
         "eval",
         "ate",
@@ -612,8 +616,8 @@ fn odometry_and_eval_on_the_corridor() {
         truth.to_str().unwrap(),
     ]);
     assert!(
-        o.status.success() && text(&o).contains(&format!("rmse {dicp:.6} m")),
-        "{dicp}: {}",
+        o.status.success() && text(&o).contains(&format!("rmse {licp:.6} m")),
+        "{licp}: {}",
         text(&o)
     );
     let o = run(&[

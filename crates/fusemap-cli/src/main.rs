@@ -84,8 +84,9 @@ enum Command {
         /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, or an MCAP
         /// of foxglove.PointCloud detections on /radar/points.
         input: PathBuf,
-        /// doppler-icp, icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
-        #[arg(long, default_value = "doppler-icp")]
+        /// landmark-icp (DBSCAN landmarks, seed 003), doppler-icp (point-to-line onto a local
+        /// map), icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
+        #[arg(long, default_value = "landmark-icp")]
         method: String,
         /// Output directory.
         #[arg(long)]

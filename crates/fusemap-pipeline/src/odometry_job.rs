@@ -1,8 +1,8 @@
 //! The job behind `fusemap odometry`: read a radar's detection frames (a dataset's
 //! `radar_frame_*` files, every `.csv` frame in a directory, or an MCAP of
 //! `foxglove.PointCloud` messages on `/radar/points`), run the odometry
-//! (`fusemap_radar_odometry::odometry`: Doppler-ICP, plain ICP, NDT or Doppler dead
-//! reckoning), and
+//! (`fusemap_radar_odometry::odometry`: DBSCAN-landmark ICP, Doppler-ICP, plain ICP, NDT or
+//! Doppler dead reckoning), and
 //! write the trajectory (`trajectory.tum`), the radar-only map (every detection the
 //! ego-velocity found static, moved into the first frame, with its intensity) as
 //! `map.glb`, `map.mcap` and `map.ply` with the trajectory, and `metrics.json`. With the
@@ -31,6 +31,10 @@ pub struct OdometryMetrics {
     /// Frames that kept their prior, with the reason of the first few.
     pub skipped: usize,
     pub skipped_reasons: Vec<String>,
+    /// Landmarks per frame and the share of them matched to the previous frame's
+    /// (`landmark-icp`).
+    pub landmarks_per_frame: f64,
+    pub landmarks_matched: f64,
     pub seconds: f64,
     pub ms_per_frame: f64,
     pub map_points: usize,
@@ -41,16 +45,18 @@ pub struct OdometryMetrics {
     pub outputs: Vec<String>,
 }
 
-/// The method named on the command line: `doppler-icp`, `icp`, `ndt` or `doppler`.
+/// The method named on the command line: `landmark-icp`, `doppler-icp`, `icp`, `ndt` or
+/// `doppler`.
 pub fn method_named(name: &str) -> Result<Method> {
     Ok(match name {
+        "landmark-icp" => Method::LandmarkIcp,
         "doppler-icp" => Method::DopplerIcp,
         "icp" => Method::Icp,
         "ndt" => Method::Ndt,
         "doppler" => Method::Doppler,
         other => {
             return Err(PipelineError::Invalid(format!(
-                "--method {other}: expected doppler-icp, icp, ndt or doppler"
+                "--method {other}: expected landmark-icp, doppler-icp, icp, ndt or doppler"
             )));
         }
     })
@@ -79,6 +85,7 @@ pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<Odometry
     for s in skipped.iter().take(5) {
         tracing::warn!("frame {s}");
     }
+    let marks: usize = reports.iter().map(|r| r.landmarks).sum();
     create_dir(out)?;
     let tum = out.join("trajectory.tum");
     fusemap_io::tum::write_tum(&tum, &trajectory)?;
@@ -94,6 +101,9 @@ pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<Odometry
         detections: frames.iter().map(|f| f.detections.len()).sum(),
         skipped: skipped.len(),
         skipped_reasons: skipped.into_iter().take(5).collect(),
+        landmarks_per_frame: marks as f64 / frames.len() as f64,
+        landmarks_matched: reports.iter().map(|r| r.matches).sum::<usize>() as f64
+            / marks.max(1) as f64,
         seconds,
         ms_per_frame: 1e3 * seconds / frames.len() as f64,
         map_points: map.points.len(),

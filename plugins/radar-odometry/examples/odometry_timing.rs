@@ -1,7 +1,7 @@
 //! Times the odometry per frame on frames of 500 detections (the size; the corridor
 //! dataset has about 60): a radar driving at 1.2 m/s and 5 Hz along a 2.5 m corridor whose
 //! walls and pillars scatter, detections with 1.5 deg angle and 0.02 m/s range-rate noise,
-//! 10 % moving clutter. Prints milliseconds per frame for each method and the ATE.
+//! 10 % moving clutter, intensities of 10 (walls) and 25 (pillars) give or take 2. Prints milliseconds per frame for each method and the ATE.
 //!
 //!     cargo run --release -p fusemap-radar-odometry --example odometry_timing
 
@@ -40,22 +40,24 @@ fn main() {
         let v_world = Vector2::new(speed, 0.2 * 0.3 * (0.3 * t).cos());
         let v_radar = pose.rotation.inverse() * v_world;
         let stamp_ns = 1_000_000_000 + (t * 1e9) as u64;
-        let visible: Vec<Point2<f64>> = scene
+        // Walls return about 10, pillars 25 (intensity units).
+        let visible: Vec<(Point2<f64>, f64)> = scene
             .iter()
-            .map(|p| pose.inverse() * p)
-            .filter(|p| p.x > 0.3 && p.coords.norm() < 12.0 && p.y.atan2(p.x).abs() < 1.0)
+            .enumerate()
+            .map(|(i, p)| (pose.inverse() * p, if i < 2400 { 10.0 } else { 25.0 }))
+            .filter(|(p, _)| p.x > 0.3 && p.coords.norm() < 12.0 && p.y.atan2(p.x).abs() < 1.0)
             .collect();
         let mut detections = Vec::with_capacity(500);
         for i in 0..500 {
             let moving = i % 10 == 0;
-            let p = visible[rng.gen_range(0..visible.len())];
+            let (p, level) = visible[rng.gen_range(0..visible.len())];
             let (r, az) = (p.coords.norm(), p.y.atan2(p.x) + angle.sample(&mut rng));
             let u = Vector2::new(az.cos(), az.sin());
             let rr = -u.dot(&v_radar) + rate.sample(&mut rng) + if moving { 0.8 } else { 0.0 };
             detections.push(Detection {
                 position: Point3::new(r * az.cos(), r * az.sin(), 0.0),
                 radial_velocity: rr,
-                intensity: 10.0,
+                intensity: level + rng.gen_range(-2.0..2.0),
             });
         }
         frames.push(Frame {
@@ -68,7 +70,12 @@ fn main() {
         );
         truth.push(stamp_ns, lifted).unwrap();
     }
-    for method in [Method::DopplerIcp, Method::Icp, Method::Doppler] {
+    for method in [
+        Method::LandmarkIcp,
+        Method::DopplerIcp,
+        Method::Icp,
+        Method::Doppler,
+    ] {
         let s = OdometrySettings {
             method,
             ..OdometrySettings::default()

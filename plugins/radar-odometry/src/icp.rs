@@ -1,10 +1,10 @@
 //! Planar ICP between radar scans, in two forms. Point-to-point ([`icp`]): the source points
 //! are moved by the current estimate, each takes its nearest target point (a kiddo 2-D tree)
 //! when within the pair distance, and the rigid motion of the pairs is solved in closed form
-//! (the 2-D Kabsch step: the angle of the pairs' centred cross-covariance). Point-to-line
-//! with a prior ([`icp_point_to_line`]): each target point carries the normal of its local
-//! line (the principal axes of its nearest neighbours), the residual of a pair is its
-//! distance along that normal, and a prior pose enters as three weighted residuals, so
+//! (the 2-D Kabsch step: the angle of the pairs' centred cross-covariance). With a prior
+//! ([`icp_with_prior`]): a pair's residual is the distance between its points, or the
+//! distance along the normal of the target's local line (the principal axes of its nearest
+//! neighbours), and a prior pose enters as three weighted residuals, so
 //! motion along a corridor's walls, which the walls cannot fix, comes from the prior (the
 //! Doppler) while the walls fix the sideways motion and the heading; Gauss-Newton on
 //! `(tx, ty, theta)`. Both repeat until the motion stops changing, the pair distance shrinking
@@ -124,42 +124,30 @@ pub struct Prior {
     pub sigma: [f64; 3],
 }
 
+/// What a pair's residual measures in [`icp_with_prior`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairMetric {
+    /// The distance between the points (two residuals).
+    PointToPoint,
+    /// The distance along the normal of the target's local line (one residual).
+    PointToLine,
+}
+
 /// The pose taking `source` into the frame of `target`, from `prior.pose`, minimising the
-/// point-to-line distances and the weighted deviation from the prior. Fails when fewer than
-/// `min_pairs` points pair up.
-pub fn icp_point_to_line(
+/// pairs' residuals (`metric`) and the weighted deviation from the prior. Fails when fewer
+/// than `min_pairs` points pair up.
+pub fn icp_with_prior(
     source: &[Point2<f64>],
     target: &[Point2<f64>],
     prior: Prior,
+    metric: PairMetric,
     s: &IcpSettings,
 ) -> Result<Isometry2<f64>> {
     let tree = target_tree(source, target, 3, s)?;
-    let k = std::num::NonZero::new(6.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
-    let normals: Vec<Vector2<f64>> = target
-        .iter()
-        .map(|p| {
-            let near = tree
-                .query(&[p.x, p.y])
-                .nearest_n::<SquaredEuclidean<f64>>(k)
-                .execute();
-            let m = near
-                .iter()
-                .map(|n| target[n.item as usize].coords)
-                .sum::<Vector2<f64>>()
-                / near.len() as f64;
-            let cov = near.iter().fold(nalgebra::Matrix2::zeros(), |a, n| {
-                let d = target[n.item as usize].coords - m;
-                a + d * d.transpose()
-            });
-            let e = cov.symmetric_eigen();
-            let i = if e.eigenvalues[0] <= e.eigenvalues[1] {
-                0
-            } else {
-                1
-            };
-            e.eigenvectors.column(i).into_owned()
-        })
-        .collect();
+    let normals = match metric {
+        PairMetric::PointToPoint => Vec::new(),
+        PairMetric::PointToLine => line_normals(target, &tree),
+    };
     let (mut x, mut y, mut th) = (
         prior.pose.translation.x,
         prior.pose.translation.y,
@@ -182,12 +170,22 @@ pub fn icp_point_to_line(
             if near.distance > max_d * max_d {
                 continue;
             }
-            let (tq, n) = (target[near.item as usize], normals[near.item as usize]);
-            let r = n.dot(&(q - tq));
+            let tq = target[near.item as usize];
             let rp = t.rotation * p.coords;
-            let j = nalgebra::Vector3::new(n.x, n.y, n.dot(&Vector2::new(-rp.y, rp.x)));
-            h += j * j.transpose();
-            g += j * r;
+            // d(q)/d(tx, ty, theta) is [1, 0, -rp.y; 0, 1, rp.x].
+            let turn = Vector2::new(-rp.y, rp.x);
+            let mut add = |n: Vector2<f64>| {
+                let j = nalgebra::Vector3::new(n.x, n.y, n.dot(&turn));
+                h += j * j.transpose();
+                g += j * n.dot(&(q - tq));
+            };
+            match metric {
+                PairMetric::PointToLine => add(normals[near.item as usize]),
+                PairMetric::PointToPoint => {
+                    add(Vector2::x());
+                    add(Vector2::y());
+                }
+            }
             pairs += 1;
         }
         if pairs < s.min_pairs {
@@ -224,6 +222,37 @@ pub fn icp_point_to_line(
         }
     }
     Ok(Isometry2::new(Vector2::new(x, y), th))
+}
+
+/// The normal of each target point's local line: the minor principal axis of its six
+/// nearest neighbours.
+fn line_normals(target: &[Point2<f64>], tree: &ImmutableKdTree<f64, 2>) -> Vec<Vector2<f64>> {
+    let k = std::num::NonZero::new(6.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
+    target
+        .iter()
+        .map(|p| {
+            let near = tree
+                .query(&[p.x, p.y])
+                .nearest_n::<SquaredEuclidean<f64>>(k)
+                .execute();
+            let m = near
+                .iter()
+                .map(|n| target[n.item as usize].coords)
+                .sum::<Vector2<f64>>()
+                / near.len() as f64;
+            let cov = near.iter().fold(nalgebra::Matrix2::zeros(), |a, n| {
+                let d = target[n.item as usize].coords - m;
+                a + d * d.transpose()
+            });
+            let e = cov.symmetric_eigen();
+            let i = if e.eigenvalues[0] <= e.eigenvalues[1] {
+                0
+            } else {
+                1
+            };
+            e.eigenvectors.column(i).into_owned()
+        })
+        .collect()
 }
 
 /// The Gauss-Newton step `-H^-1 g` of a planar fit on `(tx, ty, theta)`; `what` names the fit
@@ -290,7 +319,14 @@ mod tests {
             pose: Isometry2::new(Vector2::new(0.29, 0.0), 0.0),
             sigma: [0.01, 1.0, 1.0],
         };
-        let t = icp_point_to_line(&source, &target, prior, &IcpSettings::default()).unwrap();
+        let t = icp_with_prior(
+            &source,
+            &target,
+            prior,
+            PairMetric::PointToLine,
+            &IcpSettings::default(),
+        )
+        .unwrap();
         // Sideways and heading within 3 mm and 1 mrad: the prior's 5 cm error along walls
         // turned by 15 mrad puts the walls' ends about a millimetre off.
         assert!((t.translation.y - 0.03).abs() < 3e-3, "{t:?}");

@@ -4,10 +4,13 @@
 //! ([`icp`]); the Doppler-ICP odometry and its baselines ([`odometry`]); and the absolute and
 //! relative trajectory errors as evo computes them ([`trajectory_error`]).
 
+pub mod dbscan;
 pub mod ego_velocity;
 pub mod frames;
 pub mod icp;
 pub mod icp3d;
+pub mod landmark_match;
+pub mod landmarks;
 pub mod ndt;
 pub mod odometry;
 pub mod trajectory_error;

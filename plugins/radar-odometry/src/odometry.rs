@@ -1,5 +1,9 @@
 //! Planar radar odometry over a sequence of frames. For each frame after the first the motion
-//! from the previous frame is found one of three ways:
+//! from the previous frame is found one of five ways:
+//! - `landmark-icp` (seed 003): the frame's static points are clustered into landmarks with
+//!   descriptors ([`crate::landmarks`]), matched to the previous frame's by the descriptors
+//!   and the Doppler prior ([`crate::landmark_match`]), and point-to-point ICP of the
+//!   matched landmarks' points, the prior weighed in, gives the motion;
 //! - `doppler-icp`: the Doppler ego-velocities of both frames (averaged, times the time
 //!   step) and the last turn rate give a prior, and point-to-line ICP of this frame's static
 //!   points onto a local map (the static points of the last `map_frames` frames, placed by
@@ -7,14 +11,17 @@
 //!   sideways motion and the heading, the Doppler the motion along it;
 //! - `icp`: ICP of all points onto the previous frame's, from no motion (the baseline of plain
 //!   scan-to-scan ICP);
+//! - `ndt`: the normal-distributions transform of all points onto the previous frame's;
 //! - `doppler`: the Doppler prior alone (dead reckoning, no turn).
 //!
 //! The motions are chained into the trajectory of the radar in the first frame's coordinates.
 //! A frame whose ego-velocity or ICP fails keeps the prior and is reported as skipped.
 
 use crate::ego_velocity::{EgoSettings, ego_velocity};
-use crate::frames::Frame;
-use crate::icp::{IcpSettings, Prior, icp, icp_point_to_line};
+use crate::frames::{Detection, Frame};
+use crate::icp::{IcpSettings, PairMetric, Prior, icp, icp_with_prior};
+use crate::landmark_match::{MatchSettings, match_landmarks};
+use crate::landmarks::{Landmark, LandmarkSettings, landmarks};
 use crate::ndt::{NdtSettings, ndt};
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
 use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3};
@@ -22,6 +29,7 @@ use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3
 /// How each frame's motion is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    LandmarkIcp,
     DopplerIcp,
     Icp,
     Ndt,
@@ -40,6 +48,14 @@ pub struct OdometrySettings {
     /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
     /// (radians).
     pub prior_sigma: [f64; 3],
+    /// Planar odometry keeps the detections within this height of the radar's horizontal
+    /// plane: floor and ceiling returns look alike from every pose.
+    pub height_band_m: f64,
+    pub landmarks: LandmarkSettings,
+    pub matching: MatchSettings,
+    /// Fewest landmark matches `landmark-icp` registers on; with fewer the frame keeps the
+    /// Doppler prior.
+    pub min_matches: usize,
 }
 
 impl Default for OdometrySettings {
@@ -54,6 +70,10 @@ impl Default for OdometrySettings {
             ndt: NdtSettings::default(),
             map_frames: 10,
             prior_sigma: [0.01, 0.05, 0.002],
+            height_band_m: f64::INFINITY,
+            landmarks: LandmarkSettings::default(),
+            matching: MatchSettings::default(),
+            min_matches: 2,
         }
     }
 }
@@ -65,6 +85,9 @@ pub struct FrameReport {
     /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
     pub velocity: Option<Vector3<f64>>,
     pub static_points: usize,
+    /// Landmarks of the frame and how many matched the previous frame's (`landmark-icp`).
+    pub landmarks: usize,
+    pub matches: usize,
     /// Why the frame kept its prior, if it did.
     pub skipped: Option<String>,
 }
@@ -79,11 +102,14 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
     }
     let mut reports: Vec<FrameReport> = Vec::with_capacity(frames.len());
     let mut clouds: Vec<Vec<Point2<f64>>> = Vec::with_capacity(frames.len());
+    let mut marks: Vec<Vec<Landmark<2>>> = Vec::with_capacity(frames.len());
     for f in frames {
+        let in_band = |d: &&Detection| d.position.z.abs() <= s.height_band_m;
         let all = || {
             f.detections
                 .iter()
-                .map(|d| d.position.xy())
+                .filter(in_band)
+                .copied()
                 .collect::<Vec<_>>()
         };
         let (report, cloud) = match (s.method, ego_velocity(&f.detections, &s.ego, f.stamp_ns)) {
@@ -91,12 +117,12 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                 (report(f.stamp_ns, None, f.detections.len(), None), all())
             }
             (_, Ok(e)) => {
-                let pts: Vec<Point2<f64>> = f
+                let pts: Vec<Detection> = f
                     .detections
                     .iter()
                     .zip(&e.is_static)
-                    .filter(|(_, st)| **st)
-                    .map(|(d, _)| d.position.xy())
+                    .filter(|(d, st)| **st && in_band(d))
+                    .map(|(d, _)| *d)
                     .collect();
                 (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
             }
@@ -105,8 +131,17 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                 (report(f.stamp_ns, None, 0, Some(err.to_string())), all())
             }
         };
+        marks.push(match s.method {
+            Method::LandmarkIcp => {
+                let at: Vec<[f64; 2]> =
+                    cloud.iter().map(|d| [d.position.x, d.position.y]).collect();
+                let level: Vec<f64> = cloud.iter().map(|d| d.intensity).collect();
+                landmarks(&at, &level, &s.landmarks)?
+            }
+            _ => Vec::new(),
+        });
         reports.push(report);
-        clouds.push(cloud);
+        clouds.push(cloud.iter().map(|d| d.position.xy()).collect());
     }
     let mut trajectory = Trajectory::new();
     let mut pose = Isometry2::identity();
@@ -134,14 +169,44 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                     Method::Ndt => ndt(a, b, Isometry2::identity(), &s.ndt),
                     _ => icp(a, b, Isometry2::identity(), &s.icp),
                 };
-                match step {
-                    Ok(t) => pose * t,
-                    Err(err) => {
-                        tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
-                        reports[k].skipped.get_or_insert(err.to_string());
-                        pose
-                    }
-                }
+                pose * kept(step, Isometry2::identity(), &mut reports[k])
+            }
+            Method::LandmarkIcp => {
+                let carry = |key: &[f64; 2]| {
+                    let p = prior * Point2::new(key[0], key[1]);
+                    [p.x, p.y]
+                };
+                let matches = match_landmarks(&marks[k], &marks[k - 1], carry, &s.matching);
+                reports[k].landmarks = marks[k].len();
+                reports[k].matches = matches.len();
+                let points = |frame: usize, pick: &dyn Fn(&(usize, usize)) -> usize| {
+                    matches
+                        .iter()
+                        .flat_map(|m| marks[frame][pick(m)].members.iter())
+                        .map(|&i| clouds[frame][i])
+                        .collect::<Vec<_>>()
+                };
+                let step = if matches.len() < s.min_matches {
+                    Err(CoreError::invalid(
+                        "landmark ICP",
+                        format!(
+                            "{} of {} landmarks matched, at least {} needed",
+                            matches.len(),
+                            marks[k].len(),
+                            s.min_matches
+                        ),
+                    ))
+                } else {
+                    let guess = Prior {
+                        pose: prior,
+                        sigma: s.prior_sigma,
+                    };
+                    let (source, target) = (points(k, &|m| m.0), points(k - 1, &|m| m.1));
+                    icp_with_prior(&source, &target, guess, PairMetric::PointToPoint, &s.icp)
+                };
+                let t = kept(step, prior, &mut reports[k]);
+                turn_rate = t.rotation.angle() / dt;
+                pose * t
             }
             Method::DopplerIcp => {
                 let from = k.saturating_sub(s.map_frames.max(1));
@@ -153,17 +218,10 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                     pose: pose * prior,
                     sigma: s.prior_sigma,
                 };
-                match icp_point_to_line(&clouds[k], &map, guess, &s.icp) {
-                    Ok(t) => {
-                        turn_rate = (t.rotation.angle() - pose.rotation.angle()) / dt;
-                        t
-                    }
-                    Err(err) => {
-                        tracing::warn!("frame {}: {err}", frames[k].stamp_ns);
-                        reports[k].skipped.get_or_insert(err.to_string());
-                        guess.pose
-                    }
-                }
+                let step = icp_with_prior(&clouds[k], &map, guess, PairMetric::PointToLine, &s.icp);
+                let t = kept(step, guess.pose, &mut reports[k]);
+                turn_rate = (t.rotation.angle() - pose.rotation.angle()) / dt;
+                t
             }
         };
         pose = next;
@@ -171,6 +229,19 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         trajectory.push(frames[k].stamp_ns, lift(&pose))?;
     }
     Ok((trajectory, reports))
+}
+
+/// The motion `step` found, or `fallback` with the failure logged and reported.
+fn kept(
+    step: Result<Isometry2<f64>>,
+    fallback: Isometry2<f64>,
+    report: &mut FrameReport,
+) -> Isometry2<f64> {
+    step.unwrap_or_else(|err| {
+        tracing::warn!("frame {}: {err}", report.stamp_ns);
+        report.skipped.get_or_insert(err.to_string());
+        fallback
+    })
 }
 
 fn report(
@@ -183,6 +254,8 @@ fn report(
         stamp_ns,
         velocity,
         static_points: n,
+        landmarks: 0,
+        matches: 0,
         skipped,
     }
 }

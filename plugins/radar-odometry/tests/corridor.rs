@@ -53,18 +53,20 @@ fn doppler_gives_the_radar_velocity_on_the_corridor() {
     assert!(rms < 0.05, "{rms}");
 }
 
-/// The four methods over the corridor (about 50 m, turns of up to 11 deg): ATE after rigid
-/// alignment. Doppler-ICP is at least twice as good as plain scan-to-scan ICP (as asked) and
-/// NDT; its
-/// 0.17 m misses the 0.10 m asked (it is no better than Doppler dead reckoning here: the
-/// sparse scans. ICP adds little heading), so the test holds 0.2 m.
+/// The five methods over the corridor (about 50 m, turns of up to 13 deg): ATE after rigid
+/// alignment. Landmark-ICP and Doppler-ICP are at least twice as good as plain scan-to-scan
+/// ICP (as asked) and NDT; their 0.17 m misses the 0.10 m asked (they are no better than
+/// Doppler dead reckoning here: about ten static detections a frame near the radar's height,
+/// none seen twice, fix the heading to about 1.5 deg a frame, so the heading prior has to
+/// dominate), so the test holds 0.2 m.
 #[test]
-fn doppler_icp_odometry_on_the_corridor() {
+fn landmark_icp_odometry_on_the_corridor() {
     use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
     use fusemap_radar_odometry::trajectory_error::ate;
     let (frames, truth) = corridor();
     let mut rmse = Vec::new();
     for method in [
+        Method::LandmarkIcp,
         Method::DopplerIcp,
         Method::Icp,
         Method::Ndt,
@@ -77,14 +79,19 @@ fn doppler_icp_odometry_on_the_corridor() {
         let (t, reports) = odometry(&frames, &s).unwrap();
         let a = ate(&t, &truth).unwrap();
         let skipped = reports.iter().filter(|r| r.skipped.is_some()).count();
+        let marks: usize = reports.iter().map(|r| r.landmarks).sum();
+        let matched: usize = reports.iter().map(|r| r.matches).sum();
         println!(
-            "{method:?}: ATE RMSE {:.3} m, mean {:.3}, max {:.3}; {skipped} skipped",
+            "{method:?}: ATE RMSE {:.3} m, mean {:.3}, max {:.3}; {skipped} skipped; \
+             {marks} landmarks, {matched} matched",
             a.rmse, a.mean, a.max
         );
         rmse.push(a.rmse);
     }
-    assert!(
-        rmse[0] < 0.2 && 2.0 * rmse[0] < rmse[1] && 2.0 * rmse[0] < rmse[2],
-        "{rmse:?}"
-    );
+    for best in &rmse[..2] {
+        assert!(
+            *best < 0.2 && 2.0 * best < rmse[2] && 2.0 * best < rmse[3],
+            "{rmse:?}"
+        );
+    }
 }
