@@ -15,9 +15,10 @@
 //! - `doppler`: the Doppler prior alone (dead reckoning, no turn).
 //!
 //! The motions are chained into the trajectory of the radar in the first frame's coordinates.
-//! A frame whose ego-velocity or ICP fails keeps the prior and is reported as skipped.
+//! A frame whose ego-velocity fails or jumps beyond a plausible acceleration, or whose ICP
+//! fails, keeps the prior and is reported as skipped.
 
-use crate::ego_velocity::{EgoSettings, ego_velocity};
+use crate::ego_velocity::{EgoSettings, EgoVelocity, ego_velocity};
 use crate::frames::{Detection, Frame};
 use crate::icp::{IcpSettings, PairMetric, Prior, icp, icp_with_prior};
 use crate::landmark_match::{MatchSettings, match_landmarks};
@@ -48,14 +49,15 @@ pub struct OdometrySettings {
     /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
     /// (radians).
     pub prior_sigma: [f64; 3],
-    /// Planar odometry keeps the detections within this height of the radar's horizontal
-    /// plane: floor and ceiling returns look alike from every pose.
-    pub height_band_m: f64,
     pub landmarks: LandmarkSettings,
     pub matching: MatchSettings,
     /// Fewest landmark matches `landmark-icp` registers on; with fewer the frame keeps the
     /// Doppler prior.
     pub min_matches: usize,
+    /// A frame's ego-velocity that differs from the last one by more than this times the
+    /// time between them (plus 0.2 m/s for their noise) is refused: the detections of such
+    /// a frame are consistent but move (a passing vehicle filling the view).
+    pub max_acceleration_mps2: f64,
 }
 
 impl Default for OdometrySettings {
@@ -70,10 +72,10 @@ impl Default for OdometrySettings {
             ndt: NdtSettings::default(),
             map_frames: 10,
             prior_sigma: [0.01, 0.05, 0.002],
-            height_band_m: f64::INFINITY,
             landmarks: LandmarkSettings::default(),
             matching: MatchSettings::default(),
             min_matches: 2,
+            max_acceleration_mps2: 5.0,
         }
     }
 }
@@ -103,32 +105,32 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
     let mut reports: Vec<FrameReport> = Vec::with_capacity(frames.len());
     let mut clouds: Vec<Vec<Point2<f64>>> = Vec::with_capacity(frames.len());
     let mut marks: Vec<Vec<Landmark<2>>> = Vec::with_capacity(frames.len());
+    let mut accepted: Option<(u64, Vector3<f64>)> = None;
     for f in frames {
-        let in_band = |d: &&Detection| d.position.z.abs() <= s.height_band_m;
-        let all = || {
-            f.detections
-                .iter()
-                .filter(in_band)
-                .copied()
-                .collect::<Vec<_>>()
-        };
-        let (report, cloud) = match (s.method, ego_velocity(&f.detections, &s.ego, f.stamp_ns)) {
-            (Method::Icp | Method::Ndt, _) => {
-                (report(f.stamp_ns, None, f.detections.len(), None), all())
-            }
+        let ego = ego_velocity(&f.detections, &s.ego, f.stamp_ns)
+            .and_then(|e| plausible(e, accepted, f.stamp_ns, s.max_acceleration_mps2));
+        let (report, cloud) = match (s.method, ego) {
+            (Method::Icp | Method::Ndt, _) => (
+                report(f.stamp_ns, None, f.detections.len(), None),
+                f.detections.clone(),
+            ),
             (_, Ok(e)) => {
+                accepted = Some((f.stamp_ns, e.velocity));
                 let pts: Vec<Detection> = f
                     .detections
                     .iter()
                     .zip(&e.is_static)
-                    .filter(|(d, st)| **st && in_band(d))
+                    .filter(|(_, st)| **st)
                     .map(|(d, _)| *d)
                     .collect();
                 (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
             }
             (_, Err(err)) => {
                 tracing::warn!("{err}");
-                (report(f.stamp_ns, None, 0, Some(err.to_string())), all())
+                (
+                    report(f.stamp_ns, None, 0, Some(err.to_string())),
+                    Vec::new(),
+                )
             }
         };
         marks.push(match s.method {
@@ -231,6 +233,31 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
     Ok((trajectory, reports))
 }
 
+/// `e`, unless its velocity jumps from the last accepted one (at `last`) by more than
+/// `max_acceleration` allows.
+fn plausible(
+    e: EgoVelocity,
+    last: Option<(u64, Vector3<f64>)>,
+    stamp_ns: u64,
+    max_acceleration: f64,
+) -> Result<EgoVelocity> {
+    let Some((then, v)) = last.filter(|(then, _)| *then < stamp_ns) else {
+        return Ok(e);
+    };
+    let dt = (stamp_ns - then) as f64 * 1e-9;
+    let jump = (e.velocity - v).norm();
+    if jump > max_acceleration * dt + 0.2 {
+        return Err(CoreError::invalid(
+            format!("frame {stamp_ns}"),
+            format!(
+                "the ego-velocity jumps by {jump:.2} m/s in {dt:.3} s: its consistent \
+                 detections are taken to be moving, not static"
+            ),
+        ));
+    }
+    Ok(e)
+}
+
 /// The motion `step` found, or `fallback` with the failure logged and reported.
 fn kept(
     step: Result<Isometry2<f64>>,
@@ -271,6 +298,7 @@ fn lift(p: &Isometry2<f64>) -> Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Point3;
 
     #[test]
     fn one_frame_or_frames_out_of_order_are_errors() {
@@ -286,5 +314,43 @@ mod tests {
         let (t, r) = odometry(&[f(0), f(200_000_000)], &s).unwrap();
         assert_eq!(t.len(), 2);
         assert!(r.iter().all(|r| r.skipped.is_some()));
+    }
+
+    /// Static walls seen from a radar driving at 1 m/s; at one frame every detection moves
+    /// with a passing vehicle (their range rates say 3 m/s), which RANSAC takes as a
+    /// consistent velocity: the frame is refused and keeps the prior, so no jump.
+    #[test]
+    fn a_frame_of_moving_points_is_refused() {
+        let frame = |k: u64, speed: f64| {
+            let detections = (0..40)
+                .map(|i| {
+                    let p = Point3::new(1.0 + 0.2 * i as f64 - 0.2 * k as f64, 1.5, 0.0);
+                    let u = p.coords.normalize();
+                    Detection {
+                        position: p,
+                        radial_velocity: -u.x * speed,
+                        intensity: 10.0,
+                    }
+                })
+                .collect();
+            Frame {
+                stamp_ns: k * 200_000_000,
+                detections,
+            }
+        };
+        let frames: Vec<Frame> = (0..6)
+            .map(|k| frame(k, if k == 3 { 3.0 } else { 1.0 }))
+            .collect();
+        let s = OdometrySettings {
+            method: Method::Doppler,
+            ..OdometrySettings::default()
+        };
+        let (t, r) = odometry(&frames, &s).unwrap();
+        let skipped: Vec<usize> = (0..6).filter(|&k| r[k].skipped.is_some()).collect();
+        assert_eq!(skipped, vec![3], "{r:?}");
+        assert!(r[3].skipped.as_ref().unwrap().contains("jumps"));
+        // 1 m/s throughout: 1 m in five steps of 0.2 s.
+        let end = t.samples()[5].pose.translation.x;
+        assert!((end - 1.0).abs() < 1e-6, "{end}");
     }
 }
