@@ -81,13 +81,19 @@ enum Command {
     /// Radar-only odometry from detection frames: trajectory.tum, a radar map (.glb, .mcap,
     /// .ply) with the trajectory, metrics.json (ATE and RPE against the dataset's truth).
     Odometry {
-        /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, or an MCAP
-        /// of foxglove.PointCloud detections on /radar/points.
+        /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, a CSV
+        /// recording (frame or stamp column), an MCAP of foxglove.PointCloud or ROS 2
+        /// PointCloud2 detections, or a rig .toml of several mounted radars.
         input: PathBuf,
         /// landmark-icp (DBSCAN landmarks, seed 003), doppler-icp (point-to-line onto a local
         /// map), icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
         #[arg(long, default_value = "landmark-icp")]
         method: String,
+        /// CSV column names where they differ from fusemap's: key=column pairs (range,
+        /// azimuth, elevation, x, y, z, velocity, intensity, frame, stamp) and units
+        /// (angles=deg|rad, stamps=ns|s), e.g. "velocity=doppler,intensity=snr,angles=deg".
+        #[arg(long, default_value = "")]
+        columns: String,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -647,12 +653,19 @@ fn run(cli: Cli) -> Result<()> {
                 sayln!(stdout, "written to {}", out.display());
             }
         }
-        Command::Odometry { input, method, out } => {
+        Command::Odometry {
+            input,
+            method,
+            columns,
+            out,
+        } => {
             let method =
                 fusemap_pipeline::odometry_job::method_named(&method).context("odometry")?;
+            let columns = fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
+                .context("odometry --columns")?;
             let bar = spinner(cli.quiet);
             bar.set_message("radar odometry");
-            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &out)
+            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &columns, &out)
                 .context("odometry")?;
             bar.finish_and_clear();
             if !cli.quiet {

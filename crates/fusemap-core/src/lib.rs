@@ -26,6 +26,6 @@ pub use labelled_map::{
     Sensor, SensorTable,
 };
 pub use point_cloud::{AttributeColumn, PointCloud};
-pub use pose::{Pose, PoseRecord};
+pub use pose::{Pose, PoseDef, PoseRecord};
 pub use registry::Registry;
 pub use trajectory::{Trajectory, TrajectorySample};

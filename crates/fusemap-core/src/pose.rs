@@ -1,6 +1,6 @@
 //! Rigid poses and their plain, serialisable record form.
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// A rigid transform `T_parent_child`: `p_parent = T * p_child`.
@@ -39,6 +39,27 @@ impl PoseRecord {
             Translation3::new(tx, ty, tz),
             UnitQuaternion::from_quaternion(q),
         ))
+    }
+}
+
+/// A pose as people write it in scene and rig files: translation in metres, roll-pitch-yaw in
+/// degrees (applied as `Rz(yaw) Ry(pitch) Rx(roll)`).
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoseDef {
+    pub translation: [f64; 3],
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+}
+
+impl PoseDef {
+    /// The pose.
+    pub fn pose(&self) -> Pose {
+        let [r, p, y] = self.rpy_deg.map(f64::to_radians);
+        Pose::from_parts(
+            Vector3::from(self.translation).into(),
+            UnitQuaternion::from_euler_angles(r, p, y),
+        )
     }
 }
 

@@ -21,6 +21,7 @@ pub mod npy;
 pub mod pcd;
 pub mod ply;
 pub mod png;
+mod pointcloud2;
 pub mod points_csv;
 pub mod radar_scans;
 mod scalar;

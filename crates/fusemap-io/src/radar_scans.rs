@@ -1,5 +1,7 @@
-//! Radar detection sequences: one CSV per frame, or one MCAP with a `foxglove.PointCloud`
-//! message per frame (fields `x y z velocity intensity`, f32, in the radar frame).
+//! Radar detection sequences: one CSV per frame, or one MCAP with a point cloud message per
+//! frame: `foxglove.PointCloud` (fusemap writes fields `x y z velocity intensity`, f32, in the
+//! radar frame) or ROS 2 `sensor_msgs/msg/PointCloud2` in CDR, as ROS 2 radar drivers publish
+//! and bags record them.
 
 use crate::atomic::{os_err, write_atomic};
 use crate::mcap_file::out::{Out, stamp};
@@ -7,6 +9,7 @@ use crate::{IoError, Result};
 use foxglove::Decode;
 use foxglove::schemas::{PackedElementField, PointCloud};
 use fusemap_core::radar::{Detection, RadarScan};
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
@@ -132,34 +135,30 @@ struct FieldLayout {
 }
 
 impl FieldLayout {
-    /// The layout the message's fields declare: `x`, `y` (and `z`) by name, the radial
-    /// velocity as `velocity`, `radial_velocity`, `doppler` or `v_r`, the intensity as
-    /// `intensity`, `rcs`, `power` or `snr`; every field inside the stride.
-    fn of(fields: &[PackedElementField], stride: usize) -> std::result::Result<Self, String> {
+    /// The layout the message's fields `(name, offset, foxglove.NumericType)` declare: `x`,
+    /// `y` (and `z`) by name, the radial velocity as `velocity`, `radial_velocity`, `doppler`
+    /// or `v_r`, the intensity as `intensity`, `rcs`, `power` or `snr`; every field inside
+    /// the stride.
+    fn of(fields: &[(String, u32, u8)], stride: usize) -> std::result::Result<Self, String> {
         let find = |names: &[&str]| -> std::result::Result<Option<(usize, u8)>, String> {
-            let Some(f) = fields.iter().find(|f| names.contains(&f.name.as_str())) else {
+            let Some((name, offset, ty)) = fields.iter().find(|f| names.contains(&f.0.as_str()))
+            else {
                 return Ok(None);
             };
-            let ty = u8::try_from(f.r#type).unwrap_or(0);
+            let (offset, ty) = (*offset, *ty);
             let size = match ty {
                 1 | 2 => 1,
                 3 | 4 => 2,
                 5..=7 => 4,
                 8 => 8,
                 _ => {
-                    return Err(format!(
-                        "field {} has unknown numeric type {}",
-                        f.name, f.r#type
-                    ));
+                    return Err(format!("field {name} has unknown numeric type {ty}"));
                 }
             };
-            if f.offset as usize + size > stride {
-                return Err(format!(
-                    "field {} lies outside the {stride}-byte point",
-                    f.name
-                ));
+            if offset as usize + size > stride {
+                return Err(format!("field {name} lies outside the {stride}-byte point"));
             }
-            Ok(Some((f.offset as usize, ty)))
+            Ok(Some((offset as usize, ty)))
         };
         let need =
             |names: &[&str]| find(names)?.ok_or_else(|| format!("no {} field", names.join(" / ")));
@@ -189,35 +188,86 @@ fn read_number(b: &[u8], at: usize, ty: u8) -> f64 {
     }
 }
 
-/// Reads the detection frames of an MCAP: every `foxglove.PointCloud` message on
-/// `/radar/points` ([`write_scans_mcap`] writes them), its fields found by name whatever their
-/// order and numeric type (`x`, `y`, `z`; `velocity`, `radial_velocity`, `doppler` or `v_r`;
-/// `intensity`, `rcs`, `power` or `snr`); positions are turned back into range, azimuth and
-/// elevation.
-pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
-    if !data.starts_with(mcap::MAGIC) {
-        return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
+/// A point cloud message of either kind, its points still packed.
+struct Packed {
+    stamp_ns: u64,
+    frame_id: String,
+    /// `(name, byte offset, foxglove.NumericType)`.
+    fields: Vec<(String, u32, u8)>,
+    stride: usize,
+    data: Vec<u8>,
+}
+
+impl Packed {
+    fn foxglove(payload: &[u8]) -> std::result::Result<Packed, String> {
+        let msg = PointCloud::decode(payload).map_err(|e| e.to_string())?;
+        Ok(Packed {
+            stamp_ns: msg.timestamp.map_or(0, |t| {
+                u64::from(t.sec()) * 1_000_000_000 + u64::from(t.nsec())
+            }),
+            frame_id: msg.frame_id,
+            fields: msg
+                .fields
+                .iter()
+                .map(|f| {
+                    (
+                        f.name.clone(),
+                        f.offset,
+                        u8::try_from(f.r#type).unwrap_or(0),
+                    )
+                })
+                .collect(),
+            stride: msg.point_stride as usize,
+            data: msg.data.to_vec(),
+        })
     }
-    let mut scans = Vec::new();
-    crate::mcap_file::records::for_each_message(&data, path, |topic, seq, payload| {
-        if topic != TOPIC {
-            return Ok(());
+
+    /// A ROS 2 cloud, its datatypes renumbered as `foxglove.NumericType`s (ROS counts int8,
+    /// uint8, int16, uint16, int32, uint32, float32, float64; Foxglove swaps each signed and
+    /// unsigned pair).
+    fn ros2(payload: &[u8]) -> std::result::Result<Packed, String> {
+        let m = crate::pointcloud2::decode(payload)?;
+        if m.is_bigendian {
+            return Err("big-endian point data is not supported".into());
         }
-        let bad = |p: String| IoError::format(path, format!("{topic} message {seq}: {p}"));
-        let msg = PointCloud::decode(payload).map_err(|e| bad(e.to_string()))?;
-        let stride = msg.point_stride as usize;
-        let layout = FieldLayout::of(&msg.fields, stride).map_err(bad)?;
-        if stride == 0 || !msg.data.len().is_multiple_of(stride) {
-            return Err(bad(format!(
+        let numeric = |t: u8| match t {
+            1 | 3 | 5 => t + 1,
+            2 | 4 | 6 => t - 1,
+            other => other,
+        };
+        let points = m.width as usize * m.height as usize;
+        if points * m.point_step as usize != m.data.len() {
+            return Err(format!(
+                "{} x {} points of {} bytes do not make the {} data bytes",
+                m.width,
+                m.height,
+                m.point_step,
+                m.data.len()
+            ));
+        }
+        Ok(Packed {
+            stamp_ns: m.stamp_ns,
+            frame_id: m.frame_id,
+            fields: m
+                .fields
+                .into_iter()
+                .map(|(n, o, t)| (n, o, numeric(t)))
+                .collect(),
+            stride: m.point_step as usize,
+            data: m.data,
+        })
+    }
+
+    fn scan(self) -> std::result::Result<RadarScan, String> {
+        let stride = self.stride;
+        let layout = FieldLayout::of(&self.fields, stride)?;
+        if stride == 0 || !self.data.len().is_multiple_of(stride) {
+            return Err(format!(
                 "{} bytes are not a whole number of {stride}-byte points",
-                msg.data.len()
-            )));
+                self.data.len()
+            ));
         }
-        let t = msg.timestamp.map_or(0, |t| {
-            u64::from(t.sec()) * 1_000_000_000 + u64::from(t.nsec())
-        });
-        let detections: Vec<Detection> = msg
+        let detections: Vec<Detection> = self
             .data
             .chunks_exact(stride)
             .map(|b| {
@@ -238,16 +288,58 @@ pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
                 .iter()
                 .all(|v| v.is_finite())
         }) {
-            return Err(bad("a detection holds a non-finite value".into()));
+            return Err("a detection holds a non-finite value".into());
         }
-        scans.push(RadarScan {
-            stamp_ns: t,
-            frame_id: msg.frame_id,
+        Ok(RadarScan {
+            stamp_ns: self.stamp_ns,
+            frame_id: self.frame_id,
             detections,
-        });
+        })
+    }
+}
+
+/// Reads the detection frames of an MCAP: its `foxglove.PointCloud` ([`write_scans_mcap`]
+/// writes them) or ROS 2 `sensor_msgs/msg/PointCloud2` messages, on `/radar/points`, or on
+/// the one topic that carries point clouds when that is another; their fields found by name
+/// whatever their order and numeric type (`x`, `y`, `z`; `velocity`, `radial_velocity`,
+/// `doppler` or `v_r`; `intensity`, `rcs`, `power` or `snr`); positions are turned back into
+/// range, azimuth and elevation. Several point-cloud topics without `/radar/points` are an
+/// error naming them.
+pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
+    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    if !data.starts_with(mcap::MAGIC) {
+        return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
+    }
+    let mut topics: BTreeMap<String, Vec<RadarScan>> = BTreeMap::new();
+    crate::mcap_file::records::for_each_message(&data, path, |channel, seq, payload| {
+        let packed = match channel.schema.as_str() {
+            "foxglove.PointCloud" => Packed::foxglove(payload),
+            crate::pointcloud2::SCHEMA if channel.message_encoding == "cdr" => {
+                Packed::ros2(payload)
+            }
+            _ => return Ok(()),
+        };
+        let topic = &channel.topic;
+        let scan = packed
+            .and_then(Packed::scan)
+            .map_err(|p| IoError::format(path, format!("{topic} message {seq}: {p}")))?;
+        topics.entry(topic.clone()).or_default().push(scan);
         Ok(())
     })?;
-    Ok(scans)
+    if let Some(scans) = topics.remove(TOPIC) {
+        return Ok(scans);
+    }
+    match topics.len() {
+        0 => Ok(Vec::new()),
+        1 => Ok(topics.into_values().next().unwrap_or_default()),
+        _ => Err(IoError::format(
+            path,
+            format!(
+                "point clouds on {} and no {TOPIC}: which is the radar's is not known",
+                topics.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        )),
+    }
 }
 
 #[cfg(test)]
@@ -332,6 +424,67 @@ mod tests {
         let p = d.position();
         assert!((p - nalgebra::Point3::new(1.0, 2.0, -0.5)).norm() < 1e-12);
         assert_eq!((d.radial_velocity, d.intensity), (-0.25, 0.0));
+        // A ROS 2 bag's PointCloud2 on a driver's own topic: float32 x y z, float32
+        // "doppler", uint16 "snr" (ROS datatype 4), 18-byte points.
+        let ros = dir.path().join("ros2.mcap");
+        let mut data = Vec::new();
+        for (x, v, snr) in [(2.0f32, -0.5f32, 300u16), (3.0, 0.25, 12)] {
+            for f in [x, 1.0, 0.5, v] {
+                data.extend_from_slice(&f.to_le_bytes());
+            }
+            data.extend_from_slice(&snr.to_le_bytes());
+        }
+        let cloud = crate::pointcloud2::PointCloud2 {
+            stamp_ns: 1_700_000_000_100_000_000,
+            frame_id: "ti_mmwave".into(),
+            width: 2,
+            height: 1,
+            fields: ["x", "y", "z", "doppler"]
+                .iter()
+                .enumerate()
+                .map(|(k, n)| ((*n).to_owned(), 4 * k as u32, 7))
+                .chain([("snr".to_owned(), 16, 4)])
+                .collect(),
+            is_bigendian: false,
+            point_step: 18,
+            data: data.clone(),
+        };
+        let write_ros = |cloud: &crate::pointcloud2::PointCloud2| {
+            write_atomic(&ros, |file| {
+                let mut out = Out::create(file, &ros)?;
+                let schema = out
+                    .w
+                    .add_schema(crate::pointcloud2::SCHEMA, "ros2msg", b"# PointCloud2")
+                    .map_err(out.err())?;
+                let ch = out
+                    .w
+                    .add_channel(
+                        schema,
+                        "/ti_mmwave/radar_scan_pcl",
+                        "cdr",
+                        &Default::default(),
+                    )
+                    .map_err(out.err())?;
+                out.message(ch, cloud.stamp_ns, &crate::pointcloud2::encode(cloud))?;
+                out.w.finish().map_err(out.err())?;
+                Ok(())
+            })
+            .unwrap()
+        };
+        write_ros(&cloud);
+        let s = read_scans_mcap(&ros).unwrap();
+        assert_eq!((s.len(), s[0].stamp_ns), (1, 1_700_000_000_100_000_000));
+        let d = s[0].detections[0];
+        assert!((d.position() - nalgebra::Point3::new(2.0, 1.0, 0.5)).norm() < 1e-6);
+        assert_eq!((d.radial_velocity, d.intensity), (-0.5, 300.0));
+        // Points that do not fill the declared width are refused, naming the topic.
+        let short = crate::pointcloud2::PointCloud2 { width: 3, ..cloud };
+        write_ros(&short);
+        let e = read_scans_mcap(&ros).unwrap_err().to_string();
+        assert!(
+            e.contains("/ti_mmwave/radar_scan_pcl message") && e.contains("do not make"),
+            "{e}"
+        );
         std::fs::write(&f, "range,az\n1,2\n").unwrap();
         assert!(
             read_scan_csv(&f)

@@ -12,6 +12,7 @@ pub mod demo;
 pub mod error;
 pub mod eval_job;
 pub mod lidar_camera_job;
+pub mod odometry_input;
 pub mod odometry_job;
 pub mod outputs;
 pub mod radar_job;

@@ -1,6 +1,5 @@
-//! The job behind `fusemap odometry`: read a radar's detection frames (a dataset's
-//! `radar_frame_*` files, every `.csv` frame in a directory, or an MCAP of
-//! `foxglove.PointCloud` messages on `/radar/points`), run the odometry
+//! The job behind `fusemap odometry`: read detection frames ([`crate::odometry_input`]: a
+//! dataset, CSV frames or a CSV recording, an MCAP, a rig of several radars), run the odometry
 //! (`fusemap_radar_odometry::odometry`: DBSCAN-landmark ICP, Doppler-ICP, plain ICP, NDT or
 //! Doppler dead reckoning), and
 //! write the trajectory (`trajectory.tum`), the radar-only map (every detection the
@@ -10,16 +9,18 @@
 //! (charts in `eval/`).
 
 use crate::eval_job::{EvalJob, Metric, evaluate_trajectories, read_trajectory};
+use crate::odometry_input::load_frames;
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory};
 use fusemap_radar_odometry::ego_velocity::ego_velocity;
-use fusemap_radar_odometry::frames::{Frame, frames_of_scans, read_frames};
+use fusemap_radar_odometry::frames::Frame;
+use fusemap_radar_odometry::frames_csv::Columns;
 use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// What `odometry` measured.
@@ -62,15 +63,15 @@ pub fn method_named(name: &str) -> Result<Method> {
     })
 }
 
-/// Runs the odometry on the frames at `input` with `method`, writing into `out`.
-pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<OdometryMetrics> {
-    let (frames, truth) = if input.extension().is_some_and(|x| x == "mcap") {
-        let scans = fusemap_io::radar_scans::read_scans_mcap(input)?;
-        (frames_of_scans(&scans)?, None)
-    } else {
-        let (files, truth) = frame_files(input)?;
-        (read_frames(&files)?, truth)
-    };
+/// Runs the odometry on the frames at `input` (see [`crate::odometry_input`]; CSV columns
+/// named by `columns`) with `method`, writing into `out`.
+pub fn run_odometry(
+    input: &Path,
+    method: Method,
+    columns: &Columns,
+    out: &Path,
+) -> Result<OdometryMetrics> {
+    let (frames, truth) = load_frames(input, columns)?;
     let settings = OdometrySettings {
         method,
         ..OdometrySettings::default()
@@ -141,45 +142,6 @@ pub fn run_odometry(input: &Path, method: Method, out: &Path) -> Result<Odometry
     metrics.outputs.push("metrics.json".into());
     write_json(&out.join("metrics.json"), &metrics)?;
     Ok(metrics)
-}
-
-/// The frame files `input` stands for, in name order, and the true trajectory when a
-/// dataset names one.
-fn frame_files(input: &Path) -> Result<(Vec<PathBuf>, Option<PathBuf>)> {
-    let manifest = input.join("dataset.toml");
-    if manifest.is_file() {
-        let m = fusemap_io::manifest::read_manifest(&manifest)?;
-        let files: Vec<PathBuf> = m
-            .files
-            .iter()
-            .filter(|(k, _)| k.starts_with("radar_frame_"))
-            .map(|(_, v)| input.join(v))
-            .collect();
-        if files.is_empty() {
-            return Err(PipelineError::Invalid(format!(
-                "{}: the dataset has no radar detection frames (radar_frame_* files)",
-                input.display()
-            )));
-        }
-        let truth = m.truth.get("radar_odometry_poses").map(|t| input.join(t));
-        return Ok((files, truth));
-    }
-    let entries = std::fs::read_dir(input).map_err(|error| PipelineError::Os {
-        path: input.into(),
-        error,
-    })?;
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(PipelineError::Invalid(format!(
-            "{}: no dataset.toml and no .csv detection frames",
-            input.display()
-        )));
-    }
-    Ok((files, None))
 }
 
 /// Every static detection (by the frame's Doppler ego-velocity; all detections when it

@@ -14,26 +14,7 @@ use serde::Deserialize;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-/// A pose as written in scene files: translation in metres, roll-pitch-yaw in degrees
-/// (applied as `Rz(yaw) Ry(pitch) Rx(roll)`).
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PoseDef {
-    pub translation: [f64; 3],
-    #[serde(default)]
-    pub rpy_deg: [f64; 3],
-}
-
-impl PoseDef {
-    /// The pose.
-    pub fn pose(&self) -> Pose {
-        let [r, p, y] = self.rpy_deg.map(f64::to_radians);
-        Pose::from_parts(
-            Vector3::from(self.translation).into(),
-            UnitQuaternion::from_euler_angles(r, p, y),
-        )
-    }
-}
+pub use fusemap_core::PoseDef;
 
 /// One material of the scene.
 #[derive(Debug, Clone, Deserialize, PartialEq)]

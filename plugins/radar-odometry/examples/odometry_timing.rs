@@ -54,11 +54,11 @@ fn main() {
             let (r, az) = (p.coords.norm(), p.y.atan2(p.x) + angle.sample(&mut rng));
             let u = Vector2::new(az.cos(), az.sin());
             let rr = -u.dot(&v_radar) + rate.sample(&mut rng) + if moving { 0.8 } else { 0.0 };
-            detections.push(Detection {
-                position: Point3::new(r * az.cos(), r * az.sin(), 0.0),
-                radial_velocity: rr,
-                intensity: level + rng.gen_range(-2.0..2.0),
-            });
+            detections.push(Detection::new(
+                Point3::new(r * az.cos(), r * az.sin(), 0.0),
+                rr,
+                level + rng.gen_range(-2.0..2.0),
+            ));
         }
         frames.push(Frame {
             stamp_ns,

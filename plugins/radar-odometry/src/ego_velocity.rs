@@ -150,11 +150,7 @@ mod tests {
                 );
                 let u = p.coords.normalize();
                 let own = if i < 40 { Vector3::zeros() } else { person };
-                Detection {
-                    position: p,
-                    radial_velocity: (own - v).dot(&u) + noise.sample(&mut rng),
-                    intensity: 20.0,
-                }
+                Detection::new(p, (own - v).dot(&u) + noise.sample(&mut rng), 20.0)
             })
             .collect()
     }

@@ -7,11 +7,13 @@
 pub mod dbscan;
 pub mod ego_velocity;
 pub mod frames;
+pub mod frames_csv;
 pub mod icp;
 pub mod icp3d;
 pub mod landmark_match;
 pub mod landmarks;
 pub mod ndt;
 pub mod odometry;
+pub mod platform;
 pub mod trajectory_error;
 pub mod umeyama;

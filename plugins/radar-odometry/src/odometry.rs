@@ -326,11 +326,7 @@ mod tests {
                 .map(|i| {
                     let p = Point3::new(1.0 + 0.2 * i as f64 - 0.2 * k as f64, 1.5, 0.0);
                     let u = p.coords.normalize();
-                    Detection {
-                        position: p,
-                        radial_velocity: -u.x * speed,
-                        intensity: 10.0,
-                    }
+                    Detection::new(p, -u.x * speed, 10.0)
                 })
                 .collect();
             Frame {

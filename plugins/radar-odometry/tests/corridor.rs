@@ -5,8 +5,8 @@
 
 use fusemap_core::Trajectory;
 use fusemap_radar_odometry::ego_velocity::{EgoSettings, ego_velocity};
-use fusemap_radar_odometry::frames::read_frames;
 use fusemap_radar_odometry::frames::{Detection, Frame};
+use fusemap_radar_odometry::frames_csv::{Columns, read_frames};
 use nalgebra::{Point3, Vector3};
 use std::path::Path;
 
@@ -20,7 +20,7 @@ fn corridor() -> (Vec<Frame>, Trajectory) {
         .filter(|(k, _)| k.starts_with("radar_frame_"))
         .map(|(_, v)| root.join(v))
         .collect();
-    let frames = read_frames(&files).unwrap();
+    let frames = read_frames(&files, &Columns::default()).unwrap();
     let truth = fusemap_io::tum::read_tum(&root.join("truth/radar_odometry_poses.tum")).unwrap();
     (frames, truth)
 }
@@ -128,15 +128,15 @@ fn twenty_percent_outliers_barely_move_the_trajectory() {
                     rng.gen_range(-1.05..1.05f64),
                     rng.gen_range(-0.35..0.35f64),
                 );
-                f.detections.push(Detection {
-                    position: Point3::new(
+                f.detections.push(Detection::new(
+                    Point3::new(
                         r * el.cos() * az.cos(),
                         r * el.cos() * az.sin(),
                         r * el.sin(),
                     ),
-                    radial_velocity: rng.gen_range(-2.0..2.0),
-                    intensity: rng.gen_range(0.0..30.0),
-                });
+                    rng.gen_range(-2.0..2.0),
+                    rng.gen_range(0.0..30.0),
+                ));
             }
             f
         })
@@ -180,11 +180,11 @@ fn a_person_crossing_makes_no_jump() {
                 let world = start + walk * t + body;
                 let seen = world - poses[k].pose.translation.vector;
                 let rate = (walk - radar_v).dot(&seen.normalize());
-                f.detections.push(Detection {
-                    position: Point3::from(poses[k].pose.rotation.inverse() * seen),
-                    radial_velocity: rate,
-                    intensity: 15.0,
-                });
+                f.detections.push(Detection::new(
+                    Point3::from(poses[k].pose.rotation.inverse() * seen),
+                    rate,
+                    15.0,
+                ));
             }
             f
         })

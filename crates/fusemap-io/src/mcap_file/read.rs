@@ -153,9 +153,10 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
     let source = path.display().to_string();
     let mut points = MapPoints::default();
     let mut mesh = Mesh::default();
-    super::records::for_each_message(&data, path, |topic, sequence, payload| {
+    super::records::for_each_message(&data, path, |channel, sequence, payload| {
+        let topic = &channel.topic;
         let at = |e: String| bad(format!("{topic} message {sequence}: {e}"));
-        match topic {
+        match topic.as_str() {
             TOPIC_POINTS => {
                 let cloud = PointCloud::decode(payload).map_err(|e| at(e.to_string()))?;
                 push_points(&mut points, &cloud).map_err(at)

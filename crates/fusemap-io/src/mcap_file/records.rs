@@ -12,6 +12,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 const OP_FOOTER: u8 = 0x02;
+const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
 const OP_CHUNK: u8 = 0x06;
@@ -64,13 +65,31 @@ impl<'a> Cursor<'a> {
     }
 }
 
-/// Calls `f(topic, payload)` for every message in file order.
+/// What a message's channel says of it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Channel {
+    pub topic: String,
+    /// `protobuf`, `cdr`, `json`, ...
+    pub message_encoding: String,
+    /// The schema's name (`foxglove.PointCloud`, `sensor_msgs/msg/PointCloud2`), empty
+    /// when the channel has none.
+    pub schema: String,
+}
+
+/// Schemas by id, then channels by id, as the file declares them.
+#[derive(Default)]
+struct Declared {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, Channel>,
+}
+
+/// Calls `f(channel, sequence, payload)` for every message in file order.
 pub(crate) fn for_each_message(
     data: &[u8],
     path: &Path,
-    mut f: impl FnMut(&str, u32, &[u8]) -> Result<()>,
+    mut f: impl FnMut(&Channel, u32, &[u8]) -> Result<()>,
 ) -> Result<()> {
-    let mut channels: HashMap<u16, String> = HashMap::new();
+    let mut declared = Declared::default();
     let mut top = Cursor {
         b: data,
         at: mcap::MAGIC.len(),
@@ -89,43 +108,58 @@ pub(crate) fn for_each_message(
                     .record()
                     .map_err(|p| bad(format!("inside chunk: {p}")))?
                 {
-                    handle(op, rec, &mut channels, &mut f)
+                    handle(op, rec, &mut declared, &mut f)
                         .map_err(|p| bad(format!("inside chunk: {p}")))??;
                 }
             }
             OP_DATA_END | OP_FOOTER => break,
-            _ => handle(op, body, &mut channels, &mut f).map_err(bad)??,
+            _ => handle(op, body, &mut declared, &mut f).map_err(bad)??,
         }
     }
     Ok(())
 }
 
-/// Registers a channel or delivers a message; other records are skipped.
-fn handle<F: FnMut(&str, u32, &[u8]) -> Result<()>>(
+/// Registers a schema or a channel or delivers a message; other records are skipped.
+fn handle<F: FnMut(&Channel, u32, &[u8]) -> Result<()>>(
     op: u8,
     body: &[u8],
-    channels: &mut HashMap<u16, String>,
+    declared: &mut Declared,
     f: &mut F,
 ) -> std::result::Result<Result<()>, String> {
     let mut c = Cursor { b: body, at: 0 };
     match op {
+        OP_SCHEMA => {
+            let id = c.u16().ok_or("schema record is cut short")?;
+            let name = c.string().ok_or("schema name is cut short or not UTF-8")?;
+            declared.schemas.insert(id, name.to_owned());
+            Ok(Ok(()))
+        }
         OP_CHANNEL => {
             let id = c.u16().ok_or("channel record is cut short")?;
-            let _schema = c.u16().ok_or("channel record is cut short")?;
+            let schema = c.u16().ok_or("channel record is cut short")?;
             let topic = c
                 .string()
                 .ok_or("channel topic is cut short or not UTF-8")?;
-            channels.insert(id, topic.to_owned());
+            let message_encoding = c
+                .string()
+                .ok_or("channel message encoding is cut short or not UTF-8")?;
+            let channel = Channel {
+                topic: topic.to_owned(),
+                message_encoding: message_encoding.to_owned(),
+                schema: declared.schemas.get(&schema).cloned().unwrap_or_default(),
+            };
+            declared.channels.insert(id, channel);
             Ok(Ok(()))
         }
         OP_MESSAGE => {
             let id = c.u16().ok_or("message record is cut short")?;
             let sequence = c.u32().ok_or("message record is cut short")?;
             c.take(16).ok_or("message record is cut short")?;
-            let topic = channels
+            let channel = declared
+                .channels
                 .get(&id)
                 .ok_or_else(|| format!("message on unknown channel {id}"))?;
-            Ok(f(topic, sequence, &body[c.at..]))
+            Ok(f(channel, sequence, &body[c.at..]))
         }
         _ => Ok(Ok(())),
     }
