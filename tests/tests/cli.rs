@@ -584,6 +584,33 @@ fn odometry_and_eval_on_the_corridor() {
         "{}",
         text(&o)
     );
+    // The map's landmark layer: one point per landmark of each frame, sensor 2.
+    let map = fusemap_io::format::read_map(&dir.join("map.glb")).unwrap();
+    let landmark_points = map.points.sensor().iter().filter(|s| **s == 2).count();
+    assert_eq!(
+        landmark_points as f64,
+        (marks * 197.0).round(),
+        "{landmark_points} landmark points"
+    );
+    assert_eq!(
+        map.meta.sensors.by_name("radar-landmarks").map(|s| s.id),
+        Some(2)
+    );
+    // From the raw frame cubes through the imager: the corridor's four, with far too few
+    // detections for the ego-velocity (the frames keep their priors), reported, not failed.
+    let raw = out.path().join("raw");
+    let o = run(&[
+        "odometry",
+        data.to_str().unwrap(),
+        "--raw",
+        "--out",
+        raw.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(raw.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["frames"], 4);
+    assert!(m["detections"].as_u64().unwrap() >= 4, "{m}");
     let truth = data.join("truth/radar_odometry_poses.tum");
     // The same frames as the dataset's MCAP of foxglove.PointCloud messages.
     let mcap = out.path().join("mcap");

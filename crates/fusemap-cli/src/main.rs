@@ -94,6 +94,10 @@ enum Command {
         /// (angles=deg|rad, stamps=ns|s), e.g. "velocity=doppler,intensity=snr,angles=deg".
         #[arg(long, default_value = "")]
         columns: String,
+        /// Detect the dataset's raw frame cubes (radar_raw_*, or one capture .json) through
+        /// the radar imager (range-Doppler, CFAR, CS-AMP angles) instead of reading detections.
+        #[arg(long)]
+        raw: bool,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -657,15 +661,19 @@ fn run(cli: Cli) -> Result<()> {
             input,
             method,
             columns,
+            raw,
             out,
         } => {
             let method =
                 fusemap_pipeline::odometry_job::method_named(&method).context("odometry")?;
-            let columns = fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
-                .context("odometry --columns")?;
+            let read = fusemap_pipeline::odometry_input::ReadOptions {
+                columns: fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
+                    .context("odometry --columns")?,
+                raw,
+            };
             let bar = spinner(cli.quiet);
             bar.set_message("radar odometry");
-            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &columns, &out)
+            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &read, &out)
                 .context("odometry")?;
             bar.finish_and_clear();
             if !cli.quiet {

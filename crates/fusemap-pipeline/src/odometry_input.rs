@@ -21,18 +21,35 @@
 //! mount = { translation = [0.0, 0.25, 0.3], rpy_deg = [0.0, 0.0, 90.0] }
 //! ```
 //!
-//! CSV columns are read through a `Columns` map (`--columns`).
+//! CSV columns are read through a `Columns` map (`--columns`). With `raw`, a dataset's raw
+//! frame cubes (`radar_raw_*`, or one capture `.json`) are detected through the radar imager
+//! instead: range-Doppler, CA-CFAR, CS-AMP angles
+//! (`fusemap_radar_imager::frame_detect`, as `fusemap radar detect --param angle=cs-amp`).
 
+use crate::radar_job::{detect_scans, frame_capture_paths};
 use crate::{PipelineError, Result};
 use fusemap_core::PoseDef;
+use fusemap_radar_imager::frame_detect::FrameDetector;
 use fusemap_radar_odometry::frames::{Frame, frames_of_scans};
 use fusemap_radar_odometry::frames_csv::{Columns, read_frames, read_recording};
 use fusemap_radar_odometry::platform::{MountedRadar, combine};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+/// How the frames are read.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadOptions {
+    pub columns: Columns,
+    /// Detect raw frame cubes instead of reading detections.
+    pub raw: bool,
+}
+
 /// The frames at `input` and the true trajectory when the input names one.
-pub fn load_frames(input: &Path, columns: &Columns) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+pub fn load_frames(input: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+    if options.raw {
+        return load_raw(input);
+    }
+    let columns = &options.columns;
     let ext = input.extension().and_then(|x| x.to_str()).unwrap_or("");
     Ok(match ext {
         "mcap" => {
@@ -41,7 +58,7 @@ pub fn load_frames(input: &Path, columns: &Columns) -> Result<(Vec<Frame>, Optio
         }
         "csv" => (read_recording(input, columns)?, None),
         "toml" if input.file_name().is_some_and(|n| n != "dataset.toml") => {
-            load_rig(input, columns)?
+            load_rig(input, options)?
         }
         _ => {
             let (files, truth) = frame_files(input)?;
@@ -73,7 +90,28 @@ struct RigRadar {
     columns: Option<String>,
 }
 
-fn load_rig(path: &Path, columns: &Columns) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+/// Detections of raw frame cubes, and the dataset's true trajectory.
+fn load_raw(input: &Path) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+    let mut params = toml::Table::new();
+    params.insert("angle".into(), "cs-amp".into());
+    let detector = FrameDetector::from_params(&params)?;
+    let paths = frame_capture_paths(input)?;
+    let (scans, _) = detect_scans(&paths, &detector, |_, _, _| Ok(()))?;
+    let truth = dataset_truth(input)?;
+    Ok((frames_of_scans(&scans)?, truth))
+}
+
+/// The true radar trajectory a dataset directory names, if any.
+fn dataset_truth(input: &Path) -> Result<Option<PathBuf>> {
+    let manifest = input.join("dataset.toml");
+    if !manifest.is_file() {
+        return Ok(None);
+    }
+    let m = fusemap_io::manifest::read_manifest(&manifest)?;
+    Ok(m.truth.get("radar_odometry_poses").map(|t| input.join(t)))
+}
+
+fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<PathBuf>)> {
     let what = path.display();
     let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
         path: path.into(),
@@ -90,7 +128,13 @@ fn load_rig(path: &Path, columns: &Columns) -> Result<(Vec<Frame>, Option<PathBu
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut radars = Vec::new();
     for r in rig.radars {
-        let own = r.columns.as_deref().map(Columns::parse).transpose()?;
+        let own = ReadOptions {
+            columns: match r.columns.as_deref() {
+                Some(spec) => Columns::parse(spec)?,
+                None => options.columns.clone(),
+            },
+            raw: false,
+        };
         let source = dir.join(&r.frames);
         if source.extension().is_some_and(|x| x == "toml") {
             return Err(PipelineError::Invalid(format!(
@@ -98,7 +142,7 @@ fn load_rig(path: &Path, columns: &Columns) -> Result<(Vec<Frame>, Option<PathBu
                 r.name
             )));
         }
-        let (frames, _) = load_frames(&source, own.as_ref().unwrap_or(columns))
+        let (frames, _) = load_frames(&source, &own)
             .map_err(|e| PipelineError::Invalid(format!("{what}: radar {}: {e}", r.name)))?;
         radars.push(MountedRadar {
             name: r.name,
@@ -129,8 +173,7 @@ fn frame_files(input: &Path) -> Result<(Vec<PathBuf>, Option<PathBuf>)> {
                 input.display()
             )));
         }
-        let truth = m.truth.get("radar_odometry_poses").map(|t| input.join(t));
-        return Ok((files, truth));
+        return Ok((files, dataset_truth(input)?));
     }
     let entries = std::fs::read_dir(input).map_err(|error| PipelineError::Os {
         path: input.into(),
@@ -162,7 +205,7 @@ mod tests {
     fn a_rig_of_two_radars_reads_as_platform_scans() {
         let ws = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         let corridor = ws.join("datasets/corridor-odometry");
-        let (frames, _) = load_frames(&corridor, &Columns::default()).unwrap();
+        let (frames, _) = load_frames(&corridor, &ReadOptions::default()).unwrap();
         let frames = &frames[..5];
         let tmp = tempfile::tempdir().unwrap();
         let mount = PoseDef {
@@ -196,7 +239,7 @@ mod tests {
             ),
         )
         .unwrap();
-        let (scans, truth) = load_frames(&rig, &Columns::default()).unwrap();
+        let (scans, truth) = load_frames(&rig, &ReadOptions::default()).unwrap();
         assert!(truth.is_none());
         // The corridor's 197 frames, five of them joined by the left radar's.
         assert_eq!(scans.len(), 197);
@@ -216,7 +259,7 @@ mod tests {
             "[[radars]]\nname = \"rear\"\nframes = \"nowhere\"\nmount = { translation = [0.0, 0.0, 0.0] }\n",
         )
         .unwrap();
-        let e = load_frames(&rig, &Columns::default())
+        let e = load_frames(&rig, &ReadOptions::default())
             .unwrap_err()
             .to_string();
         assert!(e.contains("radar rear"), "{e}");

@@ -9,15 +9,14 @@
 //! (charts in `eval/`).
 
 use crate::eval_job::{EvalJob, Metric, evaluate_trajectories, read_trajectory};
-use crate::odometry_input::load_frames;
+use crate::odometry_input::{ReadOptions, load_frames};
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory};
 use fusemap_radar_odometry::ego_velocity::ego_velocity;
 use fusemap_radar_odometry::frames::Frame;
-use fusemap_radar_odometry::frames_csv::Columns;
-use fusemap_radar_odometry::odometry::{Method, OdometrySettings, odometry};
+use fusemap_radar_odometry::odometry::{FrameReport, Method, OdometrySettings, odometry};
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
 use serde::Serialize;
 use std::path::Path;
@@ -43,6 +42,8 @@ pub struct OdometryMetrics {
     pub ate_m: Option<ErrorStats>,
     pub rpe_translation_m: Option<ErrorStats>,
     pub rpe_rotation_deg: Option<ErrorStats>,
+    /// Why the errors could not be computed (a trajectory that does not move, say).
+    pub eval_error: Option<String>,
     pub outputs: Vec<String>,
 }
 
@@ -63,15 +64,15 @@ pub fn method_named(name: &str) -> Result<Method> {
     })
 }
 
-/// Runs the odometry on the frames at `input` (see [`crate::odometry_input`]; CSV columns
-/// named by `columns`) with `method`, writing into `out`.
+/// Runs the odometry on the frames at `input` (read as [`crate::odometry_input`] says) with
+/// `method`, writing into `out`.
 pub fn run_odometry(
     input: &Path,
     method: Method,
-    columns: &Columns,
+    read: &ReadOptions,
     out: &Path,
 ) -> Result<OdometryMetrics> {
-    let (frames, truth) = load_frames(input, columns)?;
+    let (frames, truth) = load_frames(input, read)?;
     let settings = OdometrySettings {
         method,
         ..OdometrySettings::default()
@@ -83,14 +84,11 @@ pub fn run_odometry(
         .iter()
         .filter_map(|r| r.skipped.clone().map(|s| format!("{}: {s}", r.stamp_ns)))
         .collect();
-    for s in skipped.iter().take(5) {
-        tracing::warn!("frame {s}");
-    }
-    let marks: usize = reports.iter().map(|r| r.landmarks).sum();
+    let marks: usize = reports.iter().map(|r| r.landmarks.len()).sum();
     create_dir(out)?;
     let tum = out.join("trajectory.tum");
     fusemap_io::tum::write_tum(&tum, &trajectory)?;
-    let map = radar_map(&frames, &trajectory, &settings)?;
+    let map = radar_map(&frames, &reports, &trajectory, &settings)?;
     let mut outputs = vec!["trajectory.tum".to_owned()];
     for name in ["map.glb", "map.mcap", "map.ply"] {
         fusemap_io::format::write_map(&out.join(name), &map, None)?;
@@ -111,44 +109,63 @@ pub fn run_odometry(
         ate_m: None,
         rpe_translation_m: None,
         rpe_rotation_deg: None,
+        eval_error: None,
         outputs,
     };
-    if let Some(truth) = truth {
-        let eval = out.join("eval");
-        let job = |metric| EvalJob {
-            metric,
-            alignment: Alignment::Se3,
-            max_diff_ns: 10_000_000,
-        };
-        let gt = read_trajectory(&truth)?;
-        let names = || [tum.display().to_string(), truth.display().to_string()];
-        let ate = evaluate_trajectories(&trajectory, &gt, names(), &job(Metric::Ate), Some(&eval))?;
-        let rpe = evaluate_trajectories(
-            &trajectory,
-            &gt,
-            names(),
-            &job(Metric::Rpe { delta: 1 }),
-            None,
-        )?;
-        metrics.ate_m = Some(ate.translation_m);
-        metrics.rpe_translation_m = Some(rpe.translation_m);
-        metrics.rpe_rotation_deg = rpe.rotation_deg;
-        metrics.outputs.extend([
-            "eval/metrics.json".into(),
-            "eval/trajectory.png".into(),
-            "eval/error.png".into(),
-        ]);
+    if let Some(truth) = truth
+        && let Err(e) = evaluate(&trajectory, &tum, &truth, out, &mut metrics)
+    {
+        tracing::warn!("no trajectory errors: {e}");
+        metrics.eval_error = Some(e.to_string());
     }
     metrics.outputs.push("metrics.json".into());
     write_json(&out.join("metrics.json"), &metrics)?;
     Ok(metrics)
 }
 
+/// The ATE and RPE of `trajectory` (written at `tum`) against the truth at `truth`, with the
+/// charts in `out/eval`, into `metrics`.
+fn evaluate(
+    trajectory: &Trajectory,
+    tum: &Path,
+    truth: &Path,
+    out: &Path,
+    metrics: &mut OdometryMetrics,
+) -> Result<()> {
+    let eval = out.join("eval");
+    let job = |metric| EvalJob {
+        metric,
+        alignment: Alignment::Se3,
+        max_diff_ns: 10_000_000,
+    };
+    let gt = read_trajectory(truth)?;
+    let names = || [tum.display().to_string(), truth.display().to_string()];
+    let ate = evaluate_trajectories(trajectory, &gt, names(), &job(Metric::Ate), Some(&eval))?;
+    let rpe = evaluate_trajectories(
+        trajectory,
+        &gt,
+        names(),
+        &job(Metric::Rpe { delta: 1 }),
+        None,
+    )?;
+    metrics.ate_m = Some(ate.translation_m);
+    metrics.rpe_translation_m = Some(rpe.translation_m);
+    metrics.rpe_rotation_deg = rpe.rotation_deg;
+    metrics.outputs.extend([
+        "eval/metrics.json".into(),
+        "eval/trajectory.png".into(),
+        "eval/error.png".into(),
+    ]);
+    Ok(())
+}
+
 /// Every static detection (by the frame's Doppler ego-velocity; all detections when it
-/// fails) moved into the first frame by the trajectory, with its intensity; the trajectory
+/// fails) moved into the first frame by the trajectory, with its intensity (sensor
+/// `radar`), and the key point of every landmark (sensor `radar-landmarks`); the trajectory
 /// goes with the map as `radar`.
 fn radar_map(
     frames: &[Frame],
+    reports: &[FrameReport],
     trajectory: &Trajectory,
     settings: &OdometrySettings,
 ) -> Result<LabelledMap> {
@@ -172,10 +189,24 @@ fn radar_map(
             })?;
         }
     }
+    for (report, pose) in reports.iter().zip(&poses) {
+        for key in &report.landmarks {
+            let p = pose * nalgebra::Point3::new(key.x, key.y, 0.0);
+            points.push(MapPoint {
+                position: [p.x as f32, p.y as f32, p.z as f32],
+                rgb: [230, 60, 40],
+                sensor: 2,
+                ..MapPoint::default()
+            })?;
+        }
+    }
     let mut meta = MapMetadata::default();
     meta.frames
         .add("map", "radar", FrameTransform::Timed(trajectory.clone()))?;
     meta.sensors.add(1, "radar", "radar")?;
+    if reports.iter().any(|r| !r.landmarks.is_empty()) {
+        meta.sensors.add(2, "radar-landmarks", "radar")?;
+    }
     meta.trajectories.insert("radar".into(), trajectory.clone());
     Ok(LabelledMap::new(points, meta, "radar odometry map")?)
 }

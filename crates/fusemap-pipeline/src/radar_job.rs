@@ -7,12 +7,13 @@ use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
-use fusemap_core::radar::{FrameCapture, SarCapture};
+use fusemap_core::radar::{FrameCapture, RadarScan, SarCapture};
 use fusemap_radar_imager::calibration::ChannelCalibration;
 use fusemap_radar_imager::cfar::Threshold;
 use fusemap_radar_imager::detect::detect;
 use fusemap_radar_imager::frame_detect::{AngleChoice, FrameDetector};
 use fusemap_radar_imager::mip::{Plane, heat_map, project, range_doppler_map, render};
+use fusemap_radar_imager::range_doppler::RangeDoppler;
 use nalgebra::Point3;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -242,6 +243,31 @@ pub fn load_frames(json: &Path) -> Result<FrameCapture> {
     Ok(capture)
 }
 
+/// The detections of every frame of the captures at `paths`, in order, and the seconds the
+/// detector took (range-Doppler, CFAR, angles); `each(k, range_doppler, scan)` sees frame `k`
+/// as it is done.
+pub fn detect_scans(
+    paths: &[PathBuf],
+    detector: &FrameDetector,
+    mut each: impl FnMut(usize, &RangeDoppler, &RadarScan) -> Result<()>,
+) -> Result<(Vec<RadarScan>, f64)> {
+    let mut scans = Vec::new();
+    let mut seconds = 0.0;
+    for json in paths {
+        let capture = load_frames(json)?;
+        let angles = detector.angle_estimator(&capture)?;
+        for frame in 0..capture.cube.layout().shape()[0] {
+            let start = Instant::now();
+            let rd = detector.range_doppler(&capture, frame)?;
+            let scan = detector.detect_in(&rd, &angles, &capture, frame)?;
+            seconds += start.elapsed().as_secs_f64();
+            each(scans.len(), &rd, &scan)?;
+            scans.push(scan);
+        }
+    }
+    Ok((scans, seconds))
+}
+
 /// What `radar detect` measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct DetectMetrics {
@@ -262,28 +288,18 @@ pub fn detect_frames(input: &Path, params: &toml::Table, out: &Path) -> Result<D
     let detector = FrameDetector::from_params(params)?;
     let paths = frame_capture_paths(input)?;
     create_dir(out)?;
-    let mut scans = Vec::new();
     let mut outputs = Vec::new();
-    let mut seconds = 0.0;
-    for json in &paths {
-        let capture = load_frames(json)?;
-        let angles = detector.angle_estimator(&capture)?;
-        for frame in 0..capture.cube.layout().shape()[0] {
-            let start = Instant::now();
-            let rd = detector.range_doppler(&capture, frame)?;
-            let scan = detector.detect_in(&rd, &angles, &capture, frame)?;
-            seconds += start.elapsed().as_secs_f64();
-            if scans.is_empty() {
-                let png = render(&range_doppler_map(&rd), 50.0)?;
-                fusemap_io::png::write_png(&out.join("range_doppler.png"), &png)?;
-                outputs.push("range_doppler.png".to_owned());
-            }
-            let name = format!("frame_{:04}.csv", scans.len());
-            fusemap_io::radar_scans::write_scan_csv(&out.join(&name), &scan)?;
-            outputs.push(name);
-            scans.push(scan);
+    let (scans, seconds) = detect_scans(&paths, &detector, |k, rd, scan| {
+        if k == 0 {
+            let png = render(&range_doppler_map(rd), 50.0)?;
+            fusemap_io::png::write_png(&out.join("range_doppler.png"), &png)?;
+            outputs.push("range_doppler.png".to_owned());
         }
-    }
+        let name = format!("frame_{k:04}.csv");
+        fusemap_io::radar_scans::write_scan_csv(&out.join(&name), scan)?;
+        outputs.push(name);
+        Ok(())
+    })?;
     fusemap_io::radar_scans::write_scans_mcap(&out.join("detections.mcap"), &scans)?;
     outputs.extend(["detections.mcap".to_owned(), "metrics.json".to_owned()]);
     let metrics = DetectMetrics {

@@ -87,8 +87,9 @@ pub struct FrameReport {
     /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
     pub velocity: Option<Vector3<f64>>,
     pub static_points: usize,
-    /// Landmarks of the frame and how many matched the previous frame's (`landmark-icp`).
-    pub landmarks: usize,
+    /// The key points of the frame's landmarks, radar frame (`landmark-icp`), and how many
+    /// matched the previous frame's.
+    pub landmarks: Vec<Point2<f64>>,
     pub matches: usize,
     /// Why the frame kept its prior, if it did.
     pub skipped: Option<String>,
@@ -179,7 +180,10 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                     [p.x, p.y]
                 };
                 let matches = match_landmarks(&marks[k], &marks[k - 1], carry, &s.matching);
-                reports[k].landmarks = marks[k].len();
+                reports[k].landmarks = marks[k]
+                    .iter()
+                    .map(|l| Point2::new(l.key[0], l.key[1]))
+                    .collect();
                 reports[k].matches = matches.len();
                 let points = |frame: usize, pick: &dyn Fn(&(usize, usize)) -> usize| {
                     matches
@@ -281,7 +285,7 @@ fn report(
         stamp_ns,
         velocity,
         static_points: n,
-        landmarks: 0,
+        landmarks: Vec::new(),
         matches: 0,
         skipped,
     }

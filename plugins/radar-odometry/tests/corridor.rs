@@ -80,7 +80,7 @@ fn landmark_icp_odometry_on_the_corridor() {
         let (t, reports) = odometry(&frames, &s).unwrap();
         let a = ate(&t, &truth).unwrap();
         let skipped = reports.iter().filter(|r| r.skipped.is_some()).count();
-        let marks: usize = reports.iter().map(|r| r.landmarks).sum();
+        let marks: usize = reports.iter().map(|r| r.landmarks.len()).sum();
         let matched: usize = reports.iter().map(|r| r.matches).sum();
         println!(
             "{method:?}: ATE RMSE {:.3} m, mean {:.3}, max {:.3}; {skipped} skipped; \
