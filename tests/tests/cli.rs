@@ -611,6 +611,37 @@ fn odometry_and_eval_on_the_corridor() {
         serde_json::from_str(&std::fs::read_to_string(raw.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(m["frames"], 4);
     assert!(m["detections"].as_u64().unwrap() >= 4, "{m}");
+    // The SE(3) mode: the same corridor within 0.3 m; an unknown mode is refused.
+    let spatial = out.path().join("3d");
+    let o = run(&[
+        "odometry",
+        data.to_str().unwrap(),
+        "--mode",
+        "3d",
+        "--out",
+        spatial.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(spatial.join("metrics.json")).unwrap())
+            .unwrap();
+    assert!(
+        m["mode"] == "Spatial" && m["ate_m"]["rmse"].as_f64().unwrap() < 0.3,
+        "{m}"
+    );
+    let o = run(&[
+        "odometry",
+        data.to_str().unwrap(),
+        "--mode",
+        "4d",
+        "--out",
+        "x",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("--mode 4d"),
+        "{}",
+        text(&o)
+    );
     let truth = data.join("truth/radar_odometry_poses.tum");
     // The same frames as the dataset's MCAP of foxglove.PointCloud messages.
     let mcap = out.path().join("mcap");

@@ -89,6 +89,9 @@ enum Command {
         /// map), icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
         #[arg(long, default_value = "landmark-icp")]
         method: String,
+        /// planar (SE(2): x, y, heading) or 3d (SE(3); landmark-icp, icp and doppler).
+        #[arg(long, default_value = "planar")]
+        mode: String,
         /// CSV column names where they differ from fusemap's: key=column pairs (range,
         /// azimuth, elevation, x, y, z, velocity, intensity, frame, stamp) and units
         /// (angles=deg|rad, stamps=ns|s), e.g. "velocity=doppler,intensity=snr,angles=deg".
@@ -660,12 +663,14 @@ fn run(cli: Cli) -> Result<()> {
         Command::Odometry {
             input,
             method,
+            mode,
             columns,
             raw,
             out,
         } => {
             let method =
                 fusemap_pipeline::odometry_job::method_named(&method).context("odometry")?;
+            let mode = fusemap_pipeline::odometry_job::mode_named(&mode).context("odometry")?;
             let read = fusemap_pipeline::odometry_input::ReadOptions {
                 columns: fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
                     .context("odometry --columns")?,
@@ -673,8 +678,9 @@ fn run(cli: Cli) -> Result<()> {
             };
             let bar = spinner(cli.quiet);
             bar.set_message("radar odometry");
-            let m = fusemap_pipeline::odometry_job::run_odometry(&input, method, &read, &out)
-                .context("odometry")?;
+            let m =
+                fusemap_pipeline::odometry_job::run_odometry(&input, (method, mode), &read, &out)
+                    .context("odometry")?;
             bar.finish_and_clear();
             if !cli.quiet {
                 sayln!(

@@ -16,7 +16,7 @@ use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory};
 use fusemap_radar_odometry::ego_velocity::ego_velocity;
 use fusemap_radar_odometry::frames::Frame;
-use fusemap_radar_odometry::odometry::{FrameReport, Method, OdometrySettings, odometry};
+use fusemap_radar_odometry::odometry::{FrameReport, Method, Mode, OdometrySettings, odometry};
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
 use serde::Serialize;
 use std::path::Path;
@@ -26,6 +26,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OdometryMetrics {
     pub method: String,
+    /// `Planar` or `Spatial` (SE(3)).
+    pub mode: String,
     pub frames: usize,
     pub detections: usize,
     /// Frames that kept their prior, with the reason of the first few.
@@ -64,17 +66,29 @@ pub fn method_named(name: &str) -> Result<Method> {
     })
 }
 
+/// The mode named on the command line: `planar` or `3d`.
+pub fn mode_named(name: &str) -> Result<Mode> {
+    match name {
+        "planar" => Ok(Mode::Planar),
+        "3d" => Ok(Mode::Spatial),
+        other => Err(PipelineError::Invalid(format!(
+            "--mode {other}: expected planar or 3d"
+        ))),
+    }
+}
+
 /// Runs the odometry on the frames at `input` (read as [`crate::odometry_input`] says) with
-/// `method`, writing into `out`.
+/// `method` in `mode`, writing into `out`.
 pub fn run_odometry(
     input: &Path,
-    method: Method,
+    (method, mode): (Method, Mode),
     read: &ReadOptions,
     out: &Path,
 ) -> Result<OdometryMetrics> {
     let (frames, truth) = load_frames(input, read)?;
     let settings = OdometrySettings {
         method,
+        mode,
         ..OdometrySettings::default()
     };
     let start = Instant::now();
@@ -96,6 +110,7 @@ pub fn run_odometry(
     }
     let mut metrics = OdometryMetrics {
         method: format!("{method:?}"),
+        mode: format!("{mode:?}"),
         frames: frames.len(),
         detections: frames.iter().map(|f| f.detections.len()).sum(),
         skipped: skipped.len(),
@@ -191,7 +206,7 @@ fn radar_map(
     }
     for (report, pose) in reports.iter().zip(&poses) {
         for key in &report.landmarks {
-            let p = pose * nalgebra::Point3::new(key.x, key.y, 0.0);
+            let p = pose * key;
             points.push(MapPoint {
                 position: [p.x as f32, p.y as f32, p.z as f32],
                 rgb: [230, 60, 40],

@@ -1,8 +1,12 @@
-//! fusemap's radar odometry (seed 003), first part: radar detection frames from CSV
-//! ([`frames`]); the ego-velocity from the Doppler of static points, least squares inside
-//! RANSAC ([`ego_velocity`], eq 8); planar ICP, point-to-point and point-to-line with a prior
-//! ([`icp`]); the Doppler-ICP odometry and its baselines ([`odometry`]); and the absolute and
-//! relative trajectory errors as evo computes them ([`trajectory_error`]).
+//! fusemap's radar odometry (seed 003): radar detection frames ([`frames`], from CSV by
+//! [`frames_csv`]) and several radars combined on one platform ([`platform`]); the
+//! ego-velocity from the Doppler of static points, least squares inside RANSAC
+//! ([`ego_velocity`], eq 8); DBSCAN on a grid ([`dbscan`]); landmarks with their descriptors
+//! ([`landmarks`], Algorithm 1) and their matching ([`landmark_match`], eqs 6-7); planar ICP
+//! with and without a prior ([`icp`]), NDT ([`ndt`]), 3-D ICP ([`icp3d`], and with a prior,
+//! [`icp3d_prior`]); the landmark-ICP odometry and its baselines, planar and SE(3)
+//! ([`odometry`]); and the absolute and relative trajectory errors as evo computes them
+//! ([`trajectory_error`], with the [`umeyama`] alignment).
 
 pub mod dbscan;
 pub mod ego_velocity;
@@ -10,10 +14,12 @@ pub mod frames;
 pub mod frames_csv;
 pub mod icp;
 pub mod icp3d;
+pub mod icp3d_prior;
 pub mod landmark_match;
 pub mod landmarks;
 pub mod ndt;
 pub mod odometry;
+mod odometry3d;
 pub mod platform;
 pub mod trajectory_error;
 pub mod umeyama;

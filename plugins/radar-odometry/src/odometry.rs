@@ -25,7 +25,14 @@ use crate::landmark_match::{MatchSettings, match_landmarks};
 use crate::landmarks::{Landmark, LandmarkSettings, landmarks};
 use crate::ndt::{NdtSettings, ndt};
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
-use nalgebra::{Isometry2, Point2, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Isometry2, Point2, Point3, Translation3, UnitQuaternion, Vector3};
+
+/// Planar (SE(2), a ground robot: x, y, heading) or 3-D (SE(3)) motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Planar,
+    Spatial,
+}
 
 /// How each frame's motion is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,6 +48,7 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OdometrySettings {
     pub method: Method,
+    pub mode: Mode,
     pub ego: EgoSettings,
     pub icp: IcpSettings,
     pub ndt: NdtSettings,
@@ -49,6 +57,8 @@ pub struct OdometrySettings {
     /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
     /// (radians).
     pub prior_sigma: [f64; 3],
+    /// The same in the SE(3) mode: along x, y, z (metres), about x, y, z (radians).
+    pub prior_sigma_3d: [f64; 6],
     pub landmarks: LandmarkSettings,
     pub matching: MatchSettings,
     /// Fewest landmark matches `landmark-icp` registers on; with fewer the frame keeps the
@@ -63,7 +73,8 @@ pub struct OdometrySettings {
 impl Default for OdometrySettings {
     fn default() -> Self {
         OdometrySettings {
-            method: Method::DopplerIcp,
+            method: Method::LandmarkIcp,
+            mode: Mode::Planar,
             ego: EgoSettings::default(),
             icp: IcpSettings {
                 max_pair_m: 0.4,
@@ -72,6 +83,7 @@ impl Default for OdometrySettings {
             ndt: NdtSettings::default(),
             map_frames: 10,
             prior_sigma: [0.01, 0.05, 0.002],
+            prior_sigma_3d: [0.01, 0.05, 0.05, 0.002, 0.002, 0.002],
             landmarks: LandmarkSettings::default(),
             matching: MatchSettings::default(),
             min_matches: 2,
@@ -87,9 +99,9 @@ pub struct FrameReport {
     /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
     pub velocity: Option<Vector3<f64>>,
     pub static_points: usize,
-    /// The key points of the frame's landmarks, radar frame (`landmark-icp`), and how many
-    /// matched the previous frame's.
-    pub landmarks: Vec<Point2<f64>>,
+    /// The key points of the frame's landmarks, radar frame (`landmark-icp`; z 0 in the
+    /// planar mode), and how many matched the previous frame's.
+    pub landmarks: Vec<Point3<f64>>,
     pub matches: usize,
     /// Why the frame kept its prior, if it did.
     pub skipped: Option<String>,
@@ -103,67 +115,35 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
             "at least two frames are needed",
         ));
     }
-    let mut reports: Vec<FrameReport> = Vec::with_capacity(frames.len());
-    let mut clouds: Vec<Vec<Point2<f64>>> = Vec::with_capacity(frames.len());
-    let mut marks: Vec<Vec<Landmark<2>>> = Vec::with_capacity(frames.len());
-    let mut accepted: Option<(u64, Vector3<f64>)> = None;
-    for f in frames {
-        let ego = ego_velocity(&f.detections, &s.ego, f.stamp_ns)
-            .and_then(|e| plausible(e, accepted, f.stamp_ns, s.max_acceleration_mps2));
-        let (report, cloud) = match (s.method, ego) {
-            (Method::Icp | Method::Ndt, _) => (
-                report(f.stamp_ns, None, f.detections.len(), None),
-                f.detections.clone(),
-            ),
-            (_, Ok(e)) => {
-                accepted = Some((f.stamp_ns, e.velocity));
-                let pts: Vec<Detection> = f
-                    .detections
-                    .iter()
-                    .zip(&e.is_static)
-                    .filter(|(_, st)| **st)
-                    .map(|(d, _)| *d)
-                    .collect();
-                (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
-            }
-            (_, Err(err)) => {
-                tracing::warn!("{err}");
-                (
-                    report(f.stamp_ns, None, 0, Some(err.to_string())),
-                    Vec::new(),
-                )
-            }
-        };
-        marks.push(match s.method {
-            Method::LandmarkIcp => {
+    if s.mode == Mode::Spatial {
+        return crate::odometry3d::odometry_3d(frames, s);
+    }
+    let (mut reports, detections) = static_frames(frames, s, &s.ego);
+    let marks: Vec<Vec<Landmark<2>>> = match s.method {
+        Method::LandmarkIcp => detections
+            .iter()
+            .map(|cloud| {
                 let at: Vec<[f64; 2]> =
                     cloud.iter().map(|d| [d.position.x, d.position.y]).collect();
                 let level: Vec<f64> = cloud.iter().map(|d| d.intensity).collect();
-                landmarks(&at, &level, &s.landmarks)?
-            }
-            _ => Vec::new(),
-        });
-        reports.push(report);
-        clouds.push(cloud.iter().map(|d| d.position.xy()).collect());
-    }
+                landmarks(&at, &level, &s.landmarks)
+            })
+            .collect::<Result<_>>()?,
+        _ => vec![Vec::new(); frames.len()],
+    };
+    let clouds: Vec<Vec<Point2<f64>>> = detections
+        .iter()
+        .map(|c| c.iter().map(|d| d.position.xy()).collect())
+        .collect();
     let mut trajectory = Trajectory::new();
     let mut pose = Isometry2::identity();
     let mut placed = vec![pose];
     trajectory.push(frames[0].stamp_ns, lift(&pose))?;
-    let (mut last_v, mut turn_rate) = (Vector2::zeros(), 0.0);
+    let (mut last_v, mut turn_rate) = (Vector3::zeros(), 0.0);
     for k in 1..frames.len() {
-        if frames[k].stamp_ns <= frames[k - 1].stamp_ns {
-            return Err(CoreError::invalid(
-                format!("frame {}", frames[k].stamp_ns),
-                "frames are not in time order",
-            ));
-        }
-        let dt = (frames[k].stamp_ns - frames[k - 1].stamp_ns) as f64 * 1e-9;
-        let v = |r: &FrameReport| r.velocity.map(|v| v.xy());
-        let v_now = v(&reports[k]).or(v(&reports[k - 1])).unwrap_or(last_v);
-        let v_before = v(&reports[k - 1]).unwrap_or(v_now);
-        last_v = v_now;
-        let prior = Isometry2::new((v_now + v_before) * 0.5 * dt, turn_rate * dt);
+        let dt = step_seconds(frames, k)?;
+        let v = doppler_velocity(&reports, k, &mut last_v);
+        let prior = Isometry2::new(v.xy() * dt, turn_rate * dt);
         let next = match s.method {
             Method::Doppler => pose * prior,
             Method::Icp | Method::Ndt => {
@@ -179,37 +159,15 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                     let p = prior * Point2::new(key[0], key[1]);
                     [p.x, p.y]
                 };
-                let matches = match_landmarks(&marks[k], &marks[k - 1], carry, &s.matching);
-                reports[k].landmarks = marks[k]
-                    .iter()
-                    .map(|l| Point2::new(l.key[0], l.key[1]))
-                    .collect();
-                reports[k].matches = matches.len();
-                let points = |frame: usize, pick: &dyn Fn(&(usize, usize)) -> usize| {
-                    matches
-                        .iter()
-                        .flat_map(|m| marks[frame][pick(m)].members.iter())
-                        .map(|&i| clouds[frame][i])
-                        .collect::<Vec<_>>()
+                let guess = Prior {
+                    pose: prior,
+                    sigma: s.prior_sigma,
                 };
-                let step = if matches.len() < s.min_matches {
-                    Err(CoreError::invalid(
-                        "landmark ICP",
-                        format!(
-                            "{} of {} landmarks matched, at least {} needed",
-                            matches.len(),
-                            marks[k].len(),
-                            s.min_matches
-                        ),
-                    ))
-                } else {
-                    let guess = Prior {
-                        pose: prior,
-                        sigma: s.prior_sigma,
-                    };
-                    let (source, target) = (points(k, &|m| m.0), points(k - 1, &|m| m.1));
-                    icp_with_prior(&source, &target, guess, PairMetric::PointToPoint, &s.icp)
-                };
+                let step = matched_points(&marks, &clouds, k, carry, s, &mut reports[k]).and_then(
+                    |(source, target)| {
+                        icp_with_prior(&source, &target, guess, PairMetric::PointToPoint, &s.icp)
+                    },
+                );
                 let t = kept(step, prior, &mut reports[k]);
                 turn_rate = t.rotation.angle() / dt;
                 pose * t
@@ -235,6 +193,113 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         trajectory.push(frames[k].stamp_ns, lift(&pose))?;
     }
     Ok((trajectory, reports))
+}
+
+/// Each frame's report and the detections it registers with: the static ones (by the
+/// Doppler ego-velocity, `ego`, refused when it jumps), all of them for `icp` and `ndt`, none
+/// when the ego-velocity failed.
+pub(crate) fn static_frames(
+    frames: &[Frame],
+    s: &OdometrySettings,
+    ego: &EgoSettings,
+) -> (Vec<FrameReport>, Vec<Vec<Detection>>) {
+    let mut accepted: Option<(u64, Vector3<f64>)> = None;
+    frames
+        .iter()
+        .map(|f| {
+            let e = ego_velocity(&f.detections, ego, f.stamp_ns)
+                .and_then(|e| plausible(e, accepted, f.stamp_ns, s.max_acceleration_mps2));
+            match (s.method, e) {
+                (Method::Icp | Method::Ndt, _) => (
+                    report(f.stamp_ns, None, f.detections.len(), None),
+                    f.detections.clone(),
+                ),
+                (_, Ok(e)) => {
+                    accepted = Some((f.stamp_ns, e.velocity));
+                    let pts: Vec<Detection> = f
+                        .detections
+                        .iter()
+                        .zip(&e.is_static)
+                        .filter(|(_, st)| **st)
+                        .map(|(d, _)| *d)
+                        .collect();
+                    (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
+                }
+                (_, Err(err)) => {
+                    tracing::warn!("{err}");
+                    (
+                        report(f.stamp_ns, None, 0, Some(err.to_string())),
+                        Vec::new(),
+                    )
+                }
+            }
+        })
+        .unzip()
+}
+
+/// The points of frame `k`'s landmarks matched to frame `k - 1`'s (`carry` takes a key of
+/// frame `k` by the prior into frame `k - 1`), and of their matches, for ICP; the landmarks
+/// and matches go into `report`. Fails with fewer than `min_matches` matches.
+pub(crate) fn matched_points<const D: usize, T: Copy>(
+    marks: &[Vec<Landmark<D>>],
+    clouds: &[Vec<T>],
+    k: usize,
+    carry: impl Fn(&[f64; D]) -> [f64; D],
+    s: &OdometrySettings,
+    report: &mut FrameReport,
+) -> Result<(Vec<T>, Vec<T>)> {
+    let matches = match_landmarks(&marks[k], &marks[k - 1], carry, &s.matching);
+    report.landmarks = marks[k]
+        .iter()
+        .map(|l| Point3::new(l.key[0], l.key[1], l.key.get(2).copied().unwrap_or(0.0)))
+        .collect();
+    report.matches = matches.len();
+    if matches.len() < s.min_matches {
+        return Err(CoreError::invalid(
+            "landmark ICP",
+            format!(
+                "{} of {} landmarks matched, at least {} needed",
+                matches.len(),
+                marks[k].len(),
+                s.min_matches
+            ),
+        ));
+    }
+    let gather = |frame: usize, pick: fn(&(usize, usize)) -> usize| {
+        matches
+            .iter()
+            .flat_map(|m| marks[frame][pick(m)].members.iter())
+            .map(|&i| clouds[frame][i])
+            .collect::<Vec<T>>()
+    };
+    Ok((gather(k, |m| m.0), gather(k - 1, |m| m.1)))
+}
+
+/// The seconds from frame `k - 1` to frame `k`; an error when they are not in time order.
+pub(crate) fn step_seconds(frames: &[Frame], k: usize) -> Result<f64> {
+    if frames[k].stamp_ns <= frames[k - 1].stamp_ns {
+        return Err(CoreError::invalid(
+            format!("frame {}", frames[k].stamp_ns),
+            "frames are not in time order",
+        ));
+    }
+    Ok((frames[k].stamp_ns - frames[k - 1].stamp_ns) as f64 * 1e-9)
+}
+
+/// The Doppler velocity over the step into frame `k`: the mean of the two frames' (a frame
+/// without one takes its neighbour's, both without take `last`, which it updates).
+pub(crate) fn doppler_velocity(
+    reports: &[FrameReport],
+    k: usize,
+    last: &mut Vector3<f64>,
+) -> Vector3<f64> {
+    let now = reports[k]
+        .velocity
+        .or(reports[k - 1].velocity)
+        .unwrap_or(*last);
+    let before = reports[k - 1].velocity.unwrap_or(now);
+    *last = now;
+    (now + before) * 0.5
 }
 
 /// `e`, unless its velocity jumps from the last accepted one (at `last`) by more than
@@ -263,11 +328,7 @@ fn plausible(
 }
 
 /// The motion `step` found, or `fallback` with the failure logged and reported.
-fn kept(
-    step: Result<Isometry2<f64>>,
-    fallback: Isometry2<f64>,
-    report: &mut FrameReport,
-) -> Isometry2<f64> {
+pub(crate) fn kept<T>(step: Result<T>, fallback: T, report: &mut FrameReport) -> T {
     step.unwrap_or_else(|err| {
         tracing::warn!("frame {}: {err}", report.stamp_ns);
         report.skipped.get_or_insert(err.to_string());
@@ -302,7 +363,6 @@ fn lift(p: &Isometry2<f64>) -> Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Point3;
 
     #[test]
     fn one_frame_or_frames_out_of_order_are_errors() {

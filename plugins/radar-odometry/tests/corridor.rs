@@ -199,3 +199,42 @@ fn a_person_crossing_makes_no_jump() {
     println!("per-frame error while crossing: worst {worst:.4} m; moved by {moved:.5} m");
     assert!(worst < 0.05 && moved < 0.005, "{worst} {moved}");
 }
+
+/// The SE(3) mode on the same corridor (the radar stays level, so the test is that the extra
+/// freedom costs little): landmark-ICP with a 3-D ego-velocity, 3-D landmarks and 3-D ICP
+/// against the prior, beside plain 3-D scan-to-scan ICP and dead reckoning.
+#[test]
+fn the_se3_mode_on_the_corridor() {
+    use fusemap_radar_odometry::odometry::{Method, Mode, OdometrySettings, odometry};
+    use fusemap_radar_odometry::trajectory_error::ate;
+    let (frames, truth) = corridor();
+    let mut rmse = Vec::new();
+    for method in [Method::LandmarkIcp, Method::Icp, Method::Doppler] {
+        let s = OdometrySettings {
+            method,
+            mode: Mode::Spatial,
+            ..OdometrySettings::default()
+        };
+        let (t, reports) = odometry(&frames, &s).unwrap();
+        let a = ate(&t, &truth).unwrap();
+        let z = t
+            .samples()
+            .iter()
+            .map(|p| p.pose.translation.z.abs())
+            .fold(0.0, f64::max);
+        let skipped = reports.iter().filter(|r| r.skipped.is_some()).count();
+        println!(
+            "SE(3) {method:?}: ATE RMSE {:.3} m, max {:.3}; height drift up to {z:.3} m; {skipped} skipped",
+            a.rmse, a.max
+        );
+        rmse.push(a.rmse);
+    }
+    assert!(rmse[0] < 0.3 && 2.0 * rmse[0] < rmse[1], "{rmse:?}");
+    let ndt = OdometrySettings {
+        method: Method::Ndt,
+        mode: Mode::Spatial,
+        ..OdometrySettings::default()
+    };
+    let e = odometry(&frames, &ndt).unwrap_err().to_string();
+    assert!(e.contains("planar only"), "{e}");
+}
