@@ -68,27 +68,7 @@ pub fn icp_3d(
     s: &Icp3dSettings,
 ) -> Result<Icp3dResult> {
     const WHAT: &str = "3-D ICP";
-    if source.len() < s.min_pairs || target.is_empty() {
-        return Err(CoreError::invalid(
-            WHAT,
-            format!(
-                "{} source and {} target points: at least {} and 1 needed",
-                source.len(),
-                target.len(),
-                s.min_pairs
-            ),
-        ));
-    }
-    if source
-        .iter()
-        .chain(target)
-        .any(|p| !p.iter().all(|v| v.is_finite()))
-    {
-        return Err(CoreError::invalid(WHAT, "a point is not finite"));
-    }
-    let coords: Vec<[f64; 3]> = target.iter().map(|p| [p.x, p.y, p.z]).collect();
-    let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&coords)
-        .map_err(|e| CoreError::invalid(WHAT, format!("target index: {e}")))?;
+    let tree = target_tree(source, target, s.min_pairs, WHAT)?;
     // Queries in space-filling-curve order: neighbouring queries walk the same tree nodes, so
     // they stay in cache (a scan's own order jumps across the room from one return to the
     // next).
@@ -157,6 +137,36 @@ pub fn icp_3d(
         rmse_m: rmse,
         iterations,
     })
+}
+
+/// The kiddo tree of `target`, after checking that there are `min_pairs` source points and
+/// a target point, all finite; `what` names the registration in errors.
+pub(crate) fn target_tree(
+    source: &[Point3<f64>],
+    target: &[Point3<f64>],
+    min_pairs: usize,
+    what: &str,
+) -> Result<ImmutableKdTree<f64, 3>> {
+    if source.len() < min_pairs || target.is_empty() {
+        return Err(CoreError::invalid(
+            what,
+            format!(
+                "{} source and {} target points: at least {min_pairs} and 1 needed",
+                source.len(),
+                target.len(),
+            ),
+        ));
+    }
+    if source
+        .iter()
+        .chain(target)
+        .any(|p| !p.iter().all(|v| v.is_finite()))
+    {
+        return Err(CoreError::invalid(what, "a point is not finite"));
+    }
+    let coords: Vec<[f64; 3]> = target.iter().map(|p| [p.x, p.y, p.z]).collect();
+    ImmutableKdTree::<f64, 3>::new_from_slice(&coords)
+        .map_err(|e| CoreError::invalid(what, format!("target index: {e}")))
 }
 
 /// `points` sorted along a Morton (Z-order) curve over cells of side `cell`.

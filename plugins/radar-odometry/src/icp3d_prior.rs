@@ -9,8 +9,9 @@
 //! the prior; it stops when the step is under 1e-8.
 
 use crate::icp::IcpSettings;
+use crate::icp3d::target_tree;
 use fusemap_core::{CoreError, Pose, Result};
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use kiddo::SquaredEuclidean;
 use nalgebra::{Matrix3, Matrix6, Point3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector6};
 
 /// A prior pose and its standard deviations: along the prior's x, y and z (metres) and about
@@ -35,27 +36,7 @@ pub fn icp_3d_with_prior(
     s: &IcpSettings,
 ) -> Result<Pose> {
     const WHAT: &str = "3-D ICP with a prior";
-    if source.len() < s.min_pairs || target.is_empty() {
-        return Err(CoreError::invalid(
-            WHAT,
-            format!(
-                "{} source and {} target points: at least {} and 1 needed",
-                source.len(),
-                target.len(),
-                s.min_pairs
-            ),
-        ));
-    }
-    if source
-        .iter()
-        .chain(target)
-        .any(|p| !p.iter().all(|v| v.is_finite()))
-    {
-        return Err(CoreError::invalid(WHAT, "a point is not finite"));
-    }
-    let coords: Vec<[f64; 3]> = target.iter().map(|p| [p.x, p.y, p.z]).collect();
-    let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&coords)
-        .map_err(|e| CoreError::invalid(WHAT, format!("target index: {e}")))?;
+    let tree = target_tree(source, target, s.min_pairs, WHAT)?;
     let w = prior.sigma.map(|v| 1.0 / v.max(1e-9));
     let r0 = prior.pose.rotation;
     let mut t = prior.pose;
