@@ -1,7 +1,11 @@
 //! ICP in 3-D (the SE(3) mode): each source point, moved by the current estimate, pairs with
 //! its nearest target point (a kiddo 3-D tree, queried in parallel with rayon, the queries in
 //! Morton order so that neighbouring ones share cached tree nodes) within the correspondence
-//! distance. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
+//! distance. A query keeps the point's 8 nearest target points and the distance to the
+//! farthest of them: while the nearest of those 8 is nearer than that distance less how far
+//! the point has moved since, it is still the nearest of all (no other point can be nearer),
+//! and the tree is not asked again; once the motion settles most points skip their query,
+//! and the pairs are exactly those of a full search. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
 //! [`crate::umeyama`] without scale). Point-to-plane (Chen and Medioni 1992) measures each pair along the
 //! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
 //! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
@@ -78,19 +82,54 @@ pub fn icp_3d(
         Icp3dMethod::PointToPoint => Vec::new(),
     };
     let max_sq = s.max_correspondence_m * s.max_correspondence_m;
-    let pair = |t: &Pose| -> Vec<Pair> {
+    // Each source point's CANDIDATES nearest target points and the distance to the farthest
+    // of them, as found at its last query: no other target point can be nearer than that
+    // distance less how far the point has moved since, so while the nearest of the candidates
+    // stays within that bound it is the nearest of all and the tree is not asked again (an
+    // exact shortcut, taken by most points once the motion settles).
+    let mut nearest: Vec<Option<Nearest>> = vec![None; source.len()];
+    let k = std::num::NonZero::new(CANDIDATES.min(target.len()))
+        .unwrap_or(std::num::NonZero::<usize>::MIN);
+    let mut pair = |t: &Pose| -> Vec<Pair> {
         source
             .par_iter()
-            .filter_map(|p| {
+            .zip(nearest.par_iter_mut())
+            .filter_map(|(p, known)| {
                 let q = t * p;
-                let n = tree
-                    .query(&[q.x, q.y, q.z])
-                    .nearest_one::<SquaredEuclidean<f64>>()
-                    .execute();
-                (n.distance <= max_sq).then_some(Pair {
+                let still = known.as_ref().and_then(|n| {
+                    let (item, squared) = n.items[..n.count]
+                        .iter()
+                        .map(|&i| (i as usize, (q - target[i as usize]).norm_squared()))
+                        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+                    (squared.sqrt() <= n.bound - (q - n.at).norm()).then_some((item, squared))
+                });
+                let (item, squared) = still.unwrap_or_else(|| {
+                    let found = tree
+                        .query(&[q.x, q.y, q.z])
+                        .nearest_n::<SquaredEuclidean<f64>>(k)
+                        .execute();
+                    let mut items = [0u32; CANDIDATES];
+                    for (slot, f) in items.iter_mut().zip(&found) {
+                        *slot = f.item;
+                    }
+                    // With every target point among the candidates nothing else can be nearer.
+                    let bound = if found.len() == target.len() {
+                        f64::INFINITY
+                    } else {
+                        found.last().map_or(0.0, |f| f.distance.sqrt())
+                    };
+                    *known = Some(Nearest {
+                        items,
+                        count: found.len(),
+                        bound,
+                        at: q,
+                    });
+                    (found[0].item as usize, found[0].distance)
+                });
+                (squared <= max_sq).then_some(Pair {
                     source: *p,
-                    target: n.item as usize,
-                    squared: n.distance,
+                    target: item,
+                    squared,
                 })
             })
             .collect()
@@ -192,6 +231,19 @@ struct Pair {
     source: Point3<f64>,
     target: usize,
     squared: f64,
+}
+
+/// Nearest target points remembered per source point.
+const CANDIDATES: usize = 8;
+
+/// A source point's nearest target points at its last tree query (`count` of them, nearest
+/// first), the distance to the farthest of them then, and where the point was.
+#[derive(Debug, Clone, Copy)]
+struct Nearest {
+    items: [u32; CANDIDATES],
+    count: usize,
+    bound: f64,
+    at: Point3<f64>,
 }
 
 /// Unit normals of `target`: the smallest principal axis of each point's 10 nearest
