@@ -14,7 +14,6 @@ use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory};
-use fusemap_radar_odometry::ego_velocity::ego_velocity;
 use fusemap_radar_odometry::frames::Frame;
 use fusemap_radar_odometry::odometry::{FrameReport, Method, Mode, OdometrySettings, odometry};
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
@@ -102,7 +101,7 @@ pub fn run_odometry(
     create_dir(out)?;
     let tum = out.join("trajectory.tum");
     fusemap_io::tum::write_tum(&tum, &trajectory)?;
-    let map = radar_map(&frames, &reports, &trajectory, &settings)?;
+    let map = radar_map(&frames, &reports, &trajectory)?;
     let mut outputs = vec!["trajectory.tum".to_owned()];
     for name in ["map.glb", "map.mcap", "map.ply"] {
         fusemap_io::format::write_map(&out.join(name), &map, None)?;
@@ -174,23 +173,25 @@ fn evaluate(
     Ok(())
 }
 
-/// Every static detection (by the frame's Doppler ego-velocity; all detections when it
-/// fails) moved into the first frame by the trajectory, with its intensity (sensor
+/// Every static detection (as the odometry's Doppler ego-velocity found them; all
+/// detections when it failed) moved into the first frame by the trajectory, with its intensity (sensor
 /// `radar`), and the key point of every landmark (sensor `radar-landmarks`); the trajectory
 /// goes with the map as `radar`.
 fn radar_map(
     frames: &[Frame],
     reports: &[FrameReport],
     trajectory: &Trajectory,
-    settings: &OdometrySettings,
 ) -> Result<LabelledMap> {
     let mut points = MapPoints::default();
     let poses: Vec<Pose> = trajectory.samples().iter().map(|s| s.pose).collect();
-    for (frame, pose) in frames.iter().zip(&poses) {
-        let keep = ego_velocity(&frame.detections, &settings.ego, frame.stamp_ns)
-            .map(|e| e.is_static)
-            .unwrap_or_else(|_| vec![true; frame.detections.len()]);
-        for (d, _) in frame.detections.iter().zip(keep).filter(|(_, k)| *k) {
+    for ((frame, report), pose) in frames.iter().zip(reports).zip(&poses) {
+        let keep = |i: usize| report.is_static.as_ref().is_none_or(|s| s[i]);
+        for (_, d) in frame
+            .detections
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| keep(*i))
+        {
             let p = pose * d.position;
             points.push(MapPoint {
                 position: [p.x as f32, p.y as f32, p.z as f32],

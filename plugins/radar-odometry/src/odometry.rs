@@ -98,6 +98,9 @@ pub struct FrameReport {
     pub stamp_ns: u64,
     /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
     pub velocity: Option<Vector3<f64>>,
+    /// Which of the frame's detections the ego-velocity found static (none when it failed
+    /// or was refused).
+    pub is_static: Option<Vec<bool>>,
     pub static_points: usize,
     /// The key points of the frame's landmarks, radar frame (`landmark-icp`; z 0 in the
     /// planar mode), and how many matched the previous frame's.
@@ -119,18 +122,7 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         return crate::odometry3d::odometry_3d(frames, s);
     }
     let (mut reports, detections) = static_frames(frames, s, &s.ego);
-    let marks: Vec<Vec<Landmark<2>>> = match s.method {
-        Method::LandmarkIcp => detections
-            .iter()
-            .map(|cloud| {
-                let at: Vec<[f64; 2]> =
-                    cloud.iter().map(|d| [d.position.x, d.position.y]).collect();
-                let level: Vec<f64> = cloud.iter().map(|d| d.intensity).collect();
-                landmarks(&at, &level, &s.landmarks)
-            })
-            .collect::<Result<_>>()?,
-        _ => vec![Vec::new(); frames.len()],
-    };
+    let marks: Vec<Vec<Landmark<2>>> = frame_landmarks(&detections, s, &mut reports)?;
     let clouds: Vec<Vec<Point2<f64>>> = detections
         .iter()
         .map(|c| c.iter().map(|d| d.position.xy()).collect())
@@ -209,7 +201,8 @@ pub(crate) fn static_frames(
         .map(|f| {
             let e = ego_velocity(&f.detections, ego, f.stamp_ns)
                 .and_then(|e| plausible(e, accepted, f.stamp_ns, s.max_acceleration_mps2));
-            match (s.method, e) {
+            let is_static = e.as_ref().ok().map(|e| e.is_static.clone());
+            let (mut report, cloud) = match (s.method, e) {
                 (Method::Icp | Method::Ndt, _) => (
                     report(f.stamp_ns, None, f.detections.len(), None),
                     f.detections.clone(),
@@ -232,14 +225,45 @@ pub(crate) fn static_frames(
                         Vec::new(),
                     )
                 }
-            }
+            };
+            report.is_static = is_static;
+            (report, cloud)
         })
         .unzip()
 }
 
+/// Each frame's landmarks in `D` dimensions (`landmark-icp`; none for the other methods),
+/// their key points noted in the frames' reports.
+pub(crate) fn frame_landmarks<const D: usize>(
+    clouds: &[Vec<Detection>],
+    s: &OdometrySettings,
+    reports: &mut [FrameReport],
+) -> Result<Vec<Vec<Landmark<D>>>> {
+    if s.method != Method::LandmarkIcp {
+        return Ok(vec![Vec::new(); clouds.len()]);
+    }
+    clouds
+        .iter()
+        .zip(reports)
+        .map(|(cloud, report)| {
+            let at: Vec<[f64; D]> = cloud
+                .iter()
+                .map(|d| std::array::from_fn(|i| d.position[i]))
+                .collect();
+            let level: Vec<f64> = cloud.iter().map(|d| d.intensity).collect();
+            let marks = landmarks(&at, &level, &s.landmarks)?;
+            report.landmarks = marks
+                .iter()
+                .map(|l| Point3::new(l.key[0], l.key[1], l.key.get(2).copied().unwrap_or(0.0)))
+                .collect();
+            Ok(marks)
+        })
+        .collect()
+}
+
 /// The points of frame `k`'s landmarks matched to frame `k - 1`'s (`carry` takes a key of
-/// frame `k` by the prior into frame `k - 1`), and of their matches, for ICP; the landmarks
-/// and matches go into `report`. Fails with fewer than `min_matches` matches.
+/// frame `k` by the prior into frame `k - 1`), and of their matches, for ICP; the number of
+/// matches goes into `report`. Fails with fewer than `min_matches` matches.
 pub(crate) fn matched_points<const D: usize, T: Copy>(
     marks: &[Vec<Landmark<D>>],
     clouds: &[Vec<T>],
@@ -249,10 +273,6 @@ pub(crate) fn matched_points<const D: usize, T: Copy>(
     report: &mut FrameReport,
 ) -> Result<(Vec<T>, Vec<T>)> {
     let matches = match_landmarks(&marks[k], &marks[k - 1], carry, &s.matching);
-    report.landmarks = marks[k]
-        .iter()
-        .map(|l| Point3::new(l.key[0], l.key[1], l.key.get(2).copied().unwrap_or(0.0)))
-        .collect();
     report.matches = matches.len();
     if matches.len() < s.min_matches {
         return Err(CoreError::invalid(
@@ -345,6 +365,7 @@ fn report(
     FrameReport {
         stamp_ns,
         velocity,
+        is_static: None,
         static_points: n,
         landmarks: Vec::new(),
         matches: 0,

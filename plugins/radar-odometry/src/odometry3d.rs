@@ -11,10 +11,10 @@ use crate::ego_velocity::EgoSettings;
 use crate::frames::Frame;
 use crate::icp3d::{Icp3dSettings, icp_3d};
 use crate::icp3d_prior::{Prior3, icp_3d_with_prior};
-use crate::landmarks::{Landmark, landmarks};
+use crate::landmarks::Landmark;
 use crate::odometry::{
-    FrameReport, Method, OdometrySettings, doppler_velocity, kept, matched_points, static_frames,
-    step_seconds,
+    FrameReport, Method, OdometrySettings, doppler_velocity, frame_landmarks, kept, matched_points,
+    static_frames, step_seconds,
 };
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
@@ -38,17 +38,7 @@ pub(crate) fn odometry_3d(
         ..s.ego
     };
     let (mut reports, clouds) = static_frames(frames, s, &ego);
-    let marks: Vec<Vec<Landmark<3>>> = match s.method {
-        Method::LandmarkIcp => clouds
-            .iter()
-            .map(|c| {
-                let at: Vec<[f64; 3]> = c.iter().map(|d| d.position.coords.into()).collect();
-                let level: Vec<f64> = c.iter().map(|d| d.intensity).collect();
-                landmarks(&at, &level, &s.landmarks)
-            })
-            .collect::<Result<_>>()?,
-        _ => vec![Vec::new(); frames.len()],
-    };
+    let marks: Vec<Vec<Landmark<3>>> = frame_landmarks(&clouds, s, &mut reports)?;
     let positions: Vec<Vec<Point3<f64>>> = clouds
         .iter()
         .map(|c| c.iter().map(|d| d.position).collect())
