@@ -13,6 +13,7 @@
 //! of pixels in parallel; everything random is drawn from per-tree generators seeded from the
 //! forest's seed, so a model is reproducible.
 
+use crate::bin_codes::BinCoder;
 use fusemap_core::{CoreError, Result};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -140,11 +141,11 @@ impl Bins {
                 }
             })
             .collect();
+        let coders: Vec<BinCoder> = cuts.iter().map(|c| BinCoder::new(c)).collect();
         let mut codes = vec![0u8; n * f];
         codes.par_chunks_mut(f).enumerate().for_each(|(i, row)| {
             for (j, c) in row.iter_mut().enumerate() {
-                let v = s.values[i * f + j];
-                *c = cuts[j].partition_point(|&t| t < v) as u8;
+                *c = coders[j].code(s.values[i * f + j]);
             }
         });
         Bins { cuts, codes }
@@ -233,6 +234,71 @@ impl Forest {
         Ok(forest)
     }
 
+    /// Checks a forest read from a file (`source` names it in errors): the cuts of each
+    /// feature ascending and at most 255, every tree a binary tree laid out as training lays
+    /// it out (a split's children at `left` and `left + 1`, after it, each node the child of
+    /// one split), at most 2^16 nodes, features and classes in range, thresholds finite.
+    pub fn check(&self, source: &str) -> Result<()> {
+        let bad = |what: String| Err(CoreError::invalid(source, what));
+        if self.cuts.len() != self.features {
+            return bad(format!(
+                "{} cut lists for {} features",
+                self.cuts.len(),
+                self.features
+            ));
+        }
+        for (j, c) in self.cuts.iter().enumerate() {
+            if c.len() > 255
+                || c.windows(2).any(|w| w[0] >= w[1])
+                || c.iter().any(|v| !v.is_finite())
+            {
+                return bad(format!(
+                    "the cuts of feature {j} are not at most 255 ascending finite values"
+                ));
+            }
+        }
+        for (t, tree) in self.trees.iter().enumerate() {
+            if tree.is_empty() || tree.len() > 1 << 16 {
+                return bad(format!(
+                    "tree {t} has {} nodes (1 to 65536 allowed)",
+                    tree.len()
+                ));
+            }
+            let mut parents = vec![0u32; tree.len()];
+            for (i, n) in tree.iter().enumerate() {
+                if n.class as usize >= self.classes.max(1) {
+                    return bad(format!(
+                        "tree {t} node {i}: class {} of {}",
+                        n.class, self.classes
+                    ));
+                }
+                if n.feature == LEAF {
+                    continue;
+                }
+                let l = n.left as usize;
+                if n.feature as usize >= self.features
+                    || !n.threshold.is_finite()
+                    || l <= i
+                    || l + 1 >= tree.len()
+                    || n.right as usize != l + 1
+                {
+                    return bad(format!(
+                        "tree {t} node {i} is not a split of this forest's layout"
+                    ));
+                }
+                parents[l] += 1;
+                parents[l + 1] += 1;
+            }
+            if let Some(i) = (1..tree.len()).find(|&i| parents[i] != 1) {
+                return bad(format!(
+                    "tree {t} node {i} is the child of {} splits",
+                    parents[i]
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The class and vote fraction of one sample.
     pub fn predict(&self, x: &[f32]) -> (u16, f32) {
         let mut votes = vec![0u32; self.classes];
@@ -253,70 +319,124 @@ impl Forest {
 
     /// Classes and confidences of rows of `features` values, in parallel. Rows holding a
     /// non-finite value get class `None`. Rows go in blocks, each block through one tree after
-    /// another, so a tree's nodes stay in cache while the block's rows walk it.
+    /// another, so a tree's nodes stay in cache while the block's rows walk it; the walk runs in
+    /// the widest vector build this CPU has ([`crate::forest_walk_x86`]).
     pub fn predict_rows(&self, values: &[f32]) -> Vec<Option<(u16, f32)>> {
         const BLOCK: usize = 512;
         let f = self.features.max(1);
         let c = self.classes.max(1);
         let trees = self.trees.len().max(1) as f32;
-        let compact: Vec<Compact> = self.trees.iter().map(|t| compact(t, &self.cuts)).collect();
-        let wide = wide_vectors();
-        values
-            .par_chunks(f * BLOCK)
-            .flat_map_iter(|block| {
+        let compact: Option<Vec<Compact>> = self
+            .trees
+            .iter()
+            .map(|t| compact(t, &self.cuts, f, c))
+            .collect();
+        let Some(compact) = compact else {
+            // A tree too big for 4-byte nodes (a model from elsewhere): the plain walk.
+            return values
+                .par_chunks(f)
+                .map(|x| x.iter().all(|v| v.is_finite()).then(|| self.predict(x)))
+                .collect();
+        };
+        let coders: Vec<BinCoder> = (0..f)
+            .map(|j| BinCoder::new(self.cuts.get(j).map_or(&[][..], Vec::as_slice)))
+            .collect();
+        let walk = Walk::detect(f);
+        let mut out = vec![None; values.len() / f];
+        out.par_chunks_mut(BLOCK)
+            .zip(values.par_chunks(f * BLOCK))
+            .for_each(|(out, block)| {
                 // Bin codes: the number of a feature's cuts below the value.
-                let codes: Vec<u8> = block
-                    .iter()
-                    .enumerate()
-                    .map(|(i, v)| self.cuts[i % f].partition_point(|&t| t < *v) as u8)
-                    .collect();
-                let votes = if wide {
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: `wide_vectors` found AVX2 on this CPU.
-                    unsafe {
-                        block_votes_avx2(&compact, &codes, f, c)
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    block_votes(&compact, &codes, f, c)
-                } else {
-                    block_votes(&compact, &codes, f, c)
-                };
-                block
-                    .chunks_exact(f)
+                let votes = walk.votes(&compact, bin_codes(&coders, block), out.len(), f, c);
+                for ((o, x), v) in out
+                    .iter_mut()
+                    .zip(block.chunks_exact(f))
                     .zip(votes.chunks_exact(c))
-                    .map(|(x, v)| {
-                        x.iter().all(|v| v.is_finite()).then(|| {
-                            let best = argmax(v);
-                            (best as u16, v[best] as f32 / trees)
-                        })
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect()
+                {
+                    if x.iter().all(|v| v.is_finite()) {
+                        let best = argmax(v);
+                        *o = Some((best as u16, v[best] as f32 / trees));
+                    }
+                }
+            });
+        out
     }
 }
 
-/// Whether this CPU runs the AVX2 build of the prediction loop.
-fn wide_vectors() -> bool {
+/// The rows of `block` as bin codes, one byte per feature (`coders` has one coder a feature),
+/// with room for three bytes more.
+fn bin_codes(coders: &[BinCoder], block: &[f32]) -> Vec<u8> {
+    let mut codes: Vec<u8> = Vec::with_capacity(block.len() + 3);
+    for x in block.chunks_exact(coders.len()) {
+        codes.extend(x.iter().zip(coders).map(|(v, coder)| coder.code(*v)));
+    }
+    codes
+}
+
+/// The builds of the prediction walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Walk {
+    Portable,
     #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Vbmi,
 }
 
-/// [`block_votes`] compiled for AVX2 (vector gathers for the rows' node and value loads).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn block_votes_avx2(trees: &[Compact], block: &[u8], f: usize, c: usize) -> Vec<u32> {
-    block_votes(trees, block, f, c)
+impl Walk {
+    /// The widest build this CPU runs for `f` features.
+    fn detect(f: usize) -> Walk {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if f <= 16
+                && std::is_x86_feature_detected!("avx512f")
+                && std::is_x86_feature_detected!("avx512bw")
+                && std::is_x86_feature_detected!("avx512vbmi")
+            {
+                return Walk::Vbmi;
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return Walk::Avx2;
+            }
+        }
+        let _ = f;
+        Walk::Portable
+    }
+
+    /// Every tree's votes for `rows` rows of `f` bin codes each, `[row][class]`.
+    fn votes(
+        self,
+        trees: &[Compact],
+        mut codes: Vec<u8>,
+        rows: usize,
+        f: usize,
+        c: usize,
+    ) -> Vec<u32> {
+        match self {
+            Walk::Portable => block_votes(trees, &codes, f, c),
+            #[cfg(target_arch = "x86_64")]
+            Walk::Avx2 => {
+                codes.extend_from_slice(&[0; 3]);
+                // SAFETY: `detect` found AVX2; the codes carry the padding the gathers read
+                // and `compact` keeps node indices and features inside the tree.
+                unsafe { crate::forest_walk_x86::votes_avx2(trees, &codes, rows, f, c) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Walk::Vbmi => {
+                let mut slots = vec![0u8; rows.div_ceil(64) * 64 * 16];
+                for (slot, row) in slots.chunks_exact_mut(16).zip(codes.chunks_exact(f)) {
+                    slot[..f].copy_from_slice(row);
+                }
+                // SAFETY: `detect` found AVX-512F, BW and VBMI and `f <= 16`; the slots are
+                // padded to whole groups; `compact` keeps node indices and features inside
+                // the tree and pads it to 32 nodes.
+                unsafe { crate::forest_walk_x86::votes_vbmi(trees, &slots, rows, c) }
+            }
+        }
+    }
 }
 
 /// Every tree's votes for the rows of `block` (`f` bin codes each), `[row][class]`.
-#[inline(always)]
 fn block_votes(trees: &[Compact], block: &[u8], f: usize, c: usize) -> Vec<u32> {
     let rows = block.len() / f;
     let mut votes = vec![0u32; rows * c];
@@ -361,41 +481,72 @@ const LANES: usize = 8;
 /// depth-12 tree fits in L1 and a row's values in a few bytes. A leaf points at itself with bin
 /// 255 (no code exceeds it), so every row takes exactly `depth` steps with no test for leaves,
 /// and the steps of the rows of a group run side by side without branches; the leaf's class is
-/// looked up at the end.
-struct Compact {
-    nodes: Vec<u32>,
-    class: Vec<u16>,
-    depth: usize,
+/// looked up at the end. Nodes are numbered breadth first (a node's children stay adjacent),
+/// so the top five levels are the first 32 nodes, and the array has at least 32.
+pub(crate) struct Compact {
+    pub(crate) nodes: Vec<u32>,
+    pub(crate) class: Vec<u16>,
+    pub(crate) depth: usize,
 }
 
-fn compact(tree: &[Node], cuts: &[Vec<f32>]) -> Compact {
-    let nodes = tree
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
-            if n.feature == LEAF {
-                ((i as u32) << 16) | (255 << 8)
-            } else {
-                // The threshold is one of the feature's cuts: its bin.
-                let c = &cuts[n.feature as usize];
-                let bin = c.partition_point(|&t| t < n.threshold) as u32;
-                (n.left << 16) | (bin << 8) | u32::from(n.feature)
+/// Packs `tree` for `f` features and `c` classes; `None` when it has more nodes than 16-bit
+/// indices reach. Whatever the tree holds, every index and feature of the result lies inside
+/// it (a split whose children are missing, already used or out of range, or whose feature is,
+/// becomes a leaf), which the vector walks rely on.
+fn compact(tree: &[Node], cuts: &[Vec<f32>], f: usize, c: usize) -> Option<Compact> {
+    if tree.len() > 1 << 16 {
+        return None;
+    }
+    let mut order = vec![0usize];
+    let mut id = vec![u32::MAX; tree.len().max(1)];
+    id[0] = 0;
+    let mut depth = vec![0usize];
+    let mut nodes = Vec::with_capacity(tree.len().max(32));
+    let mut class = Vec::with_capacity(tree.len().max(32));
+    let mut head = 0;
+    while head < order.len() {
+        let (i, me) = (order[head], head as u32);
+        head += 1;
+        let Some(n) = tree.get(i) else {
+            nodes.push((me << 16) | (255 << 8));
+            class.push(0);
+            continue;
+        };
+        let l = n.left as usize;
+        let split = n.feature != LEAF
+            && (n.feature as usize) < f
+            && l + 1 < tree.len()
+            && id[l] == u32::MAX
+            && id[l + 1] == u32::MAX;
+        if split {
+            // The threshold is one of the feature's cuts: its bin.
+            let bin = cuts
+                .get(n.feature as usize)
+                .map_or(0, |c| c.partition_point(|&t| t < n.threshold).min(255))
+                as u32;
+            let left = order.len() as u32;
+            for child in [l, l + 1] {
+                id[child] = order.len() as u32;
+                order.push(child);
+                depth.push(depth[head - 1] + 1);
             }
-        })
-        .collect();
-    // Depth of the deepest leaf.
-    let mut depth = vec![0usize; tree.len()];
-    for (i, n) in tree.iter().enumerate() {
-        if n.feature != LEAF {
-            depth[n.left as usize] = depth[i] + 1;
-            depth[n.right as usize] = depth[i] + 1;
+            nodes.push((left << 16) | (bin << 8) | u32::from(n.feature));
+        } else {
+            nodes.push((me << 16) | (255 << 8));
         }
+        class.push(n.class.min(c.saturating_sub(1) as u16));
     }
-    Compact {
+    let depth = depth.into_iter().max().unwrap_or(0);
+    // Padding up to 32 nodes: leaves pointing at themselves, never reached.
+    while nodes.len() < 32 {
+        nodes.push(((nodes.len() as u32) << 16) | (255 << 8));
+        class.push(0);
+    }
+    Some(Compact {
         nodes,
-        class: tree.iter().map(|n| n.class).collect(),
-        depth: depth.into_iter().max().unwrap_or(0),
-    }
+        class,
+        depth,
+    })
 }
 
 /// The leaf classes of `LANES` rows (`group` holds their bin codes, `f` each).
@@ -595,6 +746,105 @@ mod tests {
             assert_eq!(Some(f.predict(x)), *p);
         }
         assert!(f.predict_rows(&[f32::NAN, 0.0, 0.0, 0.0])[0].is_none());
+    }
+
+    /// Every build of the vector walk this CPU runs (and the portable one) gives the votes of
+    /// the plain walk on the f32 values, for 4 features and for 20 (past the 16 of the VBMI
+    /// build), on 700 rows (not a whole number of any build's groups).
+    #[test]
+    fn every_build_of_the_walk_votes_as_the_plain_walk() {
+        let (x4, y) = blobs(1500, 3);
+        for f in [4usize, 20] {
+            // Features past the fourth: copies of the noise feature, shifted.
+            let x: Vec<f32> = x4
+                .chunks_exact(4)
+                .flat_map(|r| (0..f).map(move |j| if j < 4 { r[j] } else { r[3] + j as f32 }))
+                .collect();
+            let s = Samples {
+                features: f,
+                values: &x,
+                labels: &y,
+            };
+            let forest = Forest::train(
+                &s,
+                ForestSettings {
+                    trees: 8,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let rows = &x[..700 * f];
+            let mut plain = vec![0u32; 700 * 3];
+            for (r, row) in rows.chunks_exact(f).enumerate() {
+                for tree in &forest.trees {
+                    plain[r * 3 + leaf_class(tree, row) as usize] += 1;
+                }
+            }
+            let compact: Vec<Compact> = forest
+                .trees
+                .iter()
+                .map(|t| compact(t, &forest.cuts, f, 3).unwrap())
+                .collect();
+            let coders: Vec<BinCoder> = forest.cuts.iter().map(|c| BinCoder::new(c)).collect();
+            let mut builds = vec![Walk::Portable, Walk::detect(f)];
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                builds.push(Walk::Avx2);
+            }
+            for walk in builds {
+                let votes = walk.votes(&compact, bin_codes(&coders, rows), 700, f, 3);
+                assert!(votes == plain, "{walk:?} with {f} features");
+                println!("{walk:?} with {f} features agrees");
+            }
+        }
+    }
+
+    /// A forest from a file with a cycle, a child out of range or a shared child is refused by
+    /// `check`, and predicting with it anyway neither panics nor reads outside its trees.
+    #[test]
+    fn a_malformed_forest_is_refused_and_still_safe_to_walk() {
+        let (x, y) = blobs(300, 4);
+        let s = Samples {
+            features: 4,
+            values: &x,
+            labels: &y,
+        };
+        let good = Forest::train(
+            &s,
+            ForestSettings {
+                trees: 3,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        good.check("model.json").unwrap();
+        let breaks: [fn(&mut Vec<Node>); 4] = [
+            |t| t[0].left = 0,
+            |t| t[0].left = 60_000,
+            |t| {
+                let l = t[0].left;
+                let last = t.len() - 1;
+                t[last] = Node {
+                    feature: 1,
+                    class: 0,
+                    threshold: 0.5,
+                    left: l,
+                    right: l + 1,
+                };
+            },
+            |t| t[0].feature = 9,
+        ];
+        for (k, brk) in breaks.iter().enumerate() {
+            let mut bad = good.clone();
+            brk(&mut bad.trees[1]);
+            let e = bad.check("model.json").unwrap_err().to_string();
+            assert!(
+                e.contains("model.json") && e.contains("tree 1"),
+                "break {k}: {e}"
+            );
+            let p = bad.predict_rows(&x[..40 * 4]);
+            assert!(p.iter().all(|p| p.is_some_and(|(c, _)| c < 3)), "break {k}");
+        }
     }
 
     #[test]

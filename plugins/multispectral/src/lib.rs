@@ -5,8 +5,11 @@
 //! ([`regions`]), labels carried onto the map's points ([`projection`]) and reports
 //! ([`report`]).
 
+mod bin_codes;
 pub mod demosaic;
 pub mod forest;
+#[cfg(target_arch = "x86_64")]
+mod forest_walk_x86;
 pub mod model;
 pub mod mosaic;
 pub mod projection;

@@ -131,6 +131,7 @@ impl MaterialModel {
                 ),
             ));
         }
+        m.forest.check(source)?;
         Ok(m)
     }
 
