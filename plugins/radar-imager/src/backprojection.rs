@@ -122,29 +122,97 @@ impl Scratch {
     }
 }
 
-/// Whether this CPU runs the AVX2 + FMA build of the inner loops.
-fn wide_vectors() -> bool {
+/// The builds of the inner loops: portable (SSE2 on x86-64), AVX2 with FMA (eight lanes and
+/// fused multiply-adds, and the second pass in intrinsics), and the same with AVX-512 for the
+/// first pass (sixteen lanes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Build {
+    Portable,
     #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Build {
+    /// The widest build this CPU runs.
+    fn detect() -> Build {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                if std::is_x86_feature_detected!("avx512f") {
+                    return Build::Avx512;
+                }
+                return Build::Avx2;
+            }
+        }
+        Build::Portable
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+
+    /// [`accumulate`] in this build.
+    fn accumulate(
+        self,
+        chans: &[Channel],
+        focus: Focus,
+        scratch: &mut Scratch,
+        out: &mut [Complex32],
+    ) {
+        match self {
+            Build::Portable => accumulate(chans, focus, scratch, out, add_samples_portable),
+            // SAFETY: `detect` found these features on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx2 => unsafe { accumulate_avx2(chans, focus, scratch, out) },
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx512 => unsafe { accumulate_avx512(chans, focus, scratch, out) },
+        }
     }
 }
 
-/// [`accumulate`] compiled for AVX2 and FMA (eight lanes and fused multiply-adds; the portable
-/// build targets SSE2).
+/// [`accumulate`] compiled for AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn accumulate_avx2(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut [Complex32]) {
-    accumulate(chans, focus, scratch, out)
+    accumulate(chans, focus, scratch, out, add_samples_avx2)
 }
+
+/// [`accumulate`] compiled for AVX-512F (the first pass sixteen lanes wide), AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn accumulate_avx512(
+    chans: &[Channel],
+    focus: Focus,
+    scratch: &mut Scratch,
+    out: &mut [Complex32],
+) {
+    accumulate(chans, focus, scratch, out, add_samples_avx2)
+}
+
+/// The second pass in AVX2 intrinsics.
+#[cfg(target_arch = "x86_64")]
+fn add_samples_avx2(
+    profile: &[Complex32],
+    bin: &[f32],
+    wr: &[f32],
+    wi: &[f32],
+    out: &mut [Complex32],
+) {
+    // SAFETY: only the AVX2 and AVX-512 builds pass this, which run where `Build::detect`
+    // found AVX2 and FMA.
+    unsafe { crate::backprojection_x86::accumulate(profile, bin, wr, wi, out) }
+}
+
+/// The second pass: `out[v] += sample_at(profile, bin[v]) * (wr[v] + j wi[v])`.
+type AddSamples = fn(&[Complex32], &[f32], &[f32], &[f32], &mut [Complex32]);
 
 /// Adds every channel's matched, interpolated profile sample to the task's voxels.
 #[inline(always)]
-fn accumulate(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut [Complex32]) {
+fn accumulate(
+    chans: &[Channel],
+    focus: Focus,
+    scratch: &mut Scratch,
+    out: &mut [Complex32],
+    add_samples: AddSamples,
+) {
     let n = out.len();
     let Scratch {
         x,
@@ -177,9 +245,22 @@ fn accumulate(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut 
             *r = cs * w;
             *i = s * w;
         }
-        for (((o, b), r), i) in out.iter_mut().zip(bin.iter()).zip(wr.iter()).zip(wi.iter()) {
-            *o += sample_at(&ch.profile, *b) * Complex32::new(*r, *i);
-        }
+        add_samples(&ch.profile, bin, wr, wi, out);
+    }
+}
+
+/// `out[v] += sample_at(profile, bin[v]) * (wr[v] + j wi[v])`: the portable loop, inlined into
+/// each build of [`accumulate`].
+#[inline(always)]
+fn add_samples_portable(
+    profile: &[Complex32],
+    bin: &[f32],
+    wr: &[f32],
+    wi: &[f32],
+    out: &mut [Complex32],
+) {
+    for (((o, b), r), i) in out.iter_mut().zip(bin).zip(wr).zip(wi) {
+        *o += sample_at(profile, *b) * Complex32::new(*r, *i);
     }
 }
 
@@ -208,7 +289,7 @@ impl RadarImager for BackProjection {
             pb,
             spread: f32::from(u8::from(self.compensate_spreading)),
         };
-        let wide = wide_vectors();
+        let build = Build::detect();
         // Tasks of whole x rows, at least 512 voxels each, so the inner loops run long.
         let chunk = nx * 512usize.div_ceil(nx);
         let mut data = vec![Complex32::new(0.0, 0.0); count];
@@ -224,17 +305,70 @@ impl RadarImager for BackProjection {
                     );
                     (*x, *y, *z) = (c.x as f32, c.y as f32, c.z as f32);
                 }
-                if wide {
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: `wide_vectors` found AVX2 and FMA on this CPU.
-                    unsafe {
-                        accumulate_avx2(&chans, focus, scratch, out)
-                    }
-                } else {
-                    accumulate(&chans, focus, scratch, out);
-                }
+                build.accumulate(&chans, focus, scratch, out);
             },
         );
         RadarVolume::new(*grid, data)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every build this CPU runs sums what the portable one sums, on 203 voxels (not a whole
+    /// number of vectors), some of whose paths fall outside the profiles.
+    #[test]
+    fn every_build_sums_as_the_portable_one() {
+        let chans: Vec<Channel> = (0..6)
+            .map(|c| Channel {
+                tx: [0.0, 0.01 * c as f32, 0.0],
+                rx: [0.0, 0.01 * c as f32 + 0.004, 0.002],
+                profile: (0..300)
+                    .map(|k| {
+                        Complex32::from_polar(1.0 + (k % 7) as f32, 0.37 * k as f32 + c as f32)
+                    })
+                    .collect(),
+            })
+            .collect();
+        let focus = Focus {
+            bins_per_metre: 200.0,
+            pa: 201.3,
+            pb: 0.4,
+            spread: 1.0,
+        };
+        let n = 203;
+        let image = |build: Build| {
+            let mut scratch = Scratch::new(n);
+            for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
+                // Paths from 0.4 m to 1.9 m: bins 80 to 380, past the profiles for the last voxels.
+                (*x, *y, *z) = (0.2 + 0.0037 * v as f32, 0.001 * (v % 11) as f32, 0.02);
+            }
+            let mut out = vec![Complex32::new(0.5, -0.5); n];
+            build.accumulate(&chans, focus, &mut scratch, &mut out);
+            out
+        };
+        let want = image(Build::Portable);
+        assert!(
+            want.iter().any(|v| *v == Complex32::new(0.5, -0.5)),
+            "some voxels see nothing"
+        );
+        let mut builds = vec![Build::detect()];
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            builds.push(Build::Avx2);
+        }
+        for build in builds {
+            let got = image(build);
+            for (v, (g, w)) in got.iter().zip(&want).enumerate() {
+                // FMA rounds once where the portable build rounds twice; the phase polynomial
+                // is good to 4e-6 either way: relative 1e-4 of a sum of 6 unit-size terms.
+                assert!(
+                    (g - w).norm() < 1e-4 * (1.0 + w.norm()),
+                    "{build:?} voxel {v}: {g} vs {w}"
+                );
+            }
+            println!("{build:?} agrees");
+        }
     }
 }

@@ -9,6 +9,8 @@
 
 mod axis_fft;
 pub mod backprojection;
+#[cfg(target_arch = "x86_64")]
+mod backprojection_x86;
 pub mod bicubic;
 pub mod calibration;
 pub mod cfar;

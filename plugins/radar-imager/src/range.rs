@@ -156,17 +156,16 @@ pub fn matched_phase_turns(chirp: &ChirpConfig, path: f64) -> f64 {
 /// Linear interpolation of a profile at fractional bin `b` (zero outside).
 #[inline(always)]
 pub fn sample_at(profile: &[Complex32], b: f32) -> Complex32 {
-    // Truncation is the floor for b >= 0, and a conversion instruction rather than a libm call.
-    if b.is_nan() || b < 0.0 {
+    // Inside when 0 <= b < len - 1 (false for NaN). Truncation is then the floor, and a
+    // conversion instruction rather than a libm call.
+    if !(b >= 0.0 && b < profile.len() as f32 - 1.0) {
         return Complex32::new(0.0, 0.0);
     }
     let i = b as usize;
-    if i + 1 >= profile.len() {
-        return Complex32::new(0.0, 0.0);
+    match (profile.get(i), profile.get(i + 1)) {
+        (Some(&a), Some(&c)) => a + (c - a) * (b - i as f32),
+        _ => Complex32::new(0.0, 0.0),
     }
-    let f = b - i as f32;
-    let (a, c) = (profile[i], profile[i + 1]);
-    a + (c - a) * f
 }
 
 #[cfg(test)]

@@ -1,0 +1,150 @@
+//! Back projection's accumulate pass in AVX2 and FMA intrinsics: for eight voxels at a time,
+//! the two range-profile samples around each voxel's bin are gathered (a complex sample is one
+//! 64-bit element), interpolated linearly, multiplied by the voxel's matched weight and added
+//! to its sum, all in registers, with the samples kept interleaved (`re, im`) as the profile
+//! and the sums store them. Bins outside the profile, negative or NaN contribute nothing, as
+//! [`crate::range::sample_at`] has it.
+
+use num_complex::Complex32;
+use std::arch::x86_64::*;
+
+/// `out[v] += sample_at(profile, bin[v]) * (wr[v] + j wi[v])` for every voxel `v`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn accumulate(
+    profile: &[Complex32],
+    bin: &[f32],
+    wr: &[f32],
+    wi: &[f32],
+    out: &mut [Complex32],
+) {
+    let n = out.len().min(bin.len()).min(wr.len()).min(wi.len());
+    // A bin b is inside when 0 <= b < len - 1 (so that floor(b) + 1 is a sample).
+    let end = _mm256_set1_ps(profile.len().saturating_sub(1) as f32);
+    let zero = _mm256_setzero_ps();
+    let low = _mm256_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3);
+    let high = _mm256_setr_epi32(4, 4, 5, 5, 6, 6, 7, 7);
+    let base = profile.as_ptr() as *const i64;
+    let mut v = 0;
+    while v + 8 <= n {
+        // SAFETY: v + 8 <= n bounds every load and store; gathered lanes are masked to bins
+        // inside the profile.
+        unsafe {
+            let b = _mm256_loadu_ps(bin.as_ptr().add(v));
+            let inside = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(b, zero),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(b, end),
+            );
+            let i = _mm256_and_si256(_mm256_cvttps_epi32(b), _mm256_castps_si256(inside));
+            // Zero outside, where b may be NaN or infinite.
+            let f = _mm256_and_ps(_mm256_sub_ps(b, _mm256_cvtepi32_ps(i)), inside);
+            let mask = _mm256_castps_si256(inside);
+            let (s_low, s_high) = (
+                samples(
+                    base,
+                    _mm256_castsi256_si128(i),
+                    _mm256_castsi256_si128(mask),
+                ),
+                samples(
+                    base,
+                    _mm256_extracti128_si256::<1>(i),
+                    _mm256_extracti128_si256::<1>(mask),
+                ),
+            );
+            let (r, q) = (
+                _mm256_loadu_ps(wr.as_ptr().add(v)),
+                _mm256_loadu_ps(wi.as_ptr().add(v)),
+            );
+            let o = out.as_mut_ptr().add(v) as *mut f32;
+            for (half, (a, c), lanes) in [(0, s_low, low), (4, s_high, high)] {
+                let fd = _mm256_permutevar8x32_ps(f, lanes);
+                // s = a + (c - a) f, then s (wr + j wi) = (re wr - im wi, im wr + re wi).
+                let s = _mm256_fmadd_ps(_mm256_sub_ps(c, a), fd, a);
+                let swapped = _mm256_permute_ps::<0b1011_0001>(s);
+                let m = _mm256_fmaddsub_ps(
+                    s,
+                    _mm256_permutevar8x32_ps(r, lanes),
+                    _mm256_mul_ps(swapped, _mm256_permutevar8x32_ps(q, lanes)),
+                );
+                let at = o.add(2 * half);
+                _mm256_storeu_ps(at, _mm256_add_ps(_mm256_loadu_ps(at), m));
+            }
+        }
+        v += 8;
+    }
+    for v in v..n {
+        out[v] += crate::range::sample_at(profile, bin[v]) * Complex32::new(wr[v], wi[v]);
+    }
+}
+
+/// The samples at four bins `i` and at `i + 1`, as two registers of four interleaved complex
+/// values; lanes whose `mask` is clear read nothing and give zeros.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn samples(base: *const i64, i: __m128i, mask: __m128i) -> (__m256, __m256) {
+    let wide = _mm256_cvtepi32_epi64(mask);
+    let zero = _mm256_setzero_si256();
+    // SAFETY: the caller's mask keeps every read lane's i and i + 1 inside the profile.
+    unsafe {
+        let a = _mm256_mask_i32gather_epi64::<8>(zero, base, i, wide);
+        let c = _mm256_mask_i32gather_epi64::<8>(zero, base.add(1), i, wide);
+        (_mm256_castsi256_ps(a), _mm256_castsi256_ps(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vector pass adds what the portable one adds, for bins inside the profile, at its
+    /// last interval, past it, negative and NaN, on a count that is not a multiple of eight.
+    #[test]
+    fn the_vector_pass_adds_what_sample_at_gives() {
+        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+            println!("no AVX2 and FMA here: the portable pass alone runs");
+            return;
+        }
+        let profile: Vec<Complex32> = (0..40)
+            .map(|k| {
+                Complex32::new(
+                    (k as f32 * 0.7).sin(),
+                    (k as f32 * 0.3).cos() + 0.1 * k as f32,
+                )
+            })
+            .collect();
+        let mut bin: Vec<f32> = (0..77).map(|k| k as f32 * 0.531 - 1.3).collect();
+        bin.extend([
+            f32::NAN,
+            38.999,
+            39.0,
+            38.0,
+            0.0,
+            -0.0,
+            f32::INFINITY,
+            -1e-7,
+        ]);
+        let n = bin.len();
+        let wr: Vec<f32> = (0..n).map(|k| (k as f32 * 0.11).cos()).collect();
+        let wi: Vec<f32> = (0..n).map(|k| (k as f32 * 0.17).sin()).collect();
+        let start: Vec<Complex32> = (0..n).map(|k| Complex32::new(k as f32, -0.5)).collect();
+        let mut want = start.clone();
+        for v in 0..n {
+            want[v] += crate::range::sample_at(&profile, bin[v]) * Complex32::new(wr[v], wi[v]);
+        }
+        let mut got = start;
+        // SAFETY: AVX2 and FMA were found above.
+        unsafe { accumulate(&profile, &bin, &wr, &wi, &mut got) };
+        for v in 0..n {
+            // FMA rounds once where the portable loop rounds twice: a few ulps of the sums.
+            assert!(
+                (got[v] - want[v]).norm() < 1e-5 * (1.0 + want[v].norm()),
+                "voxel {v} bin {}: {} vs {}",
+                bin[v],
+                got[v],
+                want[v]
+            );
+        }
+    }
+}
