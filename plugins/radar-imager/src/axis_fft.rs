@@ -11,13 +11,6 @@ use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-/// Transform direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
-    Forward,
-    Inverse,
-}
-
 /// Lines transformed together.
 const BLOCK: usize = 16;
 
@@ -33,37 +26,26 @@ enum Kernel {
 }
 
 impl Kernel {
-    fn new(len: usize, plan: usize, out: usize, direction: Direction) -> Self {
+    fn new(len: usize, plan: usize, out: usize) -> Self {
         // Measured on rustfft's AVX kernels against the vectorised direct sum: an FFT of the
         // padded period costs about as much as `plan log2 plan` multiply-adds of the direct
         // DFT's `len x out`.
         let fft_cost = plan as f64 * (plan as f64).log2().max(1.0);
         if ((len * out) as f64) >= fft_cost {
-            let fft = match direction {
-                Direction::Forward => FftPlanner::new().plan_fft_forward(plan),
-                Direction::Inverse => FftPlanner::new().plan_fft_inverse(plan),
-            };
+            let fft = FftPlanner::new().plan_fft_forward(plan);
             let bins = (0..out)
-                .map(|q| {
-                    output_frequency(q, plan, out, direction)
-                        .map(|f| f.rem_euclid(plan as i64) as usize)
-                })
+                .map(|q| output_frequency(q, plan, out).map(|f| f.rem_euclid(plan as i64) as usize))
                 .collect();
             return Kernel::Fft { fft, bins };
         }
         let mut table = vec![Complex32::new(0.0, 0.0); out * len];
         for q in 0..out {
-            let Some(f) = output_frequency(q, plan, out, direction) else {
+            let Some(f) = output_frequency(q, plan, out) else {
                 continue;
             };
             for a in 0..len {
                 let turns = (f * a as i64).rem_euclid(plan as i64) as f64 / plan as f64;
-                let sign = if direction == Direction::Forward {
-                    -1.0
-                } else {
-                    1.0
-                };
-                let (s, c) = (sign * std::f64::consts::TAU * turns).sin_cos();
+                let (s, c) = (-std::f64::consts::TAU * turns).sin_cos();
                 table[a * out + q] = Complex32::new(c as f32, s as f32);
             }
         }
@@ -94,17 +76,10 @@ impl Kernel {
     }
 }
 
-/// The transform index output `q` holds: for a forward transform the signed frequency (`None`
-/// beyond the period's band); for an inverse one the sample `q` (`None` past the period).
-fn output_frequency(q: usize, plan: usize, out: usize, direction: Direction) -> Option<i64> {
-    match direction {
-        Direction::Inverse => (q < plan).then_some(q as i64),
-        Direction::Forward => {
-            let f = signed(q, out) as i64;
-            (f.unsigned_abs() as usize <= plan / 2 && !(f > 0 && 2 * f as usize == plan))
-                .then_some(f)
-        }
-    }
+/// The signed frequency output `q` holds (`None` beyond the period's band).
+fn output_frequency(q: usize, plan: usize, out: usize) -> Option<i64> {
+    let f = signed(q, out) as i64;
+    (f.unsigned_abs() as usize <= plan / 2 && !(f > 0 && 2 * f as usize == plan)).then_some(f)
 }
 
 /// Transforms axis `axis` of `data` (dims `[d0, d1, d2]`): each line is zero-padded to `plan`
@@ -117,9 +92,8 @@ pub fn transform_axis(
     axis: usize,
     plan: usize,
     out: usize,
-    direction: Direction,
 ) -> (Vec<Complex32>, [usize; 3]) {
-    AxisTransform::new(dims[axis], plan, out, direction).apply(data, dims, axis)
+    AxisTransform::new(dims[axis], plan, out).apply(data, dims, axis)
 }
 
 /// [`transform_axis`] planned once for lines of `len` samples, to run on many arrays.
@@ -131,10 +105,10 @@ pub struct AxisTransform {
 }
 
 impl AxisTransform {
-    pub fn new(len: usize, plan: usize, out: usize, direction: Direction) -> Self {
+    pub fn new(len: usize, plan: usize, out: usize) -> Self {
         let plan = plan.max(len);
         AxisTransform {
-            kernel: Kernel::new(len, plan, out, direction),
+            kernel: Kernel::new(len, plan, out),
             len,
             plan,
             out,
@@ -236,6 +210,42 @@ impl AxisTransform {
     }
 }
 
+/// The inverse FFTs of a `[d0][d1][d2]` array along its last and first axes (full length,
+/// no padding), returned transposed as `[d1][d2][d0]` (the first axis fastest). The last axis
+/// is transformed in place; the array is then transposed in parallel blocks of columns, and
+/// the first axis, contiguous now, transformed in place too: two passes over memory where
+/// gathering and scattering strided lines takes four, and one extra array instead of three.
+pub fn inverse_last_and_first(mut data: Vec<Complex32>, dims: [usize; 3]) -> Vec<Complex32> {
+    let [d0, d1, d2] = dims;
+    let m = d1 * d2;
+    if data.len() != d0 * m || data.is_empty() {
+        return data;
+    }
+    let mut planner = FftPlanner::new();
+    let inverse_in_place = |buf: &mut [Complex32], len: usize, fft: Arc<dyn Fft<f32>>| {
+        buf.par_chunks_mut(len * BLOCK).for_each_init(
+            || vec![Complex32::new(0.0, 0.0); fft.get_inplace_scratch_len()],
+            |scratch, lines| fft.process_with_scratch(lines, scratch),
+        );
+    };
+    inverse_in_place(&mut data, d2, planner.plan_fft_inverse(d2));
+    let mut out = vec![Complex32::new(0.0, 0.0); data.len()];
+    out.par_chunks_mut(d0 * BLOCK)
+        .enumerate()
+        .for_each(|(task, block)| {
+            let c0 = task * BLOCK;
+            let width = block.len() / d0;
+            for a in 0..d0 {
+                for (b, v) in data[a * m + c0..a * m + c0 + width].iter().enumerate() {
+                    block[b * d0 + a] = *v;
+                }
+            }
+        });
+    drop(data);
+    inverse_in_place(&mut out, d0, planner.plan_fft_inverse(d0));
+    out
+}
+
 /// Per-thread buffers of an [`AxisTransform`].
 pub struct Scratch {
     lines: Vec<Complex32>,
@@ -256,6 +266,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_transposed_inverse_is_the_direct_sum() {
+        let dims = [12, 3, 10];
+        let data: Vec<Complex32> = (0..360)
+            .map(|i| Complex32::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos()))
+            .collect();
+        let at = |i0: usize, i1: usize, i2: usize| data[(i0 * 3 + i1) * 10 + i2];
+        // sum over (q0, q2) of x exp(+j 2 pi (q0 i0 / 12 + q2 i2 / 10)), directly.
+        let want = |i0: usize, i1: usize, i2: usize| -> Complex32 {
+            let mut sum = Complex32::new(0.0, 0.0);
+            for q0 in 0..12 {
+                for q2 in 0..10 {
+                    let t = (q0 * i0) as f32 / 12.0 + (q2 * i2) as f32 / 10.0;
+                    sum += at(q0, i1, q2) * Complex32::from_polar(1.0, std::f32::consts::TAU * t);
+                }
+            }
+            sum
+        };
+        let got = inverse_last_and_first(data.clone(), dims);
+        for i0 in 0..12 {
+            for i1 in 0..3 {
+                for i2 in 0..10 {
+                    let w = want(i0, i1, i2);
+                    let g = got[(i1 * 10 + i2) * 12 + i0];
+                    assert!((w - g).norm() < 1e-4, "({i0}, {i1}, {i2}): {g} vs {w}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn band_limited_padding_interpolates_a_tone() {
         // A tone along axis 1, sampled 8 times; forward with 16 outputs then inverse gives the
         // tone at twice the rate.
@@ -265,16 +305,18 @@ mod tests {
             Complex32::new(p.cos() as f32, p.sin() as f32)
         };
         let data: Vec<Complex32> = (0..2 * n).map(|i| tone((i % n) as f64)).collect();
-        let (f, d) = transform_axis(&data, [2, n, 1], 1, n, 16, Direction::Forward);
-        let (t, d2) = transform_axis(&f, d, 1, 16, 16, Direction::Inverse);
-        assert_eq!(d2, [2, 16, 1]);
+        let (f, d) = transform_axis(&data, [2, n, 1], 1, n, 16);
+        assert_eq!(d, [2, 16, 1]);
+        // The inverse of the 16 outputs, directly: the tone at twice the rate.
         for q in 0..16 {
+            let t: Complex32 = (0..16)
+                .map(|b| {
+                    let turns = (signed(b, 16) * q as isize) as f32 / 16.0;
+                    f[16 + b] * Complex32::from_polar(1.0, std::f32::consts::TAU * turns)
+                })
+                .sum();
             let want = tone(q as f64 / 2.0) * n as f32;
-            assert!(
-                (t[16 + q] - want).norm() < 1e-3,
-                "{q}: {} vs {want}",
-                t[16 + q]
-            );
+            assert!((t - want).norm() < 1e-3, "{q}: {t} vs {want}");
         }
     }
 }

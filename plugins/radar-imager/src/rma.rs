@@ -21,7 +21,7 @@
 //! shares one grid. A linear aperture (one axis of length one) gives a cylindrically symmetric
 //! image: a voxel takes the value at its distance from the aperture line.
 
-use crate::axis_fft::{AxisTransform, Direction, signed, transform_axis};
+use crate::axis_fft::{AxisTransform, inverse_last_and_first, signed, transform_axis};
 use crate::fastmath::{sincos_turns, wrap_turns};
 use crate::interp::{cubic, trilinear};
 use crate::monostatic::{MonostaticGrid, to_monostatic};
@@ -198,7 +198,7 @@ impl RadarImager for Rma {
             k_last,
         );
         // The y transform first, on the small [ny][nz][n] array: [Ky][nz][n].
-        let (d, _) = transform_axis(&g.data, [g.ny, g.nz, n], 0, py, ky, Direction::Forward);
+        let (d, _) = transform_axis(&g.data, [g.ny, g.nz, n], 0, py, ky);
         // Stolt mapping onto a uniform kx grid spanning the gated range extent.
         let kyv =
             |q: usize| std::f64::consts::TAU * signed(q, ky) as f64 / (py as f64 * g.dy.max(1e-9));
@@ -240,9 +240,18 @@ impl RadarImager for Rma {
         // into the requested heights (the inverse z transform evaluated only where the grid
         // needs it): spec[qy][zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0)).
         let half = band / 2;
+        // The inverse z transform's weights exp(j k_z (z - z0)), [k_z][height].
+        let steering: Vec<Complex32> = (0..kz)
+            .flat_map(|qz| zs.iter().map(move |&z| (qz, z)))
+            .map(|(qz, z)| {
+                let turns = wrap_turns(kzv(qz) * (z - g.z0) / std::f64::consts::TAU);
+                let (sin, cos) = sincos_turns(turns as f32);
+                Complex32::new(cos, sin)
+            })
+            .collect();
         let slab = g.nz * n;
         let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * nx];
-        let z_transform = AxisTransform::new(g.nz, pz, kz, Direction::Forward);
+        let z_transform = AxisTransform::new(g.nz, pz, kz);
         spec.par_chunks_mut(nzq * nx).enumerate().for_each_init(
             || {
                 (
@@ -290,30 +299,34 @@ impl RadarImager for Rma {
                         let (sin, cos) = sincos_turns(w.turns);
                         *c *= Complex32::new(cos * w.weight, sin * w.weight);
                     }
-                    for (zq, &z) in zs.iter().enumerate() {
-                        let turns = wrap_turns(kzv(qz) * (z - g.z0) / std::f64::consts::TAU);
-                        let (sin, cos) = sincos_turns(turns as f32);
-                        let steer = Complex32::new(cos, sin);
-                        // k_x sample m goes to FFT index m - band/2 (mod nx).
+                    // k_x sample m goes to FFT index m - band/2 (mod nx): the span in at most
+                    // two contiguous runs, so the multiply-adds vectorise.
+                    let split = half.clamp(m_lo, m_hi + 1);
+                    let runs = [
+                        (m_lo..split, m_lo + nx - half),
+                        (split..m_hi + 1, split - half.min(split)),
+                    ];
+                    for (zq, steer) in steering[qz * nzq..(qz + 1) * nzq].iter().enumerate() {
                         let row = &mut out[zq * nx..(zq + 1) * nx];
-                        for (m, c) in column.iter().enumerate().take(m_hi + 1).skip(m_lo) {
-                            let i = if m >= half { m - half } else { m + nx - half };
-                            row[i] += c * steer;
+                        for (span, at) in runs.iter().filter(|(r, _)| !r.is_empty()) {
+                            let dst = &mut row[*at..*at + span.len()];
+                            for (d, c) in dst.iter_mut().zip(&column[span.clone()]) {
+                                *d += c * steer;
+                            }
                         }
                     }
                 }
             },
         );
-        // Inverse FFTs along x, then y. Native sample (j, zq, i) is at distance r0 + i dx from
+        // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance r0 + i dx from
         // the aperture, y0 + j Dy (periodic) and height zs[zq].
-        let (v, dims) = transform_axis(&spec, [ky, nzq, nx], 2, nx, nx, Direction::Inverse);
-        let (native, _) = transform_axis(&v, dims, 0, ky, ky, Direction::Inverse);
+        let native = inverse_last_and_first(spec, [ky, nzq, nx]);
         let dx = length / nx as f64;
         let dy_n = py as f64 * g.dy / ky as f64;
-        // The native volume is [j][zq][i] (x fastest, then height, then y): looked up as dims
-        // [nx, nzq, ky] with fractional indices (x, height slice, y).
-        let ndims = [nx, nzq, ky];
-        let magnitude: Vec<f32> = native.iter().map(|v| v.norm()).collect();
+        // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
+        // [ky, nx, nzq] with fractional indices (y, x, height slice).
+        let ndims = [ky, nx, nzq];
+        let magnitude: Vec<f32> = native.par_iter().map(|v| v.norm()).collect();
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
         data.par_chunks_mut(gx).enumerate().for_each(|(col, out)| {
@@ -331,13 +344,13 @@ impl RadarImager for Rma {
                 }
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
                 let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
-                let f = [(dist - r0) / dx, fz, fy];
-                let m = trilinear(&magnitude, ndims, f, [false, false, true]);
+                let f = [fy, (dist - r0) / dx, fz];
+                let m = trilinear(&magnitude, ndims, f, [true, false, false]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
-                let (ni, nk, nj) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                let phase = native[(nj * nzq + nk) * nx + ni].arg();
-                *o = if f[0] < -0.5 || f[0] > nx as f64 - 0.5 {
+                let (nj, ni, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
+                let phase = native[(nk * nx + ni) * ky + nj].arg();
+                *o = if f[1] < -0.5 || f[1] > nx as f64 - 0.5 {
                     Complex32::new(0.0, 0.0)
                 } else {
                     Complex32::from_polar(m, phase)
