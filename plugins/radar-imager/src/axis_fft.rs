@@ -160,6 +160,16 @@ impl AxisTransform {
         (result, new_dims)
     }
 
+    /// The direct DFT's weights, `[sample][output]`, when this transform is a direct sum (a
+    /// short line zero-padded to a long period), so a caller needing few outputs of a line can
+    /// form just those.
+    pub fn direct_weights(&self) -> Option<&[Complex32]> {
+        match &self.kernel {
+            Kernel::Direct(table) => Some(table),
+            Kernel::Fft { .. } => None,
+        }
+    }
+
     /// Working memory for [`Self::slab_into`].
     pub fn scratch(&self) -> Scratch {
         Scratch {

@@ -136,6 +136,36 @@ fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (
     (plan, keep)
 }
 
+/// Forms the samples of one `(k_y, k_z)` wavenumber line that cubic interpolation at `taps`
+/// reads (from the floor of the first inside the line less one to the floor of the last plus
+/// two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
+/// `src` (`[z][k]`, lines of `line.len()`) at output `qz` of `kz`. Other samples are left as
+/// they are; nothing reads them.
+fn fill_taps_window(
+    line: &mut [Complex32],
+    taps: &[Tap],
+    src: &[Complex32],
+    weights: &[Complex32],
+    qz: usize,
+    kz: usize,
+) {
+    let n = line.len();
+    let inside = |t: &&Tap| t.at >= 0.0 && t.at <= (n - 1) as f32;
+    let (Some(first), Some(last)) = (taps.iter().find(inside), taps.iter().rev().find(inside))
+    else {
+        return;
+    };
+    let lo = (first.at.min(last.at) as usize).saturating_sub(1);
+    let hi = (first.at.max(last.at) as usize + 2).min(n - 1);
+    line[lo..=hi].fill(Complex32::new(0.0, 0.0));
+    for (row, w) in src.chunks_exact(n).zip(weights.chunks_exact(kz)) {
+        let w = w[qz];
+        for (v, x) in line[lo..=hi].iter_mut().zip(&row[lo..=hi]) {
+            *v += x * w;
+        }
+    }
+}
+
 impl RadarImager for Rma {
     fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
         let count = grid
@@ -262,7 +292,14 @@ impl RadarImager for Rma {
                 )
             },
             |(scratch, s, column, taps), (qy, out)| {
-                z_transform.slab_into(&d[qy * slab..(qy + 1) * slab], n, s, scratch);
+                let src = &d[qy * slab..(qy + 1) * slab];
+                // A short vertical aperture's z transform is a direct sum: each column forms
+                // only the wavenumbers its Stolt taps read. Otherwise the slab goes through the
+                // FFT whole.
+                let direct = z_transform.direct_weights();
+                if direct.is_none() {
+                    z_transform.slab_into(src, n, s, scratch);
+                }
                 for qz in 0..kz {
                     let kappa2 = kyv(qy).powi(2) + kzv(qz).powi(2);
                     // Only k_x with k in the swept band: sqrt(4 k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
@@ -276,7 +313,6 @@ impl RadarImager for Rma {
                     if m_lo > m_hi {
                         continue;
                     }
-                    let line = &s[qz * n..(qz + 1) * n];
                     let span = m_lo..m_hi + 1;
                     // Three passes, each over contiguous arrays so that the first and last
                     // vectorise: where each k_x samples the line, with its phase and the
@@ -292,6 +328,21 @@ impl RadarImager for Rma {
                             weight: (kx / (2.0 * k)) as f32,
                         };
                     }
+                    let line: &[Complex32] = match direct {
+                        None => &s[qz * n..(qz + 1) * n],
+                        Some(weights) => {
+                            let column_line = &mut s[..n];
+                            fill_taps_window(
+                                column_line,
+                                &taps[span.clone()],
+                                src,
+                                weights,
+                                qz,
+                                kz,
+                            );
+                            column_line
+                        }
+                    };
                     for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
                         *c = cubic(line, w.at).unwrap_or_default();
                     }
