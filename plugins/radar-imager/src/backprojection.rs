@@ -9,6 +9,7 @@
 //! (rayon); for each channel, a first pass computes paths, bins and phases for the whole column
 //! in a form the compiler vectorises, a second gathers and accumulates.
 
+use crate::cpu::Build;
 use crate::fastmath::sincos_turns;
 use crate::range::{RangeCompressor, RangeOptions, sample_at};
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
@@ -122,34 +123,10 @@ impl Scratch {
     }
 }
 
-/// The builds of the inner loops: portable (SSE2 on x86-64), AVX2 with FMA (eight lanes and
-/// fused multiply-adds, and the second pass in intrinsics), and the same with AVX-512 for the
-/// first pass (sixteen lanes).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Build {
-    Portable,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-}
-
+/// [`accumulate`] in each [`Build`]: portable (SSE2 on x86-64); AVX2 + FMA (eight lanes and
+/// fused multiply-adds, and the second pass in intrinsics); and the same with the first pass
+/// compiled for AVX-512 (sixteen lanes).
 impl Build {
-    /// The widest build this CPU runs.
-    fn detect() -> Build {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                if std::is_x86_feature_detected!("avx512f") {
-                    return Build::Avx512;
-                }
-                return Build::Avx2;
-            }
-        }
-        Build::Portable
-    }
-
-    /// [`accumulate`] in this build.
     fn accumulate(
         self,
         chans: &[Channel],

@@ -14,6 +14,7 @@ mod backprojection_x86;
 pub mod bicubic;
 pub mod calibration;
 pub mod cfar;
+mod cpu;
 pub mod cs_amp;
 pub mod detect;
 mod fastmath;
@@ -29,6 +30,7 @@ pub mod range;
 pub mod range_azimuth;
 pub mod range_doppler;
 pub mod rma;
+mod stolt;
 pub mod window;
 
 use fusemap_core::Registry;

@@ -12,8 +12,8 @@
 //! reflectivity.
 //!
 //! The work is arranged so nothing of the size of the full `(k_y, k_z, k_x)` spectrum is held:
-//! the y transform runs first on the small aperture array; then, per `k_y` in parallel, the z
-//! transform of that slab, the Stolt mapping of each of its columns, and the inverse z transform
+//! the y transform runs first on the small aperture array; then, per `k_y` in parallel
+//! (`stolt.rs`), the z transform of that slab, the Stolt mapping of each of its columns, and the inverse z transform
 //! evaluated directly at the grid's heights (a sum over `k_z`, cheaper than an inverse FFT over
 //! the fine `k_z` sampling a short aperture's wide lobe needs). Inverse FFTs along x and y finish
 //! the image, which is resampled onto the requested grid (magnitude trilinear from four samples
@@ -22,10 +22,12 @@
 //! image: a voxel takes the value at its distance from the aperture line.
 
 use crate::axis_fft::{AxisTransform, inverse_last_and_first, signed, transform_axis};
+use crate::cpu::Build;
 use crate::fastmath::{sincos_turns, wrap_turns};
-use crate::interp::{cubic, trilinear};
+use crate::interp::trilinear;
 use crate::monostatic::{MonostaticGrid, to_monostatic};
 use crate::range::{RangeOptions, sample_frequency_hz};
+use crate::stolt::Stolt;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
 use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT, SarCapture};
 use fusemap_core::{CoreError, Result};
@@ -47,15 +49,6 @@ impl Rma {
             range: RangeOptions::from_params(t)?,
         })
     }
-}
-
-/// Where one k_x sample of the Stolt mapping reads its wavenumber line: fractional index, the
-/// phase (turns) that removes the demodulation and places the scene, and the Jacobian weight.
-#[derive(Debug, Clone, Copy, Default)]
-struct Tap {
-    at: f32,
-    turns: f32,
-    weight: f32,
 }
 
 /// The wavenumber `k_n = 2 pi f_n / c` of ADC sample `n`.
@@ -134,36 +127,6 @@ fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (
     let sampled = (plan as f64 * spacing / step).ceil() as usize;
     let keep = smooth_size(visible.min(plan).max(sampled)).clamp(2, 1 << 14);
     (plan, keep)
-}
-
-/// Forms the samples of one `(k_y, k_z)` wavenumber line that cubic interpolation at `taps`
-/// reads (from the floor of the first inside the line less one to the floor of the last plus
-/// two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
-/// `src` (`[z][k]`, lines of `line.len()`) at output `qz` of `kz`. Other samples are left as
-/// they are; nothing reads them.
-fn fill_taps_window(
-    line: &mut [Complex32],
-    taps: &[Tap],
-    src: &[Complex32],
-    weights: &[Complex32],
-    qz: usize,
-    kz: usize,
-) {
-    let n = line.len();
-    let inside = |t: &&Tap| t.at >= 0.0 && t.at <= (n - 1) as f32;
-    let (Some(first), Some(last)) = (taps.iter().find(inside), taps.iter().rev().find(inside))
-    else {
-        return;
-    };
-    let lo = (first.at.min(last.at) as usize).saturating_sub(1);
-    let hi = (first.at.max(last.at) as usize + 2).min(n - 1);
-    line[lo..=hi].fill(Complex32::new(0.0, 0.0));
-    for (row, w) in src.chunks_exact(n).zip(weights.chunks_exact(kz)) {
-        let w = w[qz];
-        for (v, x) in line[lo..=hi].iter_mut().zip(&row[lo..=hi]) {
-            *v += x * w;
-        }
-    }
 }
 
 impl RadarImager for Rma {
@@ -269,7 +232,6 @@ impl RadarImager for Rma {
         // mapping of each (k_y, k_z) column onto the k_x grid, and the sum over k_z straight
         // into the requested heights (the inverse z transform evaluated only where the grid
         // needs it): spec[qy][zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0)).
-        let half = band / 2;
         // The inverse z transform's weights exp(j k_z (z - z0)), [k_z][height].
         let steering: Vec<Complex32> = (0..kz)
             .flat_map(|qz| zs.iter().map(move |&z| (qz, z)))
@@ -279,95 +241,30 @@ impl RadarImager for Rma {
                 Complex32::new(cos, sin)
             })
             .collect();
-        let slab = g.nz * n;
         let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * nx];
         let z_transform = AxisTransform::new(g.nz, pz, kz);
+        let stolt = Stolt {
+            data: &d,
+            samples: n,
+            ky: (0..ky).map(kyv).collect(),
+            kz: (0..kz).map(kzv).collect(),
+            k0,
+            dk,
+            k_last,
+            kx_min,
+            dkx,
+            band,
+            nx,
+            r0,
+            xc,
+            steering,
+            heights: nzq,
+            z_transform: &z_transform,
+        };
+        let build = Build::detect();
         spec.par_chunks_mut(nzq * nx).enumerate().for_each_init(
-            || {
-                (
-                    z_transform.scratch(),
-                    vec![Complex32::new(0.0, 0.0); kz * n],
-                    vec![Complex32::new(0.0, 0.0); band],
-                    vec![Tap::default(); band],
-                )
-            },
-            |(scratch, s, column, taps), (qy, out)| {
-                let src = &d[qy * slab..(qy + 1) * slab];
-                // A short vertical aperture's z transform is a direct sum: each column forms
-                // only the wavenumbers its Stolt taps read. Otherwise the slab goes through the
-                // FFT whole.
-                let direct = z_transform.direct_weights();
-                if direct.is_none() {
-                    z_transform.slab_into(src, n, s, scratch);
-                }
-                for qz in 0..kz {
-                    let kappa2 = kyv(qy).powi(2) + kzv(qz).powi(2);
-                    // Only k_x with k in the swept band: sqrt(4 k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
-                    let lo = (4.0 * k0 * k0 - kappa2).max(0.0).sqrt();
-                    let hi = 4.0 * k_last * k_last - kappa2;
-                    if hi <= 0.0 {
-                        continue;
-                    }
-                    let m_lo = ((lo - kx_min) / dkx).ceil().max(0.0) as usize;
-                    let m_hi = (((hi.sqrt() - kx_min) / dkx).floor() as usize).min(band - 1);
-                    if m_lo > m_hi {
-                        continue;
-                    }
-                    let span = m_lo..m_hi + 1;
-                    // Three passes, each over contiguous arrays so that the first and last
-                    // vectorise: where each k_x samples the line, with its phase and the
-                    // Jacobian dk / dk_x = k_x / 4k (normalised to 1 at kappa = 0) of the change
-                    // of variables; the cubic gather; the rotation and weighting.
-                    for (m, w) in span.clone().zip(&mut taps[span.clone()]) {
-                        let kx = kx_min + m as f64 * dkx;
-                        let k = 0.5 * (kx * kx + kappa2).sqrt();
-                        *w = Tap {
-                            at: ((k - k0) / dk) as f32,
-                            turns: wrap_turns((kx * r0 - 2.0 * k * xc) / std::f64::consts::TAU)
-                                as f32,
-                            weight: (kx / (2.0 * k)) as f32,
-                        };
-                    }
-                    let line: &[Complex32] = match direct {
-                        None => &s[qz * n..(qz + 1) * n],
-                        Some(weights) => {
-                            let column_line = &mut s[..n];
-                            fill_taps_window(
-                                column_line,
-                                &taps[span.clone()],
-                                src,
-                                weights,
-                                qz,
-                                kz,
-                            );
-                            column_line
-                        }
-                    };
-                    for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
-                        *c = cubic(line, w.at).unwrap_or_default();
-                    }
-                    for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
-                        let (sin, cos) = sincos_turns(w.turns);
-                        *c *= Complex32::new(cos * w.weight, sin * w.weight);
-                    }
-                    // k_x sample m goes to FFT index m - band/2 (mod nx): the span in at most
-                    // two contiguous runs, so the multiply-adds vectorise.
-                    let split = half.clamp(m_lo, m_hi + 1);
-                    let runs = [
-                        (m_lo..split, m_lo + nx - half),
-                        (split..m_hi + 1, split - half.min(split)),
-                    ];
-                    for (zq, steer) in steering[qz * nzq..(qz + 1) * nzq].iter().enumerate() {
-                        let row = &mut out[zq * nx..(zq + 1) * nx];
-                        for (span, at) in runs.iter().filter(|(r, _)| !r.is_empty()) {
-                            let dst = &mut row[*at..*at + span.len()];
-                            for (d, c) in dst.iter_mut().zip(&column[span.clone()]) {
-                                *d += c * steer;
-                            }
-                        }
-                    }
-                }
-            },
+            || stolt.buffers(),
+            |b, (qy, out)| stolt.slab(build, qy, out, b),
         );
         // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance r0 + i dx from
         // the aperture, y0 + j Dy (periodic) and height zs[zq].
