@@ -35,8 +35,10 @@ pub fn cubic(line: &[Complex32], t: f32) -> Option<Complex32> {
 }
 
 /// Trilinear lookup at fractional indices `(fi, fj, fk)` of a volume with dims `[nx, ny, nz]`,
-/// x fastest; axes flagged in `wrap` are periodic, others are zero outside.
-pub fn trilinear<T>(data: &[T], dims: [usize; 3], f: [f64; 3], wrap: [bool; 3]) -> T
+/// x fastest, whose value at flat index `i` is `value(i)` (so a derived quantity, such as a
+/// magnitude, is formed only at the eight corners); axes flagged in `wrap` are periodic, others
+/// are zero outside.
+pub fn trilinear<T>(value: impl Fn(usize) -> T, dims: [usize; 3], f: [f64; 3], wrap: [bool; 3]) -> T
 where
     T: Copy + Default + std::ops::AddAssign + std::ops::Mul<f32, Output = T>,
 {
@@ -72,7 +74,7 @@ where
             for (c, wc) in idx[0].iter().zip(w[0]) {
                 let weight = wa * wb * wc;
                 if weight != 0.0 {
-                    acc += data[(a * dims[1] + b) * dims[0] + c] * weight;
+                    acc += value((a * dims[1] + b) * dims[0] + c) * weight;
                 }
             }
         }
@@ -102,10 +104,13 @@ mod tests {
                 Complex32::new((i + 10 * j + 100 * k) as f32, 0.0)
             })
             .collect();
-        let v = trilinear(&data, dims, [1.5, 0.25, 0.5], [false; 3]);
+        let v = trilinear(|i| data[i], dims, [1.5, 0.25, 0.5], [false; 3]);
         assert!((v.re - (1.5 + 2.5 + 50.0)).abs() < 1e-4, "{v}");
-        assert_eq!(trilinear(&data, dims, [5.0, 0.0, 0.0], [false; 3]).re, 0.0);
-        let v = trilinear(&data, dims, [0.0, 1.5, 0.0], [false, true, false]);
+        assert_eq!(
+            trilinear(|i| data[i], dims, [5.0, 0.0, 0.0], [false; 3]).re,
+            0.0
+        );
+        let v = trilinear(|i| data[i], dims, [0.0, 1.5, 0.0], [false, true, false]);
         assert!((v.re - 5.0).abs() < 1e-4, "{v}");
     }
 }

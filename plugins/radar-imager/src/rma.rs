@@ -274,7 +274,6 @@ impl RadarImager for Rma {
         // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
         // [ky, nx, nzq] with fractional indices (y, x, height slice).
         let ndims = [ky, nx, nzq];
-        let magnitude: Vec<f32> = native.par_iter().map(|v| v.norm()).collect();
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
         data.par_chunks_mut(gx).enumerate().for_each(|(col, out)| {
@@ -293,7 +292,7 @@ impl RadarImager for Rma {
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
                 let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
                 let f = [fy, (dist - r0) / dx, fz];
-                let m = trilinear(&magnitude, ndims, f, [true, false, false]);
+                let m = trilinear(|i| native[i].norm(), ndims, f, [true, false, false]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
                 let (nj, ni, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
