@@ -187,6 +187,7 @@ fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
 /// two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
 /// `src` (`[z][k]`, lines of `line.len()`) at output `qz` of `kz`. Other samples are left as
 /// they are; nothing reads them.
+#[inline(always)]
 fn fill_taps_window(
     line: &mut [Complex32],
     taps: &[Tap],
