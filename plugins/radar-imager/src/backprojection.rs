@@ -161,7 +161,21 @@ fn accumulate_avx512(
     scratch: &mut Scratch,
     out: &mut [Complex32],
 ) {
-    accumulate(chans, focus, scratch, out, add_samples_avx2)
+    accumulate(chans, focus, scratch, out, add_samples_avx512)
+}
+
+/// The second pass in AVX-512 intrinsics.
+#[cfg(target_arch = "x86_64")]
+fn add_samples_avx512(
+    profile: &[Complex32],
+    bin: &[f32],
+    wr: &[f32],
+    wi: &[f32],
+    out: &mut [Complex32],
+) {
+    // SAFETY: only the AVX-512 build passes this, which runs where `Build::detect` found
+    // AVX-512F, AVX2 and FMA.
+    unsafe { crate::backprojection_x86::accumulate_512(profile, bin, wr, wi, out) }
 }
 
 /// The second pass in AVX2 intrinsics.

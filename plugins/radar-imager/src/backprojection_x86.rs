@@ -94,6 +94,75 @@ unsafe fn samples(base: *const i64, i: __m128i, mask: __m128i) -> (__m256, __m25
     }
 }
 
+/// [`accumulate`] with AVX-512: sixteen voxels a step, eight complex samples a gather.
+///
+/// # Safety
+/// The CPU must have AVX-512F, AVX2 and FMA.
+#[target_feature(enable = "avx512f,avx2,fma")]
+pub(crate) unsafe fn accumulate_512(
+    profile: &[Complex32],
+    bin: &[f32],
+    wr: &[f32],
+    wi: &[f32],
+    out: &mut [Complex32],
+) {
+    let n = out.len().min(bin.len()).min(wr.len()).min(wi.len());
+    let end = _mm512_set1_ps(profile.len().saturating_sub(1) as f32);
+    let zero = _mm512_setzero_ps();
+    let low = _mm512_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7);
+    let high = _mm512_setr_epi32(8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13, 14, 14, 15, 15);
+    let base = profile.as_ptr() as *const i64;
+    let mut v = 0;
+    while v + 16 <= n {
+        // SAFETY: v + 16 <= n bounds every load and store; gathered lanes are masked to bins
+        // inside the profile.
+        unsafe {
+            let b = _mm512_loadu_ps(bin.as_ptr().add(v));
+            let inside = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(b, zero)
+                & _mm512_cmp_ps_mask::<_CMP_LT_OQ>(b, end);
+            let i = _mm512_maskz_cvttps_epi32(inside, b);
+            // Zero outside, where b may be NaN or infinite.
+            let f = _mm512_maskz_sub_ps(inside, b, _mm512_cvtepi32_ps(i));
+            let (r, q) = (
+                _mm512_loadu_ps(wr.as_ptr().add(v)),
+                _mm512_loadu_ps(wi.as_ptr().add(v)),
+            );
+            let o = out.as_mut_ptr().add(v) as *mut f32;
+            let halves = [
+                (_mm512_castsi512_si256(i), inside as u8, low, 0),
+                (
+                    _mm512_extracti64x4_epi64::<1>(i),
+                    (inside >> 8) as u8,
+                    high,
+                    16,
+                ),
+            ];
+            for (index, mask, lanes, at) in halves {
+                let z = _mm512_setzero_si512();
+                let a = _mm512_castsi512_ps(_mm512_mask_i32gather_epi64::<8>(z, mask, index, base));
+                let c = _mm512_castsi512_ps(_mm512_mask_i32gather_epi64::<8>(
+                    z,
+                    mask,
+                    index,
+                    base.add(1),
+                ));
+                let s = _mm512_fmadd_ps(_mm512_sub_ps(c, a), _mm512_permutexvar_ps(lanes, f), a);
+                let swapped = _mm512_permute_ps::<0b1011_0001>(s);
+                let m = _mm512_fmaddsub_ps(
+                    s,
+                    _mm512_permutexvar_ps(lanes, r),
+                    _mm512_mul_ps(swapped, _mm512_permutexvar_ps(lanes, q)),
+                );
+                _mm512_storeu_ps(o.add(at), _mm512_add_ps(_mm512_loadu_ps(o.add(at)), m));
+            }
+        }
+        v += 16;
+    }
+    // The last voxels, eight at a time and then one by one.
+    // SAFETY: the caller's CPU has AVX2 and FMA.
+    unsafe { accumulate(profile, &bin[v..n], &wr[v..n], &wi[v..n], &mut out[v..n]) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,18 +202,27 @@ mod tests {
         for v in 0..n {
             want[v] += crate::range::sample_at(&profile, bin[v]) * Complex32::new(wr[v], wi[v]);
         }
-        let mut got = start;
+        let mut got = start.clone();
         // SAFETY: AVX2 and FMA were found above.
         unsafe { accumulate(&profile, &bin, &wr, &wi, &mut got) };
-        for v in 0..n {
-            // FMA rounds once where the portable loop rounds twice: a few ulps of the sums.
-            assert!(
-                (got[v] - want[v]).norm() < 1e-5 * (1.0 + want[v].norm()),
-                "voxel {v} bin {}: {} vs {}",
-                bin[v],
-                got[v],
-                want[v]
-            );
+        let mut builds = vec![got];
+        if is_x86_feature_detected!("avx512f") {
+            let mut wide = start;
+            // SAFETY: AVX-512F was found.
+            unsafe { accumulate_512(&profile, &bin, &wr, &wi, &mut wide) };
+            builds.push(wide);
+        }
+        for got in builds {
+            for v in 0..n {
+                // FMA rounds once where the portable loop rounds twice: a few ulps of the sums.
+                assert!(
+                    (got[v] - want[v]).norm() < 1e-5 * (1.0 + want[v].norm()),
+                    "voxel {v} bin {}: {} vs {}",
+                    bin[v],
+                    got[v],
+                    want[v]
+                );
+            }
         }
     }
 }
