@@ -124,8 +124,8 @@ impl Scratch {
 }
 
 /// [`accumulate`] in each [`Build`]: portable (SSE2 on x86-64); AVX2 + FMA (eight lanes and
-/// fused multiply-adds, and the second pass in intrinsics); and the same with the first pass
-/// compiled for AVX-512 (sixteen lanes).
+/// fused multiply-adds, and the second pass in intrinsics); AVX-512 (the first pass sixteen
+/// lanes wide, the second pass in AVX-512 intrinsics).
 impl Build {
     fn accumulate(
         self,

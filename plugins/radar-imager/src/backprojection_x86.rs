@@ -1,5 +1,5 @@
-//! Back projection's accumulate pass in AVX2 and FMA intrinsics: for eight voxels at a time,
-//! the two range-profile samples around each voxel's bin are gathered (a complex sample is one
+//! Back projection's accumulate pass in AVX2 and FMA intrinsics, and in AVX-512 ones: for eight
+//! (sixteen) voxels at a time, the two range-profile samples around each voxel's bin are gathered (a complex sample is one
 //! 64-bit element), interpolated linearly, multiplied by the voxel's matched weight and added
 //! to its sum, all in registers, with the samples kept interleaved (`re, im`) as the profile
 //! and the sums store them. Bins outside the profile, negative or NaN contribute nothing, as

@@ -13,8 +13,8 @@
 //!
 //! The work is arranged so nothing of the size of the full `(k_y, k_z, k_x)` spectrum is held:
 //! the y transform runs first on the small aperture array; then, per `k_y` in parallel
-//! (`stolt.rs`), the z transform of that slab, the Stolt mapping of each of its columns, and the inverse z transform
-//! evaluated directly at the grid's heights (a sum over `k_z`, cheaper than an inverse FFT over
+//! (`stolt.rs`), the z transform of that slab, the Stolt mapping of each of its columns, and
+//! the inverse z transform evaluated directly at the grid's heights (a sum over `k_z`, cheaper than an inverse FFT over
 //! the fine `k_z` sampling a short aperture's wide lobe needs). Inverse FFTs along x and y finish
 //! the image, which is resampled onto the requested grid (magnitude trilinear from four samples
 //! per resolution cell in x, phase of the nearest native sample), so every imager's volume

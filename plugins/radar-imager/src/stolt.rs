@@ -57,9 +57,14 @@ pub(crate) struct Buffers {
 
 impl Stolt<'_> {
     pub(crate) fn buffers(&self) -> Buffers {
+        // The direct z transform forms one line at a time; the FFT the whole slab.
+        let lines = match self.z_transform.direct_weights() {
+            Some(_) => self.samples,
+            None => self.kz.len() * self.samples,
+        };
         Buffers {
             scratch: self.z_transform.scratch(),
-            lines: vec![Complex32::new(0.0, 0.0); self.kz.len() * self.samples],
+            lines: vec![Complex32::new(0.0, 0.0); lines],
             column: vec![Complex32::new(0.0, 0.0); self.band],
             taps: vec![Tap::default(); self.band],
         }
@@ -97,7 +102,7 @@ impl Stolt<'_> {
         }
         for (qz, kz_value) in self.kz.iter().enumerate() {
             let kappa2 = self.ky[qy].powi(2) + kz_value.powi(2);
-            // Only k_x with k in the swept band: sqrt(4 self.k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
+            // Only k_x with k in the swept band: sqrt(4 k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
             let lo = (4.0 * self.k0 * self.k0 - kappa2).max(0.0).sqrt();
             let hi = 4.0 * self.k_last * self.k_last - kappa2;
             if hi <= 0.0 {
@@ -110,9 +115,9 @@ impl Stolt<'_> {
             }
             let span = m_lo..m_hi + 1;
             // Three passes, each over contiguous arrays so that the first and last
-            // vectorise: where each k_x samples the line, with its phase and the
-            // Jacobian self.dk / dk_x = k_x / 4k (normalised to 1 at kappa = 0) of the change
-            // of variables; the cubic gather; the rotation and weighting.
+            // vectorise: where each k_x samples the line, with its phase and the Jacobian
+            // dk / dk_x = k_x / 4k (normalised to 1 at kappa = 0) of the change of variables;
+            // the cubic gather; the rotation and weighting.
             for (m, w) in span.clone().zip(&mut taps[span.clone()]) {
                 let kx = self.kx_min + m as f64 * self.dkx;
                 let k = 0.5 * (kx * kx + kappa2).sqrt();
@@ -183,8 +188,8 @@ fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
 }
 
 /// Forms the samples of one `(k_y, k_z)` wavenumber line that cubic interpolation at `taps`
-/// reads (from the floor of the first inside the line less one to the floor of the last plus
-/// two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
+/// reads (from the floor of the lowest tap inside the line less one to the floor of the
+/// highest plus two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
 /// `src` (`[z][k]`, lines of `line.len()`) at output `qz` of `kz`. Other samples are left as
 /// they are; nothing reads them.
 #[inline(always)]
@@ -197,13 +202,18 @@ fn fill_taps_window(
     kz: usize,
 ) {
     let n = line.len();
-    let inside = |t: &&Tap| t.at >= 0.0 && t.at <= (n - 1) as f32;
-    let (Some(first), Some(last)) = (taps.iter().find(inside), taps.iter().rev().find(inside))
-    else {
+    let (low, high) = taps
+        .iter()
+        .map(|t| t.at)
+        .filter(|&at| at >= 0.0 && at <= (n - 1) as f32)
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), at| {
+            (l.min(at), h.max(at))
+        });
+    if low > high {
         return;
-    };
-    let lo = (first.at.min(last.at) as usize).saturating_sub(1);
-    let hi = (first.at.max(last.at) as usize + 2).min(n - 1);
+    }
+    let lo = (low as usize).saturating_sub(1);
+    let hi = (high as usize + 2).min(n - 1);
     line[lo..=hi].fill(Complex32::new(0.0, 0.0));
     for (row, w) in src.chunks_exact(n).zip(weights.chunks_exact(kz)) {
         let w = w[qz];
