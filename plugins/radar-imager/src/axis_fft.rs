@@ -10,6 +10,7 @@
 use num_complex::Complex32;
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
+use std::ops::Range;
 use std::sync::Arc;
 
 /// Lines transformed together.
@@ -221,39 +222,65 @@ impl AxisTransform {
     }
 }
 
-/// The inverse FFTs of a `[d0][d1][d2]` array along its last and first axes (full length,
-/// no padding), returned transposed as `[d1][d2][d0]` (the first axis fastest). The last axis
-/// is transformed in place; the array is then transposed in parallel blocks of columns, and
-/// the first axis, contiguous now, transformed in place too: two passes over memory where
-/// gathering and scattering strided lines takes four, and one extra array instead of three.
-pub fn inverse_last_and_first(mut data: Vec<Complex32>, dims: [usize; 3]) -> Vec<Complex32> {
-    let [d0, d1, d2] = dims;
-    let m = d1 * d2;
-    if data.len() != d0 * m || data.is_empty() {
-        return data;
+/// The inverse FFTs of a spectrum `[d0][d1][band]` along its last and first axes, returned
+/// transposed as `[d1][keep][d0]` (the first axis fastest). Along the last axis sample `m`
+/// holds frequency `m - band/2`, and the line is zero-padded to `padded` samples (band-limited
+/// interpolation), of which only `keep` are returned. Each line is padded, transformed and
+/// cropped in one pass; the kept columns are then transposed in parallel blocks, and the first
+/// axis, contiguous now, transformed in place: nothing the size of the padded array is held,
+/// and the first axis is transformed only where it is wanted.
+pub fn inverse_last_and_first(
+    data: &[Complex32],
+    dims: [usize; 3],
+    padded: usize,
+    keep: Range<usize>,
+) -> Vec<Complex32> {
+    let [d0, d1, band] = dims;
+    let padded = padded.max(band);
+    let keep = keep.start.min(padded)..keep.end.min(padded);
+    let width = keep.len();
+    if data.len() != d0 * d1 * band || data.is_empty() || width == 0 {
+        return Vec::new();
     }
     let mut planner = FftPlanner::new();
-    let inverse_in_place = |buf: &mut [Complex32], len: usize, fft: Arc<dyn Fft<f32>>| {
-        buf.par_chunks_mut(len * BLOCK).for_each_init(
-            || vec![Complex32::new(0.0, 0.0); fft.get_inplace_scratch_len()],
-            |scratch, lines| fft.process_with_scratch(lines, scratch),
+    let last = planner.plan_fft_inverse(padded);
+    let half = band / 2;
+    let mut cropped = vec![Complex32::new(0.0, 0.0); d0 * d1 * width];
+    cropped
+        .par_chunks_mut(width)
+        .zip(data.par_chunks(band))
+        .for_each_init(
+            || {
+                let scratch = vec![Complex32::new(0.0, 0.0); last.get_inplace_scratch_len()];
+                (vec![Complex32::new(0.0, 0.0); padded], scratch)
+            },
+            |(line, scratch), (out, row)| {
+                line.fill(Complex32::new(0.0, 0.0));
+                for (m, v) in row.iter().enumerate() {
+                    line[(m + padded - half) % padded] = *v;
+                }
+                last.process_with_scratch(line, scratch);
+                out.copy_from_slice(&line[keep.clone()]);
+            },
         );
-    };
-    inverse_in_place(&mut data, d2, planner.plan_fft_inverse(d2));
-    let mut out = vec![Complex32::new(0.0, 0.0); data.len()];
+    let m = d1 * width;
+    let mut out = vec![Complex32::new(0.0, 0.0); cropped.len()];
     out.par_chunks_mut(d0 * BLOCK)
         .enumerate()
         .for_each(|(task, block)| {
             let c0 = task * BLOCK;
-            let width = block.len() / d0;
-            for a in 0..d0 {
-                for (b, v) in data[a * m + c0..a * m + c0 + width].iter().enumerate() {
-                    block[b * d0 + a] = *v;
+            for (b, column) in block.chunks_exact_mut(d0).enumerate() {
+                for (a, v) in column.iter_mut().enumerate() {
+                    *v = cropped[a * m + c0 + b];
                 }
             }
         });
-    drop(data);
-    inverse_in_place(&mut out, d0, planner.plan_fft_inverse(d0));
+    drop(cropped);
+    let first = planner.plan_fft_inverse(d0);
+    out.par_chunks_mut(d0 * BLOCK).for_each_init(
+        || vec![Complex32::new(0.0, 0.0); first.get_inplace_scratch_len()],
+        |scratch, lines| first.process_with_scratch(lines, scratch),
+    );
     out
 }
 
@@ -283,23 +310,26 @@ mod tests {
             .map(|i| Complex32::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos()))
             .collect();
         let at = |i0: usize, i1: usize, i2: usize| data[(i0 * 3 + i1) * 10 + i2];
-        // sum over (q0, q2) of x exp(+j 2 pi (q0 i0 / 12 + q2 i2 / 10)), directly.
+        // Sample m of the last axis is frequency m - 5 of a 16-sample period: the sum over
+        // (q0, m) of x exp(+j 2 pi (q0 i0 / 12 + (m - 5) i2 / 16)), directly.
         let want = |i0: usize, i1: usize, i2: usize| -> Complex32 {
             let mut sum = Complex32::new(0.0, 0.0);
             for q0 in 0..12 {
                 for q2 in 0..10 {
-                    let t = (q0 * i0) as f32 / 12.0 + (q2 * i2) as f32 / 10.0;
+                    let t = (q0 * i0) as f32 / 12.0 + (q2 as f32 - 5.0) * i2 as f32 / 16.0;
                     sum += at(q0, i1, q2) * Complex32::from_polar(1.0, std::f32::consts::TAU * t);
                 }
             }
             sum
         };
-        let got = inverse_last_and_first(data.clone(), dims);
+        // The last axis kept from sample 3 to 7.
+        let got = inverse_last_and_first(&data, dims, 16, 3..8);
+        assert_eq!(got.len(), 12 * 3 * 5);
         for i0 in 0..12 {
             for i1 in 0..3 {
-                for i2 in 0..10 {
+                for i2 in 3..8 {
                     let w = want(i0, i1, i2);
-                    let g = got[(i1 * 10 + i2) * 12 + i0];
+                    let g = got[(i1 * 5 + i2 - 3) * 12 + i0];
                     assert!((w - g).norm() < 1e-4, "({i0}, {i1}, {i2}): {g} vs {w}");
                 }
             }

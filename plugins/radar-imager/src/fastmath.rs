@@ -11,11 +11,13 @@ pub fn round_small(t: f32) -> f32 {
     (t + SHIFT) - SHIFT
 }
 
-/// The fractional part of a phase in turns, in `(-1, 1)`, by truncation toward zero (a
-/// conversion instruction, not a libm call).
+/// A phase in turns less its nearest integer, in `[-1/2, 1/2]`, for `|t| < 2^51`: adding and
+/// subtracting `1.5 x 2^52` rounds, in two additions that vectorise on every x86-64 (a
+/// conversion to integers vectorises only with AVX-512DQ).
 #[inline(always)]
 pub fn wrap_turns(t: f64) -> f64 {
-    t - (t as i64) as f64
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    t - ((t + SHIFT) - SHIFT)
 }
 
 /// `(sin 2 pi t, cos 2 pi t)` for `|t| < 2^22`, absolute error below 4e-6.
@@ -47,7 +49,9 @@ mod tests {
     fn matches_the_library_functions() {
         for i in -2000..2000 {
             let t = i as f32 * 0.001_37 + 123.0;
-            assert!((super::wrap_turns(f64::from(t)) - f64::from(t).fract()).abs() < 1e-12);
+            let wrapped = super::wrap_turns(f64::from(t));
+            let off = (wrapped - f64::from(t).fract()).rem_euclid(1.0);
+            assert!(wrapped.abs() <= 0.5 && off.min(1.0 - off) < 1e-12);
             let (s, c) = super::sincos_turns(t);
             let x = std::f64::consts::TAU * (t as f64);
             assert!((s as f64 - x.sin()).abs() < 4e-6 && (c as f64 - x.cos()).abs() < 4e-6);

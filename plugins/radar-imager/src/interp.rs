@@ -6,17 +6,23 @@
 //! average away.
 
 use num_complex::Complex32;
+use std::ops::{Add, Mul, Sub};
 
 /// Keys' cubic convolution weights (`a = -1/2`, Catmull-Rom; exact for quadratics) of the
-/// samples at offsets -1, 0, 1 and 2 for a point a fraction `f` in `[0, 1)` past sample 0.
-#[inline]
-pub(crate) fn keys_weights(f: f64) -> [f64; 4] {
+/// samples at offsets -1, 0, 1 and 2 for a point a fraction `f` in `[0, 1)` past sample 0, in
+/// `f32` or `f64`.
+#[inline(always)]
+pub(crate) fn keys_weights<T>(f: T) -> [T; 4]
+where
+    T: Copy + From<f32> + Add<Output = T> + Sub<Output = T> + Mul<Output = T>,
+{
+    let c = |v: f32| T::from(v);
     let f2 = f * f;
     [
-        ((-0.5 * f + 1.0) * f - 0.5) * f,
-        (1.5 * f - 2.5) * f2 + 1.0,
-        ((-1.5 * f + 2.0) * f + 0.5) * f,
-        (0.5 * f - 0.5) * f2,
+        ((c(-0.5) * f + c(1.0)) * f - c(0.5)) * f,
+        (c(1.5) * f - c(2.5)) * f2 + c(1.0),
+        ((c(-1.5) * f + c(2.0)) * f + c(0.5)) * f,
+        (c(0.5) * f - c(0.5)) * f2,
     ]
 }
 
@@ -28,10 +34,10 @@ pub fn cubic(line: &[Complex32], t: f32) -> Option<Complex32> {
         return None;
     }
     let i = t as usize;
-    let w = keys_weights(f64::from(t - i as f32));
+    let w = keys_weights(t - i as f32);
     let last = line.len() - 1;
     let at = |d: usize| line[(i + d).saturating_sub(1).min(last)];
-    Some(at(0) * w[0] as f32 + at(1) * w[1] as f32 + at(2) * w[2] as f32 + at(3) * w[3] as f32)
+    Some(at(0) * w[0] + at(1) * w[1] + at(2) * w[2] + at(3) * w[3])
 }
 
 /// Trilinear lookup at fractional indices `(fi, fj, fk)` of a volume with dims `[nx, ny, nz]`,

@@ -129,6 +129,30 @@ fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (
     (plan, keep)
 }
 
+/// Sidelobe level, relative to the peak, below which the response may wrap around the FFT period.
+const WRAP_FLOOR: f64 = 0.01;
+
+/// How far along one aperture axis (`count` nodes `spacing` apart) a point response at up to
+/// `r1` metres keeps sidelobes above [`WRAP_FLOOR`]. On the arc of radius `R` the response at
+/// offset `R sin(theta)` is weighted by the array factor, whose envelope is
+/// `1 / (N |sin(k d sin(theta))|)` (round-trip phase `2 k d sin(theta)` per node) for every
+/// wavenumber `k` of the sweep. That falls under the floor for `sin(theta) >= asin(1 / (N floor)) / (k0 d)`
+/// unless a grating lobe (`k d sin(theta)` reaching `pi`) or a short aperture keeps it high to
+/// endfire: then the whole arc, `r1`, must fit in the period. A short aperture's wide lobe and
+/// its sidelobes wrapped by a shorter period leave a ripple across the image: at 1.2 m, the
+/// 8.75 mm vertical aperture of seed 001 rippled 2 % with a period of about 10 mm.
+fn sidelobe_reach(count: usize, spacing: f64, k0: f64, k_last: f64, r1: f64) -> f64 {
+    if count <= 1 {
+        return 0.0;
+    }
+    let edge = (1.0 / (count as f64 * WRAP_FLOOR)).min(1.0).asin();
+    let (k_lo, k_hi) = (k0.min(k_last), k0.max(k_last));
+    if k_hi * spacing >= std::f64::consts::PI - edge {
+        return r1;
+    }
+    r1 * (edge / (k_lo * spacing)).min(1.0)
+}
+
 impl RadarImager for Rma {
     fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
         let count = grid
@@ -172,21 +196,20 @@ impl RadarImager for Rma {
         let k0 = wavenumber(&chirp, 0.0);
         let dk = wavenumber(&chirp, 1.0) - k0;
         let k_last = k0 + dk * (n - 1) as f64;
-        let lambda_min = std::f64::consts::TAU / k_last;
-        // The FFT period must hold the grid, the aperture and two main lobes at the far end,
-        // or a short aperture's wide lobe wraps onto itself.
-        let lobe = |len: f64| 2.0 * lambda_min * r1 / (2.0 * len.max(1e-9));
+        // The FFT period must hold the grid, the aperture and the reach of the point response's
+        // sidelobes, or they wrap onto the image.
+        let reach = |count: usize, spacing: f64| sidelobe_reach(count, spacing, k0, k_last, r1);
         let (py, ky) = axis_sizes(
             g.ny,
             g.dy,
-            extent(1) + ap_y + lobe(ap_y + g.dy),
+            extent(1) + ap_y + reach(g.ny, g.dy),
             grid.voxel,
             k_last,
         );
         let (pz, kz) = axis_sizes(
             g.nz,
             g.dz,
-            extent(2) + ap_z + lobe(ap_z + g.dz),
+            extent(2) + ap_z + reach(g.nz, g.dz),
             grid.voxel,
             k_last,
         );
@@ -220,11 +243,18 @@ impl RadarImager for Rma {
                 .collect()
         };
         let nzq = zs.len();
-        if ky.saturating_mul(nzq).saturating_mul(nx) > 1 << 28 {
+        // Only the distances the grid reads (from its nearest plane to its farthest corner,
+        // with the lookups' margin) are kept along x, so the y transform runs only there.
+        let dx = length / nx as f64;
+        let index = |d: f64| (d - r0) / dx;
+        let first = (index(x0.max(0.0)).floor() - 1.0).clamp(0.0, nx as f64) as usize;
+        let end = (index(rho_max).ceil() + 2.0).clamp(first as f64, nx as f64) as usize;
+        if ky.saturating_mul(nzq).saturating_mul(band.max(end - first)) > 1 << 28 {
             return Err(CoreError::invalid(
                 "voxel grid",
                 format!(
-                    "range migration would need a {ky} x {nzq} x {nx} spectrum; coarsen the voxel or shrink the grid"
+                    "range migration would need a {ky} x {nzq} x {} spectrum; coarsen the voxel or shrink the grid",
+                    band.max(end - first)
                 ),
             ));
         }
@@ -241,7 +271,7 @@ impl RadarImager for Rma {
                 Complex32::new(cos, sin)
             })
             .collect();
-        let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * nx];
+        let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * band];
         let z_transform = AxisTransform::new(g.nz, pz, kz);
         let stolt = Stolt {
             data: &d,
@@ -254,7 +284,6 @@ impl RadarImager for Rma {
             kx_min,
             dkx,
             band,
-            nx,
             r0,
             xc,
             steering,
@@ -262,18 +291,19 @@ impl RadarImager for Rma {
             z_transform: &z_transform,
         };
         let build = Build::detect();
-        spec.par_chunks_mut(nzq * nx).enumerate().for_each_init(
+        spec.par_chunks_mut(nzq * band).enumerate().for_each_init(
             || stolt.buffers(),
             |b, (qy, out)| stolt.slab(build, qy, out, b),
         );
-        // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance r0 + i dx from
-        // the aperture, y0 + j Dy (periodic) and height zs[zq].
-        let native = inverse_last_and_first(spec, [ky, nzq, nx]);
-        let dx = length / nx as f64;
+        // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance
+        // r0 + (first + i) dx from the aperture, y0 + j Dy (periodic) and height zs[zq].
+        let native = inverse_last_and_first(&spec, [ky, nzq, band], nx, first..end);
+        drop(spec);
+        let kept = end - first;
         let dy_n = py as f64 * g.dy / ky as f64;
         // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
-        // [ky, nx, nzq] with fractional indices (y, x, height slice).
-        let ndims = [ky, nx, nzq];
+        // [ky, kept, nzq] with fractional indices (y, x, height slice).
+        let ndims = [ky, kept, nzq];
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
         data.par_chunks_mut(gx).enumerate().for_each(|(col, out)| {
@@ -291,13 +321,14 @@ impl RadarImager for Rma {
                 }
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
                 let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
-                let f = [fy, (dist - r0) / dx, fz];
+                let fx = index(dist);
+                let f = [fy, fx - first as f64, fz];
                 let m = trilinear(|i| native[i].norm(), ndims, f, [true, false, false]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
                 let (nj, ni, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                let phase = native[(nk * nx + ni) * ky + nj].arg();
-                *o = if f[1] < -0.5 || f[1] > nx as f64 - 0.5 {
+                let phase = native[(nk * kept + ni) * ky + nj].arg();
+                *o = if fx < -0.5 || fx > nx as f64 - 0.5 || native.is_empty() {
                     Complex32::new(0.0, 0.0)
                 } else {
                     Complex32::from_polar(m, phase)

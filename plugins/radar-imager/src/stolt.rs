@@ -4,19 +4,24 @@
 //! `spec[zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0))`. The loops are
 //! compiled for each [`Build`] and the widest the CPU runs is used.
 
-use crate::axis_fft::{AxisTransform, Scratch};
+use crate::axis_fft::{AxisTransform, Scratch, signed};
 use crate::cpu::Build;
 use crate::fastmath::{sincos_turns, wrap_turns};
-use crate::interp::cubic;
+use crate::interp::{cubic, keys_weights};
 use num_complex::Complex32;
+use std::ops::Range;
 
-/// Where one k_x sample of the Stolt mapping reads its wavenumber line: fractional index, the
-/// phase (turns) that removes the demodulation and places the scene, and the Jacobian weight.
-#[derive(Debug, Clone, Copy, Default)]
-struct Tap {
-    at: f32,
-    turns: f32,
-    weight: f32,
+/// Where each k_x sample of a span reads its wavenumber line (fractional index, and its
+/// integer part with the four Keys weights), the phase (turns) that removes the demodulation
+/// and places the scene, and the Jacobian weight, one array each so the loops that fill and
+/// read them vectorise.
+#[derive(Debug, Clone, Default)]
+struct Taps {
+    at: Vec<f32>,
+    index: Vec<u32>,
+    keys: [Vec<f32>; 4],
+    turns: Vec<f32>,
+    weight: Vec<f32>,
 }
 
 /// What every `k_y` slab shares.
@@ -36,8 +41,6 @@ pub(crate) struct Stolt<'a> {
     pub kx_min: f64,
     pub dkx: f64,
     pub band: usize,
-    /// Inverse x FFT length.
-    pub nx: usize,
     /// Gate start and demodulation centre, metres from the aperture.
     pub r0: f64,
     pub xc: f64,
@@ -50,27 +53,52 @@ pub(crate) struct Stolt<'a> {
 /// Per-thread working memory of [`Stolt::slab`].
 pub(crate) struct Buffers {
     scratch: Scratch,
+    /// The FFT path's z-transformed slab `[k_z][k]`; the direct path's two lines `C`, `S`.
     lines: Vec<Complex32>,
+    /// One mapped column over the k_x band, and (direct path) a second one.
     column: Vec<Complex32>,
-    taps: Vec<Tap>,
+    second: Vec<Complex32>,
+    taps: Taps,
+    /// Direct path: one output's weights per node, real and imaginary parts.
+    real: Vec<f32>,
+    imag: Vec<f32>,
+    /// Direct path: the `k_z` outputs to form, each with its mirror `-k_z` where the z
+    /// transform's weights are the mirror's conjugates.
+    pairs: Vec<(usize, Option<usize>)>,
 }
 
 impl Stolt<'_> {
     pub(crate) fn buffers(&self) -> Buffers {
-        // The direct z transform forms one line at a time; the FFT the whole slab.
-        let lines = match self.z_transform.direct_weights() {
-            Some(_) => self.samples,
-            None => self.kz.len() * self.samples,
+        let n = self.samples;
+        let nz = self.data.len() / (self.ky.len() * n).max(1);
+        let (lines, pairs) = match self.z_transform.direct_weights() {
+            Some(weights) => (
+                2 * (n + 3),
+                mirror_pairs(weights, nz, &self.steering, self.heights),
+            ),
+            None => (self.kz.len() * n, Vec::new()),
         };
+        let band = vec![Complex32::new(0.0, 0.0); self.band];
+        let taps = vec![0.0; self.band];
         Buffers {
             scratch: self.z_transform.scratch(),
             lines: vec![Complex32::new(0.0, 0.0); lines],
-            column: vec![Complex32::new(0.0, 0.0); self.band],
-            taps: vec![Tap::default(); self.band],
+            column: band.clone(),
+            second: band,
+            taps: Taps {
+                at: taps.clone(),
+                index: vec![0; self.band],
+                keys: [taps.clone(), taps.clone(), taps.clone(), taps.clone()],
+                turns: taps.clone(),
+                weight: taps,
+            },
+            pairs,
+            real: vec![0.0; nz],
+            imag: vec![0.0; nz],
         }
     }
 
-    /// Adds slab `qy`'s image spectrum into `out` (`[height][k_x FFT index]`).
+    /// Adds slab `qy`'s image spectrum into `out` (`[height][k_x sample]`).
     pub(crate) fn slab(&self, build: Build, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
         match build {
             Build::Portable => self.slab_loops(qy, out, b),
@@ -84,93 +112,295 @@ impl Stolt<'_> {
 
     #[inline(always)]
     fn slab_loops(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+        match self.z_transform.direct_weights() {
+            Some(weights) => self.slab_direct(qy, out, b, weights),
+            None => self.slab_fft(qy, out, b),
+        }
+    }
+
+    /// The k_x support of the line of `kappa^2 = k_y^2 + k_z^2`: where
+    /// `k = sqrt(k_x^2 + kappa^2) / 2` lies in the sweep, `sqrt(4 k0^2 - kappa^2) ..
+    /// sqrt(4 k1^2 - kappa^2)`; `None` where it is evanescent.
+    #[inline(always)]
+    fn support(&self, kappa2: f64) -> Option<(f64, f64)> {
+        let lo = (4.0 * self.k0 * self.k0 - kappa2).max(0.0).sqrt();
+        let hi = 4.0 * self.k_last * self.k_last - kappa2;
+        (hi > 0.0).then(|| (lo, hi.sqrt()))
+    }
+
+    /// The k_x samples whose cells (`k_x +- dk_x / 2`) overlap the line's support.
+    #[inline(always)]
+    fn span(&self, kappa2: f64) -> Option<Range<usize>> {
+        let (lo, hi) = self.support(kappa2)?;
+        let cell = |kx: f64| (kx - self.kx_min) / self.dkx;
+        let m_lo = (cell(lo) - 0.5).floor() + 1.0;
+        let m_hi = (cell(hi) + 0.5).ceil() - 1.0;
+        let m_hi = m_hi.min(self.band as f64 - 1.0);
+        (m_lo.max(0.0) <= m_hi).then(|| m_lo.max(0.0) as usize..m_hi as usize + 1)
+    }
+
+    /// Fills `taps[..span.len()]` for the line of `kappa^2 = k_y^2 + k_z^2`: the index of
+    /// `k = sqrt(k_x^2 + kappa^2) / 2`, the phase `k_x r0 - 2 k x_c` and the Jacobian
+    /// `dk / dk_x = k_x / 4k` of the change of variables (normalised to 1 at `kappa = 0`),
+    /// times the fraction of the sample's cell inside the support. The inverse x FFT is a
+    /// midpoint sum over the cells; without the fraction, a sweep's hard edges (no window)
+    /// move by up to a cell from one `(k_y, k_z)` line to the next, which ripples the image
+    /// across the aperture (by about 2 % on the vertical cut at 0.6 m of seed 001's aperture).
+    /// A cell reaching past the support reads the line at its end.
+    #[inline(always)]
+    fn fill_taps(&self, kappa2: f64, span: &Range<usize>, taps: &mut Taps) {
+        let Some((lo, hi)) = self.support(kappa2) else {
+            return;
+        };
+        let len = span.len();
+        let Taps {
+            at,
+            index,
+            keys: [w0, w1, w2, w3],
+            turns,
+            weight,
+        } = taps;
+        let last = (self.samples - 1) as f32;
+        let half = 0.5 * self.dkx;
+        for j in 0..len {
+            let kx = self.kx_min + (span.start + j) as f64 * self.dkx;
+            let k = 0.5 * (kx * kx + kappa2).sqrt();
+            let inside = ((kx + half).min(hi) - (kx - half).max(lo)) / self.dkx;
+            let a = (((k - self.k0) / self.dk) as f32).max(0.0).min(last);
+            let i = a as i32;
+            let w = keys_weights(a - i as f32);
+            at[j] = a;
+            index[j] = i as u32;
+            (w0[j], w1[j], w2[j], w3[j]) = (w[0], w[1], w[2], w[3]);
+            turns[j] =
+                wrap_turns((kx * self.r0 - 2.0 * k * self.xc) / std::f64::consts::TAU) as f32;
+            weight[j] = (kx / (2.0 * k) * inside.clamp(0.0, 1.0)) as f32;
+        }
+    }
+
+    /// Rotates and weights a mapped column in place: `c *= weight exp(j 2 pi turns)`.
+    #[inline(always)]
+    fn rotate(column: &mut [Complex32], taps: &Taps) {
+        for ((c, t), w) in column.iter_mut().zip(&taps.turns).zip(&taps.weight) {
+            let (sin, cos) = sincos_turns(*t);
+            *c *= Complex32::new(cos * w, sin * w);
+        }
+    }
+
+    /// A slab whose z transform is an FFT: the whole slab is transformed, then each
+    /// `(k_y, k_z)` line is mapped and summed into every height.
+    #[inline(always)]
+    fn slab_fft(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
         let n = self.samples;
-        let half = self.band / 2;
         let slab = self.data.len() / self.ky.len();
         let src = &self.data[qy * slab..(qy + 1) * slab];
         let Buffers {
             scratch,
-            lines: s,
+            lines,
             column,
             taps,
+            ..
         } = b;
-        // A short vertical aperture's z transform is a direct sum: each column forms only the
-        // wavenumbers its Stolt taps read. Otherwise the slab goes through the FFT whole.
-        let direct = self.z_transform.direct_weights();
-        if direct.is_none() {
-            self.z_transform.slab_into(src, n, s, scratch);
-        }
+        self.z_transform.slab_into(src, n, lines, scratch);
         for (qz, kz_value) in self.kz.iter().enumerate() {
             let kappa2 = self.ky[qy].powi(2) + kz_value.powi(2);
-            // Only k_x with k in the swept band: sqrt(4 k0^2 - kappa^2) .. sqrt(4 k1^2 - kappa^2).
-            let lo = (4.0 * self.k0 * self.k0 - kappa2).max(0.0).sqrt();
-            let hi = 4.0 * self.k_last * self.k_last - kappa2;
-            if hi <= 0.0 {
+            let Some(span) = self.span(kappa2) else {
                 continue;
-            }
-            let m_lo = ((lo - self.kx_min) / self.dkx).ceil().max(0.0) as usize;
-            let m_hi = (((hi.sqrt() - self.kx_min) / self.dkx).floor() as usize).min(self.band - 1);
-            if m_lo > m_hi {
-                continue;
-            }
-            let span = m_lo..m_hi + 1;
-            // Three passes, each over contiguous arrays so that the first and last
-            // vectorise: where each k_x samples the line, with its phase and the Jacobian
-            // dk / dk_x = k_x / 4k (normalised to 1 at kappa = 0) of the change of variables;
-            // the cubic gather; the rotation and weighting.
-            for (m, w) in span.clone().zip(&mut taps[span.clone()]) {
-                let kx = self.kx_min + m as f64 * self.dkx;
-                let k = 0.5 * (kx * kx + kappa2).sqrt();
-                *w = Tap {
-                    at: ((k - self.k0) / self.dk) as f32,
-                    turns: wrap_turns((kx * self.r0 - 2.0 * k * self.xc) / std::f64::consts::TAU)
-                        as f32,
-                    weight: (kx / (2.0 * k)) as f32,
-                };
-            }
-            let line: &[Complex32] = match direct {
-                None => &s[qz * n..(qz + 1) * n],
-                Some(weights) => {
-                    let column_line = &mut s[..n];
-                    fill_taps_window(
-                        column_line,
-                        &taps[span.clone()],
-                        src,
-                        weights,
-                        qz,
-                        self.kz.len(),
-                    );
-                    column_line
-                }
             };
-            for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
-                *c = cubic(line, w.at).unwrap_or_default();
+            self.fill_taps(kappa2, &span, taps);
+            let line = &lines[qz * n..(qz + 1) * n];
+            let column = &mut column[..span.len()];
+            for (c, at) in column.iter_mut().zip(&taps.at) {
+                *c = cubic(line, *at).unwrap_or_default();
             }
-            for (c, w) in column[span.clone()].iter_mut().zip(&taps[span.clone()]) {
-                let (sin, cos) = sincos_turns(w.turns);
-                *c *= Complex32::new(cos * w.weight, sin * w.weight);
+            Self::rotate(column, taps);
+            let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
+            for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
+                for (d, c) in row[span.clone()].iter_mut().zip(column.iter()) {
+                    *d += c * steer;
+                }
             }
-            // k_x sample m goes to FFT index m - band/2 (mod nx): the span in at most
-            // two contiguous runs, so the multiply-adds vectorise.
-            let split = half.clamp(m_lo, m_hi + 1);
-            let runs = [
-                (m_lo..split, m_lo + self.nx - half),
-                (split..m_hi + 1, split - half.min(split)),
-            ];
-            for (zq, steer) in self.steering[qz * self.heights..(qz + 1) * self.heights]
+        }
+    }
+
+    /// A slab of a short aperture, whose z transform is a direct sum over its `nz` nodes,
+    /// `S(k_z) = sum_a w_a(k_z) s_a` with `w_a(-k_z) = conj(w_a(k_z))`. `k_z` and `-k_z` map
+    /// onto the same taps (the same `kappa^2`), so they are formed together from two lines,
+    /// `C = sum_a Re(w_a) s_a` and `S = -sum_a Im(w_a) s_a` (real weights): `S(k_z) = C - jS`
+    /// and `S(-k_z) = C + jS`, each interpolated once at the taps. With the rotation `r` and
+    /// the steering `exp(j k_z dz) = c + js` (its conjugate for `-k_z`) the pair adds
+    /// `2 r (C c + S s)` to each height: two real multiply-adds per sample instead of two
+    /// complex ones.
+    #[inline(always)]
+    fn slab_direct(
+        &self,
+        qy: usize,
+        out: &mut [Complex32],
+        b: &mut Buffers,
+        weights: &[Complex32],
+    ) {
+        let n = self.samples;
+        let kzn = self.kz.len();
+        let slab = self.data.len() / self.ky.len();
+        let src = &self.data[qy * slab..(qy + 1) * slab];
+        let Buffers {
+            lines,
+            column,
+            second,
+            taps,
+            pairs,
+            real,
+            imag,
+            ..
+        } = b;
+        // Each line padded with its first sample before and its last twice after, so a tap
+        // at index i reads padded samples i .. i + 4 (samples i - 1 .. i + 2, clamped).
+        let (c_line, s_line) = lines.split_at_mut(n + 3);
+        for &(qz, mirror) in pairs.iter() {
+            let kappa2 = self.ky[qy].powi(2) + self.kz[qz].powi(2);
+            let Some(span) = self.span(kappa2) else {
+                continue;
+            };
+            self.fill_taps(kappa2, &span, taps);
+            let len = span.len();
+            let index = &taps.index[..len];
+            // The samples the taps read, and the padded range that holds them.
+            let (low, high) = index
                 .iter()
-                .enumerate()
-            {
-                let row = &mut out[zq * self.nx..(zq + 1) * self.nx];
-                for (span, at) in runs.iter().filter(|(r, _)| !r.is_empty()) {
-                    let dst = &mut row[*at..*at + span.len()];
-                    for (d, c) in dst.iter_mut().zip(&column[span.clone()]) {
+                .fold((u32::MAX, 0), |(l, h), &i| (l.min(i), h.max(i)));
+            let reads = (low as usize).saturating_sub(1)..(high as usize + 3).min(n);
+            let padded = reads.start + 1..reads.end + 1;
+            let column_weights = weights.chunks_exact(kzn).map(|w| w[qz]);
+            match mirror {
+                Some(_) => {
+                    for (a, w) in column_weights.enumerate() {
+                        (real[a], imag[a]) = (w.re, -w.im);
+                    }
+                    mix_real(
+                        src,
+                        n,
+                        reads.clone(),
+                        (&real[..], &imag[..]),
+                        (&mut c_line[padded.clone()], &mut s_line[padded.clone()]),
+                    );
+                }
+                None => {
+                    let line = &mut c_line[padded.clone()];
+                    line.fill(Complex32::new(0.0, 0.0));
+                    for (row, w) in src.chunks_exact(n).zip(column_weights) {
+                        for (c, v) in line.iter_mut().zip(&row[reads.clone()]) {
+                            *c += v * w;
+                        }
+                    }
+                }
+            }
+            for line in [&mut *c_line, &mut *s_line] {
+                line[0] = line[1];
+                (line[n + 1], line[n + 2]) = (line[n], line[n]);
+            }
+            let c_sum = &mut column[..len];
+            interpolate(c_line, taps, c_sum);
+            Self::rotate(c_sum, taps);
+            let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
+            if mirror.is_some() {
+                let s_sum = &mut second[..len];
+                interpolate(s_line, taps, s_sum);
+                Self::rotate(s_sum, taps);
+                for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
+                    let (c, s) = (2.0 * steer.re, 2.0 * steer.im);
+                    let dst = row[span.clone()].iter_mut();
+                    for ((d, cv), sv) in dst.zip(c_sum.iter()).zip(s_sum.iter()) {
+                        *d += cv * c + sv * s;
+                    }
+                }
+            } else {
+                for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
+                    for (d, c) in row[span.clone()].iter_mut().zip(c_sum.iter()) {
                         *d += c * steer;
                     }
                 }
             }
         }
     }
+}
+
+/// The two real-weighted sums of the rows of `src` (`[node][k]`, lines of `n`) over the
+/// samples `reads`: `out.0 = sum_a w.0[a] src[a]`, `out.1 = sum_a w.1[a] src[a]`. Eight samples
+/// at a time are summed over every node in registers and stored once.
+#[inline(always)]
+fn mix_real(
+    src: &[Complex32],
+    n: usize,
+    reads: Range<usize>,
+    w: (&[f32], &[f32]),
+    out: (&mut [Complex32], &mut [Complex32]),
+) {
+    const LANES: usize = 8;
+    let (c, s) = out;
+    let full = c.len() / LANES * LANES;
+    for at in (0..full).step_by(LANES) {
+        let mut acc = [[Complex32::new(0.0, 0.0); LANES]; 2];
+        for ((row, wc), ws) in src.chunks_exact(n).zip(w.0).zip(w.1) {
+            let row: &[Complex32; LANES] = row[reads.start + at..][..LANES].try_into().unwrap();
+            for l in 0..LANES {
+                acc[0][l] += row[l] * wc;
+                acc[1][l] += row[l] * ws;
+            }
+        }
+        c[at..at + LANES].copy_from_slice(&acc[0]);
+        s[at..at + LANES].copy_from_slice(&acc[1]);
+    }
+    c[full..].fill(Complex32::new(0.0, 0.0));
+    s[full..].fill(Complex32::new(0.0, 0.0));
+    for ((row, wc), ws) in src.chunks_exact(n).zip(w.0).zip(w.1) {
+        let row = &row[reads.start + full..reads.end];
+        for ((c, s), v) in c[full..].iter_mut().zip(s[full..].iter_mut()).zip(row) {
+            *c += v * wc;
+            *s += v * ws;
+        }
+    }
+}
+
+/// Keys cubic interpolation of a padded line (its first sample before it, its last twice
+/// after) at the taps, into `out` (one value per tap).
+#[inline(always)]
+fn interpolate(padded: &[Complex32], taps: &Taps, out: &mut [Complex32]) {
+    let [w0, w1, w2, w3] = &taps.keys;
+    for (j, o) in out.iter_mut().enumerate() {
+        let i = taps.index[j] as usize;
+        let s = &padded[i..i + 4];
+        *o = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
+    }
+}
+
+/// The `k_z` outputs of a direct z transform (`weights`, `[node][output]`) to form: each
+/// positive frequency with its mirror when the mirror's weights and steering (`[k_z][height]`)
+/// are its conjugates (they are, but for a period's Nyquist frequency), and every other output
+/// alone.
+fn mirror_pairs(
+    weights: &[Complex32],
+    nz: usize,
+    steering: &[Complex32],
+    heights: usize,
+) -> Vec<(usize, Option<usize>)> {
+    let kzn = weights.len() / nz.max(1);
+    let conjugate = |q: usize, p: usize| {
+        let mirrored = |a: Complex32, b: Complex32| (a - b.conj()).norm() <= 1e-6;
+        weights.chunks_exact(kzn).all(|w| mirrored(w[p], w[q]))
+            && (0..heights).all(|h| mirrored(steering[p * heights + h], steering[q * heights + h]))
+    };
+    let mirror = |q: usize| {
+        let f = signed(q, kzn);
+        let p = (kzn - q) % kzn;
+        (f != 0 && signed(p, kzn) == -f && conjugate(q, p)).then_some(p)
+    };
+    (0..kzn)
+        .filter_map(|q| match mirror(q) {
+            Some(p) if signed(q, kzn) > 0 => Some((q, Some(p))),
+            Some(_) => None,
+            None => Some((q, None)),
+        })
+        .collect()
 }
 
 /// [`Stolt::slab`] compiled for AVX2 and FMA.
@@ -187,92 +417,126 @@ fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
     st.slab_loops(qy, out, b)
 }
 
-/// Forms the samples of one `(k_y, k_z)` wavenumber line that cubic interpolation at `taps`
-/// reads (from the floor of the lowest tap inside the line less one to the floor of the
-/// highest plus two): sample `k` is `sum_a src[a][k] weights[a][qz]`, the direct z transform of the slab
-/// `src` (`[z][k]`, lines of `line.len()`) at output `qz` of `kz`. Other samples are left as
-/// they are; nothing reads them.
-#[inline(always)]
-fn fill_taps_window(
-    line: &mut [Complex32],
-    taps: &[Tap],
-    src: &[Complex32],
-    weights: &[Complex32],
-    qz: usize,
-    kz: usize,
-) {
-    let n = line.len();
-    let (low, high) = taps
-        .iter()
-        .map(|t| t.at)
-        .filter(|&at| at >= 0.0 && at <= (n - 1) as f32)
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), at| {
-            (l.min(at), h.max(at))
-        });
-    if low > high {
-        return;
-    }
-    let lo = (low as usize).saturating_sub(1);
-    let hi = (high as usize + 2).min(n - 1);
-    line[lo..=hi].fill(Complex32::new(0.0, 0.0));
-    for (row, w) in src.chunks_exact(n).zip(weights.chunks_exact(kz)) {
-        let w = w[qz];
-        for (v, x) in line[lo..=hi].iter_mut().zip(&row[lo..=hi]) {
-            *v += x * w;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::axis_fft::signed;
 
-    /// Every build this CPU runs maps a slab as the portable one does (to f32 rounding: FMA
-    /// rounds once where the portable build rounds twice), for the direct z sum of a short
-    /// aperture.
-    #[test]
-    fn every_build_maps_as_the_portable_one() {
-        let (nz, n, nky, nkz, heights, nx) = (4, 32, 3, 16, 2, 64);
-        let data: Vec<Complex32> = (0..nky * nz * n)
+    /// A small slab set: `nz` nodes of `n` samples for three `k_y`, `nkz` outputs of a z
+    /// transform of period `plan` (a direct sum or an FFT, as its cost decides), the physical
+    /// steering `exp(j k_z dz)` to two heights.
+    fn case(plan: usize, run: impl Fn(&Stolt, &[Complex32])) {
+        let (nz, n, nkz, heights, spacing) = (4, 32, 16, 2, 0.002);
+        let data: Vec<Complex32> = (0..3 * nz * n)
             .map(|i| Complex32::new((i as f32 * 0.3).sin(), (i as f32 * 0.7).cos()))
             .collect();
-        let z_transform = AxisTransform::new(nz, 64, nkz);
-        assert!(z_transform.direct_weights().is_some());
+        let z_transform = AxisTransform::new(nz, plan, nkz);
+        let kz: Vec<f64> = (0..nkz)
+            .map(|q| std::f64::consts::TAU * signed(q, nkz) as f64 / (plan as f64 * spacing))
+            .collect();
+        let steering = kz
+            .iter()
+            .flat_map(|k| [0.003, -0.011].map(|dz| Complex32::from_polar(1.0, (k * dz) as f32)))
+            .collect();
         let stolt = Stolt {
             data: &data,
             samples: n,
             ky: vec![0.0, 50.0, -50.0],
-            kz: (0..nkz).map(|q| 40.0 * signed(q, nkz) as f64).collect(),
+            kz,
             k0: 1000.0,
             dk: 10.0,
             k_last: 1310.0,
             kx_min: 1990.0,
             dkx: 20.0,
             band: 40,
-            nx,
             r0: 0.3,
             xc: 0.5,
-            steering: (0..nkz * heights)
-                .map(|i| Complex32::from_polar(1.0, i as f32 * 0.1))
-                .collect(),
+            steering,
             heights,
             z_transform: &z_transform,
         };
-        let image = |build: Build| -> Vec<Complex32> {
-            let mut out = vec![Complex32::new(0.0, 0.0); nky * heights * nx];
-            let mut b = stolt.buffers();
-            for (qy, o) in out.chunks_exact_mut(heights * nx).enumerate() {
-                stolt.slab(build, qy, o, &mut b);
+        run(&stolt, &data);
+    }
+
+    fn image(stolt: &Stolt, build: Build) -> Vec<Complex32> {
+        let mut out = vec![Complex32::new(0.0, 0.0); 3 * stolt.heights * stolt.band];
+        let mut b = stolt.buffers();
+        for (qy, o) in out.chunks_exact_mut(stolt.heights * stolt.band).enumerate() {
+            stolt.slab(build, qy, o, &mut b);
+        }
+        out
+    }
+
+    /// The mapping written out plainly: each `(k_y, k_z)` line formed by the DFT over the
+    /// nodes, `sum_a s_a exp(-j 2 pi f a / plan)`, interpolated at every k_x sample whose `k`
+    /// lies in the sweep, rotated, weighted and steered to each height.
+    fn reference(stolt: &Stolt, data: &[Complex32], plan: usize) -> Vec<Complex32> {
+        let (n, nkz, band, heights) = (stolt.samples, stolt.kz.len(), stolt.band, stolt.heights);
+        let nz = data.len() / (3 * n);
+        let mut out = vec![Complex32::new(0.0, 0.0); 3 * heights * band];
+        for (qy, ky) in stolt.ky.iter().enumerate() {
+            for (qz, kz) in stolt.kz.iter().enumerate() {
+                let f = signed(qz, nkz) as f64;
+                let line: Vec<Complex32> = (0..n)
+                    .map(|k| {
+                        (0..nz)
+                            .map(|a| {
+                                let p = -std::f64::consts::TAU * f * a as f64 / plan as f64;
+                                data[(qy * nz + a) * n + k] * Complex32::from_polar(1.0, p as f32)
+                            })
+                            .sum()
+                    })
+                    .collect();
+                // Every k_x cell overlapping the support [sqrt(4 k0^2 - kappa^2),
+                // sqrt(4 k1^2 - kappa^2)], weighted by its overlap, the line read at the
+                // nearest k of the sweep.
+                let kappa2 = ky * ky + kz * kz;
+                let lo = (4.0 * stolt.k0 * stolt.k0 - kappa2).max(0.0).sqrt();
+                let hi = (4.0 * stolt.k_last * stolt.k_last - kappa2).max(0.0).sqrt();
+                for m in 0..band {
+                    let kx = stolt.kx_min + m as f64 * stolt.dkx;
+                    let cell = (kx - 0.5 * stolt.dkx, kx + 0.5 * stolt.dkx);
+                    let overlap = (cell.1.min(hi) - cell.0.max(lo)) / stolt.dkx;
+                    if overlap <= 0.0 {
+                        continue;
+                    }
+                    let k = 0.5 * (kx * kx + kappa2).sqrt();
+                    let at = (((k - stolt.k0) / stolt.dk) as f32).clamp(0.0, (n - 1) as f32);
+                    let phase = kx * stolt.r0 - 2.0 * k * stolt.xc;
+                    let weight = kx / (2.0 * k) * overlap.min(1.0);
+                    let rotation = Complex32::from_polar(weight as f32, phase as f32);
+                    let v = cubic(&line, at).unwrap() * rotation;
+                    for zq in 0..heights {
+                        out[(qy * heights + zq) * band + m] +=
+                            v * stolt.steering[qz * heights + zq];
+                    }
+                }
             }
-            out
-        };
-        let want = image(Build::Portable);
-        let scale = want.iter().map(|v| v.norm()).fold(0.0, f32::max);
-        assert!(scale > 1.0, "the slabs map to something");
-        let got = image(Build::detect());
-        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
-            assert!((g - w).norm() < 1e-4 * scale, "{i}: {g} vs {w}");
+        }
+        out
+    }
+
+    /// Both z transforms (the FFT of a period of 16 and the direct sum over a period of 64,
+    /// with its mirrored pairs and the unpaired zero and Nyquist outputs) map as the plain
+    /// sum does, in every build this CPU runs (to f32 rounding: the phases are f32, and FMA
+    /// rounds once where the portable build rounds twice).
+    #[test]
+    fn every_path_and_build_maps_as_the_plain_sum() {
+        for (plan, direct) in [(16, false), (64, true)] {
+            case(plan, |stolt, data| {
+                assert_eq!(stolt.z_transform.direct_weights().is_some(), direct);
+                let want = reference(stolt, data, plan);
+                let scale = want.iter().map(|v| v.norm()).fold(0.0, f32::max);
+                assert!(scale > 1.0, "the slabs map to something");
+                for build in [Build::Portable, Build::detect()] {
+                    let got = image(stolt, build);
+                    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                        assert!(
+                            (g - w).norm() < 2e-4 * scale,
+                            "{plan} {build:?} {i}: {g} vs {w}"
+                        );
+                    }
+                }
+            });
         }
     }
 }

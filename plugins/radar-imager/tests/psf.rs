@@ -80,21 +80,10 @@ fn point_spread_matches_the_resolution_limits_at_several_ranges() {
                 (cross_w / want_c - 1.0).abs() < 0.15,
                 "{name} cross width {cross_w}"
             );
-            // Back projection is held to a quarter wavelength in 3D. The range migration is
-            // too in range and along the rail; its vertical response carries a ripple of 1-5 %
-            // (high-k_z content the sum over the 8.75 mm aperture's spectrum does not cancel as
-            // exactly as back projection's direct sum), which moves the flat top of its
-            // 15-30 cm lobe by up to 3 mm: it is held to a fiftieth of that lobe, lambda R / 2L.
-            let d = found - target;
-            let (err, vertical_ok) = if name == "rma" {
-                let lobe = lambda * depth / (2.0 * 0.00967);
-                (d.xy().norm(), d.z.abs() < lobe / 50.0)
-            } else {
-                (err, true)
-            };
             assert!(
-                err < lambda / 4.0 && vertical_ok,
-                "{name} peak off by {d:?}"
+                err < lambda / 4.0,
+                "{name} peak off by {:?}",
+                found - target
             );
         }
     }
