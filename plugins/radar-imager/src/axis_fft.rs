@@ -269,9 +269,11 @@ pub fn inverse_last_and_first(
         .enumerate()
         .for_each(|(task, block)| {
             let c0 = task * BLOCK;
-            for (b, column) in block.chunks_exact_mut(d0).enumerate() {
-                for (a, v) in column.iter_mut().enumerate() {
-                    *v = cropped[a * m + c0 + b];
+            let columns = block.len() / d0;
+            for a in 0..d0 {
+                let run = &cropped[a * m + c0..a * m + c0 + columns];
+                for (b, v) in run.iter().enumerate() {
+                    block[b * d0 + a] = *v;
                 }
             }
         });

@@ -57,14 +57,13 @@ fn wavenumber(chirp: &ChirpConfig, n: f64) -> f64 {
 }
 
 /// Window, DC removal, range gating to `[r0, r1]` metres from the aperture, conjugation and
-/// demodulation to `xc` of every node's fast-time samples.
+/// demodulation to `xc` of every node's fast-time samples, of which every `step`-th is kept.
 fn prepare(
     g: &mut MonostaticGrid,
     chirp: &ChirpConfig,
     opts: &RangeOptions,
-    r0: f64,
-    r1: f64,
-    xc: f64,
+    (r0, r1, xc): (f64, f64, f64),
+    step: usize,
 ) {
     let n = g.samples;
     let w = opts.window.coefficients(n);
@@ -95,6 +94,30 @@ fn prepare(
             *v = v.conj() * *wi * d;
         }
     });
+    if step > 1 {
+        g.data = g
+            .data
+            .chunks_exact(n)
+            .flat_map(|s| s.iter().step_by(step))
+            .copied()
+            .collect();
+        g.samples = n.div_ceil(step);
+    }
+}
+
+/// The largest phase step, radians per kept sample, of a gated and demodulated wavenumber line:
+/// Keys cubic interpolation of a tone that turns this fast errs by at most 0.4 %.
+const MAX_LINE_STEP: f64 = 0.6;
+
+/// How many wavenumber samples to step between kept ones. Gated to `[r0, r1]` and demodulated
+/// to their centre, the lines turn by at most `2 dk (r1 - r0) / 2` radians per sample, far
+/// less than the sweep's sampling allows (its unambiguous range is metres, the gate often
+/// less than one): keeping every `step`-th sample with that turn under [`MAX_LINE_STEP`] cuts
+/// the z transform and the Stolt mapping's reads by `step`, and leaves at least four samples
+/// for the cubic interpolation.
+fn line_step(samples: usize, dk: f64, half_gate: f64) -> usize {
+    let step = (MAX_LINE_STEP / (2.0 * half_gate * dk.abs()).max(1e-12)).floor() as usize;
+    step.clamp(1, (samples.saturating_sub(1) / 3).max(1))
 }
 
 /// The smallest `2^a 3^b 5^c` at least `n`: a length rustfft transforms about as fast as a
@@ -171,7 +194,6 @@ impl RadarImager for Rma {
                 "the aperture has no extent (one monostatic position): use range-azimuth",
             ));
         }
-        let n = g.samples;
         // Distances from the aperture plane; a linear aperture images distance from its line.
         let (x0, x1) = (x_lo - g.plane_x, x_hi - g.plane_x);
         let lateral = |a: usize, c: f64, single: bool| {
@@ -189,12 +211,14 @@ impl RadarImager for Rma {
         let margin = 5.0 * chirp.range_resolution_m();
         let (r0, r1) = ((x0 - margin).max(0.0), rho_max + margin);
         let xc = 0.5 * (r0 + r1);
-        prepare(&mut g, &chirp, &self.range, r0, r1, xc);
+        let k0 = wavenumber(&chirp, 0.0);
+        let step = line_step(g.samples, wavenumber(&chirp, 1.0) - k0, 0.5 * (r1 - r0));
+        prepare(&mut g, &chirp, &self.range, (r0, r1, xc), step);
+        let n = g.samples;
         // Native sampling across: the voxel, or finer where zero padding is asked for.
         let ap_y = (g.ny - 1) as f64 * g.dy;
         let ap_z = (g.nz - 1) as f64 * g.dz;
-        let k0 = wavenumber(&chirp, 0.0);
-        let dk = wavenumber(&chirp, 1.0) - k0;
+        let dk = wavenumber(&chirp, step as f64) - k0;
         let k_last = k0 + dk * (n - 1) as f64;
         // The FFT period must hold the grid, the aperture and the reach of the point response's
         // sidelobes, or they wrap onto the image.
@@ -336,5 +360,37 @@ impl RadarImager for Rma {
             }
         });
         RadarVolume::new(*grid, data)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interp::cubic;
+
+    /// The step kept along the sweep holds the gate's fastest tone under [`MAX_LINE_STEP`] per
+    /// kept sample, where cubic interpolation of it errs by under 0.4 %; at least four
+    /// samples remain.
+    #[test]
+    fn kept_wavenumbers_interpolate_the_gated_lines() {
+        let dk = 0.326;
+        for half_gate in [0.05, 0.19, 0.44] {
+            let step = line_step(256, dk, half_gate);
+            let turn = 2.0 * half_gate * dk * step as f64;
+            assert!(turn <= MAX_LINE_STEP, "{half_gate}: step {step}");
+            assert!(256usize.div_ceil(step) >= 4);
+            let tone: Vec<Complex32> = (0..32)
+                .map(|i| Complex32::from_polar(1.0, (turn * i as f64) as f32))
+                .collect();
+            for f in 0..50 {
+                let t = 10.0 + f as f32 / 50.0;
+                let want = Complex32::from_polar(1.0, (turn * f64::from(t)) as f32);
+                let got = cubic(&tone, t).unwrap();
+                assert!((got - want).norm() < 0.004, "{half_gate} at {t}: {got}");
+            }
+        }
+        assert_eq!(line_step(256, dk, 0.44), 2, "seed 001's benchmark gate");
+        assert_eq!(line_step(8, dk, 0.001), 2, "four samples of eight kept");
+        assert_eq!(line_step(256, dk, 2.0), 1, "a gate too wide to thin");
     }
 }

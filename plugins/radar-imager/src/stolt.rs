@@ -22,6 +22,8 @@ struct Taps {
     keys: [Vec<f32>; 4],
     turns: Vec<f32>,
     weight: Vec<f32>,
+    /// `weight exp(j 2 pi turns)`.
+    rotation: Vec<Complex32>,
 }
 
 /// What every `k_y` slab shares.
@@ -84,13 +86,14 @@ impl Stolt<'_> {
             scratch: self.z_transform.scratch(),
             lines: vec![Complex32::new(0.0, 0.0); lines],
             column: band.clone(),
-            second: band,
+            second: band.clone(),
             taps: Taps {
                 at: taps.clone(),
                 index: vec![0; self.band],
                 keys: [taps.clone(), taps.clone(), taps.clone(), taps.clone()],
                 turns: taps.clone(),
                 weight: taps,
+                rotation: band.clone(),
             },
             pairs,
             real: vec![0.0; nz],
@@ -142,7 +145,7 @@ impl Stolt<'_> {
     /// Fills `taps[..span.len()]` for the line of `kappa^2 = k_y^2 + k_z^2`: the index of
     /// `k = sqrt(k_x^2 + kappa^2) / 2`, the phase `k_x r0 - 2 k x_c` and the Jacobian
     /// `dk / dk_x = k_x / 4k` of the change of variables (normalised to 1 at `kappa = 0`),
-    /// times the fraction of the sample's cell inside the support. The inverse x FFT is a
+    /// times the fraction of the sample's cell inside the support, and the rotation they make. The inverse x FFT is a
     /// midpoint sum over the cells; without the fraction, a sweep's hard edges (no window)
     /// move by up to a cell from one `(k_y, k_z)` line to the next, which ripples the image
     /// across the aperture (by about 2 % on the vertical cut at 0.6 m of seed 001's aperture).
@@ -159,7 +162,21 @@ impl Stolt<'_> {
             keys: [w0, w1, w2, w3],
             turns,
             weight,
+            rotation,
         } = taps;
+        // Sliced to the span, so the loop's indexing needs no bounds checks and vectorises.
+        let (at, index, turns, weight) = (
+            &mut at[..len],
+            &mut index[..len],
+            &mut turns[..len],
+            &mut weight[..len],
+        );
+        let (w0, w1, w2, w3) = (
+            &mut w0[..len],
+            &mut w1[..len],
+            &mut w2[..len],
+            &mut w3[..len],
+        );
         let last = (self.samples - 1) as f32;
         let half = 0.5 * self.dkx;
         for j in 0..len {
@@ -176,14 +193,17 @@ impl Stolt<'_> {
                 wrap_turns((kx * self.r0 - 2.0 * k * self.xc) / std::f64::consts::TAU) as f32;
             weight[j] = (kx / (2.0 * k) * inside.clamp(0.0, 1.0)) as f32;
         }
+        for ((r, t), w) in rotation[..len].iter_mut().zip(&*turns).zip(&*weight) {
+            let (sin, cos) = sincos_turns(*t);
+            *r = Complex32::new(cos * w, sin * w);
+        }
     }
 
-    /// Rotates and weights a mapped column in place: `c *= weight exp(j 2 pi turns)`.
+    /// Rotates and weights a mapped column in place by the taps' rotations.
     #[inline(always)]
     fn rotate(column: &mut [Complex32], taps: &Taps) {
-        for ((c, t), w) in column.iter_mut().zip(&taps.turns).zip(&taps.weight) {
-            let (sin, cos) = sincos_turns(*t);
-            *c *= Complex32::new(cos * w, sin * w);
+        for (c, r) in column.iter_mut().zip(&taps.rotation) {
+            *c *= r;
         }
     }
 
