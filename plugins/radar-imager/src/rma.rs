@@ -253,10 +253,11 @@ impl RadarImager for Rma {
         let length = (r1 - r0) * 1.25;
         let dkx = std::f64::consts::TAU / length;
         let band = ((kx_max - kx_min) / dkx).ceil() as usize + 1;
-        // Four native samples per voxel or per k_x sample along x: magnitudes are looked up
-        // linearly, whose error at the range lobe's top grows as the square of the spacing, so
-        // four samples cut it sixteenfold.
-        let nx = smooth_size(4 * band.max((length / grid.voxel).ceil() as usize));
+        // Four native samples per voxel along x, and at least one per k_x sample (the
+        // image's Nyquist rate): magnitudes are looked up linearly, whose error at the range
+        // lobe's top grows as the square of the spacing, so four samples per voxel cut it
+        // sixteenfold against the voxel's own (0.05 % at seed 001's 5 mm voxels).
+        let nx = smooth_size(band.max(4 * (length / grid.voxel).ceil() as usize));
         // Heights to image: each z slice of the grid, or for a linear aperture along y (which
         // images distance from its line) the one native slice.
         let zs: Vec<f64> = if g.nz == 1 {
