@@ -57,9 +57,12 @@ pub(crate) struct Buffers {
     scratch: Scratch,
     /// The FFT path's z-transformed slab `[k_z][k]`; the direct path's two lines `C`, `S`.
     lines: Vec<Complex32>,
-    /// One mapped column over the k_x band, and (direct path) a second one.
+    /// One mapped column over the k_x band.
     column: Vec<Complex32>,
-    second: Vec<Complex32>,
+    /// Direct path: two mirrored pairs' columns `(A, B)` at their k_x samples, waiting to be
+    /// added to the heights, and their spans and `k_z`.
+    pending: [[Vec<Complex32>; 2]; 2],
+    held: Vec<(Range<usize>, usize)>,
     taps: Taps,
     /// Direct path: one output's weights per node, real and imaginary parts.
     real: Vec<f32>,
@@ -86,7 +89,8 @@ impl Stolt<'_> {
             scratch: self.z_transform.scratch(),
             lines: vec![Complex32::new(0.0, 0.0); lines],
             column: band.clone(),
-            second: band.clone(),
+            pending: [[band.clone(), band.clone()], [band.clone(), band.clone()]],
+            held: Vec::with_capacity(2),
             taps: Taps {
                 at: taps.clone(),
                 index: vec![0; self.band],
@@ -266,7 +270,8 @@ impl Stolt<'_> {
         let Buffers {
             lines,
             column,
-            second,
+            pending,
+            held,
             taps,
             pairs,
             real,
@@ -318,28 +323,85 @@ impl Stolt<'_> {
                 line[0] = line[1];
                 (line[n + 1], line[n + 2]) = (line[n], line[n]);
             }
-            let c_sum = &mut column[..len];
-            interpolate(c_line, taps, c_sum);
-            Self::rotate(c_sum, taps);
             let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
-            if mirror.is_some() {
-                let s_sum = &mut second[..len];
-                interpolate(s_line, taps, s_sum);
-                Self::rotate(s_sum, taps);
-                for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
-                    let (c, s) = (2.0 * steer.re, 2.0 * steer.im);
-                    let dst = row[span.clone()].iter_mut();
-                    for ((d, cv), sv) in dst.zip(c_sum.iter()).zip(s_sum.iter()) {
-                        *d += cv * c + sv * s;
-                    }
-                }
-            } else {
+            if mirror.is_none() {
+                let c_sum = &mut column[..len];
+                interpolate([c_line], taps, [&mut *c_sum]);
+                Self::rotate(c_sum, taps);
                 for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
                     for (d, c) in row[span.clone()].iter_mut().zip(c_sum.iter()) {
                         *d += c * steer;
                     }
                 }
+                continue;
             }
+            // Pairs are added to the heights two at a time, each column held at its k_x
+            // samples, so each output sample is read and written once per two pairs.
+            let slot = held.len();
+            let [a, b] = &mut pending[slot];
+            let (a, b) = (&mut a[span.clone()], &mut b[span.clone()]);
+            interpolate([c_line, s_line], taps, [&mut *a, &mut *b]);
+            Self::rotate(a, taps);
+            Self::rotate(b, taps);
+            held.push((span, qz));
+            if held.len() == 2 {
+                self.add_held(out, pending, held);
+                held.clear();
+            }
+        }
+        if !held.is_empty() {
+            self.add_held(out, pending, held);
+            held.clear();
+        }
+    }
+
+    /// Adds one or two held mirrored pairs to every height: `2 (A c + B s)` per pair, its
+    /// columns `A = r C`, `B = r S` at their k_x samples `spans` and `(c, s)` its steering.
+    /// Two pairs are added over the union of their spans, each column zero outside its own.
+    #[inline(always)]
+    fn add_held(
+        &self,
+        out: &mut [Complex32],
+        pending: &mut [[Vec<Complex32>; 2]; 2],
+        held: &[(Range<usize>, usize)],
+    ) {
+        let steer = |qz: usize, zq: usize| {
+            let s = self.steering[qz * self.heights + zq];
+            (2.0 * s.re, 2.0 * s.im)
+        };
+        let [[a0, b0], [a1, b1]] = pending;
+        match held {
+            [(span, qz)] => {
+                for (zq, row) in out.chunks_exact_mut(self.band).enumerate() {
+                    let (c, s) = steer(*qz, zq);
+                    let columns = a0[span.clone()].iter().zip(&b0[span.clone()]);
+                    for (d, (a, b)) in row[span.clone()].iter_mut().zip(columns) {
+                        *d += a * c + b * s;
+                    }
+                }
+            }
+            [(s0, q0), (s1, q1)] => {
+                let union = s0.start.min(s1.start)..s0.end.max(s1.end);
+                for (column, own) in [
+                    (&mut *a0, s0),
+                    (&mut *b0, s0),
+                    (&mut *a1, s1),
+                    (&mut *b1, s1),
+                ] {
+                    column[union.start..own.start].fill(Complex32::new(0.0, 0.0));
+                    column[own.end..union.end].fill(Complex32::new(0.0, 0.0));
+                }
+                let u = union.clone();
+                for (zq, row) in out.chunks_exact_mut(self.band).enumerate() {
+                    let ((c0, s0), (c1, s1)) = (steer(*q0, zq), steer(*q1, zq));
+                    let first = a0[u.clone()].iter().zip(&b0[u.clone()]);
+                    let second = a1[u.clone()].iter().zip(&b1[u.clone()]);
+                    for ((d, (a, b)), (e, f)) in row[u.clone()].iter_mut().zip(first).zip(second) {
+                        *d += a * c0 + b * s0 + e * c1 + f * s1;
+                    }
+                }
+            }
+            _ => {}
         }
     }
 }
@@ -381,15 +443,20 @@ fn mix_real(
     }
 }
 
-/// Keys cubic interpolation of a padded line (its first sample before it, its last twice
-/// after) at the taps, into `out` (one value per tap).
+/// Keys cubic interpolation of `L` padded lines (each with its first sample before it, its
+/// last twice after) at the taps, into `outs` (one value per tap); the lines share each tap's
+/// index and weights.
 #[inline(always)]
-fn interpolate(padded: &[Complex32], taps: &Taps, out: &mut [Complex32]) {
-    let [w0, w1, w2, w3] = &taps.keys;
-    for (j, o) in out.iter_mut().enumerate() {
-        let i = taps.index[j] as usize;
-        let s = &padded[i..i + 4];
-        *o = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
+fn interpolate<const L: usize>(lines: [&[Complex32]; L], taps: &Taps, outs: [&mut [Complex32]; L]) {
+    let len = outs.iter().map(|o| o.len()).min().unwrap_or(0);
+    let mut outs = outs.map(|o| &mut o[..len]);
+    let [w0, w1, w2, w3] = taps.keys.each_ref().map(|w| &w[..len]);
+    for (j, &i) in taps.index[..len].iter().enumerate() {
+        let i = i as usize;
+        for (line, out) in lines.iter().zip(outs.iter_mut()) {
+            let s = &line[i..i + 4];
+            out[j] = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
+        }
     }
 }
 
