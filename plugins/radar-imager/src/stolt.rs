@@ -183,18 +183,24 @@ impl Stolt<'_> {
         );
         let last = (self.samples - 1) as f32;
         let half = 0.5 * self.dkx;
+        // Reciprocals, so the loop divides once per tap (a vector division costs as much as
+        // a dozen multiplications).
+        let (per_dk, per_dkx) = (1.0 / self.dk, 1.0 / self.dkx);
+        let per_turn = 1.0 / std::f64::consts::TAU;
         for j in 0..len {
             let kx = self.kx_min + (span.start + j) as f64 * self.dkx;
             let k = 0.5 * (kx * kx + kappa2).sqrt();
-            let inside = ((kx + half).min(hi) - (kx - half).max(lo)) / self.dkx;
-            let a = (((k - self.k0) / self.dk) as f32).max(0.0).min(last);
-            let i = a as i32;
+            let inside = ((kx + half).min(hi) - (kx - half).max(lo)) * per_dkx;
+            let a = (((k - self.k0) * per_dk) as f32).max(0.0).min(last);
+            // SAFETY: `a` is in `[0, last]` (max and min return the number, never a NaN),
+            // so it truncates to an i32; the checked cast's NaN and range handling would stop
+            // the loop from vectorising.
+            let i = unsafe { a.to_int_unchecked::<i32>() };
             let w = keys_weights(a - i as f32);
             at[j] = a;
             index[j] = i as u32;
             (w0[j], w1[j], w2[j], w3[j]) = (w[0], w[1], w[2], w[3]);
-            turns[j] =
-                wrap_turns((kx * self.r0 - 2.0 * k * self.xc) / std::f64::consts::TAU) as f32;
+            turns[j] = wrap_turns((kx * self.r0 - 2.0 * k * self.xc) * per_turn) as f32;
             weight[j] = (kx / (2.0 * k) * inside.clamp(0.0, 1.0)) as f32;
         }
         for ((r, t), w) in rotation[..len].iter_mut().zip(&*turns).zip(&*weight) {
