@@ -11,15 +11,20 @@
 //! response is an arc whose spectrum fills the visible band. The inverse 3D FFT is the
 //! reflectivity.
 //!
+//! The FFT period along each aperture axis holds the grid, the aperture and the reach of the
+//! response's sidelobes ([`sidelobe_reach`]), so they do not wrap onto the image; the wavenumber
+//! lines, gated to the grid's distances and demodulated, keep every [`line_step`]-th sample.
+//!
 //! The work is arranged so nothing of the size of the full `(k_y, k_z, k_x)` spectrum is held:
 //! the y transform runs first on the small aperture array; then, per `k_y` in parallel
 //! (`stolt.rs`), the z transform of that slab, the Stolt mapping of each of its columns, and
-//! the inverse z transform evaluated directly at the grid's heights (a sum over `k_z`, cheaper than an inverse FFT over
-//! the fine `k_z` sampling a short aperture's wide lobe needs). Inverse FFTs along x and y finish
-//! the image, which is resampled onto the requested grid (magnitude trilinear from four samples
-//! per resolution cell in x, phase of the nearest native sample), so every imager's volume
-//! shares one grid. A linear aperture (one axis of length one) gives a cylindrically symmetric
-//! image: a voxel takes the value at its distance from the aperture line.
+//! the inverse z transform evaluated directly at the grid's heights (a sum over `k_z`, cheaper
+//! than an inverse FFT over the fine `k_z` sampling a short aperture's wide lobe needs).
+//! Inverse FFTs along x (kept only over the distances the grid reads) and y finish the image,
+//! which is resampled onto the requested grid (magnitude trilinear from four samples per voxel
+//! in x, phase of the nearest native sample), so every imager's volume shares one grid. A
+//! linear aperture (one axis of length one) gives a cylindrically symmetric image: a voxel
+//! takes the value at its distance from the aperture line.
 
 use crate::axis_fft::{AxisTransform, inverse_last_and_first, signed, transform_axis};
 use crate::cpu::Build;
