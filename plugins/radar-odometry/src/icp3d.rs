@@ -4,8 +4,9 @@
 //! distance. A query keeps the point's 8 nearest target points and the distance to the
 //! farthest of them: while the nearest of those 8 is nearer than that distance less how far
 //! the point has moved since, it is still the nearest of all (no other point can be nearer),
-//! and the tree is not asked again; once the motion settles most points skip their query,
-//! and the pairs are exactly those of a full search. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
+//! and the tree is not asked again; nor is it while both that nearest and the bound lie beyond
+//! the correspondence distance (the point pairs with nothing). Once the motion settles most
+//! points skip their query, and the pairs are exactly those of a full search. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
 //! [`crate::umeyama`] without scale). Point-to-plane (Chen and Medioni 1992) measures each pair along the
 //! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
 //! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
@@ -81,7 +82,8 @@ pub fn icp_3d(
         Icp3dMethod::PointToPlane => target_normals(target, &tree),
         Icp3dMethod::PointToPoint => Vec::new(),
     };
-    let max_sq = s.max_correspondence_m * s.max_correspondence_m;
+    let max_d = s.max_correspondence_m;
+    let max_sq = max_d * max_d;
     // Each source point's CANDIDATES nearest target points and the distance to the farthest
     // of them, as found at its last query: no other target point can be nearer than that
     // distance less how far the point has moved since, so while the nearest of the candidates
@@ -96,12 +98,22 @@ pub fn icp_3d(
             .zip(nearest.par_iter_mut())
             .filter_map(|(p, known)| {
                 let q = t * p;
+                // `Some(Some(pair))`: the nearest is known; `Some(None)`: nothing is within the
+                // correspondence distance (the candidates are farther, and so is every other
+                // target point by the bound less the motion); `None`: ask the tree.
                 let still = known.as_ref().and_then(|n| {
                     let (item, squared) = n.items[..n.count]
                         .iter()
                         .map(|&i| (i as usize, (q - target[i as usize]).norm_squared()))
                         .min_by(|a, b| a.1.total_cmp(&b.1))?;
-                    (squared.sqrt() <= n.bound - (q - n.at).norm()).then_some((item, squared))
+                    let (nearest, others) = (squared.sqrt(), n.bound - (q - n.at).norm());
+                    if nearest <= others {
+                        Some(Some((item, squared)))
+                    } else if nearest.min(others) > max_d {
+                        Some(None)
+                    } else {
+                        None
+                    }
                 });
                 let (item, squared) = still.unwrap_or_else(|| {
                     let found = tree
@@ -124,8 +136,8 @@ pub fn icp_3d(
                         bound,
                         at: q,
                     });
-                    (found[0].item as usize, found[0].distance)
-                });
+                    Some((found[0].item as usize, found[0].distance))
+                })?;
                 (squared <= max_sq).then_some(Pair {
                     source: *p,
                     target: item,
@@ -386,5 +398,76 @@ mod tests {
         let mut nan = source.clone();
         nan[7].x = f64::NAN;
         assert!(icp_3d(&nan, &target, Pose::identity(), &Icp3dSettings::default()).is_err());
+    }
+
+    /// The remembered candidates and the skipped queries (for points with nothing within the
+    /// correspondence distance) give the pairs of a full search at every iteration: the
+    /// result equals that of the same ICP with each nearest target point found by brute
+    /// force, on a corner seen with a 20 % share of points 6-14 cm off each axis.
+    #[test]
+    fn remembered_candidates_pair_as_a_full_search_does() {
+        let target = corner();
+        let truth = Pose::new(
+            Vector3::new(0.04, -0.03, 0.02),
+            Vector3::new(0.02, 0.0, -0.03),
+        );
+        let source: Vec<Point3<f64>> = target
+            .iter()
+            .step_by(3)
+            .enumerate()
+            .map(|(i, p)| {
+                let off = if i % 5 == 0 {
+                    0.06 + 0.01 * (i % 9) as f64
+                } else {
+                    0.0
+                };
+                truth.inverse() * (p + Vector3::new(off, off, off))
+            })
+            .collect();
+        let s = Icp3dSettings::default();
+        let got = icp_3d(&source, &target, Pose::identity(), &s).unwrap();
+        let max_sq = s.max_correspondence_m.powi(2);
+        let brute = |t: &Pose| -> Vec<Pair> {
+            source
+                .iter()
+                .filter_map(|p| {
+                    let q = t * p;
+                    let (i, squared) = target
+                        .iter()
+                        .map(|x| (q - x).norm_squared())
+                        .enumerate()
+                        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+                    (squared <= max_sq).then_some(Pair {
+                        source: *p,
+                        target: i,
+                        squared,
+                    })
+                })
+                .collect()
+        };
+        let score = |pairs: &[Pair]| {
+            let rmse = (pairs.iter().map(|p| p.squared).sum::<f64>() / pairs.len() as f64).sqrt();
+            (pairs.len() as f64 / source.len() as f64, rmse)
+        };
+        let (mut pose, mut iterations) = (Pose::identity(), 0);
+        let mut pairs = brute(&pose);
+        let (mut fitness, mut rmse) = score(&pairs);
+        while iterations < s.max_iterations {
+            pose = kabsch(&pairs, &target).unwrap();
+            iterations += 1;
+            pairs = brute(&pose);
+            let (f, r) = score(&pairs);
+            let settled =
+                (f - fitness).abs() < s.relative_fitness && (r - rmse).abs() < s.relative_rmse;
+            (fitness, rmse) = (f, r);
+            if settled {
+                break;
+            }
+        }
+        assert!(fitness < 0.95, "some points stay unpaired: {fitness}");
+        assert_eq!((got.iterations, got.fitness), (iterations, fitness));
+        assert!((got.rmse_m - rmse).abs() < 1e-12);
+        assert!((got.pose.translation.vector - pose.translation.vector).norm() < 1e-9);
+        assert!(got.pose.rotation.angle_to(&pose.rotation) < 1e-9);
     }
 }
