@@ -72,7 +72,6 @@ pub fn icp_3d(
     initial: Pose,
     s: &Icp3dSettings,
 ) -> Result<Icp3dResult> {
-    const WHAT: &str = "3-D ICP";
     let tree = target_tree(source, target, s.min_pairs, WHAT)?;
     // Queries in space-filling-curve order: neighbouring queries walk the same tree nodes, so
     // they stay in cache (a scan's own order jumps across the room from one return to the
@@ -92,7 +91,7 @@ pub fn icp_3d(
     let mut nearest: Vec<Option<Nearest>> = vec![None; source.len()];
     let k = std::num::NonZero::new(CANDIDATES.min(target.len()))
         .unwrap_or(std::num::NonZero::<usize>::MIN);
-    let mut pair = |t: &Pose| -> Vec<Pair> {
+    let pair = |t: &Pose| -> Vec<Pair> {
         source
             .par_iter()
             .zip(nearest.par_iter_mut())
@@ -146,8 +145,22 @@ pub fn icp_3d(
             })
             .collect()
     };
+    iterate(pair, source.len(), target, &normals, initial, s)
+}
+
+/// The ICP iterations from `initial`, pairing the `sources` source points with `pair` at each
+/// pose: a step (Kabsch, or point-to-plane with the target `normals`) on the pairs, until the
+/// fitness and RMS distance settle or `max_iterations`.
+fn iterate(
+    mut pair: impl FnMut(&Pose) -> Vec<Pair>,
+    sources: usize,
+    target: &[Point3<f64>],
+    normals: &[Vector3<f64>],
+    initial: Pose,
+    s: &Icp3dSettings,
+) -> Result<Icp3dResult> {
     let score = |pairs: &[Pair]| {
-        let fitness = pairs.len() as f64 / source.len() as f64;
+        let fitness = pairs.len() as f64 / sources as f64;
         let rmse =
             (pairs.iter().map(|p| p.squared).sum::<f64>() / pairs.len().max(1) as f64).sqrt();
         (fitness, rmse)
@@ -170,7 +183,7 @@ pub fn icp_3d(
         }
         pose = match s.method {
             Icp3dMethod::PointToPoint => kabsch(&pairs, target)?,
-            Icp3dMethod::PointToPlane => plane_step(&pairs, target, &normals, &pose)?,
+            Icp3dMethod::PointToPlane => plane_step(&pairs, target, normals, &pose)?,
         };
         iterations += 1;
         pairs = pair(&pose);
@@ -244,6 +257,9 @@ struct Pair {
     target: usize,
     squared: f64,
 }
+
+/// What errors call this registration.
+const WHAT: &str = "3-D ICP";
 
 /// Nearest target points remembered per source point.
 const CANDIDATES: usize = 8;
@@ -445,29 +461,15 @@ mod tests {
                 })
                 .collect()
         };
-        let score = |pairs: &[Pair]| {
-            let rmse = (pairs.iter().map(|p| p.squared).sum::<f64>() / pairs.len() as f64).sqrt();
-            (pairs.len() as f64 / source.len() as f64, rmse)
-        };
-        let (mut pose, mut iterations) = (Pose::identity(), 0);
-        let mut pairs = brute(&pose);
-        let (mut fitness, mut rmse) = score(&pairs);
-        while iterations < s.max_iterations {
-            pose = kabsch(&pairs, &target).unwrap();
-            iterations += 1;
-            pairs = brute(&pose);
-            let (f, r) = score(&pairs);
-            let settled =
-                (f - fitness).abs() < s.relative_fitness && (r - rmse).abs() < s.relative_rmse;
-            (fitness, rmse) = (f, r);
-            if settled {
-                break;
-            }
-        }
-        assert!(fitness < 0.95, "some points stay unpaired: {fitness}");
-        assert_eq!((got.iterations, got.fitness), (iterations, fitness));
-        assert!((got.rmse_m - rmse).abs() < 1e-12);
-        assert!((got.pose.translation.vector - pose.translation.vector).norm() < 1e-9);
-        assert!(got.pose.rotation.angle_to(&pose.rotation) < 1e-9);
+        let want = iterate(brute, source.len(), &target, &[], Pose::identity(), &s).unwrap();
+        assert!(want.fitness < 0.95, "some points stay unpaired: {want:?}");
+        assert_eq!(
+            (got.iterations, got.fitness),
+            (want.iterations, want.fitness)
+        );
+        assert!((got.rmse_m - want.rmse_m).abs() < 1e-12);
+        let moved = got.pose.translation.vector - want.pose.translation.vector;
+        assert!(moved.norm() < 1e-9);
+        assert!(got.pose.rotation.angle_to(&want.pose.rotation) < 1e-9);
     }
 }
