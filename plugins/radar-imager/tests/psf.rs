@@ -181,3 +181,70 @@ fn rma_and_backprojection_agree_on_a_uniform_aperture() {
     println!("normalised correlation of magnitudes: {rho:.4}");
     assert!(rho >= 0.95, "correlation {rho}");
 }
+
+/// A linear aperture (one transceiver pair on the 0.2 m rail) images distance from its line:
+/// straight ahead its -3 dB widths are within 15 % of c / 2B in range and of lambda R / 2L
+/// along the rail and its peak is within a quarter wavelength of the target; 10 cm above the
+/// line the peak sits at the same distance from it, at x = sqrt(R^2 - 0.1^2).
+#[test]
+fn a_linear_aperture_images_distance_from_its_line() {
+    let chirp = seed001_chirp();
+    let array = fusemap_core::radar::ArrayGeometry {
+        tx: vec![Point3::origin()],
+        rx: vec![Point3::new(0.0, 0.0, 0.002)],
+    };
+    let aperture = rail(101, 0.002);
+    let lambda = chirp.centre_wavelength_m();
+    let depth = 0.9;
+    // The monostatic node is the pair's midpoint, 1 mm up.
+    let target = Point3::new(depth, 0.1, 0.001);
+    let cap = capture(
+        &chirp,
+        &array,
+        &aperture,
+        &[(target, 1000.0)],
+        &no_errors(&array),
+        0.0,
+        1,
+    );
+    let rma = Rma {
+        range: RangeOptions {
+            window: Window::None,
+            ..Default::default()
+        },
+    };
+    let v = rma
+        .image(&cap, &grid_around(target, 0.001, [60, 15, 0]))
+        .unwrap();
+    let at = peak(&v);
+    let range_w = half_power_width(&cut(&v, at, 0)) * v.grid.voxel;
+    let cross_w = half_power_width(&cut(&v, at, 1)) * v.grid.voxel;
+    let want_c = lambda * depth / (2.0 * 0.2);
+    assert!(
+        (range_w / chirp.range_resolution_m() - 1.0).abs() < 0.15,
+        "range width {range_w}"
+    );
+    assert!(
+        (cross_w / want_c - 1.0).abs() < 0.15,
+        "cross width {cross_w}"
+    );
+    let found = refined_peak(&v);
+    assert!(
+        (found - target).xy().norm() < lambda / 4.0,
+        "peak at {found}"
+    );
+    let above = target + nalgebra::Vector3::new(0.0, 0.0, 0.1);
+    let v = rma
+        .image(&cap, &grid_around(above, 0.001, [60, 15, 0]))
+        .unwrap();
+    let found = refined_peak(&v);
+    let want_x = (depth * depth - 0.01).sqrt();
+    assert!(
+        (found.x - want_x).abs() < lambda / 4.0,
+        "peak above at {found}, want x {want_x}"
+    );
+    assert!(
+        (found.y - target.y).abs() < lambda / 4.0,
+        "peak above at {found}"
+    );
+}
