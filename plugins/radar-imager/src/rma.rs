@@ -353,16 +353,14 @@ impl RadarImager for Rma {
                 let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
                 let fx = index(dist);
                 let f = [fy, fx - first as f64, fz];
+                if fx < -0.5 || fx > nx as f64 - 0.5 || native.is_empty() {
+                    continue;
+                }
                 let m = trilinear(|i| native[i].norm(), ndims, f, [true, false, false]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
                 let (nj, ni, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                let phase = native[(nk * kept + ni) * ky + nj].arg();
-                *o = if fx < -0.5 || fx > nx as f64 - 0.5 || native.is_empty() {
-                    Complex32::new(0.0, 0.0)
-                } else {
-                    Complex32::from_polar(m, phase)
-                };
+                *o = Complex32::from_polar(m, native[(nk * kept + ni) * ky + nj].arg());
             }
         });
         RadarVolume::new(*grid, data)
