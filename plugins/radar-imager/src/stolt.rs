@@ -147,13 +147,14 @@ impl Stolt<'_> {
     }
 
     /// Fills `taps[..span.len()]` for the line of `kappa^2 = k_y^2 + k_z^2`: the index of
-    /// `k = sqrt(k_x^2 + kappa^2) / 2`, the phase `k_x r0 - 2 k x_c` and the Jacobian
-    /// `dk / dk_x = k_x / 4k` of the change of variables (normalised to 1 at `kappa = 0`),
-    /// times the fraction of the sample's cell inside the support, and the rotation they make. The inverse x FFT is a
-    /// midpoint sum over the cells; without the fraction, a sweep's hard edges (no window)
-    /// move by up to a cell from one `(k_y, k_z)` line to the next, which ripples the image
-    /// across the aperture (by about 2 % on the vertical cut at 0.6 m of seed 001's aperture).
-    /// A cell reaching past the support reads the line at its end.
+    /// `k = sqrt(k_x^2 + kappa^2) / 2` with its Keys weights, the phase `k_x r0 - 2 k x_c`, the
+    /// Jacobian `dk / dk_x = k_x / 4k` of the change of variables (normalised to 1 at
+    /// `kappa = 0`) times the fraction of the sample's cell inside the support, and the
+    /// rotation they make. The inverse x FFT is a midpoint sum over the cells; without the
+    /// fraction, a sweep's hard edges (no window) move by up to a cell from one `(k_y, k_z)`
+    /// line to the next, which ripples the image across the aperture (by about 2 % on the
+    /// vertical cut at 0.6 m of seed 001's aperture). A cell reaching past the support reads
+    /// the line at its end.
     #[inline(always)]
     fn fill_taps(&self, kappa2: f64, span: &Range<usize>, taps: &mut Taps) {
         let Some((lo, hi)) = self.support(kappa2) else {
