@@ -22,9 +22,9 @@
 //! than an inverse FFT over the fine `k_z` sampling a short aperture's wide lobe needs).
 //! Inverse FFTs along x (kept only over the distances the grid reads) and y finish the image,
 //! which is resampled onto the requested grid (magnitude trilinear from four samples per voxel
-//! in x, phase of the nearest native sample), so every imager's volume shares one grid. A
-//! linear aperture (one axis of length one) gives a cylindrically symmetric image: a voxel
-//! takes the value at its distance from the aperture line.
+//! in x, phase interpolated along x with the native carrier removed), so every imager's
+//! volume shares one grid. A linear aperture (one axis of length one) gives a cylindrically
+//! symmetric image: a voxel takes the value at its distance from the aperture line.
 
 use crate::axis_fft::{AxisTransform, inverse_last_and_first, signed, transform_axis};
 use crate::cpu::Build;
@@ -155,6 +155,31 @@ fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (
     let sampled = (plan as f64 * spacing / step).ceil() as usize;
     let keep = smooth_size(visible.min(plan).max(sampled)).clamp(2, 1 << 14);
     (plan, keep)
+}
+
+/// The carrier along x of the native image: k_x sample `m` sits at FFT index `m - band / 2`,
+/// so the response of a scatterer ahead (`k_x` about twice the sweep's centre wavenumber)
+/// turns by `turns_per_sample` from one native sample to the next.
+struct Carrier {
+    turns_per_sample: f64,
+}
+
+impl Carrier {
+    /// The phase at fractional native index `fx` of a line (`line(i)` the sample `first + i`
+    /// of `kept`): the carrier removed from the two samples around it, the remaining slow
+    /// phase interpolated linearly (unwrapped), the carrier put back. The nearest sample's
+    /// phase alone errs by up to half the carrier's turn per sample (up to 0.7 rad at 5 mm
+    /// voxels, 0.3 rad in the phase test).
+    fn phase(&self, line: impl Fn(usize) -> Complex32, fx: f64, first: usize, kept: usize) -> f32 {
+        use std::f64::consts::{PI, TAU};
+        let local = (fx - first as f64).clamp(0.0, (kept - 1) as f64);
+        let lo = local.floor() as usize;
+        let hi = (lo + 1).min(kept - 1);
+        let carrier = |i: f64| TAU * self.turns_per_sample * (first as f64 + i);
+        let slow = |i: usize| f64::from(line(i).arg()) - carrier(i as f64);
+        let step = (slow(hi) - slow(lo) + PI).rem_euclid(TAU) - PI;
+        (slow(lo) + (local - lo as f64) * step + carrier(local)).rem_euclid(TAU) as f32
+    }
 }
 
 /// Sidelobe level, relative to the peak, below which the response may wrap around the FFT period.
@@ -334,6 +359,9 @@ impl RadarImager for Rma {
         // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
         // [ky, kept, nzq] with fractional indices (y, x, height slice).
         let ndims = [ky, kept, nzq];
+        let carrier = Carrier {
+            turns_per_sample: ((k0 + k_last - kx_min) / dkx - (band / 2) as f64) / nx as f64,
+        };
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
         data.par_chunks_mut(gx).enumerate().for_each(|(col, out)| {
@@ -359,8 +387,9 @@ impl RadarImager for Rma {
                 let m = trilinear(|i| native[i].norm(), ndims, f, [true, false, false]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
-                let (nj, ni, nk) = (near(0, f[0]), near(1, f[1]), near(2, f[2]));
-                *o = Complex32::from_polar(m, native[(nk * kept + ni) * ky + nj].arg());
+                let (nj, nk) = (near(0, f[0]), near(2, f[2]));
+                let line = |i: usize| native[(nk * kept + i) * ky + nj];
+                *o = Complex32::from_polar(m, carrier.phase(line, fx, first, kept));
             }
         });
         RadarVolume::new(*grid, data)

@@ -248,3 +248,48 @@ fn a_linear_aperture_images_distance_from_its_line() {
         "peak above at {found}"
     );
 }
+
+/// rma's voxel phases do not depend on the grid's voxel: the range cut through a target on a
+/// 5 mm grid and on a 1 mm grid with the same origin (coarse voxel j at fine voxel 5j) agree
+/// in phase within 0.15 rad over the -6 dB lobe, though the coarse grid's native samples
+/// along x are five times as far apart (at 1.3 mm the carrier turns by up to 1.5 rad a sample).
+#[test]
+fn rma_phases_agree_across_voxel_sizes() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_vertical();
+    let target = Point3::new(0.9, 0.1, -0.0012);
+    let cap = capture(
+        &chirp,
+        &array,
+        &rail(101, 0.002),
+        &[(target, 1000.0)],
+        &no_errors(&array),
+        0.0,
+        1,
+    );
+    let fine = grid_around(target, 0.001, [60, 0, 0]);
+    let coarse = fusemap_core::plugin::VoxelGrid {
+        voxel: 0.005,
+        dims: [25, 1, 1],
+        ..fine
+    };
+    let rma = Rma::default();
+    let (f, c) = (
+        rma.image(&cap, &fine).unwrap(),
+        rma.image(&cap, &coarse).unwrap(),
+    );
+    let top = f.data().iter().map(|v| v.norm()).fold(0.0, f32::max);
+    let mut compared = 0;
+    for (j, cv) in c.data().iter().enumerate() {
+        let fv = f.data()[5 * j];
+        if fv.norm() < 0.5 * top {
+            continue;
+        }
+        let d = (cv.arg() - fv.arg() + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+            - std::f32::consts::PI;
+        println!("{j}: {d:.3} rad");
+        assert!(d.abs() < 0.15, "voxel {j}: phases differ by {d} rad");
+        compared += 1;
+    }
+    assert!(compared >= 3, "{compared} voxels in the lobe");
+}
