@@ -171,14 +171,17 @@ impl Carrier {
     /// phase alone errs by up to half the carrier's turn per sample (up to 0.7 rad at 5 mm
     /// voxels, 0.3 rad in the phase test).
     fn phase(&self, line: impl Fn(usize) -> Complex32, fx: f64, first: usize, kept: usize) -> f32 {
-        use std::f64::consts::{PI, TAU};
         let local = (fx - first as f64).clamp(0.0, (kept - 1) as f64);
         let lo = local.floor() as usize;
         let hi = (lo + 1).min(kept - 1);
-        let carrier = |i: f64| TAU * self.turns_per_sample * (first as f64 + i);
-        let slow = |i: usize| f64::from(line(i).arg()) - carrier(i as f64);
-        let step = (slow(hi) - slow(lo) + PI).rem_euclid(TAU) - PI;
-        (slow(lo) + (local - lo as f64) * step + carrier(local)).rem_euclid(TAU) as f32
+        // In turns, wrapped by rounding (no libm remainder).
+        let carrier = |i: f64| self.turns_per_sample * (first as f64 + i);
+        let slow = |i: usize| {
+            f64::from(line(i).arg()) / std::f64::consts::TAU - wrap_turns(carrier(i as f64))
+        };
+        let step = wrap_turns(slow(hi) - slow(lo));
+        let turns = slow(lo) + (local - lo as f64) * step + wrap_turns(carrier(local));
+        (std::f64::consts::TAU * wrap_turns(turns)) as f32
     }
 }
 
