@@ -228,9 +228,10 @@ impl AxisTransform {
 /// interpolation), of which only `keep` are returned. Each line is padded, transformed and
 /// cropped in one pass; the kept columns are then transposed in parallel blocks, and the first
 /// axis, contiguous now, transformed in place: nothing the size of the padded array is held,
-/// and the first axis is transformed only where it is wanted.
+/// and the first axis is transformed only where it is wanted; the result reuses the spectrum's
+/// memory.
 pub fn inverse_last_and_first(
-    data: &[Complex32],
+    data: Vec<Complex32>,
     dims: [usize; 3],
     padded: usize,
     keep: Range<usize>,
@@ -264,7 +265,9 @@ pub fn inverse_last_and_first(
             },
         );
     let m = d1 * width;
-    let mut out = vec![Complex32::new(0.0, 0.0); cropped.len()];
+    // The spectrum's memory, already mapped, holds the transposed result.
+    let mut out = data;
+    out.resize(cropped.len(), Complex32::new(0.0, 0.0));
     out.par_chunks_mut(d0 * BLOCK)
         .enumerate()
         .for_each(|(task, block)| {
@@ -325,7 +328,7 @@ mod tests {
             sum
         };
         // The last axis kept from sample 3 to 7.
-        let got = inverse_last_and_first(&data, dims, 16, 3..8);
+        let got = inverse_last_and_first(data.clone(), dims, 16, 3..8);
         assert_eq!(got.len(), 12 * 3 * 5);
         for i0 in 0..12 {
             for i1 in 0..3 {

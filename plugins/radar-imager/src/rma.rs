@@ -355,8 +355,7 @@ impl RadarImager for Rma {
         );
         // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance
         // r0 + (first + i) dx from the aperture, y0 + j Dy (periodic) and height zs[zq].
-        let native = inverse_last_and_first(&spec, [ky, nzq, band], nx, first..end);
-        drop(spec);
+        let native = inverse_last_and_first(spec, [ky, nzq, band], nx, first..end);
         let kept = end - first;
         let dy_n = py as f64 * g.dy / ky as f64;
         // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
