@@ -1,6 +1,6 @@
 //! Forward FFTs along one axis of a C-order 3D array, with zero padding in time and cropping
 //! or padding in frequency (band-limited resampling), run in parallel over blocks of lines; and
-//! the in-place inverse transform along two axes that finishes the range migration.
+//! the inverse transform along two axes, padded and cropped, that finishes the range migration.
 //!
 //! Lines are gathered a block at a time (neighbouring lines are neighbours in memory, so a
 //! strided axis is still read in contiguous runs), transformed, and scattered back. A short

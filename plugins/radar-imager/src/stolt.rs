@@ -7,17 +7,15 @@
 use crate::axis_fft::{AxisTransform, Scratch, signed};
 use crate::cpu::Build;
 use crate::fastmath::{sincos_turns, wrap_turns};
-use crate::interp::{cubic, keys_weights};
+use crate::interp::keys_weights;
 use num_complex::Complex32;
 use std::ops::Range;
 
-/// Where each k_x sample of a span reads its wavenumber line (fractional index, and its
-/// integer part with the four Keys weights), the phase (turns) that removes the demodulation
-/// and places the scene, and the Jacobian weight, one array each so the loops that fill and
-/// read them vectorise.
-#[derive(Debug, Clone, Default)]
+/// Where each k_x sample of a span reads its wavenumber line (the sample index and the four
+/// Keys weights around it), the phase (turns) that removes the demodulation and places the
+/// scene, and the Jacobian weight, one array each so the loops that fill and read them
+/// vectorise.
 struct Taps {
-    at: Vec<f32>,
     index: Vec<u32>,
     keys: [Vec<f32>; 4],
     turns: Vec<f32>,
@@ -55,7 +53,8 @@ pub(crate) struct Stolt<'a> {
 /// Per-thread working memory of [`Stolt::slab`].
 pub(crate) struct Buffers {
     scratch: Scratch,
-    /// The FFT path's z-transformed slab `[k_z][k]`; the direct path's two lines `C`, `S`.
+    /// The FFT path's z-transformed slab `[k_z][k]` and one padded line (see [`pad_ends`]);
+    /// the direct path's two padded lines `C`, `S`.
     lines: Vec<Complex32>,
     /// One mapped column over the k_x band.
     column: Vec<Complex32>,
@@ -81,7 +80,7 @@ impl Stolt<'_> {
                 2 * (n + 3),
                 mirror_pairs(weights, nz, &self.steering, self.heights),
             ),
-            None => (self.kz.len() * n, Vec::new()),
+            None => (self.kz.len() * n + n + 3, Vec::new()),
         };
         let band = vec![Complex32::new(0.0, 0.0); self.band];
         let taps = vec![0.0; self.band];
@@ -92,7 +91,6 @@ impl Stolt<'_> {
             pending: [[band.clone(), band.clone()], [band.clone(), band.clone()]],
             held: Vec::with_capacity(2),
             taps: Taps {
-                at: taps.clone(),
                 index: vec![0; self.band],
                 keys: [taps.clone(), taps.clone(), taps.clone(), taps.clone()],
                 turns: taps.clone(),
@@ -162,7 +160,6 @@ impl Stolt<'_> {
         };
         let len = span.len();
         let Taps {
-            at,
             index,
             keys: [w0, w1, w2, w3],
             turns,
@@ -170,12 +167,7 @@ impl Stolt<'_> {
             rotation,
         } = taps;
         // Sliced to the span, so the loop's indexing needs no bounds checks and vectorises.
-        let (at, index, turns, weight) = (
-            &mut at[..len],
-            &mut index[..len],
-            &mut turns[..len],
-            &mut weight[..len],
-        );
+        let (index, turns, weight) = (&mut index[..len], &mut turns[..len], &mut weight[..len]);
         let (w0, w1, w2, w3) = (
             &mut w0[..len],
             &mut w1[..len],
@@ -198,7 +190,6 @@ impl Stolt<'_> {
             // the loop from vectorising.
             let i = unsafe { a.to_int_unchecked::<i32>() };
             let w = keys_weights(a - i as f32);
-            at[j] = a;
             index[j] = i as u32;
             (w0[j], w1[j], w2[j], w3[j]) = (w[0], w[1], w[2], w[3]);
             turns[j] = wrap_turns((kx * self.r0 - 2.0 * k * self.xc) * per_turn) as f32;
@@ -232,24 +223,38 @@ impl Stolt<'_> {
             taps,
             ..
         } = b;
-        self.z_transform.slab_into(src, n, lines, scratch);
+        let (transformed, padded) = lines.split_at_mut(self.kz.len() * n);
+        self.z_transform.slab_into(src, n, transformed, scratch);
         for (qz, kz_value) in self.kz.iter().enumerate() {
             let kappa2 = self.ky[qy].powi(2) + kz_value.powi(2);
             let Some(span) = self.span(kappa2) else {
                 continue;
             };
             self.fill_taps(kappa2, &span, taps);
-            let line = &lines[qz * n..(qz + 1) * n];
+            padded[1..=n].copy_from_slice(&transformed[qz * n..(qz + 1) * n]);
+            pad_ends(padded);
             let column = &mut column[..span.len()];
-            for (c, at) in column.iter_mut().zip(&taps.at) {
-                *c = cubic(line, *at).unwrap_or_default();
-            }
-            Self::rotate(column, taps);
-            let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
-            for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
-                for (d, c) in row[span.clone()].iter_mut().zip(column.iter()) {
-                    *d += c * steer;
-                }
+            interpolate([padded], taps, [&mut *column]);
+            self.add_column(out, qz, &span, column, taps);
+        }
+    }
+
+    /// Rotates a mapped line's column (`column`, the values at `span`) and adds it to every
+    /// height, steered by `k_z` index `qz`.
+    #[inline(always)]
+    fn add_column(
+        &self,
+        out: &mut [Complex32],
+        qz: usize,
+        span: &Range<usize>,
+        column: &mut [Complex32],
+        taps: &Taps,
+    ) {
+        Self::rotate(column, taps);
+        let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
+        for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
+            for (d, c) in row[span.clone()].iter_mut().zip(column.iter()) {
+                *d += c * steer;
             }
         }
     }
@@ -285,8 +290,6 @@ impl Stolt<'_> {
             imag,
             ..
         } = b;
-        // Each line padded with its first sample before and its last twice after, so a tap
-        // at index i reads padded samples i .. i + 4 (samples i - 1 .. i + 2, clamped).
         let (c_line, s_line) = lines.split_at_mut(n + 3);
         for &(qz, mirror) in pairs.iter() {
             let kappa2 = self.ky[qy].powi(2) + self.kz[qz].powi(2);
@@ -326,20 +329,12 @@ impl Stolt<'_> {
                     }
                 }
             }
-            for line in [&mut *c_line, &mut *s_line] {
-                line[0] = line[1];
-                (line[n + 1], line[n + 2]) = (line[n], line[n]);
-            }
-            let steering = &self.steering[qz * self.heights..(qz + 1) * self.heights];
+            pad_ends(c_line);
+            pad_ends(s_line);
             if mirror.is_none() {
                 let c_sum = &mut column[..len];
                 interpolate([c_line], taps, [&mut *c_sum]);
-                Self::rotate(c_sum, taps);
-                for (row, steer) in out.chunks_exact_mut(self.band).zip(steering) {
-                    for (d, c) in row[span.clone()].iter_mut().zip(c_sum.iter()) {
-                        *d += c * steer;
-                    }
-                }
+                self.add_column(out, qz, &span, c_sum, taps);
                 continue;
             }
             // Pairs are added to the heights two at a time, each column held at its k_x
@@ -450,6 +445,16 @@ fn mix_real(
     }
 }
 
+/// Completes a padded line (`n + 3` long, samples at `1..=n`): its first sample repeated
+/// before it and its last twice after, so a tap at index `i` reads padded samples `i .. i + 4`
+/// (samples `i - 1 .. i + 2`, clamped at the ends).
+#[inline(always)]
+fn pad_ends(line: &mut [Complex32]) {
+    let n = line.len() - 3;
+    line[0] = line[1];
+    (line[n + 1], line[n + 2]) = (line[n], line[n]);
+}
+
 /// Keys cubic interpolation of `L` padded lines (each with its first sample before it, its
 /// last twice after) at the taps, into `outs` (one value per tap); the lines share each tap's
 /// index and weights.
@@ -514,6 +519,7 @@ fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interp::cubic;
 
     /// A small slab set: `nz` nodes of `n` samples for three `k_y`, `nkz` outputs of a z
     /// transform of period `plan` (a direct sum or an FFT, as its cost decides), the physical

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use fusemap_core::plugin::RadarImager;
+use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
 use fusemap_core::radar::SPEED_OF_LIGHT;
 use fusemap_radar_imager::backprojection::BackProjection;
 use fusemap_radar_imager::range::RangeOptions;
@@ -27,6 +27,23 @@ fn imagers(window: Window) -> Vec<(&'static str, Box<dyn RadarImager>)> {
             }),
         ),
     ]
+}
+
+/// The -3 dB widths (range, across the rail) of the volume's peak, held within 15 % of the
+/// limits `want_r` and `want_c`.
+fn widths_within_15_percent(name: &str, v: &RadarVolume, want_r: f64, want_c: f64) -> (f64, f64) {
+    let at = peak(v);
+    let range_w = half_power_width(&cut(v, at, 0)) * v.grid.voxel;
+    let cross_w = half_power_width(&cut(v, at, 1)) * v.grid.voxel;
+    assert!(
+        (range_w / want_r - 1.0).abs() < 0.15,
+        "{name} range width {range_w} against {want_r}"
+    );
+    assert!(
+        (cross_w / want_c - 1.0).abs() < 0.15,
+        "{name} cross width {cross_w} against {want_c}"
+    );
+    (range_w, cross_w)
 }
 
 /// A planar aperture of seed 001's shape, shortened: 101 rail positions 2 mm apart along y and
@@ -60,25 +77,15 @@ fn point_spread_matches_the_resolution_limits_at_several_ranges() {
         for (name, imager) in imagers(Window::None) {
             let v = imager.image(&cap, &grid).unwrap();
             let vertical = imager.image(&cap, &column).unwrap();
-            let at = peak(&v);
-            let range_w = half_power_width(&cut(&v, at, 0)) * grid.voxel;
-            let cross_w = half_power_width(&cut(&v, at, 1)) * grid.voxel;
             let want_r = chirp.range_resolution_m();
             let want_c = lambda * depth / (2.0 * rail_length);
+            let (range_w, cross_w) = widths_within_15_percent(name, &v, want_r, want_c);
             let mut found = refined_peak(&v);
             found.z = refined_peak(&vertical).z;
             let err = (found - target).norm();
             println!(
                 "{name} at {depth} m: range {range_w:.4} (limit {want_r:.4}), cross {cross_w:.4} (limit {want_c:.4}), peak error {:.2} mm",
                 err * 1e3
-            );
-            assert!(
-                (range_w / want_r - 1.0).abs() < 0.15,
-                "{name} range width {range_w}"
-            );
-            assert!(
-                (cross_w / want_c - 1.0).abs() < 0.15,
-                "{name} cross width {cross_w}"
             );
             assert!(
                 err < lambda / 4.0,
@@ -216,18 +223,8 @@ fn a_linear_aperture_images_distance_from_its_line() {
     let v = rma
         .image(&cap, &grid_around(target, 0.001, [60, 15, 0]))
         .unwrap();
-    let at = peak(&v);
-    let range_w = half_power_width(&cut(&v, at, 0)) * v.grid.voxel;
-    let cross_w = half_power_width(&cut(&v, at, 1)) * v.grid.voxel;
     let want_c = lambda * depth / (2.0 * 0.2);
-    assert!(
-        (range_w / chirp.range_resolution_m() - 1.0).abs() < 0.15,
-        "range width {range_w}"
-    );
-    assert!(
-        (cross_w / want_c - 1.0).abs() < 0.15,
-        "cross width {cross_w}"
-    );
+    widths_within_15_percent("rma", &v, chirp.range_resolution_m(), want_c);
     let found = refined_peak(&v);
     assert!(
         (found - target).xy().norm() < lambda / 4.0,
@@ -251,8 +248,9 @@ fn a_linear_aperture_images_distance_from_its_line() {
 
 /// rma's voxel phases do not depend on the grid's voxel: the range cut through a target on a
 /// 5 mm grid and on a 1 mm grid with the same origin (coarse voxel j at fine voxel 5j) agree
-/// in phase within 0.15 rad over the -6 dB lobe, though the coarse grid's native samples
-/// along x are five times as far apart (at 1.3 mm the carrier turns by up to 1.5 rad a sample).
+/// in phase within 0.05 rad over the -6 dB lobe (0.003-0.005 rad measured), though the coarse
+/// grid's native samples along x are five times as far apart (at 1.3 mm the carrier turns by up
+/// to 1.5 rad a sample, so the nearest sample's phase was 0.31 rad off).
 #[test]
 fn rma_phases_agree_across_voxel_sizes() {
     let chirp = seed001_chirp();
@@ -268,7 +266,7 @@ fn rma_phases_agree_across_voxel_sizes() {
         1,
     );
     let fine = grid_around(target, 0.001, [60, 0, 0]);
-    let coarse = fusemap_core::plugin::VoxelGrid {
+    let coarse = VoxelGrid {
         voxel: 0.005,
         dims: [25, 1, 1],
         ..fine
@@ -288,7 +286,7 @@ fn rma_phases_agree_across_voxel_sizes() {
         let d = (cv.arg() - fv.arg() + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
             - std::f32::consts::PI;
         println!("{j}: {d:.3} rad");
-        assert!(d.abs() < 0.15, "voxel {j}: phases differ by {d} rad");
+        assert!(d.abs() < 0.05, "voxel {j}: phases differ by {d} rad");
         compared += 1;
     }
     assert!(compared >= 3, "{compared} voxels in the lobe");

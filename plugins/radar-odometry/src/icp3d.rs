@@ -6,7 +6,8 @@
 //! the point has moved since, it is still the nearest of all (no other point can be nearer),
 //! and the tree is not asked again; nor is it while both that nearest and the bound lie beyond
 //! the correspondence distance (the point pairs with nothing). Once the motion settles most
-//! points skip their query, and the pairs are exactly those of a full search. Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
+//! points skip their query, and the pairs are exactly those of a full search.
+//! Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
 //! [`crate::umeyama`] without scale). Point-to-plane (Chen and Medioni 1992) measures each pair along the
 //! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
 //! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
