@@ -12,8 +12,11 @@ bistatic FMCW beat model and handed to fusemap as a NumPy cube with its JSON des
 
 The NumPy imager is the textbook form (seed 001 eq 4.31): TX-RX midpoints as monostatic
 elements, conjugation, 2D FFT over the aperture zero-padded to the same periods fusemap uses,
-the Stolt mapping k_x = sqrt(4k^2 - k_y^2 - k_z^2) by vectorised linear interpolation along k,
-evanescent components dropped, inverse 3D FFT. fusemap's time is the imaging time it reports
+k_z kept over the band that reaches the grid as fusemap keeps it (`grid_band.rs`: the
+steepest line from a node to the widened grid, a raised-cosine taper), the Stolt mapping
+k_x = sqrt(4k^2 - k_y^2 - k_z^2) over the k_x band those wavenumbers reach by vectorised
+linear interpolation along k, evanescent components dropped, inverse 3D FFT (x at the band's
+own sampling: fusemap pads x to four samples per voxel, more work than this). fusemap's time is the imaging time it reports
 (`image_seconds` in metrics.json: loading and writing excluded); NumPy's covers the same steps.
 Both peak positions are printed against the strongest target as a check that both focus.
 Prints a Markdown table row.
@@ -81,6 +84,20 @@ def smooth(n):
         m += 1
 
 
+def grid_band(voxels, nodes, near, k_max, kernels=3.0, taper=1.0):
+    """fusemap's AxisBand: (pass, stop) wavenumbers along an aperture axis that reach the grid."""
+    visible = 2 * k_max
+    base = max(abs(voxels[1] - nodes[0]), abs(nodes[1] - voxels[0]))
+    sine = lambda m: (base + m) / np.hypot(base + m, near)
+    kernel = lambda m: 2 * np.pi / (taper * visible * sine(m))
+    lo, hi = 0.0, max(near, kernels * kernel(near))
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if mid < kernels * kernel(mid) else (lo, mid)
+    p = visible * sine(hi)
+    return p, min(p * (1 + taper), visible)
+
+
 def numpy_rma(cube, ys):
     """Textbook planar RMA of the cube; returns (magnitude volume [y][z][x], axes)."""
     k = wavenumbers()
@@ -91,20 +108,30 @@ def numpy_rma(cube, ys):
     s = cube.reshape(len(ys), 8, -1)[:, order, :].astype(np.complex64)
     dy, dz = ys[1] - ys[0], np.diff(np.sort(mid_z)).min()
     s = np.conj(s)
-    # Periods as fusemap chooses them: aperture + grid + one main lobe at the far range.
-    lam = 2 * np.pi / k[-1]
+    # Periods as fusemap chooses them: aperture + grid + the reach of the sidelobes (the whole
+    # arc for the 2 mm rail's grating lobes and the 8-element column's high sidelobes).
     r1 = 1.0 + 0.2
-    py = smooth(len(ys) + int(np.ceil((0.75 + 0.65 + lam * r1 / 0.65) / dy)))
-    pz = smooth(8 + int(np.ceil((0.08 + 0.0085 + lam * r1 / 0.0097) / dz)))
+    py = smooth(len(ys) + int(np.ceil((0.75 + 0.65 + r1) / dy)))
+    pz = smooth(8 + int(np.ceil((0.08 + 0.0085 + r1) / dz)))
     S = np.fft.fft2(s, (py, pz), axes=(0, 1))  # [ky][kz][k]
     kyv = 2 * np.pi * np.fft.fftfreq(py, dy).astype(np.float32)
     kzv = 2 * np.pi * np.fft.fftfreq(pz, dz).astype(np.float32)
-    kx_min, kx_max = 0.0, 2 * k[-1]
+    # k_z over the grid's band, tapered.
+    z_nodes = (np.sort(mid_z)[0], np.sort(mid_z)[-1])
+    pas, stop = grid_band((-0.04, 0.04), z_nodes, 0.5, k[-1])
+    keep = np.abs(kzv) <= stop
+    taper = np.where(np.abs(kzv) <= pas, 1.0,
+                     0.5 * (1 + np.cos(np.pi * (np.abs(kzv) - pas) / (stop - pas))))
+    S = S[:, keep] * taper[keep][None, :, None].astype(np.float32)
+    kzv = kzv[keep]
+    kx_min = np.sqrt(max(4 * k[0] ** 2 - np.abs(kyv).max() ** 2 - np.abs(kzv).max() ** 2, 0.0))
+    kx_max = 2 * k[-1]
     length = 1.25 * (r1 - 0.3)
     dkx = 2 * np.pi / length
-    nx = int(np.ceil((kx_max - kx_min) / dkx)) + 1
-    kx = (kx_min + dkx * np.arange(nx)).astype(np.float32)
-    out = np.zeros((py, pz, nx), np.complex64)
+    band = int(np.ceil((kx_max - kx_min) / dkx)) + 1
+    nx = band
+    kx = (kx_min + dkx * np.arange(band)).astype(np.float32)
+    out = np.zeros((py, len(kzv), nx), np.complex64)
     x0 = 0.3
     for a in range(0, py, 64):  # rows in chunks, each fully vectorised
         kap2 = kyv[a:a + 64, None, None] ** 2 + kzv[None, :, None] ** 2
@@ -117,11 +144,11 @@ def numpy_rma(cube, ys):
         v0 = np.take_along_axis(col, i0, axis=2)
         v1 = np.take_along_axis(col, i0 + 1, axis=2)
         v = (v0 * (1 - w) + v1 * w) * ok
-        out[a:a + 64] = v * np.exp(1j * kx * x0).astype(np.complex64)
+        out[a:a + 64, :, :band] = v * np.exp(1j * kx * x0).astype(np.complex64)
     img = np.abs(np.fft.ifftn(out))
     xs = x0 + np.arange(nx) * length / nx
     yv = np.arange(py) * dy
-    zv = np.sort(mid_z)[0] + np.arange(pz) * dz
+    zv = np.sort(mid_z)[0] + np.arange(len(kzv)) * pz * dz / len(kzv)
     return img, (yv, zv, xs)
 
 

@@ -222,16 +222,15 @@ impl AxisTransform {
     }
 }
 
-/// The inverse FFTs of a spectrum `[d0][d1][band]` along its last and first axes, returned
-/// transposed as `[d1][keep][d0]` (the first axis fastest). Along the last axis sample `m`
-/// holds frequency `m - band/2`, and the line is zero-padded to `padded` samples (band-limited
-/// interpolation), of which only `keep` are returned. Each line is padded, transformed and
-/// cropped in one pass; the kept columns are then transposed in parallel blocks, and the first
-/// axis, contiguous now, transformed in place: nothing the size of the padded array is held,
-/// and the first axis is transformed only where it is wanted; the result reuses the spectrum's
-/// memory.
-pub fn inverse_last_and_first(
-    data: Vec<Complex32>,
+/// The inverse FFTs of a spectrum `[d0][d1][band]` along its first and last axes, returned as
+/// `[d0][d1][keep]`. Along the last axis sample `m` holds frequency `m - band/2`, and the line
+/// is zero-padded to `padded` samples (band-limited interpolation), of which only `keep` are
+/// returned. The first axis is transformed in place while the array is still the spectrum
+/// (a narrow band, so a few times smaller than the result), each task taking a block of
+/// columns; then each line along the last axis is padded, transformed and cropped in one pass
+/// into the result: nothing the size of the padded array is held, and nothing is transposed.
+pub fn inverse_first_and_last(
+    mut data: Vec<Complex32>,
     dims: [usize; 3],
     padded: usize,
     keep: Range<usize>,
@@ -244,11 +243,11 @@ pub fn inverse_last_and_first(
         return Vec::new();
     }
     let mut planner = FftPlanner::new();
+    inverse_first_in_place(&mut data, d0, d1 * band, planner.plan_fft_inverse(d0));
     let last = planner.plan_fft_inverse(padded);
     let half = band / 2;
-    let mut cropped = vec![Complex32::new(0.0, 0.0); d0 * d1 * width];
-    cropped
-        .par_chunks_mut(width)
+    let mut out = vec![Complex32::new(0.0, 0.0); d0 * d1 * width];
+    out.par_chunks_mut(width)
         .zip(data.par_chunks(band))
         .for_each_init(
             || {
@@ -264,29 +263,46 @@ pub fn inverse_last_and_first(
                 out.copy_from_slice(&line[keep.clone()]);
             },
         );
-    let m = d1 * width;
-    // The spectrum's memory, already mapped, holds the transposed result.
-    let mut out = data;
-    out.resize(cropped.len(), Complex32::new(0.0, 0.0));
-    out.par_chunks_mut(d0 * BLOCK)
-        .enumerate()
-        .for_each(|(task, block)| {
-            let c0 = task * BLOCK;
-            let columns = block.len() / d0;
-            for a in 0..d0 {
-                let run = &cropped[a * m + c0..a * m + c0 + columns];
-                for (b, v) in run.iter().enumerate() {
-                    block[b * d0 + a] = *v;
+    out
+}
+
+/// `fft` (of `rows` samples) along the first axis of `data` (`[rows][columns]`), in place:
+/// the rows are cut into blocks of [`BLOCK`] columns, and each task gathers its block's
+/// columns into lines, transforms them and scatters them back.
+fn inverse_first_in_place(
+    data: &mut [Complex32],
+    rows: usize,
+    columns: usize,
+    fft: Arc<dyn Fft<f32>>,
+) {
+    let blocks = columns.div_ceil(BLOCK);
+    let mut tasks: Vec<Vec<&mut [Complex32]>> =
+        (0..blocks).map(|_| Vec::with_capacity(rows)).collect();
+    for row in data.chunks_mut(columns) {
+        for (task, piece) in tasks.iter_mut().zip(row.chunks_mut(BLOCK)) {
+            task.push(piece);
+        }
+    }
+    tasks.par_iter_mut().for_each_init(
+        || {
+            let scratch = vec![Complex32::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+            (vec![Complex32::new(0.0, 0.0); BLOCK * rows], scratch)
+        },
+        |(lines, scratch), pieces| {
+            let b = pieces.first().map_or(0, |p| p.len());
+            for (a, piece) in pieces.iter().enumerate() {
+                for (c, v) in piece.iter().enumerate() {
+                    lines[c * rows + a] = *v;
                 }
             }
-        });
-    drop(cropped);
-    let first = planner.plan_fft_inverse(d0);
-    out.par_chunks_mut(d0 * BLOCK).for_each_init(
-        || vec![Complex32::new(0.0, 0.0); first.get_inplace_scratch_len()],
-        |scratch, lines| first.process_with_scratch(lines, scratch),
+            fft.process_with_scratch(&mut lines[..b * rows], scratch);
+            for (a, piece) in pieces.iter_mut().enumerate() {
+                for (c, v) in piece.iter_mut().enumerate() {
+                    *v = lines[c * rows + a];
+                }
+            }
+        },
     );
-    out
 }
 
 /// Per-thread buffers of an [`AxisTransform`].
@@ -309,7 +325,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_transposed_inverse_is_the_direct_sum() {
+    fn the_two_axis_inverse_is_the_direct_sum() {
         let dims = [12, 3, 10];
         let data: Vec<Complex32> = (0..360)
             .map(|i| Complex32::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos()))
@@ -328,13 +344,13 @@ mod tests {
             sum
         };
         // The last axis kept from sample 3 to 7.
-        let got = inverse_last_and_first(data.clone(), dims, 16, 3..8);
+        let got = inverse_first_and_last(data.clone(), dims, 16, 3..8);
         assert_eq!(got.len(), 12 * 3 * 5);
         for i0 in 0..12 {
             for i1 in 0..3 {
                 for i2 in 3..8 {
                     let w = want(i0, i1, i2);
-                    let g = got[(i1 * 5 + i2 - 3) * 12 + i0];
+                    let g = got[(i0 * 3 + i1) * 5 + i2 - 3];
                     assert!((w - g).norm() < 1e-4, "({i0}, {i1}, {i2}): {g} vs {w}");
                 }
             }

@@ -22,6 +22,7 @@ mod font;
 pub mod frame_angle;
 pub mod frame_detect;
 pub mod grid;
+mod grid_band;
 pub mod interp;
 pub mod l1_reference;
 pub mod mip;

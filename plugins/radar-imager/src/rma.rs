@@ -26,9 +26,10 @@
 //! volume shares one grid. A linear aperture (one axis of length one) gives a cylindrically
 //! symmetric image: a voxel takes the value at its distance from the aperture line.
 
-use crate::axis_fft::{AxisTransform, inverse_last_and_first, signed, transform_axis};
+use crate::axis_fft::{AxisTransform, inverse_first_and_last, signed, transform_axis};
 use crate::cpu::Build;
 use crate::fastmath::{sincos_turns, wrap_turns};
+use crate::grid_band::AxisBand;
 use crate::interp::trilinear;
 use crate::monostatic::{MonostaticGrid, to_monostatic};
 use crate::range::{RangeOptions, sample_frequency_hz};
@@ -45,13 +46,24 @@ use rustfft::FftPlanner;
 pub struct Rma {
     /// Window along fast time (wavenumber) and DC removal; `upsample` is not used.
     pub range: RangeOptions,
+    /// Form the whole visible band along the aperture axes instead of the part that reaches
+    /// the grid (see `grid_band.rs`): the same image within the grid to about 0.1 %, at
+    /// several times the cost for a short aperture.
+    pub full_band: bool,
 }
 
 impl Rma {
-    /// Parameters: `window`, `remove_dc`.
+    /// Parameters: `window`, `remove_dc`, `full_band`.
     pub fn from_params(t: &toml::Table) -> Result<Self> {
+        let full_band = match t.get("full_band") {
+            Some(v) => v
+                .as_bool()
+                .ok_or_else(|| CoreError::invalid("full_band", "must be true or false"))?,
+            None => false,
+        };
         Ok(Rma {
             range: RangeOptions::from_params(t)?,
+            full_band,
         })
     }
 }
@@ -142,16 +154,17 @@ fn smooth_size(n: usize) -> usize {
 }
 
 /// FFT length and kept spectrum length along one aperture axis: the FFT covers the aperture and
-/// the image extent `span` without wrap-around; the spectrum keeps every propagating
-/// wavenumber, `|k_axis| <= 2 k_max` (cropping only the evanescent part: a short aperture's
-/// point response is a curved arc whose spectrum fills the visible band, and cutting it
-/// distorts the focused lobe), zero-padded further where the grid's `step` is finer.
-fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (usize, usize) {
+/// the image extent `span` without wrap-around; the spectrum keeps every wavenumber that
+/// reaches the grid, `|k_axis| <= band.stop` (at most the propagating `2 k_max`: a short
+/// aperture's point response is a curved arc whose spectrum fills the visible band, but only
+/// the part of the arc inside the grid is imaged), zero-padded further where the grid's `step`
+/// is finer.
+fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, band: &AxisBand) -> (usize, usize) {
     if count == 1 {
         return (1, 1);
     }
     let plan = smooth_size(count + (span / spacing).ceil() as usize);
-    let visible = 2 * (2.0 * k_max * plan as f64 * spacing / std::f64::consts::TAU) as usize + 2;
+    let visible = 2 * (band.stop * plan as f64 * spacing / std::f64::consts::TAU) as usize + 2;
     let sampled = (plan as f64 * spacing / step).ceil() as usize;
     let keep = smooth_size(visible.min(plan).max(sampled)).clamp(2, 1 << 14);
     (plan, keep)
@@ -159,15 +172,19 @@ fn axis_sizes(count: usize, spacing: f64, span: f64, step: f64, k_max: f64) -> (
 
 /// The carrier along x of the native image: k_x sample `m` sits at FFT index `m - band / 2`,
 /// so the response of a scatterer ahead (`k_x` about twice the sweep's centre wavenumber)
-/// turns by `turns_per_sample` from one native sample to the next.
+/// turns by `turns_per_sample` from one native sample to the next. That indexing takes
+/// `reference` turns per sample (the band's centre `k_x`) off the physical image's phase
+/// `sum_m S_m exp(j k_x,m (d - r0))`, which [`Carrier::phase`] puts back, so a voxel's phase
+/// does not depend on the band the grid asked for.
 struct Carrier {
     turns_per_sample: f64,
+    reference: f64,
 }
 
 impl Carrier {
     /// The phase at fractional native index `fx` of a line (`line(i)` the sample `first + i`
     /// of `kept`): the carrier removed from the two samples around it, the remaining slow
-    /// phase interpolated linearly (unwrapped), the carrier put back. The nearest sample's
+    /// phase interpolated linearly (unwrapped), the physical carrier put back. The nearest sample's
     /// phase alone errs by up to half the carrier's turn per sample (up to 0.7 rad at 5 mm
     /// voxels, 0.3 rad in the phase test).
     fn phase(&self, line: impl Fn(usize) -> Complex32, fx: f64, first: usize, kept: usize) -> f32 {
@@ -180,7 +197,9 @@ impl Carrier {
             f64::from(line(i).arg()) / std::f64::consts::TAU - wrap_turns(carrier(i as f64))
         };
         let step = wrap_turns(slow(hi) - slow(lo));
-        let turns = slow(lo) + (local - lo as f64) * step + wrap_turns(carrier(local));
+        let physical =
+            wrap_turns(carrier(local)) + wrap_turns(self.reference * (first as f64 + local));
+        let turns = slow(lo) + (local - lo as f64) * step + physical;
         (std::f64::consts::TAU * wrap_turns(turns)) as f32
     }
 }
@@ -256,27 +275,47 @@ impl RadarImager for Rma {
         // The FFT period must hold the grid, the aperture and the reach of the point response's
         // sidelobes, or they wrap onto the image.
         let reach = |count: usize, spacing: f64| sidelobe_reach(count, spacing, k0, k_last, r1);
+        // Only the wavenumbers along each axis that reach the grid are formed.
+        let band = |a: usize, first: f64, length: f64| {
+            let lo = if a == 1 { grid.origin.y } else { grid.origin.z };
+            let voxels = (lo, lo + extent(a));
+            if self.full_band {
+                AxisBand::visible(k_last)
+            } else {
+                AxisBand::new(voxels, (first, first + length), x0, k_last)
+            }
+        };
+        let (y_band, z_band) = (band(1, g.y0, ap_y), band(2, g.z0, ap_z));
         let (py, ky) = axis_sizes(
             g.ny,
             g.dy,
             extent(1) + ap_y + reach(g.ny, g.dy),
             grid.voxel,
-            k_last,
+            &y_band,
         );
         let (pz, kz) = axis_sizes(
             g.nz,
             g.dz,
             extent(2) + ap_z + reach(g.nz, g.dz),
             grid.voxel,
-            k_last,
+            &z_band,
         );
-        // The y transform first, on the small [ny][nz][n] array: [Ky][nz][n].
-        let (d, _) = transform_axis(&g.data, [g.ny, g.nz, n], 0, py, ky);
+        // The y transform first, on the small [ny][nz][n] array: [Ky][nz][n], tapered to the
+        // band.
+        let (mut d, _) = transform_axis(&g.data, [g.ny, g.nz, n], 0, py, ky);
         // Stolt mapping onto a uniform kx grid spanning the gated range extent.
         let kyv =
             |q: usize| std::f64::consts::TAU * signed(q, ky) as f64 / (py as f64 * g.dy.max(1e-9));
         let kzv =
             |q: usize| std::f64::consts::TAU * signed(q, kz) as f64 / (pz as f64 * g.dz.max(1e-9));
+        if g.ny > 1 {
+            for (qy, slab) in d.chunks_mut(g.nz * n).enumerate() {
+                let w = y_band.weight(kyv(qy)) as f32;
+                if w < 1.0 {
+                    slab.iter_mut().for_each(|v| *v *= w);
+                }
+            }
+        }
         let kappa_max = (0..ky)
             .map(kyv)
             .fold(0.0, |a: f64, v| a.max(v.abs()))
@@ -320,16 +359,21 @@ impl RadarImager for Rma {
         // mapping of each (k_y, k_z) column onto the k_x grid, and the sum over k_z straight
         // into the requested heights (the inverse z transform evaluated only where the grid
         // needs it): spec[qy][zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0)).
-        // The inverse z transform's weights exp(j k_z (z - z0)), [k_z][height].
+        // The inverse z transform's weights exp(j k_z (z - z0)), [k_z][height], tapered to the
+        // band.
         let steering: Vec<Complex32> = (0..kz)
             .flat_map(|qz| zs.iter().map(move |&z| (qz, z)))
             .map(|(qz, z)| {
                 let turns = wrap_turns(kzv(qz) * (z - g.z0) / std::f64::consts::TAU);
                 let (sin, cos) = sincos_turns(turns as f32);
-                Complex32::new(cos, sin)
+                let w = if g.nz > 1 {
+                    z_band.weight(kzv(qz))
+                } else {
+                    1.0
+                } as f32;
+                Complex32::new(cos * w, sin * w)
             })
             .collect();
-        let mut spec = vec![Complex32::new(0.0, 0.0); ky * nzq * band];
         let z_transform = AxisTransform::new(g.nz, pz, kz);
         let stolt = Stolt {
             data: &d,
@@ -348,21 +392,18 @@ impl RadarImager for Rma {
             heights: nzq,
             z_transform: &z_transform,
         };
-        let build = Build::detect();
-        spec.par_chunks_mut(nzq * band).enumerate().for_each_init(
-            || stolt.buffers(),
-            |b, (qy, out)| stolt.slab(build, qy, out, b),
-        );
-        // Inverse FFTs along x, then y. Native sample (zq, i, j) is at distance
-        // r0 + (first + i) dx from the aperture, y0 + j Dy (periodic) and height zs[zq].
-        let native = inverse_last_and_first(spec, [ky, nzq, band], nx, first..end);
+        let spec = stolt.spectrum(Build::detect());
+        // Inverse FFTs along y and x. Native sample (j, zq, i) is at y0 + j Dy (periodic),
+        // height zs[zq] and distance r0 + (first + i) dx from the aperture.
+        let native = inverse_first_and_last(spec, [ky, nzq, band], nx, first..end);
         let kept = end - first;
         let dy_n = py as f64 * g.dy / ky as f64;
-        // The native volume is [zq][i][j] (y fastest, then x, then height): looked up as dims
-        // [ky, kept, nzq] with fractional indices (y, x, height slice).
-        let ndims = [ky, kept, nzq];
+        // The native volume is [j][zq][i] (x fastest, then height, then y): looked up as dims
+        // [kept, nzq, ky] with fractional indices (x, height slice, y).
+        let ndims = [kept, nzq, ky];
         let carrier = Carrier {
             turns_per_sample: ((k0 + k_last - kx_min) / dkx - (band / 2) as f64) / nx as f64,
+            reference: (kx_min / dkx + (band / 2) as f64) / nx as f64,
         };
         let [gx, gy, _] = grid.dims;
         let mut data = vec![Complex32::new(0.0, 0.0); count];
@@ -382,15 +423,15 @@ impl RadarImager for Rma {
                 let fy = if g.ny == 1 { 0.0 } else { (y - g.y0) / dy_n };
                 let fz = if g.nz == 1 { 0.0 } else { kz_i as f64 };
                 let fx = index(dist);
-                let f = [fy, fx - first as f64, fz];
+                let f = [fx - first as f64, fz, fy];
                 if fx < -0.5 || fx > nx as f64 - 0.5 || native.is_empty() {
                     continue;
                 }
-                let m = trilinear(|i| native[i].norm(), ndims, f, [true, false, false]);
+                let m = trilinear(|i| native[i].norm(), ndims, f, [false, false, true]);
                 let near =
                     |a: usize, v: f64| (v.round() as isize).rem_euclid(ndims[a] as isize) as usize;
-                let (nj, nk) = (near(0, f[0]), near(2, f[2]));
-                let line = |i: usize| native[(nk * kept + i) * ky + nj];
+                let (nk, nj) = (near(1, f[1]), near(2, f[2]));
+                let line = |i: usize| native[(nj * nzq + nk) * kept + i];
                 *o = Complex32::from_polar(m, carrier.phase(line, fx, first, kept));
             }
         });

@@ -9,7 +9,8 @@ use crate::cpu::Build;
 use crate::fastmath::{sincos_turns, wrap_turns};
 use crate::interp::keys_weights;
 use num_complex::Complex32;
-use std::ops::Range;
+use rayon::prelude::*;
+use std::ops::{Add, Mul, Range};
 
 /// Where each k_x sample of a span reads its wavenumber line (the sample index and the four
 /// Keys weights around it), the phase (turns) that removes the demodulation and places the
@@ -22,6 +23,36 @@ struct Taps {
     weight: Vec<f32>,
     /// `weight exp(j 2 pi turns)`.
     rotation: Vec<Complex32>,
+}
+
+/// The two real-weighted lines `C` and `S` of a mirrored pair at one wavenumber, side by
+/// side, so one interpolation reads both with one load per tap.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Pair {
+    c: Complex32,
+    s: Complex32,
+}
+
+impl Mul<f32> for Pair {
+    type Output = Pair;
+    #[inline(always)]
+    fn mul(self, w: f32) -> Pair {
+        Pair {
+            c: self.c * w,
+            s: self.s * w,
+        }
+    }
+}
+
+impl Add for Pair {
+    type Output = Pair;
+    #[inline(always)]
+    fn add(self, o: Pair) -> Pair {
+        Pair {
+            c: self.c + o.c,
+            s: self.s + o.s,
+        }
+    }
 }
 
 /// What every `k_y` slab shares.
@@ -50,17 +81,44 @@ pub(crate) struct Stolt<'a> {
     pub z_transform: &'a AxisTransform,
 }
 
-/// Per-thread working memory of [`Stolt::slab`].
+/// The most slabs mapped together: `k_y` and `-k_y`, which share every line's taps.
+const GROUP: usize = 2;
+
+/// Two mirrored pairs' columns `(A, B)`, held to be added to the heights together.
+type Held = [[Vec<Complex32>; 2]; 2];
+
+/// The slabs of the y spectrum in groups of the same `|k_y|` (so the same `kappa^2` and taps
+/// for every `k_z`): each positive `k_y` with its negative, and zero and an unpaired Nyquist
+/// alone.
+fn mirrored_slabs(ky: &[f64]) -> Vec<Vec<usize>> {
+    let n = ky.len();
+    (0..n)
+        .filter_map(|q| {
+            let p = (n - q) % n;
+            let mirrored = p != q && ky[p] == -ky[q];
+            match (mirrored, signed(q, n) > 0) {
+                (true, true) => Some(vec![q, p]),
+                (true, false) => None,
+                (false, _) => Some(vec![q]),
+            }
+        })
+        .collect()
+}
+
+/// Per-thread working memory of [`Stolt::slabs`].
 pub(crate) struct Buffers {
     scratch: Scratch,
-    /// The FFT path's z-transformed slab `[k_z][k]` and one padded line (see [`pad_ends`]);
-    /// the direct path's two padded lines `C`, `S`.
+    /// The FFT path's z-transformed slabs `[slab][k_z][k]` and one padded line (see
+    /// [`pad_ends`]); the direct path's two padded lines `C`, `S`.
     lines: Vec<Complex32>,
     /// One mapped column over the k_x band.
     column: Vec<Complex32>,
-    /// Direct path: two mirrored pairs' columns `(A, B)` at their k_x samples, waiting to be
-    /// added to the heights, and their spans and `k_z`.
-    pending: [[Vec<Complex32>; 2]; 2],
+    /// Direct path: the padded lines `(C, S)` of a mirrored pair, and their mapped column.
+    pair_line: Vec<Pair>,
+    pair_column: Vec<Pair>,
+    /// Direct path: per slab, two mirrored pairs' columns `(A, B)` at their k_x samples,
+    /// waiting to be added to the heights, and their spans and `k_z`.
+    pending: [Held; GROUP],
     held: Vec<(Range<usize>, usize)>,
     taps: Taps,
     /// Direct path: one output's weights per node, real and imaginary parts.
@@ -80,7 +138,7 @@ impl Stolt<'_> {
                 2 * (n + 3),
                 mirror_pairs(weights, nz, &self.steering, self.heights),
             ),
-            None => (self.kz.len() * n + n + 3, Vec::new()),
+            None => (GROUP * self.kz.len() * n + n + 3, Vec::new()),
         };
         let band = vec![Complex32::new(0.0, 0.0); self.band];
         let taps = vec![0.0; self.band];
@@ -88,7 +146,9 @@ impl Stolt<'_> {
             scratch: self.z_transform.scratch(),
             lines: vec![Complex32::new(0.0, 0.0); lines],
             column: band.clone(),
-            pending: [[band.clone(), band.clone()], [band.clone(), band.clone()]],
+            pair_line: vec![Pair::default(); n + 3],
+            pair_column: vec![Pair::default(); self.band],
+            pending: std::array::from_fn(|_| std::array::from_fn(|_| [band.clone(), band.clone()])),
             held: Vec::with_capacity(2),
             taps: Taps {
                 index: vec![0; self.band],
@@ -103,24 +163,51 @@ impl Stolt<'_> {
         }
     }
 
-    /// Adds slab `qy`'s image spectrum into `out` (`[height][k_x sample]`).
-    pub(crate) fn slab(&self, build: Build, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+    /// The image spectrum, `[k_y][height][k_x sample]`: every slab mapped and summed over
+    /// `k_z` into the heights, a slab and its mirror together (in parallel over the pairs).
+    pub(crate) fn spectrum(&self, build: Build) -> Vec<Complex32> {
+        let size = self.heights * self.band;
+        let mut spec = vec![Complex32::new(0.0, 0.0); self.ky.len() * size];
+        let mut outs: Vec<Option<&mut [Complex32]>> = spec.chunks_mut(size).map(Some).collect();
+        let mut groups: Vec<Vec<(usize, &mut [Complex32])>> = mirrored_slabs(&self.ky)
+            .into_iter()
+            .map(|g| {
+                g.into_iter()
+                    .filter_map(|qy| Some((qy, outs[qy].take()?)))
+                    .collect()
+            })
+            .collect();
+        groups
+            .par_iter_mut()
+            .for_each_init(|| self.buffers(), |b, group| self.slabs(build, group, b));
+        spec
+    }
+
+    /// Adds the image spectra of slabs of one `|k_y|` (each `(qy, out)`, `out` being
+    /// `[height][k_x sample]`) into their outputs.
+    fn slabs(&self, build: Build, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
         match build {
-            Build::Portable => self.slab_loops(qy, out, b),
+            Build::Portable => self.slab_loops(group, b),
             // SAFETY: `Build::detect` found these features on this CPU.
             #[cfg(target_arch = "x86_64")]
-            Build::Avx2 => unsafe { slab_avx2(self, qy, out, b) },
+            Build::Avx2 => unsafe { slab_avx2(self, group, b) },
             #[cfg(target_arch = "x86_64")]
-            Build::Avx512 => unsafe { slab_avx512(self, qy, out, b) },
+            Build::Avx512 => unsafe { slab_avx512(self, group, b) },
         }
     }
 
     #[inline(always)]
-    fn slab_loops(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+    fn slab_loops(&self, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
         match self.z_transform.direct_weights() {
-            Some(weights) => self.slab_direct(qy, out, b, weights),
-            None => self.slab_fft(qy, out, b),
+            Some(weights) => self.slab_direct(group, b, weights),
+            None => self.slab_fft(group, b),
         }
+    }
+
+    /// Slab `qy` of the y-transformed data, `[z][k]`.
+    fn source(&self, qy: usize) -> &[Complex32] {
+        let slab = self.data.len() / self.ky.len();
+        &self.data[qy * slab..(qy + 1) * slab]
     }
 
     /// The k_x support of the line of `kappa^2 = k_y^2 + k_z^2`: where
@@ -209,13 +296,11 @@ impl Stolt<'_> {
         }
     }
 
-    /// A slab whose z transform is an FFT: the whole slab is transformed, then each
+    /// Slabs whose z transform is an FFT: each slab is transformed whole, then each
     /// `(k_y, k_z)` line is mapped and summed into every height.
     #[inline(always)]
-    fn slab_fft(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+    fn slab_fft(&self, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
         let n = self.samples;
-        let slab = self.data.len() / self.ky.len();
-        let src = &self.data[qy * slab..(qy + 1) * slab];
         let Buffers {
             scratch,
             lines,
@@ -223,19 +308,25 @@ impl Stolt<'_> {
             taps,
             ..
         } = b;
-        let (transformed, padded) = lines.split_at_mut(self.kz.len() * n);
-        self.z_transform.slab_into(src, n, transformed, scratch);
+        let (transformed, padded) = lines.split_at_mut(GROUP * self.kz.len() * n);
+        let slab_len = self.kz.len() * n;
+        for ((qy, _), slab) in group.iter().zip(transformed.chunks_mut(slab_len)) {
+            self.z_transform
+                .slab_into(self.source(*qy), n, slab, scratch);
+        }
         for (qz, kz_value) in self.kz.iter().enumerate() {
-            let kappa2 = self.ky[qy].powi(2) + kz_value.powi(2);
+            let kappa2 = self.ky[group[0].0].powi(2) + kz_value.powi(2);
             let Some(span) = self.span(kappa2) else {
                 continue;
             };
             self.fill_taps(kappa2, &span, taps);
-            padded[1..=n].copy_from_slice(&transformed[qz * n..(qz + 1) * n]);
-            pad_ends(padded);
-            let column = &mut column[..span.len()];
-            interpolate([padded], taps, [&mut *column]);
-            self.add_column(out, qz, &span, column, taps);
+            for ((_, out), slab) in group.iter_mut().zip(transformed.chunks(slab_len)) {
+                padded[1..=n].copy_from_slice(&slab[qz * n..(qz + 1) * n]);
+                pad_ends(padded);
+                let column = &mut column[..span.len()];
+                interpolate(padded, taps, column);
+                self.add_column(out, qz, &span, column, taps);
+            }
         }
     }
 
@@ -270,18 +361,17 @@ impl Stolt<'_> {
     #[inline(always)]
     fn slab_direct(
         &self,
-        qy: usize,
-        out: &mut [Complex32],
+        group: &mut [(usize, &mut [Complex32])],
         b: &mut Buffers,
         weights: &[Complex32],
     ) {
         let n = self.samples;
         let kzn = self.kz.len();
-        let slab = self.data.len() / self.ky.len();
-        let src = &self.data[qy * slab..(qy + 1) * slab];
         let Buffers {
             lines,
             column,
+            pair_line,
+            pair_column,
             pending,
             held,
             taps,
@@ -292,7 +382,7 @@ impl Stolt<'_> {
         } = b;
         let (c_line, s_line) = lines.split_at_mut(n + 3);
         for &(qz, mirror) in pairs.iter() {
-            let kappa2 = self.ky[qy].powi(2) + self.kz[qz].powi(2);
+            let kappa2 = self.ky[group[0].0].powi(2) + self.kz[qz].powi(2);
             let Some(span) = self.span(kappa2) else {
                 continue;
             };
@@ -306,53 +396,56 @@ impl Stolt<'_> {
             let reads = (low as usize).saturating_sub(1)..(high as usize + 3).min(n);
             let padded = reads.start + 1..reads.end + 1;
             let column_weights = weights.chunks_exact(kzn).map(|w| w[qz]);
-            match mirror {
-                Some(_) => {
-                    for (a, w) in column_weights.enumerate() {
-                        (real[a], imag[a]) = (w.re, -w.im);
-                    }
-                    mix_real(
-                        src,
-                        n,
-                        reads.clone(),
-                        (&real[..], &imag[..]),
-                        (&mut c_line[padded.clone()], &mut s_line[padded.clone()]),
-                    );
-                }
-                None => {
+            if mirror.is_none() {
+                for (qy, out) in group.iter_mut() {
                     let line = &mut c_line[padded.clone()];
                     line.fill(Complex32::new(0.0, 0.0));
-                    for (row, w) in src.chunks_exact(n).zip(column_weights) {
+                    let rows = self.source(*qy).chunks_exact(n);
+                    for (row, w) in rows.zip(column_weights.clone()) {
                         for (c, v) in line.iter_mut().zip(&row[reads.clone()]) {
                             *c += v * w;
                         }
                     }
+                    pad_ends(c_line);
+                    let column = &mut column[..len];
+                    interpolate(c_line, taps, column);
+                    self.add_column(out, qz, &span, column, taps);
                 }
-            }
-            pad_ends(c_line);
-            pad_ends(s_line);
-            if mirror.is_none() {
-                let c_sum = &mut column[..len];
-                interpolate([c_line], taps, [&mut *c_sum]);
-                self.add_column(out, qz, &span, c_sum, taps);
                 continue;
             }
-            // Pairs are added to the heights two at a time, each column held at its k_x
-            // samples, so each output sample is read and written once per two pairs.
-            let slot = held.len();
-            let [a, b] = &mut pending[slot];
-            let (a, b) = (&mut a[span.clone()], &mut b[span.clone()]);
-            interpolate([c_line, s_line], taps, [&mut *a, &mut *b]);
-            Self::rotate(a, taps);
-            Self::rotate(b, taps);
+            for (a, w) in column_weights.enumerate() {
+                (real[a], imag[a]) = (w.re, -w.im);
+            }
+            for ((qy, _), held_columns) in group.iter().zip(pending.iter_mut()) {
+                let (c, s) = (&mut c_line[padded.clone()], &mut s_line[padded.clone()]);
+                let w = (&real[..], &imag[..]);
+                mix_real(self.source(*qy), n, reads.clone(), w, (&mut *c, &mut *s));
+                for ((p, c), s) in pair_line[padded.clone()].iter_mut().zip(&*c).zip(&*s) {
+                    *p = Pair { c: *c, s: *s };
+                }
+                pad_ends(pair_line);
+                let mapped = &mut pair_column[..len];
+                interpolate(pair_line, taps, mapped);
+                // Pairs are added to the heights two at a time, each column held (rotated) at
+                // its k_x samples, so each output sample is read and written once per two pairs.
+                let [a, b] = &mut held_columns[held.len()];
+                let columns = a[span.clone()].iter_mut().zip(&mut b[span.clone()]);
+                for ((a, b), (p, r)) in columns.zip(mapped.iter().zip(&taps.rotation)) {
+                    (*a, *b) = (p.c * r, p.s * r);
+                }
+            }
             held.push((span, qz));
             if held.len() == 2 {
-                self.add_held(out, pending, held);
+                for ((_, out), held_columns) in group.iter_mut().zip(pending.iter_mut()) {
+                    self.add_held(out, held_columns, held);
+                }
                 held.clear();
             }
         }
         if !held.is_empty() {
-            self.add_held(out, pending, held);
+            for ((_, out), held_columns) in group.iter_mut().zip(pending.iter_mut()) {
+                self.add_held(out, held_columns, held);
+            }
             held.clear();
         }
     }
@@ -361,12 +454,7 @@ impl Stolt<'_> {
     /// columns `A = r C`, `B = r S` at their k_x samples `spans` and `(c, s)` its steering.
     /// Two pairs are added over the union of their spans, each column zero outside its own.
     #[inline(always)]
-    fn add_held(
-        &self,
-        out: &mut [Complex32],
-        pending: &mut [[Vec<Complex32>; 2]; 2],
-        held: &[(Range<usize>, usize)],
-    ) {
+    fn add_held(&self, out: &mut [Complex32], pending: &mut Held, held: &[(Range<usize>, usize)]) {
         let steer = |qz: usize, zq: usize| {
             let s = self.steering[qz * self.heights + zq];
             (2.0 * s.re, 2.0 * s.im)
@@ -449,26 +537,24 @@ fn mix_real(
 /// before it and its last twice after, so a tap at index `i` reads padded samples `i .. i + 4`
 /// (samples `i - 1 .. i + 2`, clamped at the ends).
 #[inline(always)]
-fn pad_ends(line: &mut [Complex32]) {
+fn pad_ends<T: Copy>(line: &mut [T]) {
     let n = line.len() - 3;
     line[0] = line[1];
     (line[n + 1], line[n + 2]) = (line[n], line[n]);
 }
 
-/// Keys cubic interpolation of `L` padded lines (each with its first sample before it, its
-/// last twice after) at the taps, into `outs` (one value per tap); the lines share each tap's
-/// index and weights.
+/// Keys cubic interpolation of a padded line (its first sample before it, its last twice
+/// after) at the taps, into `out` (one value per tap).
 #[inline(always)]
-fn interpolate<const L: usize>(lines: [&[Complex32]; L], taps: &Taps, outs: [&mut [Complex32]; L]) {
-    let len = outs.iter().map(|o| o.len()).min().unwrap_or(0);
-    let mut outs = outs.map(|o| &mut o[..len]);
+fn interpolate<T>(line: &[T], taps: &Taps, out: &mut [T])
+where
+    T: Copy + Mul<f32, Output = T> + Add<Output = T>,
+{
+    let len = out.len();
     let [w0, w1, w2, w3] = taps.keys.each_ref().map(|w| &w[..len]);
-    for (j, &i) in taps.index[..len].iter().enumerate() {
-        let i = i as usize;
-        for (line, out) in lines.iter().zip(outs.iter_mut()) {
-            let s = &line[i..i + 4];
-            out[j] = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
-        }
+    for (j, (o, &i)) in out.iter_mut().zip(&taps.index[..len]).enumerate() {
+        let s: &[T; 4] = line[i as usize..][..4].try_into().unwrap();
+        *o = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
     }
 }
 
@@ -502,18 +588,18 @@ fn mirror_pairs(
         .collect()
 }
 
-/// [`Stolt::slab`] compiled for AVX2 and FMA.
+/// [`Stolt::slabs`] compiled for AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn slab_avx2(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
-    st.slab_loops(qy, out, b)
+fn slab_avx2(st: &Stolt, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
+    st.slab_loops(group, b)
 }
 
-/// [`Stolt::slab`] compiled for AVX-512F, AVX2 and FMA.
+/// [`Stolt::slabs`] compiled for AVX-512F, AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
-    st.slab_loops(qy, out, b)
+fn slab_avx512(st: &Stolt, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
+    st.slab_loops(group, b)
 }
 
 #[cfg(test)]
@@ -555,15 +641,6 @@ mod tests {
             z_transform: &z_transform,
         };
         run(&stolt, &data);
-    }
-
-    fn image(stolt: &Stolt, build: Build) -> Vec<Complex32> {
-        let mut out = vec![Complex32::new(0.0, 0.0); 3 * stolt.heights * stolt.band];
-        let mut b = stolt.buffers();
-        for (qy, o) in out.chunks_exact_mut(stolt.heights * stolt.band).enumerate() {
-            stolt.slab(build, qy, o, &mut b);
-        }
-        out
     }
 
     /// The mapping written out plainly: each `(k_y, k_z)` line formed by the DFT over the
@@ -628,7 +705,7 @@ mod tests {
                 let scale = want.iter().map(|v| v.norm()).fold(0.0, f32::max);
                 assert!(scale > 1.0, "the slabs map to something");
                 for build in [Build::Portable, Build::detect()] {
-                    let got = image(stolt, build);
+                    let got = stolt.spectrum(build);
                     for (i, (g, w)) in got.iter().zip(&want).enumerate() {
                         assert!(
                             (g - w).norm() < 2e-4 * scale,

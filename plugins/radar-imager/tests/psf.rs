@@ -18,7 +18,13 @@ fn imagers(window: Window) -> Vec<(&'static str, Box<dyn RadarImager>)> {
         ..Default::default()
     };
     vec![
-        ("rma", Box::new(Rma { range })),
+        (
+            "rma",
+            Box::new(Rma {
+                range,
+                full_band: false,
+            }),
+        ),
         (
             "backprojection",
             Box::new(BackProjection {
@@ -177,7 +183,12 @@ fn rma_and_backprojection_agree_on_a_uniform_aperture() {
         dims: [150, 100, 1],
     };
     let range = RangeOptions::default();
-    let rma = Rma { range }.image(&cap, &grid).unwrap();
+    let rma = Rma {
+        range,
+        full_band: false,
+    }
+    .image(&cap, &grid)
+    .unwrap();
     let bp = BackProjection {
         range,
         compensate_spreading: false,
@@ -219,6 +230,7 @@ fn a_linear_aperture_images_distance_from_its_line() {
             window: Window::None,
             ..Default::default()
         },
+        full_band: false,
     };
     let v = rma
         .image(&cap, &grid_around(target, 0.001, [60, 15, 0]))
