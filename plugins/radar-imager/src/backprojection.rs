@@ -11,6 +11,7 @@
 
 use crate::cpu::Build;
 use crate::fastmath::sincos_turns;
+use crate::params::flag;
 use crate::range::{RangeCompressor, RangeOptions, sample_at};
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
 use fusemap_core::radar::SarCapture;
@@ -42,11 +43,7 @@ impl BackProjection {
             range: RangeOptions::from_params(t)?,
             ..Default::default()
         };
-        if let Some(v) = t.get("compensate_spreading") {
-            b.compensate_spreading = v.as_bool().ok_or_else(|| {
-                CoreError::invalid("compensate_spreading", "must be true or false")
-            })?;
-        }
+        b.compensate_spreading = flag(t, "compensate_spreading")?.unwrap_or(b.compensate_spreading);
         Ok(b)
     }
 }

@@ -5,6 +5,7 @@
 use crate::cfar::{Threshold, find_peaks};
 use crate::cs_amp::AmpSettings;
 use crate::frame_angle::{AngleEstimator, AngleMethod};
+use crate::params::number;
 use crate::range::RangeOptions;
 use crate::range_doppler::{RangeDoppler, range_doppler};
 use crate::window::Window;
@@ -60,15 +61,6 @@ impl Default for FrameDetector {
             max_detections: 512,
         }
     }
-}
-
-fn number(t: &toml::Table, key: &str) -> Option<Result<f64>> {
-    t.get(key).map(|v| {
-        v.as_float()
-            .or(v.as_integer().map(|i| i as f64))
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| CoreError::invalid(key, "must be a number"))
-    })
 }
 
 impl FrameDetector {

@@ -27,6 +27,7 @@ pub mod interp;
 pub mod l1_reference;
 pub mod mip;
 pub mod monostatic;
+mod params;
 pub mod range;
 pub mod range_azimuth;
 pub mod range_doppler;

@@ -7,6 +7,7 @@
 //! peak at bin `m = U S tau N / fs` with phase `2 pi (f0 tau + S tau t_c - S tau^2 / 2)` and a
 //! real, smooth main lobe, so profiles can be interpolated between bins.
 
+use crate::params::flag;
 use crate::window::Window;
 use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
 use fusemap_core::{CoreError, Result};
@@ -48,11 +49,7 @@ impl RangeOptions {
                 .ok_or_else(|| CoreError::invalid("upsample", "must be an integer in 1..=64"))?
                 as usize;
         }
-        if let Some(v) = t.get("remove_dc") {
-            o.remove_dc = v
-                .as_bool()
-                .ok_or_else(|| CoreError::invalid("remove_dc", "must be true or false"))?;
-        }
+        o.remove_dc = flag(t, "remove_dc")?.unwrap_or(o.remove_dc);
         Ok(o)
     }
 }

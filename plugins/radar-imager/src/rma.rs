@@ -32,6 +32,7 @@ use crate::fastmath::{sincos_turns, wrap_turns};
 use crate::grid_band::AxisBand;
 use crate::interp::trilinear;
 use crate::monostatic::{MonostaticGrid, to_monostatic};
+use crate::params::flag;
 use crate::range::{RangeOptions, sample_frequency_hz};
 use crate::stolt::Stolt;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
@@ -55,15 +56,9 @@ pub struct Rma {
 impl Rma {
     /// Parameters: `window`, `remove_dc`, `full_band`.
     pub fn from_params(t: &toml::Table) -> Result<Self> {
-        let full_band = match t.get("full_band") {
-            Some(v) => v
-                .as_bool()
-                .ok_or_else(|| CoreError::invalid("full_band", "must be true or false"))?,
-            None => false,
-        };
         Ok(Rma {
             range: RangeOptions::from_params(t)?,
-            full_band,
+            full_band: flag(t, "full_band")?.unwrap_or(false),
         })
     }
 }
