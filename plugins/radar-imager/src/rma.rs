@@ -7,9 +7,10 @@
 //! wavenumber column onto a uniform `k_x` grid (the Stolt mapping, here by Keys cubic
 //! interpolation along `k` after demodulating to the scene centre `X_c`, so the column varies
 //! slowly, weighted by the Jacobian `dk / dk_x`). Components with `4 k^2 < k_y^2 + k_z^2` are
-//! evanescent and dropped; every propagating one is kept, because a short aperture's point
-//! response is an arc whose spectrum fills the visible band. The inverse 3D FFT is the
-//! reflectivity.
+//! evanescent and dropped. A short aperture's point response is an arc whose spectrum fills the
+//! visible band, but the grid holds only part of each arc: along each aperture axis only the
+//! wavenumbers that reach the grid are formed (`grid_band.rs`; `full_band` forms them all).
+//! The inverse 3D FFT is the reflectivity.
 //!
 //! The FFT period along each aperture axis holds the grid, the aperture and the reach of the
 //! response's sidelobes ([`sidelobe_reach`]), so they do not wrap onto the image; the wavenumber
@@ -20,7 +21,7 @@
 //! (`stolt.rs`), the z transform of that slab, the Stolt mapping of each of its columns, and
 //! the inverse z transform evaluated directly at the grid's heights (a sum over `k_z`, cheaper
 //! than an inverse FFT over the fine `k_z` sampling a short aperture's wide lobe needs).
-//! Inverse FFTs along x (kept only over the distances the grid reads) and y finish the image,
+//! Inverse FFTs along y and x (kept only over the distances the grid reads) finish the image,
 //! which is resampled onto the requested grid (magnitude trilinear from four samples per voxel
 //! in x, phase interpolated along x with the native carrier removed), so every imager's
 //! volume shares one grid. A linear aperture (one axis of length one) gives a cylindrically

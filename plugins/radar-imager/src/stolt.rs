@@ -1,8 +1,10 @@
 //! The range migration's work per `k_y` (seed 001 eq 4.31): the z transform of the `k_y` slab,
 //! the Stolt mapping of each `(k_y, k_z)` wavenumber line onto the uniform `k_x` grid, and the
 //! inverse z transform evaluated straight at the grid's heights,
-//! `spec[zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0))`. The loops are
-//! compiled for each [`Build`] and the widest the CPU runs is used.
+//! `spec[zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0))`. A slab and its
+//! mirror `-k_y` are mapped together (every line's taps depend on `k_y^2 + k_z^2` only), the
+//! pairs in parallel. The loops are compiled for each [`Build`] and the widest the CPU runs is
+//! used.
 
 use crate::axis_fft::{AxisTransform, Scratch, signed};
 use crate::cpu::Build;
