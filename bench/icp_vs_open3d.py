@@ -89,6 +89,13 @@ with tempfile.TemporaryDirectory() as tmp:
         m = np.eye(4); m[:3, :3] = Rotation.from_quat(p[3:7]).as_matrix(); m[:3, 3] = p[:3]
         rows.append((f"fusemap icp_3d ({name})", secs, fit, rmse, *err(m)))
 
+# Open3D run until it settles: the point-to-point fixed point that fusemap's accelerated
+# iterations reach.
+t, r = best_of(lambda: o3d.pipelines.registration.registration_icp(
+    source, target, max_d, init, o3d.pipelines.registration.TransformationEstimationPointToPoint(),
+    o3d.pipelines.registration.ICPConvergenceCriteria(1e-6, 1e-6, 200)), n=3)
+rows.append(("Open3D registration_icp (point-to-point), at most 200 iterations", t, r.fitness, r.inlier_rmse, *err(r.transformation)))
+
 print("| tool | seconds (median of 5) | fitness | inlier RMSE | rotation error | translation error |\n|---|---|---|---|---|---|")
 for name, t, f, r, de, te in rows:
     print(f"| {name} | {t:.3f} | {f:.4f} | {r * 1e3:.2f} mm | {de:.3f} deg | {te:.1f} mm |")

@@ -1,14 +1,18 @@
 //! ICP in 3-D (the SE(3) mode): each source point, moved by the current estimate, pairs with
 //! its nearest target point (a kiddo 3-D tree, queried in parallel with rayon, the queries in
 //! Morton order so that neighbouring ones share cached tree nodes) within the correspondence
-//! distance. A query keeps the point's 8 nearest target points and the distance to the
-//! farthest of them: while the nearest of those 8 is nearer than that distance less how far
+//! distance. A query keeps the point's 4 nearest target points and the distance to the
+//! farthest of them: while the nearest of those 4 is nearer than that distance less how far
 //! the point has moved since, it is still the nearest of all (no other point can be nearer),
 //! and the tree is not asked again; nor is it while both that nearest and the bound lie beyond
 //! the correspondence distance (the point pairs with nothing). Once the motion settles most
 //! points skip their query, and the pairs are exactly those of a full search.
 //! Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
-//! [`crate::umeyama`] without scale). Point-to-plane (Chen and Medioni 1992) measures each pair along the
+//! [`crate::umeyama`] without scale), and its iterations are Anderson-accelerated
+//! ([`crate::anderson`], AA-ICP): a step that raises the truncated quadratic energy (each source
+//! point's squared distance to its pair, or the correspondence distance's square) is replaced
+//! by the plain one, so it settles at the plain iteration's fixed point in fewer steps (20
+//! against about 80 on the Open3D benchmark's room scans). Point-to-plane (Chen and Medioni 1992) measures each pair along the
 //! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
 //! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
 //! `r + w . (T p x n) + d . n`, as the update `exp(w, d) T`: far fewer iterations on walls
@@ -16,6 +20,7 @@
 //! when the fitness (share of source points paired) and the pairs' RMS distance change by
 //! less than their relative tolerances, or after `max_iterations`.
 
+use crate::anderson::Anderson;
 use fusemap_core::{CoreError, Pose, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -166,6 +171,14 @@ fn iterate(
             (pairs.iter().map(|p| p.squared).sum::<f64>() / pairs.len().max(1) as f64).sqrt();
         (fitness, rmse)
     };
+    // The truncated quadratic ICP lowers: each source point's squared distance to its pair, or
+    // the correspondence distance's square if it has none.
+    let max_sq = s.max_correspondence_m.powi(2);
+    let energy = |pairs: &[Pair]| {
+        let paired: f64 = pairs.iter().map(|p| p.squared).sum();
+        (paired + sources.saturating_sub(pairs.len()) as f64 * max_sq) / sources.max(1) as f64
+    };
+    let mut anderson = Anderson::default();
     let mut pose = initial;
     let mut pairs = pair(&pose);
     let (mut fitness, mut rmse) = score(&pairs);
@@ -182,12 +195,24 @@ fn iterate(
                 ),
             ));
         }
-        pose = match s.method {
+        let plain = match s.method {
             Icp3dMethod::PointToPoint => kabsch(&pairs, target)?,
             Icp3dMethod::PointToPlane => plane_step(&pairs, target, normals, &pose)?,
         };
         iterations += 1;
-        pairs = pair(&pose);
+        // Point-to-point steps are accelerated, and an accelerated step that raises the
+        // energy is replaced by the plain one.
+        let fast = match s.method {
+            Icp3dMethod::PointToPoint => anderson.step(&pose, &plain),
+            Icp3dMethod::PointToPlane => plain,
+        };
+        let fast_pairs = pair(&fast);
+        (pose, pairs) = if fast != plain && energy(&fast_pairs) > energy(&pairs) {
+            anderson.reset();
+            (plain, pair(&plain))
+        } else {
+            (fast, fast_pairs)
+        };
         let (f, r) = score(&pairs);
         let settled =
             (f - fitness).abs() < s.relative_fitness && (r - rmse).abs() < s.relative_rmse;
@@ -262,8 +287,10 @@ struct Pair {
 /// What errors call this registration.
 const WHAT: &str = "3-D ICP";
 
-/// Nearest target points remembered per source point.
-const CANDIDATES: usize = 8;
+/// Nearest target points remembered per source point: fewer make each query cheaper, more let
+/// a point skip more of them (with the accelerated steps on the Open3D benchmark's scans: 4
+/// took 0.47-0.55 s, 8 took 0.54 s, 2 and 3 were slower).
+const CANDIDATES: usize = 4;
 
 /// A source point's nearest target points at its last tree query (`count` of them, nearest
 /// first), the distance to the farthest of them then, and where the point was.

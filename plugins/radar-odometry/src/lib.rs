@@ -8,6 +8,7 @@
 //! ([`odometry`]); and the absolute and relative trajectory errors as evo computes them
 //! ([`trajectory_error`], with the [`umeyama`] alignment).
 
+mod anderson;
 pub mod dbscan;
 pub mod ego_velocity;
 pub mod frames;
