@@ -45,6 +45,9 @@ pub struct Icp3dSettings {
     pub relative_rmse: f64,
     /// Fewest pairs a step needs.
     pub min_pairs: usize,
+    /// Anderson-accelerate the point-to-point iterations (`false`: plain iterations, step
+    /// for step Open3D's).
+    pub accelerate: bool,
 }
 
 impl Default for Icp3dSettings {
@@ -56,6 +59,7 @@ impl Default for Icp3dSettings {
             relative_fitness: 1e-6,
             relative_rmse: 1e-6,
             min_pairs: 10,
+            accelerate: true,
         }
     }
 }
@@ -203,8 +207,8 @@ fn iterate(
         // Point-to-point steps are accelerated, and an accelerated step that raises the
         // energy is replaced by the plain one.
         let fast = match s.method {
-            Icp3dMethod::PointToPoint => anderson.step(&pose, &plain),
-            Icp3dMethod::PointToPlane => plain,
+            Icp3dMethod::PointToPoint if s.accelerate => anderson.step(&pose, &plain),
+            _ => plain,
         };
         let fast_pairs = pair(&fast);
         (pose, pairs) = if fast != plain && energy(&fast_pairs) > energy(&pairs) {
@@ -442,6 +446,49 @@ mod tests {
         let mut nan = source.clone();
         nan[7].x = f64::NAN;
         assert!(icp_3d(&nan, &target, Pose::identity(), &Icp3dSettings::default()).is_err());
+    }
+
+    /// The accelerated iterations settle where the plain ones do: on a corner seen with a
+    /// fifth of its points 6-14 cm off the surfaces (so the pairs change as it converges),
+    /// both run until they settle, poses within 1e-6 m and 1e-6 rad (9 accelerated and 8
+    /// plain iterations: the corner's three walls leave the plain iteration nothing to crawl
+    /// along; on the benchmark's room scans the accelerated one settles in 20 against about
+    /// 80, docs/benchmarks.md).
+    #[test]
+    fn accelerated_iterations_settle_where_plain_ones_do() {
+        let target = corner();
+        let truth = Pose::new(
+            Vector3::new(0.04, -0.03, 0.02),
+            Vector3::new(0.02, 0.0, -0.03),
+        );
+        let source: Vec<Point3<f64>> = target
+            .iter()
+            .step_by(3)
+            .enumerate()
+            .map(|(i, p)| {
+                let off = if i % 5 == 0 {
+                    0.06 + 0.01 * (i % 9) as f64
+                } else {
+                    0.0
+                };
+                truth.inverse() * (p + Vector3::new(off, off, off))
+            })
+            .collect();
+        let run = |accelerate: bool| {
+            let s = Icp3dSettings {
+                max_iterations: 500,
+                relative_fitness: 1e-9,
+                relative_rmse: 1e-9,
+                accelerate,
+                ..Icp3dSettings::default()
+            };
+            icp_3d(&source, &target, Pose::identity(), &s).unwrap()
+        };
+        let (fast, plain) = (run(true), run(false));
+        let moved = fast.pose.inverse() * plain.pose;
+        assert!(moved.translation.vector.norm() < 1e-6, "{fast:?} {plain:?}");
+        assert!(moved.rotation.angle() < 1e-6);
+        assert!(fast.iterations < 500 && plain.iterations < 500);
     }
 
     /// The remembered candidates and the skipped queries (for points with nothing within the
