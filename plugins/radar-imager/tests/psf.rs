@@ -260,7 +260,7 @@ fn a_linear_aperture_images_distance_from_its_line() {
 
 /// rma's voxel phases do not depend on the grid's voxel: the range cut through a target on a
 /// 5 mm grid and on a 1 mm grid with the same origin (coarse voxel j at fine voxel 5j) agree
-/// in phase within 0.05 rad over the -6 dB lobe (0.003-0.005 rad measured), though the coarse
+/// in phase within 0.05 rad over the -6 dB lobe (at most 0.004 rad measured), though the coarse
 /// grid's native samples along x are five times as far apart (at 1.3 mm the carrier turns by up
 /// to 1.5 rad a sample, so the nearest sample's phase was 0.31 rad off).
 #[test]
