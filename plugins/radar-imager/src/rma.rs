@@ -304,12 +304,11 @@ impl RadarImager for Rma {
             |q: usize| std::f64::consts::TAU * signed(q, ky) as f64 / (py as f64 * g.dy.max(1e-9));
         let kzv =
             |q: usize| std::f64::consts::TAU * signed(q, kz) as f64 / (pz as f64 * g.dz.max(1e-9));
-        if g.ny > 1 {
-            for (qy, slab) in d.chunks_mut(g.nz * n).enumerate() {
-                let w = y_band.weight(kyv(qy)) as f32;
-                if w < 1.0 {
-                    slab.iter_mut().for_each(|v| *v *= w);
-                }
+        // (A single node along an axis has the one wavenumber 0, whose weight is 1.)
+        for (qy, slab) in d.chunks_mut(g.nz * n).enumerate() {
+            let w = y_band.weight(kyv(qy)) as f32;
+            if w < 1.0 {
+                slab.iter_mut().for_each(|v| *v *= w);
             }
         }
         let kappa_max = (0..ky)
@@ -362,11 +361,7 @@ impl RadarImager for Rma {
             .map(|(qz, z)| {
                 let turns = wrap_turns(kzv(qz) * (z - g.z0) / std::f64::consts::TAU);
                 let (sin, cos) = sincos_turns(turns as f32);
-                let w = if g.nz > 1 {
-                    z_band.weight(kzv(qz))
-                } else {
-                    1.0
-                } as f32;
+                let w = z_band.weight(kzv(qz)) as f32;
                 Complex32::new(cos * w, sin * w)
             })
             .collect();

@@ -1,10 +1,8 @@
 //! The range migration's work per `k_y` (seed 001 eq 4.31): the z transform of the `k_y` slab,
 //! the Stolt mapping of each `(k_y, k_z)` wavenumber line onto the uniform `k_x` grid, and the
 //! inverse z transform evaluated straight at the grid's heights,
-//! `spec[zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0))`. A slab and its
-//! mirror `-k_y` are mapped together (every line's taps depend on `k_y^2 + k_z^2` only), the
-//! pairs in parallel. The loops are compiled for each [`Build`] and the widest the CPU runs is
-//! used.
+//! `spec[zq][m] = sum_qz Stolt(S)(k_y, k_z, k_x,m) exp(j k_z (z_q - z0))`, the slabs in
+//! parallel. The loops are compiled for each [`Build`] and the widest the CPU runs is used.
 
 use crate::axis_fft::{AxisTransform, Scratch, signed};
 use crate::cpu::Build;
@@ -12,7 +10,7 @@ use crate::fastmath::{sincos_turns, wrap_turns};
 use crate::interp::keys_weights;
 use num_complex::Complex32;
 use rayon::prelude::*;
-use std::ops::{Add, Mul, Range};
+use std::ops::Range;
 
 /// Where each k_x sample of a span reads its wavenumber line (the sample index and the four
 /// Keys weights around it), the phase (turns) that removes the demodulation and places the
@@ -25,36 +23,6 @@ struct Taps {
     weight: Vec<f32>,
     /// `weight exp(j 2 pi turns)`.
     rotation: Vec<Complex32>,
-}
-
-/// The two real-weighted lines `C` and `S` of a mirrored pair at one wavenumber, side by
-/// side, so one interpolation reads both with one load per tap.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Pair {
-    c: Complex32,
-    s: Complex32,
-}
-
-impl Mul<f32> for Pair {
-    type Output = Pair;
-    #[inline(always)]
-    fn mul(self, w: f32) -> Pair {
-        Pair {
-            c: self.c * w,
-            s: self.s * w,
-        }
-    }
-}
-
-impl Add for Pair {
-    type Output = Pair;
-    #[inline(always)]
-    fn add(self, o: Pair) -> Pair {
-        Pair {
-            c: self.c + o.c,
-            s: self.s + o.s,
-        }
-    }
 }
 
 /// What every `k_y` slab shares.
@@ -83,44 +51,20 @@ pub(crate) struct Stolt<'a> {
     pub z_transform: &'a AxisTransform,
 }
 
-/// The most slabs mapped together: `k_y` and `-k_y`, which share every line's taps.
-const GROUP: usize = 2;
-
 /// Two mirrored pairs' columns `(A, B)`, held to be added to the heights together.
 type Held = [[Vec<Complex32>; 2]; 2];
 
-/// The slabs of the y spectrum in groups of the same `|k_y|` (so the same `kappa^2` and taps
-/// for every `k_z`): each positive `k_y` with its negative, and zero and an unpaired Nyquist
-/// alone.
-fn mirrored_slabs(ky: &[f64]) -> Vec<Vec<usize>> {
-    let n = ky.len();
-    (0..n)
-        .filter_map(|q| {
-            let p = (n - q) % n;
-            let mirrored = p != q && ky[p] == -ky[q];
-            match (mirrored, signed(q, n) > 0) {
-                (true, true) => Some(vec![q, p]),
-                (true, false) => None,
-                (false, _) => Some(vec![q]),
-            }
-        })
-        .collect()
-}
-
-/// Per-thread working memory of [`Stolt::slabs`].
+/// Per-thread working memory of [`Stolt::slab`].
 pub(crate) struct Buffers {
     scratch: Scratch,
-    /// The FFT path's z-transformed slabs `[slab][k_z][k]` and one padded line (see
-    /// [`pad_ends`]); the direct path's two padded lines `C`, `S`.
+    /// The FFT path's z-transformed slab `[k_z][k]` and one padded line (see [`pad_ends`]);
+    /// the direct path's two padded lines `C`, `S`.
     lines: Vec<Complex32>,
     /// One mapped column over the k_x band.
     column: Vec<Complex32>,
-    /// Direct path: the padded lines `(C, S)` of a mirrored pair, and their mapped column.
-    pair_line: Vec<Pair>,
-    pair_column: Vec<Pair>,
-    /// Direct path: per slab, two mirrored pairs' columns `(A, B)` at their k_x samples,
-    /// waiting to be added to the heights, and their spans and `k_z`.
-    pending: [Held; GROUP],
+    /// Direct path: two mirrored pairs' columns `(A, B)` at their k_x samples, waiting to be
+    /// added to the heights, and their spans and `k_z`.
+    pending: Held,
     held: Vec<(Range<usize>, usize)>,
     taps: Taps,
     /// Direct path: one output's weights per node, real and imaginary parts.
@@ -140,7 +84,7 @@ impl Stolt<'_> {
                 2 * (n + 3),
                 mirror_pairs(weights, nz, &self.steering, self.heights),
             ),
-            None => (GROUP * self.kz.len() * n + n + 3, Vec::new()),
+            None => (self.kz.len() * n + n + 3, Vec::new()),
         };
         let band = vec![Complex32::new(0.0, 0.0); self.band];
         let taps = vec![0.0; self.band];
@@ -148,9 +92,7 @@ impl Stolt<'_> {
             scratch: self.z_transform.scratch(),
             lines: vec![Complex32::new(0.0, 0.0); lines],
             column: band.clone(),
-            pair_line: vec![Pair::default(); n + 3],
-            pair_column: vec![Pair::default(); self.band],
-            pending: std::array::from_fn(|_| std::array::from_fn(|_| [band.clone(), band.clone()])),
+            pending: [[band.clone(), band.clone()], [band.clone(), band.clone()]],
             held: Vec::with_capacity(2),
             taps: Taps {
                 index: vec![0; self.band],
@@ -166,43 +108,34 @@ impl Stolt<'_> {
     }
 
     /// The image spectrum, `[k_y][height][k_x sample]`: every slab mapped and summed over
-    /// `k_z` into the heights, a slab and its mirror together (in parallel over the pairs).
+    /// `k_z` into the heights (in parallel over the slabs).
     pub(crate) fn spectrum(&self, build: Build) -> Vec<Complex32> {
         let size = self.heights * self.band;
         let mut spec = vec![Complex32::new(0.0, 0.0); self.ky.len() * size];
-        let mut outs: Vec<Option<&mut [Complex32]>> = spec.chunks_mut(size).map(Some).collect();
-        let mut groups: Vec<Vec<(usize, &mut [Complex32])>> = mirrored_slabs(&self.ky)
-            .into_iter()
-            .map(|g| {
-                g.into_iter()
-                    .filter_map(|qy| Some((qy, outs[qy].take()?)))
-                    .collect()
-            })
-            .collect();
-        groups
-            .par_iter_mut()
-            .for_each_init(|| self.buffers(), |b, group| self.slabs(build, group, b));
+        spec.par_chunks_mut(size).enumerate().for_each_init(
+            || self.buffers(),
+            |b, (qy, out)| self.slab(build, qy, out, b),
+        );
         spec
     }
 
-    /// Adds the image spectra of slabs of one `|k_y|` (each `(qy, out)`, `out` being
-    /// `[height][k_x sample]`) into their outputs.
-    fn slabs(&self, build: Build, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
+    /// Adds slab `qy`'s image spectrum into `out` (`[height][k_x sample]`).
+    fn slab(&self, build: Build, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
         match build {
-            Build::Portable => self.slab_loops(group, b),
+            Build::Portable => self.slab_loops(qy, out, b),
             // SAFETY: `Build::detect` found these features on this CPU.
             #[cfg(target_arch = "x86_64")]
-            Build::Avx2 => unsafe { slab_avx2(self, group, b) },
+            Build::Avx2 => unsafe { slab_avx2(self, qy, out, b) },
             #[cfg(target_arch = "x86_64")]
-            Build::Avx512 => unsafe { slab_avx512(self, group, b) },
+            Build::Avx512 => unsafe { slab_avx512(self, qy, out, b) },
         }
     }
 
     #[inline(always)]
-    fn slab_loops(&self, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
+    fn slab_loops(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
         match self.z_transform.direct_weights() {
-            Some(weights) => self.slab_direct(group, b, weights),
-            None => self.slab_fft(group, b),
+            Some(weights) => self.slab_direct(qy, out, b, weights),
+            None => self.slab_fft(qy, out, b),
         }
     }
 
@@ -298,10 +231,10 @@ impl Stolt<'_> {
         }
     }
 
-    /// Slabs whose z transform is an FFT: each slab is transformed whole, then each
+    /// A slab whose z transform is an FFT: the whole slab is transformed, then each
     /// `(k_y, k_z)` line is mapped and summed into every height.
     #[inline(always)]
-    fn slab_fft(&self, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
+    fn slab_fft(&self, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
         let n = self.samples;
         let Buffers {
             scratch,
@@ -310,25 +243,20 @@ impl Stolt<'_> {
             taps,
             ..
         } = b;
-        let (transformed, padded) = lines.split_at_mut(GROUP * self.kz.len() * n);
-        let slab_len = self.kz.len() * n;
-        for ((qy, _), slab) in group.iter().zip(transformed.chunks_mut(slab_len)) {
-            self.z_transform
-                .slab_into(self.source(*qy), n, slab, scratch);
-        }
+        let (transformed, padded) = lines.split_at_mut(self.kz.len() * n);
+        self.z_transform
+            .slab_into(self.source(qy), n, transformed, scratch);
         for (qz, kz_value) in self.kz.iter().enumerate() {
-            let kappa2 = self.ky[group[0].0].powi(2) + kz_value.powi(2);
+            let kappa2 = self.ky[qy].powi(2) + kz_value.powi(2);
             let Some(span) = self.span(kappa2) else {
                 continue;
             };
             self.fill_taps(kappa2, &span, taps);
-            for ((_, out), slab) in group.iter_mut().zip(transformed.chunks(slab_len)) {
-                padded[1..=n].copy_from_slice(&slab[qz * n..(qz + 1) * n]);
-                pad_ends(padded);
-                let column = &mut column[..span.len()];
-                interpolate(padded, taps, column);
-                self.add_column(out, qz, &span, column, taps);
-            }
+            padded[1..=n].copy_from_slice(&transformed[qz * n..(qz + 1) * n]);
+            pad_ends(padded);
+            let column = &mut column[..span.len()];
+            interpolate(padded, taps, column);
+            self.add_column(out, qz, &span, column, taps);
         }
     }
 
@@ -363,17 +291,17 @@ impl Stolt<'_> {
     #[inline(always)]
     fn slab_direct(
         &self,
-        group: &mut [(usize, &mut [Complex32])],
+        qy: usize,
+        out: &mut [Complex32],
         b: &mut Buffers,
         weights: &[Complex32],
     ) {
         let n = self.samples;
         let kzn = self.kz.len();
+        let src = self.source(qy);
         let Buffers {
             lines,
             column,
-            pair_line,
-            pair_column,
             pending,
             held,
             taps,
@@ -384,7 +312,7 @@ impl Stolt<'_> {
         } = b;
         let (c_line, s_line) = lines.split_at_mut(n + 3);
         for &(qz, mirror) in pairs.iter() {
-            let kappa2 = self.ky[group[0].0].powi(2) + self.kz[qz].powi(2);
+            let kappa2 = self.ky[qy].powi(2) + self.kz[qz].powi(2);
             let Some(span) = self.span(kappa2) else {
                 continue;
             };
@@ -399,55 +327,49 @@ impl Stolt<'_> {
             let padded = reads.start + 1..reads.end + 1;
             let column_weights = weights.chunks_exact(kzn).map(|w| w[qz]);
             if mirror.is_none() {
-                for (qy, out) in group.iter_mut() {
-                    let line = &mut c_line[padded.clone()];
-                    line.fill(Complex32::new(0.0, 0.0));
-                    let rows = self.source(*qy).chunks_exact(n);
-                    for (row, w) in rows.zip(column_weights.clone()) {
-                        for (c, v) in line.iter_mut().zip(&row[reads.clone()]) {
-                            *c += v * w;
-                        }
+                let line = &mut c_line[padded.clone()];
+                line.fill(Complex32::new(0.0, 0.0));
+                for (row, w) in src.chunks_exact(n).zip(column_weights) {
+                    for (c, v) in line.iter_mut().zip(&row[reads.clone()]) {
+                        *c += v * w;
                     }
-                    pad_ends(c_line);
-                    let column = &mut column[..len];
-                    interpolate(c_line, taps, column);
-                    self.add_column(out, qz, &span, column, taps);
                 }
+                pad_ends(c_line);
+                let column = &mut column[..len];
+                interpolate(c_line, taps, column);
+                self.add_column(out, qz, &span, column, taps);
                 continue;
             }
             for (a, w) in column_weights.enumerate() {
                 (real[a], imag[a]) = (w.re, -w.im);
             }
-            for ((qy, _), held_columns) in group.iter().zip(pending.iter_mut()) {
-                let (c, s) = (&mut c_line[padded.clone()], &mut s_line[padded.clone()]);
-                let w = (&real[..], &imag[..]);
-                mix_real(self.source(*qy), n, reads.clone(), w, (&mut *c, &mut *s));
-                for ((p, c), s) in pair_line[padded.clone()].iter_mut().zip(&*c).zip(&*s) {
-                    *p = Pair { c: *c, s: *s };
-                }
-                pad_ends(pair_line);
-                let mapped = &mut pair_column[..len];
-                interpolate(pair_line, taps, mapped);
-                // Pairs are added to the heights two at a time, each column held (rotated) at
-                // its k_x samples, so each output sample is read and written once per two pairs.
-                let [a, b] = &mut held_columns[held.len()];
-                let columns = a[span.clone()].iter_mut().zip(&mut b[span.clone()]);
-                for ((a, b), (p, r)) in columns.zip(mapped.iter().zip(&taps.rotation)) {
-                    (*a, *b) = (p.c * r, p.s * r);
-                }
+            mix_real(
+                src,
+                n,
+                reads.clone(),
+                (&real[..], &imag[..]),
+                (&mut c_line[padded.clone()], &mut s_line[padded.clone()]),
+            );
+            pad_ends(c_line);
+            pad_ends(s_line);
+            // Pairs are added to the heights two at a time, each column held (rotated) at its
+            // k_x samples, so each output sample is read and written once per two pairs.
+            let [a, b] = &mut pending[held.len()];
+            for (line, column) in [
+                (&*c_line, &mut a[span.clone()]),
+                (&*s_line, &mut b[span.clone()]),
+            ] {
+                interpolate(line, taps, column);
+                Self::rotate(column, taps);
             }
             held.push((span, qz));
             if held.len() == 2 {
-                for ((_, out), held_columns) in group.iter_mut().zip(pending.iter_mut()) {
-                    self.add_held(out, held_columns, held);
-                }
+                self.add_held(out, pending, held);
                 held.clear();
             }
         }
         if !held.is_empty() {
-            for ((_, out), held_columns) in group.iter_mut().zip(pending.iter_mut()) {
-                self.add_held(out, held_columns, held);
-            }
+            self.add_held(out, pending, held);
             held.clear();
         }
     }
@@ -539,7 +461,7 @@ fn mix_real(
 /// before it and its last twice after, so a tap at index `i` reads padded samples `i .. i + 4`
 /// (samples `i - 1 .. i + 2`, clamped at the ends).
 #[inline(always)]
-fn pad_ends<T: Copy>(line: &mut [T]) {
+fn pad_ends(line: &mut [Complex32]) {
     let n = line.len() - 3;
     line[0] = line[1];
     (line[n + 1], line[n + 2]) = (line[n], line[n]);
@@ -548,14 +470,11 @@ fn pad_ends<T: Copy>(line: &mut [T]) {
 /// Keys cubic interpolation of a padded line (its first sample before it, its last twice
 /// after) at the taps, into `out` (one value per tap).
 #[inline(always)]
-fn interpolate<T>(line: &[T], taps: &Taps, out: &mut [T])
-where
-    T: Copy + Mul<f32, Output = T> + Add<Output = T>,
-{
+fn interpolate(line: &[Complex32], taps: &Taps, out: &mut [Complex32]) {
     let len = out.len();
     let [w0, w1, w2, w3] = taps.keys.each_ref().map(|w| &w[..len]);
     for (j, (o, &i)) in out.iter_mut().zip(&taps.index[..len]).enumerate() {
-        let s: &[T; 4] = line[i as usize..][..4].try_into().unwrap();
+        let s: &[Complex32; 4] = line[i as usize..][..4].try_into().unwrap();
         *o = s[0] * w0[j] + s[1] * w1[j] + s[2] * w2[j] + s[3] * w3[j];
     }
 }
@@ -590,18 +509,18 @@ fn mirror_pairs(
         .collect()
 }
 
-/// [`Stolt::slabs`] compiled for AVX2 and FMA.
+/// [`Stolt::slab`] compiled for AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn slab_avx2(st: &Stolt, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
-    st.slab_loops(group, b)
+fn slab_avx2(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+    st.slab_loops(qy, out, b)
 }
 
-/// [`Stolt::slabs`] compiled for AVX-512F, AVX2 and FMA.
+/// [`Stolt::slab`] compiled for AVX-512F, AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn slab_avx512(st: &Stolt, group: &mut [(usize, &mut [Complex32])], b: &mut Buffers) {
-    st.slab_loops(group, b)
+fn slab_avx512(st: &Stolt, qy: usize, out: &mut [Complex32], b: &mut Buffers) {
+    st.slab_loops(qy, out, b)
 }
 
 #[cfg(test)]

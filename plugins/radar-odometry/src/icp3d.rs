@@ -12,9 +12,9 @@
 //! ([`crate::anderson`], AA-ICP): a step that raises the truncated quadratic energy (each source
 //! point's squared distance to its pair, or the correspondence distance's square) is replaced
 //! by the plain one, so it settles at the plain iteration's fixed point in fewer steps (20
-//! against about 80 on the Open3D benchmark's room scans). Point-to-plane (Chen and Medioni 1992) measures each pair along the
-//! target's normal (the covariance's smallest eigenvector over its 10 nearest neighbours),
-//! `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
+//! against 92 plain ones on the Open3D benchmark's room scans).
+//! Point-to-plane (Chen and Medioni 1992) measures each pair along the target's normal (the
+//! covariance's smallest eigenvector over its 10 nearest neighbours), `r = (T p - q) . n`, and takes the Gauss-Newton step of the linearised residuals,
 //! `r + w . (T p x n) + d . n`, as the update `exp(w, d) T`: far fewer iterations on walls
 //! and floors, and a smaller final error. Both stop, as Open3D's `registration_icp` does,
 //! when the fitness (share of source points paired) and the pairs' RMS distance change by
@@ -397,6 +397,30 @@ mod tests {
         out
     }
 
+    /// The corner moved by a known motion and seen through every third point, a fifth of them
+    /// 6-14 cm off the surfaces (so the pairs change as ICP converges): `(source, target)`.
+    fn corner_with_strays() -> (Vec<Point3<f64>>, Vec<Point3<f64>>) {
+        let target = corner();
+        let truth = Pose::new(
+            Vector3::new(0.04, -0.03, 0.02),
+            Vector3::new(0.02, 0.0, -0.03),
+        );
+        let source = target
+            .iter()
+            .step_by(3)
+            .enumerate()
+            .map(|(i, p)| {
+                let off = if i % 5 == 0 {
+                    0.06 + 0.01 * (i % 9) as f64
+                } else {
+                    0.0
+                };
+                truth.inverse() * (p + Vector3::new(off, off, off))
+            })
+            .collect();
+        (source, target)
+    }
+
     #[test]
     fn a_known_motion_comes_back_and_bad_input_is_refused() {
         let target = corner();
@@ -452,28 +476,11 @@ mod tests {
     /// fifth of its points 6-14 cm off the surfaces (so the pairs change as it converges),
     /// both run until they settle, poses within 1e-6 m and 1e-6 rad (9 accelerated and 8
     /// plain iterations: the corner's three walls leave the plain iteration nothing to crawl
-    /// along; on the benchmark's room scans the accelerated one settles in 20 against about
-    /// 80, docs/benchmarks.md).
+    /// along; on the benchmark's room scans the accelerated one settles in 20 against 92,
+    /// docs/benchmarks.md).
     #[test]
     fn accelerated_iterations_settle_where_plain_ones_do() {
-        let target = corner();
-        let truth = Pose::new(
-            Vector3::new(0.04, -0.03, 0.02),
-            Vector3::new(0.02, 0.0, -0.03),
-        );
-        let source: Vec<Point3<f64>> = target
-            .iter()
-            .step_by(3)
-            .enumerate()
-            .map(|(i, p)| {
-                let off = if i % 5 == 0 {
-                    0.06 + 0.01 * (i % 9) as f64
-                } else {
-                    0.0
-                };
-                truth.inverse() * (p + Vector3::new(off, off, off))
-            })
-            .collect();
+        let (source, target) = corner_with_strays();
         let run = |accelerate: bool| {
             let s = Icp3dSettings {
                 max_iterations: 500,
@@ -497,24 +504,7 @@ mod tests {
     /// force, on a corner seen with a 20 % share of points 6-14 cm off each axis.
     #[test]
     fn remembered_candidates_pair_as_a_full_search_does() {
-        let target = corner();
-        let truth = Pose::new(
-            Vector3::new(0.04, -0.03, 0.02),
-            Vector3::new(0.02, 0.0, -0.03),
-        );
-        let source: Vec<Point3<f64>> = target
-            .iter()
-            .step_by(3)
-            .enumerate()
-            .map(|(i, p)| {
-                let off = if i % 5 == 0 {
-                    0.06 + 0.01 * (i % 9) as f64
-                } else {
-                    0.0
-                };
-                truth.inverse() * (p + Vector3::new(off, off, off))
-            })
-            .collect();
+        let (source, target) = corner_with_strays();
         let s = Icp3dSettings::default();
         let got = icp_3d(&source, &target, Pose::identity(), &s).unwrap();
         let max_sq = s.max_correspondence_m.powi(2);
