@@ -37,6 +37,23 @@ enum Command {
         #[arg(long)]
         input: Option<PathBuf>,
     },
+    /// Build the geometric-physical room model of a dataset: register the LiDAR stations,
+    /// filter, estimate normals, colour and label the map, and write map.glb, map.mcap,
+    /// map.ply, pipeline.toml and metrics.json into --out (all at once, or nothing on error).
+    Run {
+        /// Dataset directory (with dataset.toml).
+        #[arg(required_unless_present = "print_config")]
+        dataset: Option<PathBuf>,
+        /// Pipeline configuration (TOML; every key has a default, see docs/pipeline.md).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print the effective configuration and exit.
+        #[arg(long)]
+        print_config: bool,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Render a scene file into a dataset: sensor files in their real formats, dataset.toml,
     /// ground truth under truth/ and checksums.sha256.
     Simulate {
@@ -394,6 +411,20 @@ fn init_logging(verbose: u8, quiet: bool) {
 }
 
 /// A spinner on stderr; indicatif draws nothing when stderr is not a terminal.
+/// A bar over the `n` stages of a job (hidden when quiet or not on a terminal).
+fn stage_bar(quiet: bool, n: usize) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(Duration::from_millis(120));
+    bar
+}
+
 fn spinner(quiet: bool) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
@@ -451,6 +482,68 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 sayln!(stdout, "  metrics.json\nwritten to {}", out.display());
+            }
+        }
+        Command::Run {
+            dataset,
+            config,
+            print_config,
+            out,
+        } => {
+            use fusemap_pipeline::room_job::{Event, STAGES, config::RunConfig, run_room};
+            let config = match &config {
+                Some(path) => RunConfig::read(path)?,
+                None => RunConfig::default(),
+            };
+            if print_config {
+                say!(stdout, "{}", config.to_toml()?);
+                return Ok(());
+            }
+            let Some(dataset) = dataset else {
+                anyhow::bail!("run: name a dataset directory");
+            };
+            let bar = stage_bar(cli.quiet, STAGES.len());
+            let metrics = run_room(&dataset, &config, &out, |e| match e {
+                Event::Started { index, name } => {
+                    bar.set_position(index as u64);
+                    bar.set_message(name.to_owned());
+                }
+                Event::Skipped { name, reason } => {
+                    bar.println(format!("  {name}: skipped ({reason})"));
+                }
+                Event::Finished { name, seconds } => {
+                    bar.println(format!("  {name:<18} {seconds:>7.2} s"));
+                }
+            })
+            .with_context(|| format!("run {}", dataset.display()))?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} map points from {} stations ({} raw) in {:.1} s",
+                    metrics.points.after_outlier_removal,
+                    metrics.stations,
+                    metrics.points.raw,
+                    metrics.total_seconds
+                );
+                if let Some(t) = &metrics.truth {
+                    if let Some(d) = t.rms_surface_distance_m {
+                        sayln!(
+                            stdout,
+                            "  RMS distance to the true surfaces {:.2} mm",
+                            d * 1e3
+                        );
+                    }
+                    if let Some(a) = t.label_accuracy {
+                        sayln!(
+                            stdout,
+                            "  material labels {:.1} % right ({} labelled points)",
+                            a * 100.0,
+                            t.labelled_points
+                        );
+                    }
+                }
+                sayln!(stdout, "written to {}", out.display());
             }
         }
         Command::Simulate { scene, out, seed } => {

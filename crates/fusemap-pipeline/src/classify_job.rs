@@ -245,21 +245,42 @@ fn polygons(root: &Path, capture: &Capture) -> Result<Vec<(String, Vec<[f64; 2]>
         .collect())
 }
 
-/// Trains a model on the LabelMe polygons of capture `index`, balanced across classes.
+/// Trains a model on the LabelMe polygons of the given captures, balanced across classes.
 pub fn train_model(
     root: &Path,
-    index: usize,
+    captures: &[usize],
     settings: &ClassifySettings,
 ) -> Result<MaterialModel> {
-    let (m, capture) = load_capture(root, index, settings.demosaic)?;
-    let materials = Materials::read(root, &m)?;
-    let samples: LabelledSpectra = from_polygons(&capture.cube, &polygons(root, &capture)?)?;
-    if samples.is_empty() {
+    let mut samples: Option<LabelledSpectra> = None;
+    let mut bands_nm = Vec::new();
+    let mut materials = None;
+    for &index in captures {
+        let (m, capture) = load_capture(root, index, settings.demosaic)?;
+        let found = from_polygons(&capture.cube, &polygons(root, &capture)?)?;
+        match &mut samples {
+            Some(all) if all.bands != found.bands => {
+                return Err(PipelineError::Invalid(format!(
+                    "{}: capture {index} has {} bands, the captures before it {}",
+                    root.display(),
+                    found.bands,
+                    all.bands
+                )));
+            }
+            Some(all) => {
+                all.values.extend(found.values);
+                all.labels.extend(found.labels);
+            }
+            None => samples = Some(found),
+        }
+        bands_nm = capture.cube.band_centres_nm().to_vec();
+        materials = Some(Materials::read(root, &m)?);
+    }
+    let (Some(samples), Some(materials)) = (samples.filter(|s| !s.is_empty()), materials) else {
         return Err(PipelineError::Invalid(format!(
-            "{}: the LabelMe polygons of capture {index} hold no valid pixel",
+            "{}: the LabelMe polygons of captures {captures:?} hold no valid pixel",
             root.display()
         )));
-    }
+    };
     let balanced = samples.balanced(settings.forest.seed);
     // Only the classes the polygons name, in the material table's order.
     let classes: Vec<MaterialClass> = materials
@@ -269,7 +290,7 @@ pub fn train_model(
         .collect();
     Ok(MaterialModel::train(
         &balanced,
-        capture.cube.band_centres_nm(),
+        &bands_nm,
         &classes,
         settings.forest,
         settings.held_out,
@@ -279,7 +300,7 @@ pub fn train_model(
 /// `classify train`: writes the model as JSON.
 pub fn train(root: &Path, index: usize, params: &toml::Table, out: &Path) -> Result<MaterialModel> {
     let settings = ClassifySettings::from_params(params)?;
-    let model = train_model(root, index, &settings)?;
+    let model = train_model(root, &[index], &settings)?;
     write_json(out, &model)?;
     Ok(model)
 }
@@ -308,6 +329,18 @@ pub struct PredictMetrics {
     pub outputs: Vec<String>,
 }
 
+/// The regularised material image of a capture (the forest's per-pixel labels, then the
+/// majority window and small-region merge of the settings) and its region count.
+pub fn classify_capture(
+    model: &MaterialModel,
+    capture: &Capture,
+    settings: &ClassifySettings,
+) -> Result<(MaterialImage, usize)> {
+    let raw = model.classify(&capture.cube)?;
+    let (labels, regions) = regularise(&raw, settings.radius, settings.min_area);
+    Ok((labels, regions.len()))
+}
+
 /// Classifies and regularises a cube, and writes `labels.png`, `composite.png` into `out`.
 fn classify_into(
     model: &MaterialModel,
@@ -317,9 +350,8 @@ fn classify_into(
     out: &Path,
 ) -> Result<(MaterialImage, PredictMetrics)> {
     let start = std::time::Instant::now();
-    let raw = model.classify(&capture.cube)?;
+    let (labels, regions) = classify_capture(model, capture, settings)?;
     let classify_seconds = start.elapsed().as_secs_f64();
-    let (labels, regions) = regularise(&raw, settings.radius, settings.min_area);
     create_dir(out)?;
     fusemap_io::png::write_png(
         &out.join("labels.png"),
@@ -345,7 +377,7 @@ fn classify_into(
         height: labels.height,
         exposure: capture.exposure,
         classify_seconds,
-        regions: regions.len(),
+        regions,
         pixels_per_material,
         outputs: vec![
             "labels.png".into(),
@@ -496,7 +528,7 @@ pub fn eval(
     out: &Path,
 ) -> Result<EvalMetrics> {
     let settings = ClassifySettings::from_params(params)?;
-    let model = train_model(root, train_capture, &settings)?;
+    let model = train_model(root, &[train_capture], &settings)?;
     let (m, capture) = load_capture(root, test_capture, settings.demosaic)?;
     let materials = Materials::read(root, &m)?;
     let (labels, predict) = classify_into(&model, &capture, &materials, &settings, out)?;
@@ -651,7 +683,7 @@ mod tests {
         use fusemap_sim::scene::{LightDef, Scene, body_to_optical};
         let root = room_small();
         let settings = ClassifySettings::from_params(&toml::Table::new()).unwrap();
-        let model = train_model(&root, 0, &settings).unwrap();
+        let model = train_model(&root, &[0], &settings).unwrap();
         let scene = Scene::load(&root.join("scene.toml")).unwrap();
         let geometry = Geometry::of_scene(&scene);
         let bvh = Bvh::new(&geometry);
@@ -721,7 +753,7 @@ mod tests {
         use fusemap_sim::scene::Scene;
         let root = room_small();
         let settings = ClassifySettings::from_params(&toml::Table::new()).unwrap();
-        let model = train_model(&root, 0, &settings).unwrap();
+        let model = train_model(&root, &[0], &settings).unwrap();
         let (m, capture) = load_capture(&root, 0, settings.demosaic).unwrap();
         let (labels, _) = regularise(
             &model.classify(&capture.cube).unwrap(),

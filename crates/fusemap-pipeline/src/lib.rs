@@ -5,6 +5,7 @@
 //! classification jobs ([`classify_job`]) and the helpers that write their outputs
 //! ([`outputs`]).
 
+pub mod assembly;
 pub mod calibrate_job;
 pub mod chart;
 pub mod classify_job;
@@ -18,6 +19,7 @@ pub mod outputs;
 pub mod radar_job;
 pub mod radar_lidar_job;
 pub mod radar_map_job;
+pub mod room_job;
 pub mod sample_room;
 pub mod truth;
 

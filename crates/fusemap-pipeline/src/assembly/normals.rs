@@ -1,0 +1,134 @@
+//! Surface normals by principal component analysis (Hoppe et al. 1992): the normal at a point
+//! is the eigenvector of the smallest eigenvalue of the covariance of its `k` nearest
+//! neighbours, turned to face the sensor that saw the point (`n . (s - p) >= 0`), as PCL's
+//! `NormalEstimation` with a viewpoint. The curvature `lambda_0 / (lambda_0 + lambda_1 +
+//! lambda_2)` comes with it (0 on a plane, 1/3 for isotropic scatter), and so does the point's
+//! signed distance from the fitted plane, `(p - mean) . n`: moving the point by minus that
+//! along `n` projects it onto the local plane, the first-order case of moving least squares
+//! (Alexa et al. 2003; PCL's `MovingLeastSquares` with polynomial order 1), which takes range
+//! noise off points on smooth surfaces.
+
+use super::neighbours::Neighbours;
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+/// A point's unit normal and surface variation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normal {
+    pub normal: [f32; 3],
+    pub curvature: f32,
+    /// Signed distance of the point from its neighbours' plane along `normal`, metres.
+    pub offset: f32,
+}
+
+impl Normal {
+    /// The point `p` projected onto its neighbours' plane.
+    pub fn project(&self, p: [f32; 3]) -> [f32; 3] {
+        [0, 1, 2].map(|a| p[a] - self.offset * self.normal[a])
+    }
+}
+
+/// The normal of every point of `cloud` from its `k` nearest neighbours (itself included),
+/// facing `viewpoint(i)`. A point with fewer than 3 neighbours, or with all of them
+/// coincident, gets the unit vector towards its viewpoint and curvature 1.
+pub fn estimate_normals(
+    cloud: &Neighbours,
+    k: usize,
+    viewpoint: impl Fn(usize) -> [f32; 3] + Sync,
+) -> Vec<Normal> {
+    let points = cloud.points();
+    points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let at = Vector3::from(p.map(f64::from));
+            let towards = Vector3::from(viewpoint(i).map(f64::from)) - at;
+            let near = cloud.nearest(p, k);
+            let fallback = Normal {
+                normal: towards
+                    .try_normalize(1e-12)
+                    .unwrap_or(Vector3::z())
+                    .map(|v| v as f32)
+                    .into(),
+                curvature: 1.0,
+                offset: 0.0,
+            };
+            if near.len() < 3 {
+                return fallback;
+            }
+            let of = |j: usize| Vector3::from(points[j].map(f64::from));
+            let mean = near.iter().map(|n| of(n.0)).sum::<Vector3<f64>>() / near.len() as f64;
+            let cov = near.iter().fold(Matrix3::zeros(), |c, n| {
+                let d = of(n.0) - mean;
+                c + d * d.transpose()
+            });
+            let e = cov.symmetric_eigen();
+            let total = e.eigenvalues.sum();
+            if total.is_nan() || total <= 0.0 {
+                return fallback;
+            }
+            let smallest = e.eigenvalues.imin();
+            let mut n: Vector3<f64> = e.eigenvectors.column(smallest).into();
+            if n.dot(&towards) < 0.0 {
+                n = -n;
+            }
+            Normal {
+                normal: n.map(|v| v as f32).into(),
+                curvature: (e.eigenvalues[smallest] / total) as f32,
+                offset: (at - mean).dot(&n) as f32,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points on the plane x + y + z = 1 seen from the origin side: normals -(1,1,1)/sqrt 3
+    /// to round-off, curvature 0; seen from the far side they flip.
+    #[test]
+    fn plane_normals_face_the_viewpoint() {
+        let pts: Vec<[f32; 3]> = (0..20)
+            .flat_map(|i| {
+                (0..20).map(move |j| {
+                    let (u, v) = (i as f32 * 0.05, j as f32 * 0.05);
+                    [u, v, 1.0 - u - v]
+                })
+            })
+            .collect();
+        let cloud = Neighbours::new(&pts, "plane").unwrap();
+        let want = -1.0 / 3f32.sqrt();
+        for n in estimate_normals(&cloud, 10, |_| [0.0; 3]) {
+            for c in n.normal {
+                assert!((c - want).abs() < 1e-4, "{:?}", n.normal);
+            }
+            assert!(n.curvature < 1e-6);
+        }
+        let far = estimate_normals(&cloud, 10, |_| [5.0; 3]);
+        assert!(far.iter().all(|n| n.normal[0] > 0.5));
+    }
+
+    /// A plane z = 0 with one point lifted 1 cm: its offset is about 1 cm less the mean's share
+    /// (1/10 of it), and projecting puts it back near the plane.
+    #[test]
+    fn projection_takes_a_point_back_to_its_plane() {
+        let mut pts: Vec<[f32; 3]> = (0..10)
+            .flat_map(|i| (0..10).map(move |j| [i as f32 * 0.01, j as f32 * 0.01, 0.0]))
+            .collect();
+        pts[55][2] = 0.01;
+        let cloud = Neighbours::new(&pts, "plane").unwrap();
+        let n = estimate_normals(&cloud, 10, |_| [0.0, 0.0, 1.0]);
+        assert!((n[55].offset - 0.009).abs() < 5e-4, "{}", n[55].offset);
+        assert!(n[55].project(pts[55])[2].abs() < 2e-3);
+    }
+
+    #[test]
+    fn too_few_neighbours_face_the_sensor() {
+        let pts = [[1.0f32, 0.0, 0.0], [1.0, 0.0, 0.0]];
+        let cloud = Neighbours::new(&pts, "pair").unwrap();
+        let n = estimate_normals(&cloud, 10, |_| [0.0; 3]);
+        assert_eq!(n[0].normal, [-1.0, 0.0, 0.0]);
+        assert_eq!(n[0].curvature, 1.0);
+    }
+}

@@ -1,0 +1,180 @@
+//! Station registration: the stations' scans, placed by their first pose estimates, are
+//! refined one after another by point-to-plane ICP (Chen and Medioni 1992, the odometry
+//! crate's [`icp_3d`]) onto the union of the stations already placed. Both clouds are
+//! voxel-filtered first, which evens out the LiDAR's dense near returns and keeps ICP fast.
+//! A fit that pairs fewer than `min_fitness` of the station's points is refused and the
+//! station keeps its first estimate: a thin overlap (a narrow-field LiDAR turned by most of
+//! its field) leaves ICP free to slide along the few shared walls, and it then moves the
+//! station away from a good estimate instead of onto it.
+
+use super::voxel_filter::voxel_filter;
+use crate::{PipelineError, Result};
+use fusemap_core::Pose;
+use fusemap_radar_odometry::icp3d::{Icp3dMethod, Icp3dSettings, icp_3d};
+use nalgebra::Point3;
+use serde::Serialize;
+
+/// How one station's pose was refined.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StationFit {
+    pub station: usize,
+    pub fitness: f64,
+    pub rmse_m: f64,
+    pub iterations: usize,
+    /// How far the refinement moved the station: rotation in degrees, translation in metres.
+    pub moved_deg: f64,
+    pub moved_m: f64,
+    /// Why the fit was not kept (too little overlap, or pairs that do not fix the motion);
+    /// `None` when it was.
+    pub refused: Option<String>,
+}
+
+/// ICP settings of the refinement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegistrationSettings {
+    pub voxel_m: f64,
+    pub max_correspondence_m: f64,
+    pub max_iterations: usize,
+    /// Least share of the station's points that must pair for the fit to be kept.
+    pub min_fitness: f64,
+}
+
+/// Refines `poses` (`T_map_sensor` of each scan, the first held fixed) so that each scan of
+/// `scans` (points in its sensor frame) lies on the scans before it.
+pub fn register_stations(
+    scans: &[&[[f32; 3]]],
+    poses: &mut [Pose],
+    s: &RegistrationSettings,
+) -> Result<Vec<StationFit>> {
+    if scans.len() != poses.len() {
+        return Err(PipelineError::Invalid(format!(
+            "station registration: {} scans but {} poses",
+            scans.len(),
+            poses.len()
+        )));
+    }
+    let thin = |k: usize| -> Result<Vec<Point3<f64>>> {
+        let v = voxel_filter(scans[k], s.voxel_m, &format!("station {k}"))?;
+        Ok(v.centroids
+            .iter()
+            .map(|p| Point3::from(p.map(f64::from)))
+            .collect())
+    };
+    let settings = Icp3dSettings {
+        method: Icp3dMethod::PointToPlane,
+        max_correspondence_m: s.max_correspondence_m,
+        max_iterations: s.max_iterations,
+        ..Icp3dSettings::default()
+    };
+    let mut target: Vec<Point3<f64>> = match scans.first() {
+        Some(_) => thin(0)?.iter().map(|p| poses[0] * p).collect(),
+        None => return Ok(Vec::new()),
+    };
+    let mut fits = Vec::new();
+    for (k, pose) in poses.iter_mut().enumerate().skip(1) {
+        let source = thin(k)?;
+        let fit = match icp_3d(&source, &target, *pose, &settings) {
+            Ok(fit) => fit,
+            Err(e) => {
+                tracing::warn!("station {k} keeps its first pose: {e}");
+                fits.push(StationFit {
+                    station: k,
+                    fitness: 0.0,
+                    rmse_m: 0.0,
+                    iterations: 0,
+                    moved_deg: 0.0,
+                    moved_m: 0.0,
+                    refused: Some(e.to_string()),
+                });
+                target.extend(source.iter().map(|p| *pose * p));
+                continue;
+            }
+        };
+        let moved = pose.inverse() * fit.pose;
+        let refused = (fit.fitness < s.min_fitness).then(|| {
+            format!(
+                "only {:.0} % of its points overlap the stations before it (at least {:.0} % \
+                 needed)",
+                fit.fitness * 100.0,
+                s.min_fitness * 100.0
+            )
+        });
+        if let Some(why) = &refused {
+            tracing::warn!("station {k} keeps its first pose: {why}");
+        } else {
+            *pose = fit.pose;
+        }
+        fits.push(StationFit {
+            station: k,
+            fitness: fit.fitness,
+            rmse_m: fit.rmse_m,
+            iterations: fit.iterations,
+            moved_deg: moved.rotation.angle().to_degrees(),
+            moved_m: moved.translation.vector.norm(),
+            refused,
+        });
+        target.extend(source.iter().map(|p| *pose * p));
+    }
+    Ok(fits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+    /// Three faces of a box corner sampled on a 2 cm grid, seen by a second "station" turned
+    /// 3 deg and moved 4 cm: starting from the identity, the refinement recovers that motion
+    /// to 1e-3 deg and 0.1 mm (noise-free points; the limit is the voxel centroids' sampling).
+    #[test]
+    fn recovers_a_small_station_offset() {
+        let mut corner = Vec::new();
+        for i in 0..100 {
+            for j in 0..100 {
+                let (u, v) = (i as f32 * 0.02, j as f32 * 0.02);
+                corner.extend([[u, v, 0.0], [u, 0.0, v], [0.0, u, v]]);
+            }
+        }
+        let truth = Pose::from_parts(
+            Translation3::new(0.04, -0.02, 0.01),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 3f64.to_radians()),
+        );
+        let seen: Vec<[f32; 3]> = corner
+            .iter()
+            .map(|p| {
+                let q = truth.inverse() * Point3::from(p.map(f64::from));
+                [q.x as f32, q.y as f32, q.z as f32]
+            })
+            .collect();
+        let mut poses = [Pose::identity(), Pose::identity()];
+        let s = RegistrationSettings {
+            voxel_m: 0.05,
+            max_correspondence_m: 0.2,
+            max_iterations: 50,
+            min_fitness: 0.5,
+        };
+        let fits = register_stations(&[&corner, &seen], &mut poses, &s).unwrap();
+        let err = poses[1].inverse() * truth;
+        assert!(err.rotation.angle().to_degrees() < 1e-2, "{fits:?}");
+        assert!(err.translation.vector.norm() < 1e-3, "{fits:?}");
+        assert!((fits[0].moved_deg - 3.0).abs() < 0.01 && fits[0].refused.is_none());
+        // Asked for more overlap than there is, the fit is refused and the pose kept.
+        let mut kept = [Pose::identity(), Pose::identity()];
+        let strict = RegistrationSettings {
+            min_fitness: 1.01,
+            ..s
+        };
+        let fits = register_stations(&[&corner, &seen], &mut kept, &strict).unwrap();
+        assert!(
+            fits[0].refused.as_ref().unwrap().contains("overlap"),
+            "{fits:?}"
+        );
+        assert_eq!(kept[1], Pose::identity());
+        // Shifted 1 m along x, only the two faces that contain x overlap: they cannot fix a
+        // slide along x, and the station keeps its pose instead of failing the run.
+        let slid: Vec<[f32; 3]> = corner.iter().map(|p| [p[0] + 1.0, p[1], p[2]]).collect();
+        let fits = register_stations(&[&corner, &slid], &mut kept, &s).unwrap();
+        assert!(fits[0].refused.is_some(), "{fits:?}");
+        assert_eq!(kept[1], Pose::identity());
+    }
+}

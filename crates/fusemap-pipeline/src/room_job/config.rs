@@ -1,0 +1,191 @@
+//! The room-model job's configuration (`pipeline.toml`): one table a stage, each with the
+//! plug-in it runs and that plug-in's parameters. Every key has a default that works on the
+//! bundled `room-small` dataset, so an empty file (or none) is a valid configuration; unknown
+//! keys are refused, naming the key, so a misspelt setting never passes silently.
+//! `fusemap run --print-config` prints the effective configuration, and every run stores it
+//! in the map's provenance.
+
+use crate::assembly::outlier_filter::OutlierSettings;
+use crate::{PipelineError, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The whole configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    pub register: RegisterConfig,
+    pub voxel_filter: VoxelConfig,
+    pub outliers: OutlierSettings,
+    pub normals: NormalsConfig,
+    pub colour: CameraStageConfig,
+    pub materials: MaterialsConfig,
+}
+
+/// Station registration: each station's LiDAR scan, placed by the dataset's station pose,
+/// refined by point-to-plane ICP onto the stations before it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RegisterConfig {
+    /// `false`: the dataset's station poses as they are.
+    pub refine: bool,
+    /// Voxel of the clouds ICP pairs, metres.
+    pub voxel_m: f64,
+    pub max_correspondence_m: f64,
+    pub max_iterations: usize,
+    /// Least share of a station's points that must overlap the stations before it for its
+    /// refined pose to be kept.
+    pub min_fitness: f64,
+}
+
+impl Default for RegisterConfig {
+    fn default() -> Self {
+        RegisterConfig {
+            refine: true,
+            voxel_m: 0.04,
+            max_correspondence_m: 0.1,
+            max_iterations: 50,
+            min_fitness: 0.3,
+        }
+    }
+}
+
+/// The voxel-grid filter of the merged cloud.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VoxelConfig {
+    pub voxel_m: f64,
+}
+
+impl Default for VoxelConfig {
+    fn default() -> Self {
+        VoxelConfig { voxel_m: 0.01 }
+    }
+}
+
+/// Normal estimation, and the projection of points onto their local planes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NormalsConfig {
+    /// Neighbours of each point's plane fit.
+    pub k: usize,
+    /// Move each point onto its neighbours' plane (first-order moving least squares).
+    pub project: bool,
+    /// Only points whose neighbourhood is this flat are moved (surface variation
+    /// `lambda_0 / sum lambda`, at most 1/3). The default, 1, moves every point: under the
+    /// LiDAR's 2 cm range noise a 60-point neighbourhood on a wall already scores 0.1-0.2,
+    /// about what an edge scores, so a lower limit keeps noise in as much as it keeps edges.
+    pub max_curvature: f64,
+}
+
+impl Default for NormalsConfig {
+    fn default() -> Self {
+        NormalsConfig {
+            k: 60,
+            project: true,
+            max_curvature: 1.0,
+        }
+    }
+}
+
+/// Where a camera's extrinsic comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExtrinsicSource {
+    /// The LiDAR-camera calibration stage (edge features, seed 002 section 5.1).
+    Calibrate,
+    /// The dataset's extrinsic, or its initial guess.
+    Dataset,
+}
+
+/// Colour from the RGB camera.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraStageConfig {
+    /// The camera's sensor name in the dataset.
+    pub camera: String,
+    pub extrinsic: ExtrinsicSource,
+}
+
+impl Default for CameraStageConfig {
+    fn default() -> Self {
+        CameraStageConfig {
+            camera: "rgb".into(),
+            extrinsic: ExtrinsicSource::Calibrate,
+        }
+    }
+}
+
+/// Material labels from the multispectral classifier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaterialsConfig {
+    /// The multispectral camera's sensor name.
+    pub camera: String,
+    /// Its extrinsic (the edge calibration needs an RGB image, so the dataset's by default).
+    pub extrinsic: ExtrinsicSource,
+    /// The captures whose LabelMe polygons train the random forest (empty: every capture with
+    /// a LabelMe file).
+    pub train_captures: Vec<usize>,
+    /// The classifier's settings, as for `fusemap classify train --params`.
+    pub params: toml::Table,
+}
+
+impl Default for MaterialsConfig {
+    fn default() -> Self {
+        MaterialsConfig {
+            camera: "multispectral".into(),
+            extrinsic: ExtrinsicSource::Dataset,
+            train_captures: Vec::new(),
+            params: toml::Table::new(),
+        }
+    }
+}
+
+impl RunConfig {
+    /// Parses a configuration; `source` names it in errors.
+    pub fn parse(text: &str, source: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| PipelineError::Invalid(format!("{source}: {e}")))
+    }
+
+    /// Reads the configuration file at `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
+            path: path.into(),
+            error,
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML, every key written out.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string_pretty(self).map_err(|e| PipelineError::Invalid(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_is_default_and_printing_round_trips() {
+        let c = RunConfig::parse("", "empty").unwrap();
+        assert_eq!(c, RunConfig::default());
+        let mut changed = c.clone();
+        changed.voxel_filter.voxel_m = 0.02;
+        changed.materials.params.insert("trees".into(), 10.into());
+        let text = changed.to_toml().unwrap();
+        assert_eq!(RunConfig::parse(&text, "printed").unwrap(), changed);
+    }
+
+    #[test]
+    fn unknown_keys_and_values_are_named() {
+        let e = RunConfig::parse("[voxel_filter]\nvoxel = 0.01\n", "p.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("p.toml") && e.to_string().contains("voxel"),
+            "{e}"
+        );
+        let e = RunConfig::parse("[colour]\nextrinsic = \"guess\"\n", "p.toml").unwrap_err();
+        assert!(e.to_string().contains("guess"), "{e}");
+    }
+}

@@ -1,0 +1,414 @@
+//! The room-model job behind `fusemap run` and `fusemap demo` (seed 002, section 3.2): from
+//! one dataset, the LiDAR stations are registered into one map frame, filtered and given
+//! normals, coloured from the RGB camera and labelled by the multispectral classifier; the map
+//! is written as glTF, MCAP and PLY with `metrics.json`. Each stage reports to a progress
+//! callback with its time; all outputs appear together once every stage has succeeded.
+
+pub mod camera_layers;
+pub mod config;
+pub mod staging;
+pub mod stations;
+pub mod truth_check;
+
+use crate::assembly::neighbours::Neighbours;
+use crate::assembly::normals::estimate_normals;
+use crate::assembly::outlier_filter::remove_outliers;
+use crate::assembly::station_registration::{RegistrationSettings, StationFit, register_stations};
+use crate::assembly::voxel_filter::voxel_filter;
+use crate::classify_job::Materials;
+use crate::demo::Output;
+use crate::lidar_camera_job::{LidarCameraJob, calibrate_lidar_camera};
+use crate::{PipelineError, Result};
+use camera_layers::{LayerStats, colour_points, label_materials};
+use config::{ExtrinsicSource, RunConfig};
+use fusemap_core::labelled_map::MapMetadata;
+use fusemap_core::{LabelledMap, MapPoints, Pose, Provenance, Trajectory};
+use fusemap_io::manifest::{DatasetManifest, read_manifest};
+use serde::Serialize;
+use staging::Staging;
+use stations::{Stations, load_stations};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+use truth_check::Truth;
+
+/// The stages, in the order they run.
+pub const STAGES: [&str; 9] = [
+    "load",
+    "register stations",
+    "voxel filter",
+    "outlier removal",
+    "normals",
+    "colour",
+    "materials",
+    "truth check",
+    "write outputs",
+];
+
+/// What the runner tells its caller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event<'a> {
+    /// Stage `index` of [`STAGES`] starts.
+    Started { index: usize, name: &'a str },
+    /// A stage was left out, with the reason.
+    Skipped { name: &'a str, reason: &'a str },
+    /// A stage finished after `seconds`.
+    Finished { name: &'a str, seconds: f64 },
+}
+
+/// One stage's time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageTime {
+    pub stage: String,
+    pub seconds: f64,
+}
+
+/// Point counts through the geometric stages.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct PointCounts {
+    pub raw: usize,
+    pub after_voxel_filter: usize,
+    pub after_outlier_removal: usize,
+}
+
+/// The map against the dataset's truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TruthMetrics {
+    /// RMS distance of the raw merged scans and of the final map points to the true surfaces.
+    pub rms_surface_distance_raw_m: Option<f64>,
+    pub rms_surface_distance_m: Option<f64>,
+    /// Points with a material label, and the share of them whose label is the true one.
+    pub labelled_points: usize,
+    pub label_accuracy: Option<f64>,
+    /// Labelled points by true material (rows) and label (columns), material ids.
+    pub confusion: BTreeMap<u16, BTreeMap<u16, usize>>,
+}
+
+/// Everything a run measured; written as `metrics.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RoomMetrics {
+    pub dataset: String,
+    pub stations: usize,
+    pub registration: Vec<StationFit>,
+    pub points: PointCounts,
+    pub colour: Option<LayerStats>,
+    pub materials: Option<LayerStats>,
+    pub points_per_material: BTreeMap<String, usize>,
+    pub truth: Option<TruthMetrics>,
+    pub stages: Vec<StageTime>,
+    pub skipped: Vec<String>,
+    pub outputs: Vec<Output>,
+    pub total_seconds: f64,
+}
+
+/// The sensor ids of the map's `sensor` column.
+const LIDAR_SENSOR: u8 = 1;
+
+/// Times stages and reports them.
+struct Stages<'f, F: FnMut(Event)> {
+    progress: &'f mut F,
+    next: usize,
+    times: Vec<StageTime>,
+    skipped: Vec<String>,
+}
+
+impl<F: FnMut(Event)> Stages<'_, F> {
+    fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+        let index = STAGES.iter().position(|s| *s == name).unwrap_or(self.next);
+        self.next = index + 1;
+        (self.progress)(Event::Started { index, name });
+        let t = Instant::now();
+        let value = f()?;
+        let seconds = t.elapsed().as_secs_f64();
+        (self.progress)(Event::Finished { name, seconds });
+        self.times.push(StageTime {
+            stage: name.into(),
+            seconds,
+        });
+        Ok(value)
+    }
+
+    fn skip(&mut self, name: &str, reason: &str) {
+        tracing::warn!("{name} skipped: {reason}");
+        (self.progress)(Event::Skipped { name, reason });
+        self.skipped.push(format!("{name}: {reason}"));
+    }
+}
+
+/// `T_head_sensor` of a camera: from the LiDAR-camera calibration (staged under
+/// `calibration/`) or the dataset; `None` when the dataset has no such sensor.
+fn camera_extrinsic(
+    root: &Path,
+    m: &DatasetManifest,
+    stations: &Stations,
+    camera: &str,
+    source: ExtrinsicSource,
+    staging: &Staging,
+) -> Result<Option<Pose>> {
+    let Some(sensor) = m.sensors.iter().find(|s| s.name == camera) else {
+        return Ok(None);
+    };
+    match source {
+        ExtrinsicSource::Dataset => Ok(sensor
+            .extrinsic
+            .or(sensor.initial_guess)
+            .and_then(|r| r.to_pose())),
+        ExtrinsicSource::Calibrate => {
+            let job = LidarCameraJob {
+                camera: camera.into(),
+                ..LidarCameraJob::default()
+            };
+            let out = staging.path(&format!("calibration/lidar-{camera}"));
+            let fit = calibrate_lidar_camera(root, &job, &out)?;
+            let t_camera_lidar = fit.refined.to_pose().ok_or_else(|| {
+                PipelineError::Invalid(format!("{camera}: the calibration gave no pose"))
+            })?;
+            Ok(Some(stations.t_head_lidar * t_camera_lidar.inverse()))
+        }
+    }
+}
+
+/// Runs the job on the dataset at `root` with `config`, writing into `out`.
+pub fn run_room(
+    root: &Path,
+    config: &RunConfig,
+    out: &Path,
+    mut progress: impl FnMut(Event),
+) -> Result<RoomMetrics> {
+    let started = Instant::now();
+    let staging = Staging::new(out)?;
+    let mut stages = Stages {
+        progress: &mut progress,
+        next: 0,
+        times: Vec::new(),
+        skipped: Vec::new(),
+    };
+    let (m, mut stations) = stages.run("load", || {
+        let m = read_manifest(&root.join("dataset.toml"))?;
+        let stations = load_stations(root, &m)?;
+        Ok((m, stations))
+    })?;
+    let registration = stages.run("register stations", || {
+        if !config.register.refine {
+            return Ok(Vec::new());
+        }
+        let scans: Vec<&[[f32; 3]]> = stations.stations.iter().map(|s| &s.points[..]).collect();
+        let mut poses: Vec<Pose> = (0..scans.len()).map(|k| stations.t_map_lidar(k)).collect();
+        let settings = RegistrationSettings {
+            voxel_m: config.register.voxel_m,
+            max_correspondence_m: config.register.max_correspondence_m,
+            max_iterations: config.register.max_iterations,
+            min_fitness: config.register.min_fitness,
+        };
+        let fits = register_stations(&scans, &mut poses, &settings)?;
+        let t_lidar_head = stations.t_head_lidar.inverse();
+        for (s, p) in stations.stations.iter_mut().zip(&poses) {
+            s.t_map_head = p * t_lidar_head;
+        }
+        Ok(fits)
+    })?;
+    let (raw, raw_station) = stations.merged();
+    let mut counts = PointCounts {
+        raw: raw.len(),
+        ..PointCounts::default()
+    };
+    let (positions, station) = stages.run("voxel filter", || {
+        let v = voxel_filter(&raw, config.voxel_filter.voxel_m, "the merged scans")?;
+        let station: Vec<u8> = v.representative.iter().map(|&i| raw_station[i]).collect();
+        Ok((v.centroids, station))
+    })?;
+    counts.after_voxel_filter = positions.len();
+    let (positions, station) = stages.run("outlier removal", || {
+        let cloud = Neighbours::new(&positions, "the filtered map")?;
+        let kept = remove_outliers(&cloud, &config.outliers, "the filtered map")?;
+        Ok((
+            kept.indices
+                .iter()
+                .map(|&i| positions[i])
+                .collect::<Vec<_>>(),
+            kept.indices.iter().map(|&i| station[i]).collect::<Vec<_>>(),
+        ))
+    })?;
+    counts.after_outlier_removal = positions.len();
+    let origin_of = |k: u8| stations.t_map_lidar(usize::from(k)).translation.vector;
+    let mut points = stages.run("normals", || {
+        let cloud = Neighbours::new(&positions, "the map")?;
+        let normals = estimate_normals(&cloud, config.normals.k, |i| {
+            origin_of(station[i]).map(|v| v as f32).into()
+        });
+        let n = positions.len();
+        let c = &config.normals;
+        let moved: Vec<[f32; 3]> = positions
+            .iter()
+            .zip(&normals)
+            .map(|(p, n)| {
+                if c.project && f64::from(n.curvature) <= c.max_curvature {
+                    n.project(*p)
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        Ok(MapPoints::from_columns(
+            moved,
+            vec![[128; 3]; n],
+            vec![0; n],
+            vec![0.0; n],
+            vec![f32::NAN; n],
+            vec![f32::NAN; n],
+            vec![LIDAR_SENSOR; n],
+            Some(normals.iter().map(|n| n.normal).collect()),
+            "the map",
+        )?)
+    })?;
+    let colour = match camera_extrinsic(
+        root,
+        &m,
+        &stations,
+        &config.colour.camera,
+        config.colour.extrinsic,
+        &staging,
+    )? {
+        Some(t) => Some(stages.run("colour", || {
+            colour_points(root, &m, &stations, &mut points, &config.colour, &t)
+        })?),
+        None => {
+            stages.skip(
+                "colour",
+                &format!("the dataset has no camera {}", config.colour.camera),
+            );
+            None
+        }
+    };
+    let materials_table = Materials::read(root, &m).ok();
+    let ms = &config.materials;
+    let materials = match (
+        camera_extrinsic(root, &m, &stations, &ms.camera, ms.extrinsic, &staging)?,
+        &materials_table,
+    ) {
+        (Some(t), Some(_)) => Some(stages.run("materials", || {
+            label_materials(root, &m, &stations, &mut points, ms, &t)
+        })?),
+        (None, _) => {
+            stages.skip(
+                "materials",
+                &format!("the dataset has no camera {}", ms.camera),
+            );
+            None
+        }
+        (_, None) => {
+            stages.skip("materials", "the dataset names no materials.csv");
+            None
+        }
+    };
+    let truth = stages.run("truth check", || {
+        let first = stations.stations[0].stamp_ns;
+        let Some(truth) = Truth::of_dataset(root, &m, first)? else {
+            return Ok(None);
+        };
+        let true_material = truth.materials(points.positions(), |i| origin_of(station[i]).into());
+        let labelled: Vec<usize> = (0..points.len())
+            .filter(|&i| points.material()[i] != 0)
+            .collect();
+        let correct = labelled
+            .iter()
+            .filter(|&&i| points.material()[i] == true_material[i])
+            .count();
+        let mut confusion: BTreeMap<u16, BTreeMap<u16, usize>> = BTreeMap::new();
+        for &i in &labelled {
+            *confusion
+                .entry(true_material[i])
+                .or_default()
+                .entry(points.material()[i])
+                .or_insert(0) += 1;
+        }
+        Ok(Some(TruthMetrics {
+            rms_surface_distance_raw_m: truth.rms_surface_distance(&raw),
+            rms_surface_distance_m: truth.rms_surface_distance(points.positions()),
+            labelled_points: labelled.len(),
+            label_accuracy: (!labelled.is_empty()).then(|| correct as f64 / labelled.len() as f64),
+            confusion,
+        }))
+    })?;
+    let mut meta = MapMetadata::default();
+    if let Some(table) = &materials_table {
+        for (id, name, colour) in &table.0 {
+            meta.materials.add(*id, name, *colour)?;
+        }
+    }
+    // The sensor's frame is its first station; every station has its own head and LiDAR frames.
+    meta.frames
+        .add_static("map", "lidar", stations.t_map_lidar(0))?;
+    meta.sensors.add(LIDAR_SENSOR, "lidar", "lidar")?;
+    let mut lidar_path = Trajectory::new();
+    for (k, s) in stations.stations.iter().enumerate() {
+        let frame = format!("head_{:03}", s.station);
+        meta.frames.add_static("map", &frame, s.t_map_head)?;
+        meta.frames.add_static(
+            &frame,
+            &format!("lidar_{:03}", s.station),
+            stations.t_head_lidar,
+        )?;
+        lidar_path.push(s.stamp_ns, stations.t_map_lidar(k))?;
+    }
+    meta.trajectories
+        .insert("lidar_stations".into(), lidar_path);
+    let config_text = config.to_toml()?;
+    meta.provenance.push(Provenance {
+        name: "fusemap-pipeline/room".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        parameters: config_text.clone(),
+        started_unix_ns: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64),
+        duration_s: started.elapsed().as_secs_f64(),
+    });
+    let map = LabelledMap::new(points, meta, "the room map")?;
+    let mut per_material = BTreeMap::new();
+    for &id in map.points.material() {
+        let name = map
+            .meta
+            .materials
+            .get(id)
+            .map_or_else(|| id.to_string(), |m| m.name.clone());
+        *per_material.entry(name).or_insert(0) += 1;
+    }
+    let outputs = stages.run("write outputs", || {
+        let mut outputs = Vec::new();
+        for name in ["map.glb", "map.mcap", "map.ply"] {
+            let path = staging.path(name);
+            let t = Instant::now();
+            fusemap_io::write_map(&path, &map, Some(&config_text))?;
+            let bytes = std::fs::metadata(&path)
+                .map_err(|error| PipelineError::Os {
+                    path: path.clone(),
+                    error,
+                })?
+                .len();
+            outputs.push(Output {
+                file: name.into(),
+                bytes,
+                write_seconds: t.elapsed().as_secs_f64(),
+            });
+        }
+        crate::outputs::write_text(&staging.path("pipeline.toml"), &config_text)?;
+        Ok(outputs)
+    })?;
+    let metrics = RoomMetrics {
+        dataset: root.display().to_string(),
+        stations: stations.stations.len(),
+        registration,
+        points: counts,
+        colour,
+        materials,
+        points_per_material: per_material,
+        truth,
+        stages: stages.times,
+        skipped: stages.skipped,
+        outputs,
+        total_seconds: started.elapsed().as_secs_f64(),
+    };
+    crate::outputs::write_json(&staging.path("metrics.json"), &metrics)?;
+    staging.commit()?;
+    Ok(metrics)
+}

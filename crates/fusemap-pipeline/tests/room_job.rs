@@ -1,0 +1,129 @@
+//! The room-model job on the bundled `room-small` dataset, against its ground truth, and on
+//! broken copies of it.
+
+use fusemap_io::manifest::{read_manifest, write_manifest};
+use fusemap_pipeline::room_job::config::RunConfig;
+use fusemap_pipeline::room_job::{Event, run_room};
+use std::path::{Path, PathBuf};
+
+fn room_small() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small")
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+/// The default configuration on room-small. The LiDAR's range noise is 2 cm (the scene's
+/// `range_noise_m`), and the raw merged scans sit 16 mm RMS off the true surfaces; projecting
+/// each point onto the plane of its 60 nearest neighbours averages that noise down (measured
+/// 7.2 mm), so the 1 cm holds with room. Labels: the forest scores 0.98 on held-out
+/// pixels and the multispectral extrinsic is the dataset's guess (about 1 cm and 1 deg off),
+/// which mislabels a rim around each region: 97.5 % measured against the 95 % asked.
+#[test]
+fn room_small_model_meets_its_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut started = Vec::new();
+    let config = RunConfig::default();
+    let m = run_room(&room_small(), &config, &out, |e| {
+        if let Event::Started { name, .. } = e {
+            started.push(name.to_owned());
+        }
+    })
+    .unwrap();
+    assert_eq!(started, fusemap_pipeline::room_job::STAGES);
+    let truth = m.truth.as_ref().expect("room-small has truth");
+    let rms = truth.rms_surface_distance_m.unwrap();
+    let raw = truth.rms_surface_distance_raw_m.unwrap();
+    println!(
+        "RMS {rms:.4} m (raw {raw:.4}), labels {:?}",
+        truth.label_accuracy
+    );
+    assert!(rms < 0.01 && rms < raw, "{rms} against {raw}");
+    assert!(truth.label_accuracy.unwrap() >= 0.95, "{truth:?}");
+    assert!(truth.labelled_points > m.points.after_outlier_removal / 3);
+    assert!(m.points.raw > m.points.after_voxel_filter);
+    assert!(m.points.after_voxel_filter > m.points.after_outlier_removal);
+    assert!(m.skipped.is_empty(), "{:?}", m.skipped);
+    for f in ["map.glb", "map.mcap", "map.ply"] {
+        let map = fusemap_io::read_map(&out.join(f)).unwrap();
+        assert_eq!(map.points.len(), m.points.after_outlier_removal, "{f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(json["points"]["raw"], m.points.raw);
+    let recorded = RunConfig::read(&out.join("pipeline.toml")).unwrap();
+    assert_eq!(recorded, config);
+    assert!(
+        !files_in(&out)
+            .iter()
+            .any(|f| f.starts_with(".fusemap-staging"))
+    );
+}
+
+/// A truncated scan aborts the run with its name, and the output directory keeps only what
+/// was there before.
+#[test]
+fn a_corrupt_scan_aborts_and_leaves_no_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("room");
+    copy_dir(&room_small(), &data);
+    let scan = data.join("lidar/scan_001.pcd");
+    let bytes = std::fs::read(&scan).unwrap();
+    std::fs::write(&scan, &bytes[..bytes.len() / 2]).unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    let e = run_room(&data, &RunConfig::default(), &out, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("scan_001.pcd"), "{e}");
+    assert_eq!(files_in(&out), ["notes.txt"]);
+}
+
+/// Without the RGB camera the colour stage is skipped with a reason, and the map is still
+/// made.
+#[test]
+fn a_missing_camera_skips_its_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("room");
+    copy_dir(&room_small(), &data);
+    let mut manifest = read_manifest(&data.join("dataset.toml")).unwrap();
+    manifest.sensors.retain(|s| s.name != "rgb");
+    for c in &mut manifest.captures {
+        c.files.remove("rgb");
+    }
+    write_manifest(&data.join("dataset.toml"), &manifest).unwrap();
+    let config = RunConfig::parse("[colour]\nextrinsic = \"dataset\"\n", "test").unwrap();
+    let out = dir.path().join("out");
+    let mut skipped = Vec::new();
+    let m = run_room(&data, &config, &out, |e| {
+        if let Event::Skipped { name, .. } = e {
+            skipped.push(name.to_owned());
+        }
+    })
+    .unwrap();
+    assert_eq!(skipped, ["colour"]);
+    assert!(m.skipped[0].contains("rgb"), "{:?}", m.skipped);
+    assert!(m.colour.is_none() && m.materials.is_some());
+    assert!(out.join("map.glb").is_file());
+}
