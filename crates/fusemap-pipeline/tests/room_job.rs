@@ -66,9 +66,22 @@ fn room_small_model_meets_its_checks() {
     assert!(m.points.raw > m.points.after_voxel_filter);
     assert!(m.points.after_voxel_filter > m.points.after_outlier_removal);
     assert!(m.skipped.is_empty(), "{:?}", m.skipped);
+    // Both stations' radar scans are imaged and reach most of the map in front of them.
+    let radar = m.radar.as_ref().unwrap();
+    assert_eq!(radar.scans.len(), 2);
+    assert!(radar.points_with_return > m.points.after_outlier_removal / 2);
     for f in ["map.glb", "map.mcap", "map.ply"] {
         let map = fusemap_io::read_map(&out.join(f)).unwrap();
         assert_eq!(map.points.len(), m.points.after_outlier_removal, "{f}");
+        if f != "map.ply" {
+            // Curves for the materials the radar saw, metal, cement and glass among them (PLY
+            // holds the points only).
+            let curves: Vec<u16> = map.meta.scattering.iter().map(|c| c.material).collect();
+            assert!(
+                [1, 2, 4].iter().all(|id| curves.contains(id)),
+                "{f}: {curves:?}"
+            );
+        }
     }
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();

@@ -20,6 +20,7 @@ pub struct RunConfig {
     pub normals: NormalsConfig,
     pub colour: CameraStageConfig,
     pub materials: MaterialsConfig,
+    pub radar: RadarConfig,
 }
 
 /// Station registration: each station's LiDAR scan, placed by the dataset's station pose,
@@ -138,6 +139,40 @@ impl Default for MaterialsConfig {
             extrinsic: ExtrinsicSource::Dataset,
             train_captures: Vec::new(),
             params: toml::Table::new(),
+        }
+    }
+}
+
+/// The radar layer: imaging, radar points, their attachment to the map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RadarConfig {
+    /// The imager's registry name (`backprojection`, `rma`, `range-azimuth`, `cs-amp`).
+    pub imager: String,
+    /// The imager's parameters, as for `fusemap radar image --params`.
+    pub params: toml::Table,
+    /// Voxel of the radar image, metres (coarsened when the map would need more than 4 M).
+    pub voxel_m: f64,
+    /// Map points farther from the radar are not imaged, metres.
+    pub max_range_m: f64,
+    /// Voxels this far below the map's strongest return are dropped, dB.
+    pub dynamic_range_db: f64,
+    /// A map point takes the strongest radar point within this distance, metres.
+    pub attach_radius_m: f64,
+    /// Width of the scattering curves' incidence-angle bins, degrees.
+    pub curve_bin_deg: f64,
+}
+
+impl Default for RadarConfig {
+    fn default() -> Self {
+        RadarConfig {
+            imager: "backprojection".into(),
+            params: toml::Table::new(),
+            voxel_m: 0.04,
+            max_range_m: 6.0,
+            dynamic_range_db: 50.0,
+            attach_radius_m: 0.04,
+            curve_bin_deg: 5.0,
         }
     }
 }

@@ -6,6 +6,8 @@
 
 pub mod camera_layers;
 pub mod config;
+pub mod radar_layer;
+pub mod scattering;
 pub mod staging;
 pub mod stations;
 pub mod truth_check;
@@ -24,6 +26,7 @@ use config::{ExtrinsicSource, RunConfig};
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{LabelledMap, MapPoints, Pose, Provenance, Trajectory};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
+use radar_layer::{RadarStats, attach_radar, radar_extrinsic};
 use serde::Serialize;
 use staging::Staging;
 use stations::{Stations, load_stations};
@@ -33,7 +36,7 @@ use std::time::Instant;
 use truth_check::Truth;
 
 /// The stages, in the order they run.
-pub const STAGES: [&str; 9] = [
+pub const STAGES: [&str; 11] = [
     "load",
     "register stations",
     "voxel filter",
@@ -41,6 +44,8 @@ pub const STAGES: [&str; 9] = [
     "normals",
     "colour",
     "materials",
+    "radar",
+    "scattering curves",
     "truth check",
     "write outputs",
 ];
@@ -93,6 +98,7 @@ pub struct RoomMetrics {
     pub points: PointCounts,
     pub colour: Option<LayerStats>,
     pub materials: Option<LayerStats>,
+    pub radar: Option<RadarStats>,
     pub points_per_material: BTreeMap<String, usize>,
     pub truth: Option<TruthMetrics>,
     pub stages: Vec<StageTime>,
@@ -301,6 +307,34 @@ pub fn run_room(
             None
         }
     };
+    let has_scans = m
+        .captures
+        .iter()
+        .any(|c| c.files.keys().any(|k| k.starts_with("radar_scan_")));
+    let radar = match radar_extrinsic(&m) {
+        Some(t) if has_scans => Some(stages.run("radar", || {
+            attach_radar(root, &m, &stations, &mut points, &config.radar, &t)
+        })?),
+        Some(_) => {
+            stages.skip("radar", "the dataset has no radar scan");
+            None
+        }
+        None => {
+            stages.skip("radar", "the dataset has no radar sensor with an extrinsic");
+            None
+        }
+    };
+    let (radar, samples) = match radar {
+        Some((stats, samples)) => (Some(stats), samples),
+        None => (None, Vec::new()),
+    };
+    let curves = if samples.is_empty() {
+        Vec::new()
+    } else {
+        stages.run("scattering curves", || {
+            scattering::scattering_curves(&samples, points.material(), config.radar.curve_bin_deg)
+        })?
+    };
     let truth = stages.run("truth check", || {
         let first = stations.stations[0].stamp_ns;
         let Some(truth) = Truth::of_dataset(root, &m, first)? else {
@@ -353,6 +387,7 @@ pub fn run_room(
     }
     meta.trajectories
         .insert("lidar_stations".into(), lidar_path);
+    meta.scattering = curves;
     let config_text = config.to_toml()?;
     meta.provenance.push(Provenance {
         name: "fusemap-pipeline/room".into(),
@@ -401,6 +436,7 @@ pub fn run_room(
         points: counts,
         colour,
         materials,
+        radar,
         points_per_material: per_material,
         truth,
         stages: stages.times,

@@ -1,0 +1,240 @@
+//! The radar layer of the map (seed 002, section 7.1). Each station's SAR capture is imaged by
+//! the configured imager onto a grid that spans the map in front of the radar; every voxel
+//! within `dynamic_range_db` of the map's strongest return becomes a radar point, moved into
+//! the map frame by `T_map_head T_head_radar` (the radar frame is the radar at its first scan
+//! position). Each map point takes the strongest radar point within `attach_radius_m` (a
+//! kiddo radius search) and the incidence angle between its normal and the line of sight
+//! from the aperture's centre; every (scan, point) pair is also kept as a sample for the
+//! scattering curves, so several radar positions fuse into one curve per material.
+
+use super::config::RadarConfig;
+use super::stations::Stations;
+use crate::assembly::neighbours::Neighbours;
+use crate::radar_job::load_capture;
+use crate::{PipelineError, Result};
+use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
+use fusemap_core::{MapPoints, Pose, Registry};
+use fusemap_io::manifest::DatasetManifest;
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::Path;
+
+/// Voxels a scan's grid may hold; a larger map coarsens the grid to fit.
+const MAX_GRID_VOXELS: usize = 4_000_000;
+
+/// One imaged scan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScanStats {
+    pub station: usize,
+    pub capture: String,
+    pub grid_dims: [usize; 3],
+    pub voxel_m: f64,
+    pub image_seconds: f64,
+    /// Voxels kept as radar points, and the map points they reached.
+    pub radar_points: usize,
+    pub map_points_reached: usize,
+}
+
+/// One radar observation of a map point: its material, incidence angle (radians) and
+/// intensity (linear power, relative to the map's strongest return).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub point: usize,
+    pub incidence: f64,
+    pub intensity: f64,
+}
+
+/// What the layer did.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct RadarStats {
+    pub scans: Vec<ScanStats>,
+    /// Map points with a radar return.
+    pub points_with_return: usize,
+}
+
+/// An imaged scan: its radar points (map frame), their linear power, and the aperture centre.
+struct Imaged {
+    stats: ScanStats,
+    positions: Vec<[f32; 3]>,
+    power: Vec<f32>,
+    centre: Point3<f64>,
+}
+
+/// `T_head_radar` from the dataset: its extrinsic, else its initial guess (the corner-reflector
+/// calibration that estimates it runs on its own, `fusemap calibrate radar-lidar`).
+pub fn radar_extrinsic(m: &DatasetManifest) -> Option<Pose> {
+    let s = m.sensors.iter().find(|s| s.kind == "radar")?;
+    s.extrinsic.or(s.initial_guess).and_then(|r| r.to_pose())
+}
+
+/// The grid over the map points that lie in front of the radar (`x` in the radar frame
+/// between 0.3 m and `max_range_m`), padded by one voxel; `None` when none do.
+fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Option<VoxelGrid> {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in points {
+        let q = t_radar_map * Point3::from(p.map(f64::from));
+        if q.x >= 0.3 && q.coords.norm() <= cfg.max_range_m {
+            lo = lo.inf(&q.coords);
+            hi = hi.sup(&q.coords);
+        }
+    }
+    if !lo.x.is_finite() {
+        return None;
+    }
+    let mut voxel = cfg.voxel_m;
+    loop {
+        let pad = Vector3::repeat(voxel);
+        let (a, b) = (lo - pad, hi + pad);
+        let dims = [0, 1, 2].map(|k| ((b[k] - a[k]) / voxel).ceil() as usize + 1);
+        if dims.iter().product::<usize>() <= MAX_GRID_VOXELS {
+            return Some(VoxelGrid {
+                origin: a.into(),
+                voxel,
+                dims,
+            });
+        }
+        voxel *= 1.25;
+    }
+}
+
+/// The voxels of `volume` as points in the map frame with their power.
+fn voxels(volume: &RadarVolume, t_map_radar: &Pose) -> (Vec<[f32; 3]>, Vec<f32>) {
+    let g = &volume.grid;
+    let [nx, ny, _] = g.dims;
+    volume
+        .data()
+        .par_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
+            let p = g.origin + Vector3::new(x as f64, y as f64, z as f64) * g.voxel;
+            let q = t_map_radar * p;
+            ([q.x as f32, q.y as f32, q.z as f32], v.norm_sqr())
+        })
+        .unzip()
+}
+
+/// Images every station's radar scan and attaches the returns to `points`; returns the
+/// statistics and every (scan, point) sample for the scattering curves.
+pub fn attach_radar(
+    root: &Path,
+    m: &DatasetManifest,
+    stations: &Stations,
+    points: &mut MapPoints,
+    cfg: &RadarConfig,
+    t_head_radar: &Pose,
+) -> Result<(RadarStats, Vec<Sample>)> {
+    let mut registry = Registry::new();
+    fusemap_radar_imager::register(&mut registry);
+    let imager = registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?;
+    let mut imaged = Vec::new();
+    for s in &stations.stations {
+        let scans = m.captures[s.capture]
+            .files
+            .iter()
+            .filter(|(k, v)| k.starts_with("radar_scan_") && v.ends_with(".json"));
+        for (_, rel) in scans {
+            let (json, capture) = load_capture(&root.join(rel))?;
+            let t_map_radar = s.t_map_head * t_head_radar;
+            let Some(grid) = grid_over(points.positions(), &t_map_radar.inverse(), cfg) else {
+                tracing::warn!(
+                    "{}: no map point lies in front of the radar",
+                    json.display()
+                );
+                continue;
+            };
+            let start = std::time::Instant::now();
+            let volume = imager.image(&capture, &grid)?;
+            let image_seconds = start.elapsed().as_secs_f64();
+            let (positions, power) = voxels(&volume, &t_map_radar);
+            let n = capture.aperture.positions.len().max(1) as f64;
+            let centre = capture
+                .aperture
+                .positions
+                .iter()
+                .fold(Vector3::zeros(), |a, p| a + p.coords)
+                / n;
+            imaged.push(Imaged {
+                stats: ScanStats {
+                    station: s.station,
+                    capture: rel.clone(),
+                    grid_dims: grid.dims,
+                    voxel_m: grid.voxel,
+                    image_seconds,
+                    radar_points: 0,
+                    map_points_reached: 0,
+                },
+                positions,
+                power,
+                centre: t_map_radar * Point3::from(centre),
+            });
+        }
+    }
+    let strongest = imaged
+        .iter()
+        .flat_map(|s| s.power.iter())
+        .fold(0.0f32, |a, &b| a.max(b));
+    if !(strongest.is_finite() && strongest > 0.0) {
+        return Err(PipelineError::Invalid(format!(
+            "{}: the radar scans image to nothing (strongest return {strongest})",
+            root.display()
+        )));
+    }
+    let floor = strongest * 10f32.powf(-(cfg.dynamic_range_db as f32) / 10.0);
+    let normals = points.normals().map(<[[f32; 3]]>::to_vec);
+    let positions = points.positions().to_vec();
+    let mut intensity = points.intensity().to_vec();
+    let mut incidence = points.incidence().to_vec();
+    let mut samples = Vec::new();
+    let mut stats = RadarStats::default();
+    for scan in &mut imaged {
+        let keep: Vec<usize> = (0..scan.power.len())
+            .filter(|&i| scan.power[i] >= floor)
+            .collect();
+        let kept: Vec<[f32; 3]> = keep.iter().map(|&i| scan.positions[i]).collect();
+        let tree = Neighbours::new(&kept, &scan.stats.capture)?;
+        let radius = cfg.attach_radius_m as f32;
+        let found: Vec<Option<(f64, f64)>> = positions
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let best = tree
+                    .within(p, radius)
+                    .iter()
+                    .map(|&(j, _)| scan.power[keep[j]])
+                    .fold(f32::NAN, f32::max);
+                if best.is_nan() {
+                    return None;
+                }
+                let at = Point3::from(p.map(f64::from));
+                let los = (scan.centre - at).try_normalize(1e-9)?;
+                let n = normals
+                    .as_ref()
+                    .map_or(los, |n| Vector3::from(n[i].map(f64::from)));
+                let angle = n.dot(&los).abs().clamp(0.0, 1.0).acos();
+                Some((f64::from(best / strongest), angle))
+            })
+            .collect();
+        scan.stats.radar_points = kept.len();
+        for (i, f) in found.iter().enumerate() {
+            let Some((value, angle)) = *f else { continue };
+            scan.stats.map_points_reached += 1;
+            samples.push(Sample {
+                point: i,
+                incidence: angle,
+                intensity: value,
+            });
+            if intensity[i].is_nan() || value as f32 > intensity[i] {
+                intensity[i] = value as f32;
+                incidence[i] = angle as f32;
+            }
+        }
+        stats.scans.push(scan.stats.clone());
+    }
+    stats.points_with_return = intensity.iter().filter(|v| !v.is_nan()).count();
+    points.intensity_mut().copy_from_slice(&intensity);
+    points.incidence_mut().copy_from_slice(&incidence);
+    Ok((stats, samples))
+}
