@@ -70,6 +70,15 @@ fn room_small_model_meets_its_checks() {
     let radar = m.radar.as_ref().unwrap();
     assert_eq!(radar.scans.len(), 2);
     assert!(radar.points_with_return > m.points.after_outlier_removal / 2);
+    // The mesh holds the room's planes; the metal plate (80 x 80 cm, 0.64 m^2) is meshed
+    // but for a rim of about one mesh cell (3 cm) and the labels' edge.
+    let plate = m.mesh.area_per_material_m2["metal"];
+    assert!(
+        m.mesh.planes >= 6 && m.mesh.triangles > 10_000,
+        "{:?}",
+        m.mesh
+    );
+    assert!((0.5..0.7).contains(&plate), "{plate}");
     for f in ["map.glb", "map.mcap", "map.ply"] {
         let map = fusemap_io::read_map(&out.join(f)).unwrap();
         assert_eq!(map.points.len(), m.points.after_outlier_removal, "{f}");

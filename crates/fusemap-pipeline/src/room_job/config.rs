@@ -6,6 +6,8 @@
 //! in the map's provenance.
 
 use crate::assembly::outlier_filter::OutlierSettings;
+use crate::assembly::planar_mesh::MeshSettings;
+use crate::assembly::plane_segments::PlaneSettings;
 use crate::{PipelineError, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -20,7 +22,16 @@ pub struct RunConfig {
     pub normals: NormalsConfig,
     pub colour: CameraStageConfig,
     pub materials: MaterialsConfig,
+    pub mesh: MeshConfig,
     pub radar: RadarConfig,
+}
+
+/// The mesh: planar regions grown on the normals, each triangulated in its plane.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct MeshConfig {
+    pub planes: PlaneSettings,
+    pub triangles: MeshSettings,
 }
 
 /// Station registration: each station's LiDAR scan, placed by the dataset's station pose,

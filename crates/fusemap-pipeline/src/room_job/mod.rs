@@ -12,9 +12,12 @@ pub mod staging;
 pub mod stations;
 pub mod truth_check;
 
+use crate::assembly::material_areas::material_areas;
 use crate::assembly::neighbours::Neighbours;
 use crate::assembly::normals::estimate_normals;
 use crate::assembly::outlier_filter::remove_outliers;
+use crate::assembly::planar_mesh::planar_mesh;
+use crate::assembly::plane_segments::segment_planes;
 use crate::assembly::station_registration::{RegistrationSettings, StationFit, register_stations};
 use crate::assembly::voxel_filter::voxel_filter;
 use crate::classify_job::Materials;
@@ -36,7 +39,7 @@ use std::time::Instant;
 use truth_check::Truth;
 
 /// The stages, in the order they run.
-pub const STAGES: [&str; 11] = [
+pub const STAGES: [&str; 12] = [
     "load",
     "register stations",
     "voxel filter",
@@ -44,6 +47,7 @@ pub const STAGES: [&str; 11] = [
     "normals",
     "colour",
     "materials",
+    "mesh",
     "radar",
     "scattering curves",
     "truth check",
@@ -89,6 +93,17 @@ pub struct TruthMetrics {
     pub confusion: BTreeMap<u16, BTreeMap<u16, usize>>,
 }
 
+/// The mesh and its material area table (seed 002, Table 3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshStats {
+    pub planes: usize,
+    pub points_in_planes: usize,
+    pub vertices: usize,
+    pub triangles: usize,
+    pub area_m2: f64,
+    pub area_per_material_m2: BTreeMap<String, f64>,
+}
+
 /// Everything a run measured; written as `metrics.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RoomMetrics {
@@ -99,6 +114,7 @@ pub struct RoomMetrics {
     pub colour: Option<LayerStats>,
     pub materials: Option<LayerStats>,
     pub radar: Option<RadarStats>,
+    pub mesh: MeshStats,
     pub points_per_material: BTreeMap<String, usize>,
     pub truth: Option<TruthMetrics>,
     pub stages: Vec<StageTime>,
@@ -237,7 +253,7 @@ pub fn run_room(
     })?;
     counts.after_outlier_removal = positions.len();
     let origin_of = |k: u8| stations.t_map_lidar(usize::from(k)).translation.vector;
-    let mut points = stages.run("normals", || {
+    let (mut points, normals) = stages.run("normals", || {
         let cloud = Neighbours::new(&positions, "the map")?;
         let normals = estimate_normals(&cloud, config.normals.k, |i| {
             origin_of(station[i]).map(|v| v as f32).into()
@@ -255,7 +271,7 @@ pub fn run_room(
                 }
             })
             .collect();
-        Ok(MapPoints::from_columns(
+        let points = MapPoints::from_columns(
             moved,
             vec![[128; 3]; n],
             vec![0; n],
@@ -265,7 +281,8 @@ pub fn run_room(
             vec![LIDAR_SENSOR; n],
             Some(normals.iter().map(|n| n.normal).collect()),
             "the map",
-        )?)
+        )?;
+        Ok((points, normals))
     })?;
     let colour = match camera_extrinsic(
         root,
@@ -307,6 +324,26 @@ pub fn run_room(
             None
         }
     };
+    let (mesh, mesh_stats) = stages.run("mesh", || {
+        let cloud = Neighbours::new(points.positions(), "the map")?;
+        let regions = segment_planes(&cloud, &normals, &config.mesh.planes);
+        let mesh = planar_mesh(
+            points.positions(),
+            points.material(),
+            &regions,
+            &config.mesh.triangles,
+        );
+        let areas = material_areas(&mesh);
+        let stats = MeshStats {
+            planes: regions.len(),
+            points_in_planes: regions.iter().map(|r| r.points.len()).sum(),
+            vertices: mesh.vertices.len(),
+            triangles: mesh.triangles.len(),
+            area_m2: areas.values().sum(),
+            area_per_material_m2: BTreeMap::new(),
+        };
+        Ok((mesh, (stats, areas)))
+    })?;
     let has_scans = m
         .captures
         .iter()
@@ -398,15 +435,22 @@ pub fn run_room(
             .map_or(0, |d| d.as_nanos() as u64),
         duration_s: started.elapsed().as_secs_f64(),
     });
-    let map = LabelledMap::new(points, meta, "the room map")?;
+    let name_of = |meta: &MapMetadata, id: u16| {
+        meta.materials
+            .get(id)
+            .map_or_else(|| id.to_string(), |m| m.name.clone())
+    };
+    let (mut mesh_stats, areas) = mesh_stats;
+    mesh_stats.area_per_material_m2 = areas
+        .iter()
+        .map(|(&id, &a)| (name_of(&meta, id), a))
+        .collect();
+    let mut map = LabelledMap::new(points, meta, "the room map")?;
+    map.mesh = Some(mesh);
+    map.validate("the room map")?;
     let mut per_material = BTreeMap::new();
     for &id in map.points.material() {
-        let name = map
-            .meta
-            .materials
-            .get(id)
-            .map_or_else(|| id.to_string(), |m| m.name.clone());
-        *per_material.entry(name).or_insert(0) += 1;
+        *per_material.entry(name_of(&map.meta, id)).or_insert(0) += 1;
     }
     let outputs = stages.run("write outputs", || {
         let mut outputs = Vec::new();
@@ -437,6 +481,7 @@ pub fn run_room(
         colour,
         materials,
         radar,
+        mesh: mesh_stats,
         points_per_material: per_material,
         truth,
         stages: stages.times,
