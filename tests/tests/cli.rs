@@ -137,6 +137,7 @@ fn a_failed_convert_leaves_the_existing_output_untouched() {
 fn every_subcommand_has_help() {
     for sub in [
         &["demo"][..],
+        &["run"],
         &["simulate"],
         &["inspect"],
         &["convert"],

@@ -27,15 +27,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the main job on the bundled sample data and write map.glb, map.mcap, map.ply and
-    /// metrics.json into --out.
+    /// Run the main job (`fusemap run`) on the bundled room-small dataset with the default
+    /// configuration, and say where the outputs are and how to open them.
     Demo {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Map to start from (default: the bundled sample room).
-        #[arg(long)]
-        input: Option<PathBuf>,
     },
     /// Build the geometric-physical room model of a dataset: register the LiDAR stations,
     /// filter, estimate normals, colour and label the map, and write map.glb, map.mcap,
@@ -453,35 +450,86 @@ macro_rules! say {
     };
 }
 
+/// Runs the room-model job with a bar over its stages (hidden when quiet or not on a
+/// terminal) and a line per finished stage.
+fn run_room_with_bar(
+    dataset: &std::path::Path,
+    config: &fusemap_pipeline::room_job::config::RunConfig,
+    out: &std::path::Path,
+    quiet: bool,
+) -> Result<fusemap_pipeline::room_job::RoomMetrics> {
+    use fusemap_pipeline::room_job::{Event, STAGES, run_room};
+    let bar = stage_bar(quiet, STAGES.len());
+    let metrics = run_room(dataset, config, out, |e| match e {
+        Event::Started { index, name } => {
+            bar.set_position(index as u64);
+            bar.set_message(name.to_owned());
+        }
+        Event::Skipped { name, reason } => bar.println(format!("  {name}: skipped ({reason})")),
+        Event::Finished { name, seconds } => bar.println(format!("  {name:<18} {seconds:>7.2} s")),
+    })
+    .with_context(|| format!("run {}", dataset.display()))?;
+    bar.finish_and_clear();
+    Ok(metrics)
+}
+
+/// What a room-model run made, for the terminal.
+fn summarise_room(
+    stdout: &mut impl Write,
+    m: &fusemap_pipeline::room_job::RoomMetrics,
+    out: &std::path::Path,
+) -> Result<()> {
+    sayln!(
+        stdout,
+        "{} map points from {} stations ({} raw), {} triangles, in {:.1} s",
+        m.point_count,
+        m.stations,
+        m.points.raw,
+        m.mesh.triangles,
+        m.total_seconds
+    );
+    if let Some(t) = &m.truth {
+        if let Some(d) = t.rms_surface_distance_m {
+            sayln!(
+                stdout,
+                "  RMS distance to the true surfaces {:.2} mm",
+                d * 1e3
+            );
+        }
+        if let Some(a) = t.label_accuracy {
+            sayln!(
+                stdout,
+                "  material labels {:.1} % right ({} labelled points)",
+                a * 100.0,
+                t.labelled_points
+            );
+        }
+    }
+    for s in &m.skipped {
+        sayln!(stdout, "  skipped {s}");
+    }
+    sayln!(stdout, "written to {}:", out.display());
+    for o in &m.outputs {
+        sayln!(stdout, "  {:<14} {:>10} bytes", o.file, o.bytes);
+    }
+    sayln!(stdout, "  pipeline.toml  metrics.json");
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<()> {
     let mut stdout = std::io::stdout().lock();
     match cli.command {
-        Command::Demo { out, input } => {
-            let input = input.unwrap_or_else(fusemap_pipeline::demo::default_sample);
-            let bar = spinner(cli.quiet);
-            let metrics = fusemap_pipeline::demo::run_demo(&input, &out, |f| {
-                bar.set_message(format!("writing {f}"))
-            })
-            .context("demo")?;
-            bar.finish_and_clear();
+        Command::Demo { out } => {
+            let dataset = fusemap_pipeline::demo::default_dataset();
+            let metrics = run_room_with_bar(&dataset, &Default::default(), &out, cli.quiet)?;
             if !cli.quiet {
+                summarise_room(&mut stdout, &metrics, &out)?;
                 sayln!(
                     stdout,
-                    "{} points, {} triangles from {}",
-                    metrics.point_count,
-                    metrics.triangle_count,
-                    input.display()
+                    "open map.glb in Blender (File > Import > glTF 2.0) or \
+                     https://gltf-viewer.donmccurdy.com/, map.mcap in Foxglove (3D panel, \
+                     display frame map), map.ply in CloudCompare or MeshLab"
                 );
-                for o in &metrics.outputs {
-                    sayln!(
-                        stdout,
-                        "  {:<10} {:>10} bytes  {:.3} s",
-                        o.file,
-                        o.bytes,
-                        o.write_seconds
-                    );
-                }
-                sayln!(stdout, "  metrics.json\nwritten to {}", out.display());
             }
         }
         Command::Run {
@@ -490,7 +538,7 @@ fn run(cli: Cli) -> Result<()> {
             print_config,
             out,
         } => {
-            use fusemap_pipeline::room_job::{Event, STAGES, config::RunConfig, run_room};
+            use fusemap_pipeline::room_job::config::RunConfig;
             let config = match &config {
                 Some(path) => RunConfig::read(path)?,
                 None => RunConfig::default(),
@@ -502,48 +550,9 @@ fn run(cli: Cli) -> Result<()> {
             let Some(dataset) = dataset else {
                 anyhow::bail!("run: name a dataset directory");
             };
-            let bar = stage_bar(cli.quiet, STAGES.len());
-            let metrics = run_room(&dataset, &config, &out, |e| match e {
-                Event::Started { index, name } => {
-                    bar.set_position(index as u64);
-                    bar.set_message(name.to_owned());
-                }
-                Event::Skipped { name, reason } => {
-                    bar.println(format!("  {name}: skipped ({reason})"));
-                }
-                Event::Finished { name, seconds } => {
-                    bar.println(format!("  {name:<18} {seconds:>7.2} s"));
-                }
-            })
-            .with_context(|| format!("run {}", dataset.display()))?;
-            bar.finish_and_clear();
+            let metrics = run_room_with_bar(&dataset, &config, &out, cli.quiet)?;
             if !cli.quiet {
-                sayln!(
-                    stdout,
-                    "{} map points from {} stations ({} raw) in {:.1} s",
-                    metrics.points.after_outlier_removal,
-                    metrics.stations,
-                    metrics.points.raw,
-                    metrics.total_seconds
-                );
-                if let Some(t) = &metrics.truth {
-                    if let Some(d) = t.rms_surface_distance_m {
-                        sayln!(
-                            stdout,
-                            "  RMS distance to the true surfaces {:.2} mm",
-                            d * 1e3
-                        );
-                    }
-                    if let Some(a) = t.label_accuracy {
-                        sayln!(
-                            stdout,
-                            "  material labels {:.1} % right ({} labelled points)",
-                            a * 100.0,
-                            t.labelled_points
-                        );
-                    }
-                }
-                sayln!(stdout, "written to {}", out.display());
+                summarise_room(&mut stdout, &metrics, &out)?;
             }
         }
         Command::Simulate { scene, out, seed } => {

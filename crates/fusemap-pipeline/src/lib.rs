@@ -1,7 +1,8 @@
 //! fusemap-pipeline: runs fusemap jobs and assembles their results into the labelled map.
 //!
-//! It holds the demo job ([`demo`]), the generator of the bundled sample map ([`sample_room`]),
-//! the radar imaging, calibration and frame detection jobs ([`radar_job`]), the material
+//! It holds the room-model job behind `fusemap run` ([`room_job`], with the map-assembly
+//! steps of [`assembly`]), the demo job ([`demo`]), the generator of the bundled sample map
+//! ([`sample_room`]), the radar imaging, calibration and frame detection jobs ([`radar_job`]), the material
 //! classification jobs ([`classify_job`]) and the helpers that write their outputs
 //! ([`outputs`]).
 

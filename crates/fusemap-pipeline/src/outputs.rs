@@ -7,6 +7,14 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
+/// One written file: its name, size and how long writing it took.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Output {
+    pub file: String,
+    pub bytes: u64,
+    pub write_seconds: f64,
+}
+
 /// Writes `value` as pretty JSON to `path`.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     let text =

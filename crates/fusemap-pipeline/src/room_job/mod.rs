@@ -21,8 +21,8 @@ use crate::assembly::plane_segments::segment_planes;
 use crate::assembly::station_registration::{RegistrationSettings, StationFit, register_stations};
 use crate::assembly::voxel_filter::voxel_filter;
 use crate::classify_job::Materials;
-use crate::demo::Output;
 use crate::lidar_camera_job::{LidarCameraJob, calibrate_lidar_camera};
+use crate::outputs::Output;
 use crate::{PipelineError, Result};
 use camera_layers::{LayerStats, colour_points, label_materials};
 use config::{ExtrinsicSource, RunConfig};
@@ -105,9 +105,11 @@ pub struct MeshStats {
 }
 
 /// Everything a run measured; written as `metrics.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RoomMetrics {
     pub dataset: String,
+    /// Points in the map.
+    pub point_count: usize,
     pub stations: usize,
     pub registration: Vec<StationFit>,
     pub points: PointCounts,
@@ -475,6 +477,7 @@ pub fn run_room(
     })?;
     let metrics = RoomMetrics {
         dataset: root.display().to_string(),
+        point_count: map.points.len(),
         stations: stations.stations.len(),
         registration,
         points: counts,
