@@ -3,6 +3,7 @@
 
 use fusemap_io::manifest::{read_manifest, write_manifest};
 use fusemap_pipeline::room_job::config::RunConfig;
+use fusemap_pipeline::room_job::curve_library::CurveLibrary;
 use fusemap_pipeline::room_job::{Event, run_room};
 use std::path::{Path, PathBuf};
 
@@ -95,6 +96,33 @@ fn room_small_model_meets_its_checks() {
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(json["points"]["raw"], m.points.raw);
+    // The run's curves become a library another run can match against.
+    let library = CurveLibrary::read(&out.join("scattering_library.json")).unwrap();
+    let names: Vec<&str> = library.curves.iter().map(|c| c.name.as_str()).collect();
+    assert!(
+        ["cement", "glass", "metal"]
+            .iter()
+            .all(|n| names.contains(n)),
+        "{names:?}"
+    );
+    assert!(m.identification.is_empty());
+    let glb = fusemap_io::read_map(&out.join("map.glb")).unwrap();
+    let run = glb
+        .meta
+        .provenance
+        .iter()
+        .find(|p| p.name == "fusemap run")
+        .unwrap();
+    assert_eq!(
+        RunConfig::parse(&run.parameters, "provenance").unwrap(),
+        config
+    );
+    assert!(
+        glb.meta
+            .provenance
+            .iter()
+            .any(|p| p.name.starts_with("materials (fusemap-multispectral"))
+    );
     let recorded = RunConfig::read(&out.join("pipeline.toml")).unwrap();
     assert_eq!(recorded, config);
     assert!(

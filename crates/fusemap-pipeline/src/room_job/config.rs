@@ -24,6 +24,15 @@ pub struct RunConfig {
     pub materials: MaterialsConfig,
     pub mesh: MeshConfig,
     pub radar: RadarConfig,
+    pub identify: IdentifyConfig,
+}
+
+/// Material identification by scattering-curve matching.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct IdentifyConfig {
+    /// A curve library (`scattering_library.json`, as every run writes); none: no matching.
+    pub library: Option<std::path::PathBuf>,
 }
 
 /// The mesh: planar regions grown on the normals, each triangulated in its plane.

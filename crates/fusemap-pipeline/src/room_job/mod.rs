@@ -6,6 +6,7 @@
 
 pub mod camera_layers;
 pub mod config;
+pub mod curve_library;
 pub mod radar_layer;
 pub mod scattering;
 pub mod staging;
@@ -26,6 +27,7 @@ use crate::outputs::Output;
 use crate::{PipelineError, Result};
 use camera_layers::{LayerStats, colour_points, label_materials};
 use config::{ExtrinsicSource, RunConfig};
+use curve_library::{CurveLibrary, Identification, LibraryCurve};
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{LabelledMap, MapPoints, Pose, Provenance, Trajectory};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
@@ -52,6 +54,35 @@ pub const STAGES: [&str; 12] = [
     "scattering curves",
     "truth check",
     "write outputs",
+];
+
+/// The crate and algorithm behind each stage, recorded in the map's provenance (fusemap's
+/// crates share one version, the pipeline's).
+const PLUG_INS: [(&str, &str); 12] = [
+    ("load", "fusemap-io: dataset manifest, PCD"),
+    (
+        "register stations",
+        "fusemap-radar-odometry: point-to-plane ICP",
+    ),
+    ("voxel filter", "fusemap-pipeline: voxel centroids"),
+    (
+        "outlier removal",
+        "fusemap-pipeline: statistical outlier removal",
+    ),
+    ("normals", "fusemap-pipeline: PCA normals, plane projection"),
+    (
+        "colour",
+        "fusemap-lidar-camera: edge calibration, colourise",
+    ),
+    (
+        "materials",
+        "fusemap-multispectral: reflectance, demosaic, random forest",
+    ),
+    ("mesh", "fusemap-pipeline: region growing, spade Delaunay"),
+    ("radar", "fusemap-radar-imager"),
+    ("scattering curves", "fusemap-pipeline: incidence bins"),
+    ("truth check", "fusemap-sim: scene geometry"),
+    ("write outputs", "fusemap-io: glTF, MCAP, PLY"),
 ];
 
 /// What the runner tells its caller.
@@ -117,6 +148,8 @@ pub struct RoomMetrics {
     pub materials: Option<LayerStats>,
     pub radar: Option<RadarStats>,
     pub mesh: MeshStats,
+    /// Each material's curve matched against the configured library.
+    pub identification: BTreeMap<String, Identification>,
     pub points_per_material: BTreeMap<String, usize>,
     pub truth: Option<TruthMetrics>,
     pub stages: Vec<StageTime>,
@@ -134,6 +167,14 @@ struct Stages<'f, F: FnMut(Event)> {
     next: usize,
     times: Vec<StageTime>,
     skipped: Vec<String>,
+    provenance: Vec<Provenance>,
+}
+
+/// Now, nanoseconds since the Unix epoch.
+fn unix_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
 }
 
 impl<F: FnMut(Event)> Stages<'_, F> {
@@ -141,10 +182,19 @@ impl<F: FnMut(Event)> Stages<'_, F> {
         let index = STAGES.iter().position(|s| *s == name).unwrap_or(self.next);
         self.next = index + 1;
         (self.progress)(Event::Started { index, name });
+        let started_unix_ns = unix_ns();
         let t = Instant::now();
         let value = f()?;
         let seconds = t.elapsed().as_secs_f64();
         (self.progress)(Event::Finished { name, seconds });
+        let plug_in = PLUG_INS.iter().find(|p| p.0 == name).map_or("", |p| p.1);
+        self.provenance.push(Provenance {
+            name: format!("{name} ({plug_in})"),
+            version: env!("CARGO_PKG_VERSION").into(),
+            parameters: String::new(),
+            started_unix_ns,
+            duration_s: seconds,
+        });
         self.times.push(StageTime {
             stage: name.into(),
             seconds,
@@ -206,11 +256,17 @@ pub fn run_room(
         next: 0,
         times: Vec::new(),
         skipped: Vec::new(),
+        provenance: Vec::new(),
     };
-    let (m, mut stations) = stages.run("load", || {
+    let started_unix_ns = unix_ns();
+    let (m, mut stations, library) = stages.run("load", || {
         let m = read_manifest(&root.join("dataset.toml"))?;
         let stations = load_stations(root, &m)?;
-        Ok((m, stations))
+        let library = match &config.identify.library {
+            Some(path) => Some(CurveLibrary::read(path)?),
+            None => None,
+        };
+        Ok((m, stations, library))
     })?;
     let registration = stages.run("register stations", || {
         if !config.register.refine {
@@ -426,21 +482,34 @@ pub fn run_room(
     }
     meta.trajectories
         .insert("lidar_stations".into(), lidar_path);
-    meta.scattering = curves;
+    meta.scattering = curves.clone();
     let config_text = config.to_toml()?;
     meta.provenance.push(Provenance {
-        name: "fusemap-pipeline/room".into(),
+        name: "fusemap run".into(),
         version: env!("CARGO_PKG_VERSION").into(),
         parameters: config_text.clone(),
-        started_unix_ns: std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos() as u64),
+        started_unix_ns,
         duration_s: started.elapsed().as_secs_f64(),
     });
+    meta.provenance.append(&mut stages.provenance);
     let name_of = |meta: &MapMetadata, id: u16| {
         meta.materials
             .get(id)
             .map_or_else(|| id.to_string(), |m| m.name.clone())
+    };
+    let run_library = CurveLibrary {
+        curves: curves
+            .iter()
+            .map(|c| LibraryCurve::of(&name_of(&meta, c.material), c))
+            .collect(),
+    };
+    let identification: BTreeMap<String, Identification> = match &library {
+        Some(lib) => run_library
+            .curves
+            .iter()
+            .map(|c| (c.name.clone(), lib.identify(c)))
+            .collect(),
+        None => BTreeMap::new(),
     };
     let (mut mesh_stats, areas) = mesh_stats;
     mesh_stats.area_per_material_m2 = areas
@@ -473,6 +542,7 @@ pub fn run_room(
             });
         }
         crate::outputs::write_text(&staging.path("pipeline.toml"), &config_text)?;
+        run_library.write(&staging.path("scattering_library.json"))?;
         Ok(outputs)
     })?;
     let metrics = RoomMetrics {
@@ -485,6 +555,7 @@ pub fn run_room(
         materials,
         radar,
         mesh: mesh_stats,
+        identification,
         points_per_material: per_material,
         truth,
         stages: stages.times,

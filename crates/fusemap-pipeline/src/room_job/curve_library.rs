@@ -1,0 +1,230 @@
+//! The scattering-curve library and material identification by curve matching (seed 002,
+//! section 7.1): a library holds one named curve per material, in dB; a measured curve is
+//! compared with each over the incidence bins both have, by the Euclidean distance of their
+//! dB values (as an RMS, so curves over different numbers of bins compare) and by their
+//! structural similarity, SSIM = ((2 mu_a mu_b + C1)(2 s_ab + C2)) / ((mu_a^2 + mu_b^2 + C1)
+//! (s_a^2 + s_b^2 + C2)) over those bins (Wang et al. 2004, taken whole rather than in windows,
+//! with C1 = (0.01 L)^2, C2 = (0.03 L)^2 and L the library's dB span). The best match is the
+//! lowest distance, and separately the highest similarity.
+
+use crate::{PipelineError, Result};
+use fusemap_core::ScatteringCurve;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One library entry: a material's name and its curve (bin edges in radians, values in dB).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LibraryCurve {
+    pub name: String,
+    pub bin_edges_rad: Vec<f64>,
+    /// Mean intensity per bin, dB; `null` where the bin had no samples.
+    pub intensity_db: Vec<Option<f64>>,
+}
+
+/// A scattering-curve library (`scattering_library.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct CurveLibrary {
+    pub curves: Vec<LibraryCurve>,
+}
+
+/// How a measured curve matches one library entry.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurveMatch {
+    pub name: String,
+    pub shared_bins: usize,
+    pub rms_distance_db: f64,
+    pub ssim: f64,
+}
+
+/// The matches of one measured curve, and the best by each measure.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Identification {
+    pub matches: Vec<CurveMatch>,
+    pub by_distance: Option<String>,
+    pub by_ssim: Option<String>,
+}
+
+/// Bins need this many samples to count.
+const MIN_SAMPLES: u64 = 5;
+
+impl LibraryCurve {
+    /// The curve of `c` in dB under `name`; bins with fewer than 5 samples are left empty.
+    pub fn of(name: &str, c: &ScatteringCurve) -> Self {
+        LibraryCurve {
+            name: name.into(),
+            bin_edges_rad: c.bin_edges_rad.clone(),
+            intensity_db: c
+                .mean_intensity
+                .iter()
+                .zip(&c.count)
+                .map(|(&v, &n)| (n >= MIN_SAMPLES && v > 0.0).then(|| 10.0 * v.log10()))
+                .collect(),
+        }
+    }
+}
+
+impl CurveLibrary {
+    /// Reads a library file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
+            path: path.into(),
+            error,
+        })?;
+        let lib: CurveLibrary = serde_json::from_str(&text)
+            .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))?;
+        for c in &lib.curves {
+            if c.bin_edges_rad.len() != c.intensity_db.len() + 1 {
+                return Err(PipelineError::Invalid(format!(
+                    "{}: curve {}: {} bin edges for {} values",
+                    path.display(),
+                    c.name,
+                    c.bin_edges_rad.len(),
+                    c.intensity_db.len()
+                )));
+            }
+        }
+        Ok(lib)
+    }
+
+    /// Writes the library as JSON.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        crate::outputs::write_json(path, self)
+    }
+
+    /// The spread of every value in the library, dB (SSIM's dynamic range `L`).
+    fn span_db(&self) -> f64 {
+        let values = self
+            .curves
+            .iter()
+            .flat_map(|c| c.intensity_db.iter().flatten());
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+        if hi > lo { hi - lo } else { 1.0 }
+    }
+
+    /// Matches `measured` against every entry with the same bins and at least 2 shared
+    /// non-empty bins.
+    pub fn identify(&self, measured: &LibraryCurve) -> Identification {
+        let l = self.span_db();
+        let (c1, c2) = ((0.01 * l).powi(2), (0.03 * l).powi(2));
+        let matches: Vec<CurveMatch> = self
+            .curves
+            .iter()
+            .filter(|c| c.bin_edges_rad == measured.bin_edges_rad)
+            .filter_map(|c| {
+                let pairs: Vec<(f64, f64)> = measured
+                    .intensity_db
+                    .iter()
+                    .zip(&c.intensity_db)
+                    .filter_map(|(a, b)| Some(((*a)?, (*b)?)))
+                    .collect();
+                let n = pairs.len() as f64;
+                if pairs.len() < 2 {
+                    return None;
+                }
+                let rms = (pairs.iter().map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
+                let (ma, mb) = (
+                    pairs.iter().map(|p| p.0).sum::<f64>() / n,
+                    pairs.iter().map(|p| p.1).sum::<f64>() / n,
+                );
+                let var =
+                    |f: &dyn Fn(&(f64, f64)) -> f64| pairs.iter().map(f).sum::<f64>() / (n - 1.0);
+                let (va, vb) = (var(&|p| (p.0 - ma).powi(2)), var(&|p| (p.1 - mb).powi(2)));
+                let cov = var(&|p| (p.0 - ma) * (p.1 - mb));
+                let ssim = ((2.0 * ma * mb + c1) * (2.0 * cov + c2))
+                    / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+                Some(CurveMatch {
+                    name: c.name.clone(),
+                    shared_bins: pairs.len(),
+                    rms_distance_db: rms,
+                    ssim,
+                })
+            })
+            .collect();
+        let by_distance = matches
+            .iter()
+            .min_by(|a, b| a.rms_distance_db.total_cmp(&b.rms_distance_db))
+            .map(|m| m.name.clone());
+        let by_ssim = matches
+            .iter()
+            .max_by(|a, b| a.ssim.total_cmp(&b.ssim))
+            .map(|m| m.name.clone());
+        Identification {
+            matches,
+            by_distance,
+            by_ssim,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    /// The simulator's Gaussian-slope backscatter, `R0 exp(-tan^2 t / 2 s^2) / (2 s^2 cos^4 t)`
+    /// plus the diffuse floor `0.02 R0 cos^2 t`, in dB, on 5-degree bins to 40 degrees.
+    fn model(name: &str, r0: f64, s: f64, noise_db: f64, seed: u64) -> LibraryCurve {
+        let edges: Vec<f64> = (0..=8).map(|k| (5.0 * k as f64).to_radians()).collect();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, noise_db).unwrap();
+        let values = edges
+            .windows(2)
+            .map(|w| {
+                let t: f64 = 0.5 * (w[0] + w[1]);
+                let c = t.cos();
+                let sigma = r0 * (-(t.tan().powi(2)) / (2.0 * s * s)).exp()
+                    / (2.0 * s * s * c.powi(4))
+                    + 0.02 * r0 * c * c;
+                Some(10.0 * sigma.log10() + noise.sample(&mut rng))
+            })
+            .collect();
+        LibraryCurve {
+            name: name.into(),
+            bin_edges_rad: edges,
+            intensity_db: values,
+        }
+    }
+
+    /// Metal (R0 1, slope 0.08), glass (0.185, 0.08) and cement (0.154, 0.33): with 1 dB of
+    /// noise on the measured curves, each is identified as itself by both measures.
+    #[test]
+    fn noisy_curves_find_their_material() {
+        let materials = [
+            ("metal", 1.0, 0.08),
+            ("glass", 0.185, 0.08),
+            ("cement", 0.154, 0.33),
+        ];
+        let library = CurveLibrary {
+            curves: materials
+                .iter()
+                .map(|&(n, r, s)| model(n, r, s, 0.0, 0))
+                .collect(),
+        };
+        for (k, &(name, r0, s)) in materials.iter().enumerate() {
+            let id = library.identify(&model("measured", r0, s, 1.0, 10 + k as u64));
+            assert_eq!(id.by_distance.as_deref(), Some(name), "{id:?}");
+            assert_eq!(id.by_ssim.as_deref(), Some(name), "{id:?}");
+        }
+    }
+
+    #[test]
+    fn library_files_round_trip_and_are_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = CurveLibrary {
+            curves: vec![model("metal", 1.0, 0.08, 0.0, 0)],
+        };
+        let path = dir.path().join("lib.json");
+        lib.write(&path).unwrap();
+        assert_eq!(CurveLibrary::read(&path).unwrap(), lib);
+        std::fs::write(
+            &path,
+            r#"{"curves":[{"name":"x","bin_edges_rad":[0,1],"intensity_db":[1,2]}]}"#,
+        )
+        .unwrap();
+        let e = CurveLibrary::read(&path).unwrap_err();
+        assert!(e.to_string().contains("bin edges"), "{e}");
+    }
+}
