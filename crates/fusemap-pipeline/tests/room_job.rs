@@ -123,6 +123,18 @@ fn room_small_model_meets_its_checks() {
             .iter()
             .any(|p| p.name.starts_with("materials (fusemap-multispectral"))
     );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for plot in [
+        "scattering",
+        "confusion",
+        "areas",
+        "top_colour",
+        "top_material",
+        "radar_000_mip_xy",
+    ] {
+        let png = format!("plots/{plot}.png");
+        assert!(report.contains(&png) && out.join(&png).is_file(), "{png}");
+    }
     let recorded = RunConfig::read(&out.join("pipeline.toml")).unwrap();
     assert_eq!(recorded, config);
     assert!(

@@ -8,9 +8,11 @@ pub mod camera_layers;
 pub mod config;
 pub mod curve_library;
 pub mod radar_layer;
+pub mod report;
 pub mod scattering;
 pub mod staging;
 pub mod stations;
+pub mod top_view;
 pub mod truth_check;
 
 use crate::assembly::material_areas::material_areas;
@@ -408,7 +410,15 @@ pub fn run_room(
         .any(|c| c.files.keys().any(|k| k.starts_with("radar_scan_")));
     let radar = match radar_extrinsic(&m) {
         Some(t) if has_scans => Some(stages.run("radar", || {
-            attach_radar(root, &m, &stations, &mut points, &config.radar, &t)
+            attach_radar(
+                root,
+                &m,
+                &stations,
+                &mut points,
+                &config.radar,
+                &t,
+                &staging.path("plots"),
+            )
         })?),
         Some(_) => {
             stages.skip("radar", "the dataset has no radar scan");
@@ -563,6 +573,9 @@ pub fn run_room(
         outputs,
         total_seconds: started.elapsed().as_secs_f64(),
     };
+    let mips = metrics.radar.as_ref().map_or(&[][..], |r| &r.mips[..]);
+    let report = report::write_report(&staging.path(""), &map, &metrics, mips)?;
+    crate::outputs::write_text(&staging.path("report.md"), &report)?;
     crate::outputs::write_json(&staging.path("metrics.json"), &metrics)?;
     staging.commit()?;
     Ok(metrics)

@@ -51,6 +51,8 @@ pub struct RadarStats {
     pub scans: Vec<ScanStats>,
     /// Map points with a radar return.
     pub points_with_return: usize,
+    /// The scans' maximum-intensity projections, PNG files in the plots folder.
+    pub mips: Vec<String>,
 }
 
 /// An imaged scan: its radar points (map frame), their linear power, and the aperture centre.
@@ -116,8 +118,9 @@ fn voxels(volume: &RadarVolume, t_map_radar: &Pose) -> (Vec<[f32; 3]>, Vec<f32>)
         .unzip()
 }
 
-/// Images every station's radar scan and attaches the returns to `points`; returns the
-/// statistics and every (scan, point) sample for the scattering curves.
+/// Images every station's radar scan, writes its MIPs into `plots`, and attaches the returns
+/// to `points`; returns the statistics and every (scan, point) sample for the scattering
+/// curves.
 pub fn attach_radar(
     root: &Path,
     m: &DatasetManifest,
@@ -125,7 +128,10 @@ pub fn attach_radar(
     points: &mut MapPoints,
     cfg: &RadarConfig,
     t_head_radar: &Pose,
+    plots: &Path,
 ) -> Result<(RadarStats, Vec<Sample>)> {
+    crate::outputs::create_dir(plots)?;
+    let mut mips = Vec::new();
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?;
@@ -148,6 +154,8 @@ pub fn attach_radar(
             let start = std::time::Instant::now();
             let volume = imager.image(&capture, &grid)?;
             let image_seconds = start.elapsed().as_secs_f64();
+            let prefix = format!("radar_{:03}_", s.station);
+            mips.extend(crate::radar_job::write_mips(plots, &volume, &prefix)?);
             let (positions, power) = voxels(&volume, &t_map_radar);
             let n = capture.aperture.positions.len().max(1) as f64;
             let centre = capture
@@ -188,7 +196,10 @@ pub fn attach_radar(
     let mut intensity = points.intensity().to_vec();
     let mut incidence = points.incidence().to_vec();
     let mut samples = Vec::new();
-    let mut stats = RadarStats::default();
+    let mut stats = RadarStats {
+        mips,
+        ..RadarStats::default()
+    };
     for scan in &mut imaged {
         let keep: Vec<usize> = (0..scan.power.len())
             .filter(|&i| scan.power[i] >= floor)
