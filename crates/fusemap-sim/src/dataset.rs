@@ -374,6 +374,18 @@ pub fn simulate(
         fusemap_io::tum::write_tum(&out.join(&file), traj)?;
         manifest.truth.insert(format!("{name}_poses"), file);
     }
+    // LiDAR stations on a platform that moves between them need surveying (the turntable
+    // angle alone no longer places them): the head poses are written as the dataset's survey.
+    let moved = scene.stations.iter().any(|s| s.lidar)
+        && scene
+            .stations
+            .windows(2)
+            .any(|w| w[0].platform != w[1].platform);
+    if let (true, Some(heads)) = (moved, truth_poses.get("head")) {
+        let file = "station_poses.tum".to_string();
+        fusemap_io::tum::write_tum(&out.join(&file), heads)?;
+        manifest.files.insert("station_poses".into(), file);
+    }
     if let (Some(def), Some(errors), Some(apex)) = (
         &scene.radar,
         &radar_errors,

@@ -56,14 +56,16 @@ fn basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (u, n.cross(&u))
 }
 
-/// Meshes every region; a vertex takes the material of its map point (`material`).
+/// Meshes every region; a vertex takes the material of its map point (`material`). Returns
+/// the mesh and, for each vertex, the map point it stands for.
 pub fn planar_mesh(
     points: &[[f32; 3]],
     material: &[u16],
     regions: &[PlaneRegion],
     s: &MeshSettings,
-) -> Mesh {
+) -> (Mesh, Vec<usize>) {
     let mut mesh = Mesh::default();
+    let mut sources = Vec::new();
     for r in regions {
         let (u, v) = basis(&r.normal);
         let mut cells: HashMap<(i64, i64), usize> = HashMap::new();
@@ -110,13 +112,14 @@ pub fn planar_mesh(
                     let q = p - r.normal * (r.normal.dot(&p) - r.offset);
                     mesh.vertices.push([q.x as f32, q.y as f32, q.z as f32]);
                     mesh.material.push(material[point]);
+                    sources.push(point);
                     (mesh.vertices.len() - 1) as u32
                 })
             });
             mesh.triangles.push(tri);
         }
     }
-    mesh
+    (mesh, sources)
 }
 
 #[cfg(test)]
@@ -141,12 +144,13 @@ mod tests {
             offset: 0.5,
             points: (0..pts.len()).collect(),
         };
-        let mesh = planar_mesh(
+        let (mesh, sources) = planar_mesh(
             &pts,
             &vec![3; pts.len()],
             &[region],
             &MeshSettings::default(),
         );
+        assert_eq!(sources.len(), mesh.vertices.len());
         let area: f64 = mesh
             .triangles
             .iter()

@@ -2,16 +2,24 @@
 //! refined one after another by point-to-plane ICP (Chen and Medioni 1992, the odometry
 //! crate's [`icp_3d`]) onto the union of the stations already placed. Both clouds are
 //! voxel-filtered first, which evens out the LiDAR's dense near returns and keeps ICP fast.
-//! A fit that pairs fewer than `min_fitness` of the station's points is refused and the
-//! station keeps its first estimate: a thin overlap (a narrow-field LiDAR turned by most of
-//! its field) leaves ICP free to slide along the few shared walls, and it then moves the
-//! station away from a good estimate instead of onto it.
+//! A fit is refused, and the station keeps its first estimate, when it pairs fewer than
+//! `min_fitness` of the station's points, or when it does not bring the pairs closer: their
+//! RMS distance (to the nearest target point within the correspondence distance) must fall by at
+//! least `min_improvement` of its value at the first estimate, measured along the target's
+//! normals (so sliding along a surface does not count). Both guard against the same
+//! failure: shared surfaces that do not fix every direction (a thin overlap from a
+//! narrow-field LiDAR turned by most of its field; walls and floor seen from two spots of one
+//! room) leave ICP free to slide along them, and it then moves a good estimate away without
+//! bringing the scans any closer.
 
+use super::neighbours::Neighbours;
+use super::normals::{Normal, estimate_normals};
 use super::voxel_filter::voxel_filter;
 use crate::{PipelineError, Result};
 use fusemap_core::Pose;
 use fusemap_radar_odometry::icp3d::{Icp3dMethod, Icp3dSettings, icp_3d};
 use nalgebra::Point3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// How one station's pose was refined.
@@ -37,6 +45,36 @@ pub struct RegistrationSettings {
     pub max_iterations: usize,
     /// Least share of the station's points that must pair for the fit to be kept.
     pub min_fitness: f64,
+    /// Least relative fall of the pairs' RMS distance for the fit to be kept.
+    pub min_improvement: f64,
+}
+
+/// The RMS point-to-plane distance of `source` moved by `pose` to its nearest `target` points
+/// within `max_d` (along each target point's normal, so sliding along a surface does not
+/// count); `None` when nothing pairs.
+fn pair_rmse(
+    source: &[Point3<f64>],
+    target: &Neighbours,
+    normals: &[Normal],
+    pose: &Pose,
+    max_d: f64,
+) -> Option<f64> {
+    let (sum, n) = source
+        .par_iter()
+        .filter_map(|p| {
+            let q = pose * p;
+            let near = target.nearest(&[q.x as f32, q.y as f32, q.z as f32], 1);
+            let &(j, d2) = near.first()?;
+            if f64::from(d2) > max_d * max_d {
+                return None;
+            }
+            let t = Point3::from(target.points()[j].map(f64::from));
+            let n = nalgebra::Vector3::from(normals[j].normal.map(f64::from));
+            Some((q - t).dot(&n).powi(2))
+        })
+        .fold(|| (0.0, 0usize), |(s, n), d| (s + d, n + 1))
+        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    (n > 0).then(|| (sum / n as f64).sqrt())
 }
 
 /// Refines `poses` (`T_map_sensor` of each scan, the first held fixed) so that each scan of
@@ -91,14 +129,32 @@ pub fn register_stations(
             }
         };
         let moved = pose.inverse() * fit.pose;
-        let refused = (fit.fitness < s.min_fitness).then(|| {
-            format!(
+        let placed: Vec<[f32; 3]> = target
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .collect();
+        let tree = Neighbours::new(&placed, "the stations before")?;
+        let normals = estimate_normals(&tree, 10, |_| [0.0; 3]);
+        let before = pair_rmse(&source, &tree, &normals, pose, s.max_correspondence_m);
+        let after = pair_rmse(&source, &tree, &normals, &fit.pose, s.max_correspondence_m);
+        let refused = if fit.fitness < s.min_fitness {
+            Some(format!(
                 "only {:.0} % of its points overlap the stations before it (at least {:.0} % \
                  needed)",
                 fit.fitness * 100.0,
                 s.min_fitness * 100.0
-            )
-        });
+            ))
+        } else {
+            match (before, after) {
+                (Some(b), Some(a)) if a > b * (1.0 - s.min_improvement) => Some(format!(
+                    "the fit brings its pairs from {:.1} to {:.1} mm RMS, less than {:.0} % closer",
+                    b * 1e3,
+                    a * 1e3,
+                    s.min_improvement * 100.0
+                )),
+                _ => None,
+            }
+        };
         if let Some(why) = &refused {
             tracing::warn!("station {k} keeps its first pose: {why}");
         } else {
@@ -152,6 +208,7 @@ mod tests {
             max_correspondence_m: 0.2,
             max_iterations: 50,
             min_fitness: 0.5,
+            min_improvement: 0.1,
         };
         let fits = register_stations(&[&corner, &seen], &mut poses, &s).unwrap();
         let err = poses[1].inverse() * truth;

@@ -57,6 +57,8 @@ pub struct RegisterConfig {
     /// Least share of a station's points that must overlap the stations before it for its
     /// refined pose to be kept.
     pub min_fitness: f64,
+    /// Least relative fall of the pairs' RMS distance for a refined pose to be kept.
+    pub min_improvement: f64,
 }
 
 impl Default for RegisterConfig {
@@ -67,6 +69,7 @@ impl Default for RegisterConfig {
             max_correspondence_m: 0.1,
             max_iterations: 50,
             min_fitness: 0.3,
+            min_improvement: 0.1,
         }
     }
 }

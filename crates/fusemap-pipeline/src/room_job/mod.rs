@@ -124,6 +124,9 @@ pub struct TruthMetrics {
     pub label_accuracy: Option<f64>,
     /// Labelled points by true material (rows) and label (columns), material ids.
     pub confusion: BTreeMap<u16, BTreeMap<u16, usize>>,
+    /// The labelled part of the mesh's area per true material id (the areas per label are in
+    /// `mesh`).
+    pub true_area_m2: BTreeMap<u16, f64>,
 }
 
 /// The mesh and its material area table (seed 002, Table 3).
@@ -281,6 +284,7 @@ pub fn run_room(
             max_correspondence_m: config.register.max_correspondence_m,
             max_iterations: config.register.max_iterations,
             min_fitness: config.register.min_fitness,
+            min_improvement: config.register.min_improvement,
         };
         let fits = register_stations(&scans, &mut poses, &settings)?;
         let t_lidar_head = stations.t_head_lidar.inverse();
@@ -344,35 +348,35 @@ pub fn run_room(
         )?;
         Ok((points, normals))
     })?;
-    let colour = match camera_extrinsic(
-        root,
-        &m,
-        &stations,
-        &config.colour.camera,
-        config.colour.extrinsic,
-        &staging,
-    )? {
-        Some(t) => Some(stages.run("colour", || {
-            colour_points(root, &m, &stations, &mut points, &config.colour, &t)
-        })?),
-        None => {
-            stages.skip(
-                "colour",
-                &format!("the dataset has no camera {}", config.colour.camera),
-            );
-            None
-        }
+    let has_sensor = |name: &str| m.sensors.iter().any(|s| s.name == name);
+    // The camera's extrinsic (calibrated or the dataset's); the dataset's sensor is checked
+    // before the stage starts.
+    let extrinsic = |camera: &str, source| {
+        camera_extrinsic(root, &m, &stations, camera, source, &staging)?.ok_or_else(|| {
+            PipelineError::Invalid(format!("sensor {camera} has no usable extrinsic"))
+        })
+    };
+    let cc = &config.colour;
+    let colour = if has_sensor(&cc.camera) {
+        Some(stages.run("colour", || {
+            let t = extrinsic(&cc.camera, cc.extrinsic)?;
+            colour_points(root, &m, &stations, &mut points, cc, &t)
+        })?)
+    } else {
+        stages.skip(
+            "colour",
+            &format!("the dataset has no camera {}", cc.camera),
+        );
+        None
     };
     let materials_table = Materials::read(root, &m).ok();
     let ms = &config.materials;
-    let materials = match (
-        camera_extrinsic(root, &m, &stations, &ms.camera, ms.extrinsic, &staging)?,
-        &materials_table,
-    ) {
-        (Some(t), Some(_)) => Some(stages.run("materials", || {
+    let materials = match (has_sensor(&ms.camera), &materials_table) {
+        (true, Some(_)) => Some(stages.run("materials", || {
+            let t = extrinsic(&ms.camera, ms.extrinsic)?;
             label_materials(root, &m, &stations, &mut points, ms, &t)
         })?),
-        (None, _) => {
+        (false, _) => {
             stages.skip(
                 "materials",
                 &format!("the dataset has no camera {}", ms.camera),
@@ -384,10 +388,10 @@ pub fn run_room(
             None
         }
     };
-    let (mesh, mesh_stats) = stages.run("mesh", || {
+    let (mesh, vertex_points, mesh_stats) = stages.run("mesh", || {
         let cloud = Neighbours::new(points.positions(), "the map")?;
         let regions = segment_planes(&cloud, &normals, &config.mesh.planes);
-        let mesh = planar_mesh(
+        let (mesh, vertex_points) = planar_mesh(
             points.positions(),
             points.material(),
             &regions,
@@ -402,7 +406,7 @@ pub fn run_room(
             area_m2: areas.values().sum(),
             area_per_material_m2: BTreeMap::new(),
         };
-        Ok((mesh, (stats, areas)))
+        Ok((mesh, vertex_points, (stats, areas)))
     })?;
     let has_scans = m
         .captures
@@ -461,7 +465,17 @@ pub fn run_room(
                 .entry(points.material()[i])
                 .or_insert(0) += 1;
         }
+        // The labelled part of the mesh by true material: each labelled vertex takes its map
+        // point's true material (unlabelled ones stay unknown, as the camera never saw them).
+        let mut true_mesh = mesh.clone();
+        true_mesh.material = vertex_points
+            .iter()
+            .zip(&mesh.material)
+            .map(|(&i, &label)| if label == 0 { 0 } else { true_material[i] })
+            .collect();
+        let true_areas = material_areas(&true_mesh);
         Ok(Some(TruthMetrics {
+            true_area_m2: true_areas,
             rms_surface_distance_raw_m: truth.rms_surface_distance(&raw),
             rms_surface_distance_m: truth.rms_surface_distance(points.positions()),
             labelled_points: labelled.len(),

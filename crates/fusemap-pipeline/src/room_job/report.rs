@@ -119,14 +119,33 @@ pub fn write_report(
             c.classes.join(", ")
         );
     }
+    let true_area = |n: &str| {
+        let t = m.truth.as_ref()?;
+        let id = materials
+            .by_name(n)
+            .map(|x| x.id)
+            .or_else(|| n.parse().ok())?;
+        Some(t.true_area_m2.get(&id).copied().unwrap_or(0.0))
+    };
     let _ = writeln!(
         r,
-        "\n## Material areas (mesh)\n\n| material | m^2 |\n|---|---|"
+        "\n## Material areas (mesh)\n\nThe mesh's area per label; against the truth, the labelled part of the same mesh per true material (each labelled vertex takes its point's true material; `unknown` is what the multispectral camera did not see).\n\n| material | m^2 | true m^2 | error |\n|---|---|---|---|"
     );
     for (n, a) in &m.mesh.area_per_material_m2 {
-        let _ = writeln!(r, "| {n} | {a:.3} |");
+        match true_area(n) {
+            Some(t) if t > 0.0 => {
+                let _ = writeln!(
+                    r,
+                    "| {n} | {a:.3} | {t:.3} | {:+.1} % |",
+                    (a - t) / t * 100.0
+                );
+            }
+            _ => {
+                let _ = writeln!(r, "| {n} | {a:.3} | | |");
+            }
+        }
     }
-    let _ = writeln!(r, "| all | {:.3} |", m.mesh.area_m2);
+    let _ = writeln!(r, "| all | {:.3} | | |", m.mesh.area_m2);
     let top = m
         .mesh
         .area_per_material_m2
