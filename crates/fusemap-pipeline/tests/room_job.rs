@@ -37,8 +37,8 @@ fn files_in(dir: &Path) -> Vec<String> {
 
 /// The default configuration on room-small. The LiDAR's range noise is 2 cm (the scene's
 /// `range_noise_m`), and the raw merged scans sit 16 mm RMS off the true surfaces; projecting
-/// each point onto the plane of its 60 nearest neighbours averages that noise down (measured
-/// 7.2 mm), so the 1 cm holds with room. Labels: the forest scores 0.98 on held-out
+/// each point onto the plane of its 60 nearest neighbours (or all within 6 cm) averages that
+/// noise down (measured 5.3 mm), so the 1 cm holds with room. Labels: the forest scores 0.98 on held-out
 /// pixels and the multispectral extrinsic is the dataset's guess (about 1 cm and 1 deg off),
 /// which mislabels a rim around each region: 97.5 % measured against the 95 % asked.
 #[test]

@@ -1,6 +1,7 @@
 //! Surface normals by principal component analysis (Hoppe et al. 1992): the normal at a point
 //! is the eigenvector of the smallest eigenvalue of the covariance of its `k` nearest
-//! neighbours, turned to face the sensor that saw the point (`n . (s - p) >= 0`), as PCL's
+//! neighbours (widened to every point within `min_radius` when those lie closer, so that a
+//! dense cloud's neighbourhoods still span enough surface to average its range noise), turned to face the sensor that saw the point (`n . (s - p) >= 0`), as PCL's
 //! `NormalEstimation` with a viewpoint. The curvature `lambda_0 / (lambda_0 + lambda_1 +
 //! lambda_2)` comes with it (0 on a plane, 1/3 for isotropic scatter), and so does the point's
 //! signed distance from the fitted plane, `(p - mean) . n`: moving the point by minus that
@@ -28,12 +29,14 @@ impl Normal {
     }
 }
 
-/// The normal of every point of `cloud` from its `k` nearest neighbours (itself included),
-/// facing `viewpoint(i)`. A point with fewer than 3 neighbours, or with all of them
-/// coincident, gets the unit vector towards its viewpoint and curvature 1.
+/// The normal of every point of `cloud` from its `k` nearest neighbours (itself included), or
+/// from every point within `min_radius` metres when the `k` nearest all lie closer, facing
+/// `viewpoint(i)`. A point with fewer than 3 neighbours, or with all of them coincident, gets
+/// the unit vector towards its viewpoint and curvature 1.
 pub fn estimate_normals(
     cloud: &Neighbours,
     k: usize,
+    min_radius: f32,
     viewpoint: impl Fn(usize) -> [f32; 3] + Sync,
 ) -> Vec<Normal> {
     let points = cloud.points();
@@ -43,7 +46,10 @@ pub fn estimate_normals(
         .map(|(i, p)| {
             let at = Vector3::from(p.map(f64::from));
             let towards = Vector3::from(viewpoint(i).map(f64::from)) - at;
-            let near = cloud.nearest(p, k);
+            let mut near = cloud.nearest(p, k);
+            if near.last().is_some_and(|n| n.1 < min_radius * min_radius) {
+                near = cloud.within(p, min_radius);
+            }
             let fallback = Normal {
                 normal: towards
                     .try_normalize(1e-12)
@@ -99,13 +105,13 @@ mod tests {
             .collect();
         let cloud = Neighbours::new(&pts, "plane").unwrap();
         let want = -1.0 / 3f32.sqrt();
-        for n in estimate_normals(&cloud, 10, |_| [0.0; 3]) {
+        for n in estimate_normals(&cloud, 10, 0.0, |_| [0.0; 3]) {
             for c in n.normal {
                 assert!((c - want).abs() < 1e-4, "{:?}", n.normal);
             }
             assert!(n.curvature < 1e-6);
         }
-        let far = estimate_normals(&cloud, 10, |_| [5.0; 3]);
+        let far = estimate_normals(&cloud, 10, 0.0, |_| [5.0; 3]);
         assert!(far.iter().all(|n| n.normal[0] > 0.5));
     }
 
@@ -118,7 +124,7 @@ mod tests {
             .collect();
         pts[55][2] = 0.01;
         let cloud = Neighbours::new(&pts, "plane").unwrap();
-        let n = estimate_normals(&cloud, 10, |_| [0.0, 0.0, 1.0]);
+        let n = estimate_normals(&cloud, 10, 0.0, |_| [0.0, 0.0, 1.0]);
         assert!((n[55].offset - 0.009).abs() < 5e-4, "{}", n[55].offset);
         assert!(n[55].project(pts[55])[2].abs() < 2e-3);
     }
@@ -127,7 +133,7 @@ mod tests {
     fn too_few_neighbours_face_the_sensor() {
         let pts = [[1.0f32, 0.0, 0.0], [1.0, 0.0, 0.0]];
         let cloud = Neighbours::new(&pts, "pair").unwrap();
-        let n = estimate_normals(&cloud, 10, |_| [0.0; 3]);
+        let n = estimate_normals(&cloud, 10, 0.0, |_| [0.0; 3]);
         assert_eq!(n[0].normal, [-1.0, 0.0, 0.0]);
         assert_eq!(n[0].curvature, 1.0);
     }

@@ -166,7 +166,7 @@ mod tests {
             }
         }
         let cloud = Neighbours::new(&pts, "corner").unwrap();
-        let normals = estimate_normals(&cloud, 10, |_| [0.5, 0.5, 0.5]);
+        let normals = estimate_normals(&cloud, 10, 0.0, |_| [0.5, 0.5, 0.5]);
         let regions = segment_planes(&cloud, &normals, &PlaneSettings::default());
         assert_eq!(
             regions.len(),

@@ -134,7 +134,7 @@ pub fn register_stations(
             .map(|p| [p.x as f32, p.y as f32, p.z as f32])
             .collect();
         let tree = Neighbours::new(&placed, "the stations before")?;
-        let normals = estimate_normals(&tree, 10, |_| [0.0; 3]);
+        let normals = estimate_normals(&tree, 10, 0.0, |_| [0.0; 3]);
         let before = pair_rmse(&source, &tree, &normals, pose, s.max_correspondence_m);
         let after = pair_rmse(&source, &tree, &normals, &fit.pose, s.max_correspondence_m);
         let refused = if fit.fitness < s.min_fitness {

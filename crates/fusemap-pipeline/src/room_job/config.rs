@@ -93,6 +93,9 @@ impl Default for VoxelConfig {
 pub struct NormalsConfig {
     /// Neighbours of each point's plane fit.
     pub k: usize,
+    /// The fit takes every point within this radius, metres, when the `k` nearest lie closer
+    /// (dense clouds).
+    pub min_radius_m: f64,
     /// Move each point onto its neighbours' plane (first-order moving least squares).
     pub project: bool,
     /// Only points whose neighbourhood is this flat are moved (surface variation
@@ -106,6 +109,7 @@ impl Default for NormalsConfig {
     fn default() -> Self {
         NormalsConfig {
             k: 60,
+            min_radius_m: 0.06,
             project: true,
             max_curvature: 1.0,
         }

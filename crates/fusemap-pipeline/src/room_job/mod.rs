@@ -319,9 +319,12 @@ pub fn run_room(
     let origin_of = |k: u8| stations.t_map_lidar(usize::from(k)).translation.vector;
     let (mut points, normals) = stages.run("normals", || {
         let cloud = Neighbours::new(&positions, "the map")?;
-        let normals = estimate_normals(&cloud, config.normals.k, |i| {
-            origin_of(station[i]).map(|v| v as f32).into()
-        });
+        let normals = estimate_normals(
+            &cloud,
+            config.normals.k,
+            config.normals.min_radius_m as f32,
+            |i| origin_of(station[i]).map(|v| v as f32).into(),
+        );
         let n = positions.len();
         let c = &config.normals;
         let moved: Vec<[f32; 3]> = positions
