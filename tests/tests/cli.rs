@@ -731,3 +731,35 @@ fn odometry_and_eval_on_the_corridor() {
         text(&o)
     );
 }
+
+#[test]
+fn run_prints_its_configuration_and_refuses_unknown_keys() {
+    let o = run(&["run", "--print-config"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let printed = String::from_utf8_lossy(&o.stdout).into_owned();
+    for table in ["[register]", "[normals]", "[radar]", "[mesh.planes]"] {
+        assert!(printed.contains(table), "{table} in {printed}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("pipeline.toml");
+    std::fs::write(
+        &config,
+        printed.replace("[normals]\n", "[normals]\nneighbours = 5\n"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = run(&[
+        "run",
+        workspace().join("datasets/room-small").to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("neighbours"),
+        "{}",
+        text(&o)
+    );
+    assert!(!out.join("map.glb").exists());
+}
