@@ -189,3 +189,24 @@ fn a_missing_camera_skips_its_stage() {
     assert!(m.colour.is_none() && m.materials.is_some());
     assert!(out.join("map.glb").is_file());
 }
+
+/// Scans that hold no points are an error naming the dataset, not an empty map.
+#[test]
+fn empty_scans_are_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("room");
+    copy_dir(&room_small(), &data);
+    let empty = fusemap_core::PointCloud::new(Vec::new(), "lidar", 0);
+    for k in 0..2 {
+        fusemap_io::pcd::write_pcd(
+            &data.join(format!("lidar/scan_{k:03}.pcd")),
+            &fusemap_io::CloudView::from(&empty),
+            fusemap_io::pcd::PcdEncoding::Binary,
+        )
+        .unwrap();
+    }
+    let out = dir.path().join("out");
+    let e = run_room(&data, &RunConfig::default(), &out, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("no points"), "{e}");
+    assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
+}

@@ -294,6 +294,12 @@ pub fn run_room(
         Ok(fits)
     })?;
     let (raw, raw_station) = stations.merged();
+    if raw.is_empty() {
+        return Err(PipelineError::Invalid(format!(
+            "{}: the lidar scans hold no points",
+            root.display()
+        )));
+    }
     let mut counts = PointCounts {
         raw: raw.len(),
         ..PointCounts::default()

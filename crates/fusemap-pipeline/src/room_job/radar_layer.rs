@@ -180,6 +180,15 @@ pub fn attach_radar(
             });
         }
     }
+    if imaged.is_empty() {
+        return Ok((
+            RadarStats {
+                mips,
+                ..RadarStats::default()
+            },
+            Vec::new(),
+        ));
+    }
     let strongest = imaged
         .iter()
         .flat_map(|s| s.power.iter())
