@@ -512,7 +512,10 @@ fn summarise_room(
     for o in &m.outputs {
         sayln!(stdout, "  {:<14} {:>10} bytes", o.file, o.bytes);
     }
-    sayln!(stdout, "  pipeline.toml  metrics.json");
+    sayln!(
+        stdout,
+        "  pipeline.toml, metrics.json, report.md (plots/), scattering_library.json"
+    );
     Ok(())
 }
 

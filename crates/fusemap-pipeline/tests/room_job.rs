@@ -53,7 +53,11 @@ fn room_small_model_meets_its_checks() {
         }
     })
     .unwrap();
-    assert_eq!(started, fusemap_pipeline::room_job::STAGES);
+    let names: Vec<&str> = fusemap_pipeline::room_job::STAGES
+        .iter()
+        .map(|s| s.0)
+        .collect();
+    assert_eq!(started, names);
     let truth = m.truth.as_ref().expect("room-small has truth");
     let rms = truth.rms_surface_distance_m.unwrap();
     let raw = truth.rms_surface_distance_raw_m.unwrap();

@@ -128,11 +128,10 @@ pub fn segment_planes(
             }
         }
         if members.len() < s.min_points {
-            // Free the points again; the seed alone stays marked so it is not tried twice.
-            for &i in &members[1..] {
+            // Free the points again (each point is tried as a seed once, in the order above).
+            for &i in &members {
                 owner[i] = u32::MAX;
             }
-            owner[seed] = u32::MAX - 1;
             continue;
         }
         if let Some((m, o)) = moments.plane(&n) {

@@ -42,25 +42,9 @@ use std::path::Path;
 use std::time::Instant;
 use truth_check::Truth;
 
-/// The stages, in the order they run.
-pub const STAGES: [&str; 12] = [
-    "load",
-    "register stations",
-    "voxel filter",
-    "outlier removal",
-    "normals",
-    "colour",
-    "materials",
-    "mesh",
-    "radar",
-    "scattering curves",
-    "truth check",
-    "write outputs",
-];
-
-/// The crate and algorithm behind each stage, recorded in the map's provenance (fusemap's
-/// crates share one version, the pipeline's).
-const PLUG_INS: [(&str, &str); 12] = [
+/// The stages in the order they run, each with the crate and algorithm behind it (recorded in
+/// the map's provenance; fusemap's crates share one version, the pipeline's).
+pub const STAGES: [(&str, &str); 12] = [
     ("load", "fusemap-io: dataset manifest, PCD"),
     (
         "register stations",
@@ -124,9 +108,9 @@ pub struct TruthMetrics {
     pub label_accuracy: Option<f64>,
     /// Labelled points by true material (rows) and label (columns), material ids.
     pub confusion: BTreeMap<u16, BTreeMap<u16, usize>>,
-    /// The labelled part of the mesh's area per true material id (the areas per label are in
+    /// The labelled part of the mesh's area per true material (the areas per label are in
     /// `mesh`).
-    pub true_area_m2: BTreeMap<u16, f64>,
+    pub true_area_m2: BTreeMap<String, f64>,
 }
 
 /// The mesh and its material area table (seed 002, Table 3).
@@ -169,7 +153,6 @@ const LIDAR_SENSOR: u8 = 1;
 /// Times stages and reports them.
 struct Stages<'f, F: FnMut(Event)> {
     progress: &'f mut F,
-    next: usize,
     times: Vec<StageTime>,
     skipped: Vec<String>,
     provenance: Vec<Provenance>,
@@ -184,15 +167,17 @@ fn unix_ns() -> u64 {
 
 impl<F: FnMut(Event)> Stages<'_, F> {
     fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
-        let index = STAGES.iter().position(|s| *s == name).unwrap_or(self.next);
-        self.next = index + 1;
+        let index = STAGES
+            .iter()
+            .position(|s| s.0 == name)
+            .unwrap_or(STAGES.len());
         (self.progress)(Event::Started { index, name });
         let started_unix_ns = unix_ns();
         let t = Instant::now();
         let value = f()?;
         let seconds = t.elapsed().as_secs_f64();
         (self.progress)(Event::Finished { name, seconds });
-        let plug_in = PLUG_INS.iter().find(|p| p.0 == name).map_or("", |p| p.1);
+        let plug_in = STAGES.get(index).map_or("", |p| p.1);
         self.provenance.push(Provenance {
             name: format!("{name} ({plug_in})"),
             version: env!("CARGO_PKG_VERSION").into(),
@@ -258,7 +243,6 @@ pub fn run_room(
     let staging = Staging::new(out)?;
     let mut stages = Stages {
         progress: &mut progress,
-        next: 0,
         times: Vec::new(),
         skipped: Vec::new(),
         provenance: Vec::new(),
@@ -378,7 +362,23 @@ pub fn run_room(
         );
         None
     };
-    let materials_table = Materials::read(root, &m).ok();
+    // The material table, when the dataset names one (a named file that does not read is an
+    // error); the map's metadata starts from it.
+    let names_materials = m.truth.contains_key("materials") || m.files.contains_key("materials");
+    let materials_table = if names_materials {
+        Some(Materials::read(root, &m)?)
+    } else {
+        None
+    };
+    let mut meta = MapMetadata::default();
+    for (id, name, colour) in materials_table.iter().flat_map(|t| &t.0) {
+        meta.materials.add(*id, name, *colour)?;
+    }
+    let name_of = |id: u16| {
+        meta.materials
+            .get(id)
+            .map_or_else(|| id.to_string(), |m| m.name.clone())
+    };
     let ms = &config.materials;
     let materials = match (has_sensor(&ms.camera), &materials_table) {
         (true, Some(_)) => Some(stages.run("materials", || {
@@ -413,9 +413,9 @@ pub fn run_room(
             vertices: mesh.vertices.len(),
             triangles: mesh.triangles.len(),
             area_m2: areas.values().sum(),
-            area_per_material_m2: BTreeMap::new(),
+            area_per_material_m2: areas.iter().map(|(&id, &a)| (name_of(id), a)).collect(),
         };
-        Ok((mesh, vertex_points, (stats, areas)))
+        Ok((mesh, vertex_points, stats))
     })?;
     let has_scans = m
         .captures
@@ -447,6 +447,7 @@ pub fn run_room(
         None => (None, Vec::new()),
     };
     let curves = if samples.is_empty() {
+        stages.skip("scattering curves", "no radar returns on the map");
         Vec::new()
     } else {
         stages.run("scattering curves", || {
@@ -484,7 +485,10 @@ pub fn run_room(
             .collect();
         let true_areas = material_areas(&true_mesh);
         Ok(Some(TruthMetrics {
-            true_area_m2: true_areas,
+            true_area_m2: true_areas
+                .iter()
+                .map(|(&id, &a)| (name_of(id), a))
+                .collect(),
             rms_surface_distance_raw_m: truth.rms_surface_distance(&raw),
             rms_surface_distance_m: truth.rms_surface_distance(points.positions()),
             labelled_points: labelled.len(),
@@ -492,11 +496,15 @@ pub fn run_room(
             confusion,
         }))
     })?;
-    let mut meta = MapMetadata::default();
-    if let Some(table) = &materials_table {
-        for (id, name, colour) in &table.0 {
-            meta.materials.add(*id, name, *colour)?;
-        }
+    let run_library = CurveLibrary {
+        curves: curves
+            .iter()
+            .map(|c| LibraryCurve::of(&name_of(c.material), c))
+            .collect(),
+    };
+    let mut per_material = BTreeMap::new();
+    for &id in points.material() {
+        *per_material.entry(name_of(id)).or_insert(0) += 1;
     }
     // The sensor's frame is its first station; every station has its own head and LiDAR frames.
     meta.frames
@@ -515,7 +523,7 @@ pub fn run_room(
     }
     meta.trajectories
         .insert("lidar_stations".into(), lidar_path);
-    meta.scattering = curves.clone();
+    meta.scattering = curves;
     let config_text = config.to_toml()?;
     meta.provenance.push(Provenance {
         name: "fusemap run".into(),
@@ -525,17 +533,6 @@ pub fn run_room(
         duration_s: started.elapsed().as_secs_f64(),
     });
     meta.provenance.append(&mut stages.provenance);
-    let name_of = |meta: &MapMetadata, id: u16| {
-        meta.materials
-            .get(id)
-            .map_or_else(|| id.to_string(), |m| m.name.clone())
-    };
-    let run_library = CurveLibrary {
-        curves: curves
-            .iter()
-            .map(|c| LibraryCurve::of(&name_of(&meta, c.material), c))
-            .collect(),
-    };
     let identification: BTreeMap<String, Identification> = match &library {
         Some(lib) => run_library
             .curves
@@ -544,18 +541,9 @@ pub fn run_room(
             .collect(),
         None => BTreeMap::new(),
     };
-    let (mut mesh_stats, areas) = mesh_stats;
-    mesh_stats.area_per_material_m2 = areas
-        .iter()
-        .map(|(&id, &a)| (name_of(&meta, id), a))
-        .collect();
     let mut map = LabelledMap::new(points, meta, "the room map")?;
     map.mesh = Some(mesh);
     map.validate("the room map")?;
-    let mut per_material = BTreeMap::new();
-    for &id in map.points.material() {
-        *per_material.entry(name_of(&map.meta, id)).or_insert(0) += 1;
-    }
     let outputs = stages.run("write outputs", || {
         let mut outputs = Vec::new();
         for name in ["map.glb", "map.mcap", "map.ply"] {
@@ -596,8 +584,7 @@ pub fn run_room(
         outputs,
         total_seconds: started.elapsed().as_secs_f64(),
     };
-    let mips = metrics.radar.as_ref().map_or(&[][..], |r| &r.mips[..]);
-    let report = report::write_report(&staging.path(""), &map, &metrics, mips)?;
+    let report = report::write_report(&staging.path(""), &map, &metrics)?;
     crate::outputs::write_text(&staging.path("report.md"), &report)?;
     crate::outputs::write_json(&staging.path("metrics.json"), &metrics)?;
     staging.commit()?;

@@ -12,7 +12,7 @@ use super::stations::Stations;
 use crate::assembly::neighbours::Neighbours;
 use crate::radar_job::load_capture;
 use crate::{PipelineError, Result};
-use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
+use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
 use fusemap_core::{MapPoints, Pose, Registry};
 use fusemap_io::manifest::DatasetManifest;
 use nalgebra::{Point3, Vector3};
@@ -55,10 +55,12 @@ pub struct RadarStats {
     pub mips: Vec<String>,
 }
 
-/// An imaged scan: its radar points (map frame), their linear power, and the aperture centre.
+/// An imaged scan: its grid and pose, each voxel's linear power, and the aperture centre (map
+/// frame). Voxels are placed only once the map's strongest return says which are kept.
 struct Imaged {
     stats: ScanStats,
-    positions: Vec<[f32; 3]>,
+    grid: VoxelGrid,
+    t_map_radar: Pose,
     power: Vec<f32>,
     centre: Point3<f64>,
 }
@@ -101,21 +103,12 @@ fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Opti
     }
 }
 
-/// The voxels of `volume` as points in the map frame with their power.
-fn voxels(volume: &RadarVolume, t_map_radar: &Pose) -> (Vec<[f32; 3]>, Vec<f32>) {
-    let g = &volume.grid;
-    let [nx, ny, _] = g.dims;
-    volume
-        .data()
-        .par_iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
-            let p = g.origin + Vector3::new(x as f64, y as f64, z as f64) * g.voxel;
-            let q = t_map_radar * p;
-            ([q.x as f32, q.y as f32, q.z as f32], v.norm_sqr())
-        })
-        .unzip()
+/// Where voxel `i` of `grid` (x fastest, then y, then z) lies in the map frame.
+fn voxel_position(grid: &VoxelGrid, t_map_radar: &Pose, i: usize) -> [f32; 3] {
+    let [nx, ny, _] = grid.dims;
+    let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
+    let q = t_map_radar * (grid.origin + Vector3::new(x as f64, y as f64, z as f64) * grid.voxel);
+    [q.x as f32, q.y as f32, q.z as f32]
 }
 
 /// Images every station's radar scan, writes its MIPs into `plots`, and attaches the returns
@@ -156,7 +149,7 @@ pub fn attach_radar(
             let image_seconds = start.elapsed().as_secs_f64();
             let prefix = format!("radar_{:03}_", s.station);
             mips.extend(crate::radar_job::write_mips(plots, &volume, &prefix)?);
-            let (positions, power) = voxels(&volume, &t_map_radar);
+            let power: Vec<f32> = volume.data().par_iter().map(|v| v.norm_sqr()).collect();
             let n = capture.aperture.positions.len().max(1) as f64;
             let centre = capture
                 .aperture
@@ -174,7 +167,8 @@ pub fn attach_radar(
                     radar_points: 0,
                     map_points_reached: 0,
                 },
-                positions,
+                grid,
+                t_map_radar,
                 power,
                 centre: t_map_radar * Point3::from(centre),
             });
@@ -200,8 +194,7 @@ pub fn attach_radar(
         )));
     }
     let floor = strongest * 10f32.powf(-(cfg.dynamic_range_db as f32) / 10.0);
-    let normals = points.normals().map(<[[f32; 3]]>::to_vec);
-    let positions = points.positions().to_vec();
+    let (positions, normals) = (points.positions(), points.normals());
     let mut intensity = points.intensity().to_vec();
     let mut incidence = points.incidence().to_vec();
     let mut samples = Vec::new();
@@ -213,7 +206,10 @@ pub fn attach_radar(
         let keep: Vec<usize> = (0..scan.power.len())
             .filter(|&i| scan.power[i] >= floor)
             .collect();
-        let kept: Vec<[f32; 3]> = keep.iter().map(|&i| scan.positions[i]).collect();
+        let kept: Vec<[f32; 3]> = keep
+            .par_iter()
+            .map(|&i| voxel_position(&scan.grid, &scan.t_map_radar, i))
+            .collect();
         let tree = Neighbours::new(&kept, &scan.stats.capture)?;
         let radius = cfg.attach_radius_m as f32;
         let found: Vec<Option<(f64, f64)>> = positions
@@ -230,9 +226,7 @@ pub fn attach_radar(
                 }
                 let at = Point3::from(p.map(f64::from));
                 let los = (scan.centre - at).try_normalize(1e-9)?;
-                let n = normals
-                    .as_ref()
-                    .map_or(los, |n| Vector3::from(n[i].map(f64::from)));
+                let n = normals.map_or(los, |n| Vector3::from(n[i].map(f64::from)));
                 let angle = n.dot(&los).abs().clamp(0.0, 1.0).acos();
                 Some((f64::from(best / strongest), angle))
             })

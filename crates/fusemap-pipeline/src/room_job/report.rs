@@ -22,12 +22,7 @@ fn hex(c: [u8; 3]) -> String {
 }
 
 /// Writes the plots into `dir/plots` and returns the report's text.
-pub fn write_report(
-    dir: &Path,
-    map: &LabelledMap,
-    m: &RoomMetrics,
-    radar_mips: &[String],
-) -> Result<String> {
+pub fn write_report(dir: &Path, map: &LabelledMap, m: &RoomMetrics) -> Result<String> {
     let plots = dir.join("plots");
     crate::outputs::create_dir(&plots)?;
     let materials = &map.meta.materials;
@@ -121,11 +116,7 @@ pub fn write_report(
     }
     let true_area = |n: &str| {
         let t = m.truth.as_ref()?;
-        let id = materials
-            .by_name(n)
-            .map(|x| x.id)
-            .or_else(|| n.parse().ok())?;
-        Some(t.true_area_m2.get(&id).copied().unwrap_or(0.0))
+        Some(t.true_area_m2.get(n).copied().unwrap_or(0.0))
     };
     let _ = writeln!(
         r,
@@ -247,6 +238,7 @@ pub fn write_report(
             );
         }
     }
+    let radar_mips = m.radar.as_ref().map_or(&[][..], |r| &r.mips[..]);
     if !radar_mips.is_empty() {
         let _ = writeln!(
             r,
