@@ -22,8 +22,8 @@ pub mod visibility;
 pub use error::{CoreError, Result};
 pub use frame_tree::{FrameTransform, FrameTree};
 pub use labelled_map::{
-    LabelledMap, MapPoint, MapPoints, Material, MaterialTable, Mesh, Provenance, ScatteringCurve,
-    Sensor, SensorTable,
+    LabelledMap, MapPoint, MapPoints, Material, MaterialTable, Mesh, Provenance, RadarReturns,
+    ScatteringCurve, Sensor, SensorTable,
 };
 pub use point_cloud::{AttributeColumn, PointCloud};
 pub use pose::{Pose, PoseDef, PoseRecord};

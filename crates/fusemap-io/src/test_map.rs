@@ -2,12 +2,14 @@
 
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{
-    LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, ScatteringCurve, Trajectory,
+    LabelledMap, MapPoint, MapPoints, Mesh, Pose, Provenance, RadarReturns, ScatteringCurve,
+    Trajectory,
 };
 use nalgebra::Vector3;
 
 /// `n` points on a helix with every column varied, NaN radar values on every third point,
-/// normals, a three-triangle mesh of two materials, two sensor frames, a trajectory and a scattering curve.
+/// normals, a three-triangle mesh of two materials, two sensor frames, a trajectory, a scattering
+/// curve and one radar image's returns.
 pub fn test_map(n: usize) -> LabelledMap {
     let mut meta = MapMetadata::default();
     meta.materials.add(1, "concrete", [160, 160, 150]).unwrap();
@@ -88,6 +90,12 @@ pub fn test_map(n: usize) -> LabelledMap {
         triangles: vec![[0, 1, 2], [0, 2, 3], [4, 5, 6]],
         material: vec![1, 1, 1, 1, 2, 2, 2],
     });
+    map.radar_returns = vec![RadarReturns {
+        name: "scan_000".into(),
+        stamp_ns: 1_000_000_000,
+        positions: (0..n / 10).map(|i| [1.0, i as f32 * 0.01, 0.5]).collect(),
+        power_db: (0..n / 10).map(|i| -(i as f32) * 0.25).collect(),
+    }];
     map.validate("test map").unwrap();
     map
 }

@@ -5,6 +5,7 @@ mod materials;
 mod mesh;
 mod points;
 mod provenance;
+mod radar_returns;
 mod scattering;
 mod sensors;
 
@@ -12,6 +13,7 @@ pub use materials::{Material, MaterialTable};
 pub use mesh::Mesh;
 pub use points::{MapPoint, MapPoints, columns};
 pub use provenance::Provenance;
+pub use radar_returns::RadarReturns;
 pub use scattering::ScatteringCurve;
 pub use sensors::{Sensor, SensorTable};
 
@@ -60,6 +62,9 @@ pub struct LabelledMap {
     pub points: MapPoints,
     pub mesh: Option<Mesh>,
     pub meta: MapMetadata,
+    /// The radar images' returns in the map frame, one set per image (MCAP carries them;
+    /// glTF and PLY hold the map points only).
+    pub radar_returns: Vec<RadarReturns>,
 }
 
 impl LabelledMap {
@@ -69,13 +74,15 @@ impl LabelledMap {
             points,
             mesh: None,
             meta,
+            radar_returns: Vec::new(),
         };
         map.validate(source)?;
         Ok(map)
     }
 
     /// Checks every cross-reference: material and sensor ids exist in their tables, the mesh
-    /// indices are in range, scattering curves name known materials, and the map frame exists.
+    /// indices are in range, scattering curves name known materials, the map frame exists, and
+    /// the radar returns are well formed with distinct names.
     /// Column-level invariants (finite positions, value ranges) are checked by [`MapPoints`] and
     /// [`Mesh`] again here so a map assembled by hand cannot slip through. `source` names the
     /// input in the error.
@@ -141,6 +148,16 @@ impl LabelledMap {
                 return Err(CoreError::invalid(
                     source,
                     format!("sensor '{}' names unknown frame '{}'", s.name, s.frame),
+                ));
+            }
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for r in &self.radar_returns {
+            r.validate(source)?;
+            if !names.insert(r.name.as_str()) {
+                return Err(CoreError::invalid(
+                    source,
+                    format!("two radar returns are named '{}'", r.name),
                 ));
             }
         }
@@ -218,6 +235,17 @@ mod tests {
         let mut map = small_map();
         map.meta.frame_id = "world".into();
         assert!(map.validate("x").is_err());
+
+        let mut map = small_map();
+        let returns = RadarReturns {
+            name: "scan_000".into(),
+            ..RadarReturns::default()
+        };
+        map.radar_returns = vec![returns.clone()];
+        assert!(map.validate("x").is_ok());
+        map.radar_returns.push(returns);
+        let err = map.validate("x").unwrap_err().to_string();
+        assert!(err.contains("two radar returns"), "{err}");
     }
 
     #[test]

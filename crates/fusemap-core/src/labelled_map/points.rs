@@ -183,6 +183,11 @@ impl MapPoints {
         self.normals.as_deref()
     }
 
+    /// The normals, to change in place (they must stay unit vectors; `validate` checks).
+    pub fn normals_mut(&mut self) -> Option<&mut [[f32; 3]]> {
+        self.normals.as_deref_mut()
+    }
+
     /// Point `i` as a [`MapPoint`].
     pub fn get(&self, i: usize) -> Option<MapPoint> {
         Some(MapPoint {

@@ -265,7 +265,12 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
             })
         }
     };
-    let map = LabelledMap { points, mesh, meta };
+    let map = LabelledMap {
+        points,
+        mesh,
+        meta,
+        radar_returns: Vec::new(),
+    };
     map.validate(&source)
         .map_err(|e| IoError::content(path, e))?;
     Ok(map)

@@ -11,6 +11,7 @@
 //! | `/map/mesh` | `foxglove.SceneUpdate` | one entity `mesh/<material>` per material, a triangle list in its display colour, metadata `material_id` |
 //! | `/tf` | `foxglove.FrameTransforms` | every static frame; one message per sample of a moving frame |
 //! | `/trajectory/<name>` | `foxglove.PosesInFrame` | each trajectory in the map frame |
+//! | `/radar/<name>` | `foxglove.PointCloud` | each radar image's returns in the map frame, at its capture time; fields `x y z power_db` (f32) |
 //!
 //! Metadata record `materials` maps each material id to `{"name", "colour"}` JSON; record
 //! `fusemap` holds the whole [`fusemap_core::labelled_map::MapMetadata`] as JSON (key `meta`),
@@ -36,6 +37,14 @@ pub const TOPIC_MESH: &str = "/map/mesh";
 pub const TOPIC_TF: &str = "/tf";
 /// Prefix of the trajectory topics.
 pub const TOPIC_TRAJECTORY_PREFIX: &str = "/trajectory/";
+/// Prefix of the radar-returns topics.
+pub const TOPIC_RADAR_PREFIX: &str = "/radar/";
+
+/// Byte layout of one radar return, as [`POINT_FIELDS`]: position and power, all FLOAT32.
+const RADAR_FIELDS: [(&str, u32, i32); 4] =
+    [("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("power_db", 12, 7)];
+/// Radar return stride.
+const RADAR_STRIDE: u32 = 16;
 
 /// Byte layout of one point in the `/map/points` data: `(field, offset, foxglove numeric type)`.
 /// Numeric types: UINT8 1, UINT16 3, FLOAT32 7.
@@ -75,7 +84,9 @@ mod tests {
         let f = dir.path().join("map.mcap");
         let map = test_map(700);
         write_mcap(&f, &map, Some("[radar]\nname = \"rma\"\n")).unwrap();
-        assert_same_map(&map, &read_mcap(&f).unwrap());
+        let back = read_mcap(&f).unwrap();
+        assert_same_map(&map, &back);
+        assert_eq!(map.radar_returns, back.radar_returns);
     }
 
     #[test]
@@ -96,6 +107,7 @@ mod tests {
             [
                 ("/map/mesh".to_string(), "foxglove.SceneUpdate".to_string()),
                 ("/map/points".into(), "foxglove.PointCloud".into()),
+                ("/radar/scan_000".into(), "foxglove.PointCloud".into()),
                 ("/tf".into(), "foxglove.FrameTransforms".into()),
                 ("/trajectory/radar".into(), "foxglove.PosesInFrame".into()),
             ]

@@ -1,12 +1,12 @@
 //! MCAP reader: points and mesh from their messages, everything else from the `fusemap`
 //! metadata record.
 
-use super::{TOPIC_MESH, TOPIC_POINTS};
+use super::{TOPIC_MESH, TOPIC_POINTS, TOPIC_RADAR_PREFIX};
 use crate::{IoError, Result};
 use foxglove::Decode;
 use foxglove::schemas::{PointCloud, SceneUpdate};
 use fusemap_core::labelled_map::MapMetadata;
-use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh};
+use fusemap_core::{LabelledMap, MapPoint, MapPoints, Mesh, RadarReturns};
 use std::path::Path;
 
 /// Offset of a named field of a given numeric type, if present.
@@ -83,6 +83,34 @@ fn push_points(points: &mut MapPoints, msg: &PointCloud) -> std::result::Result<
     Ok(())
 }
 
+/// The radar returns `name` of one cloud with FLOAT32 fields `x y z power_db`, logged at
+/// `stamp_ns`.
+fn radar_returns(
+    msg: &PointCloud,
+    name: &str,
+    stamp_ns: u64,
+) -> std::result::Result<RadarReturns, String> {
+    let stride = msg.point_stride as usize;
+    if stride == 0 || !msg.data.len().is_multiple_of(stride) {
+        return Err(format!(
+            "{} data bytes are not a whole number of {stride}-byte points",
+            msg.data.len()
+        ));
+    }
+    let need =
+        |name: &str| field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"));
+    let xyz = [need("x")?, need("y")?, need("z")?];
+    let power = need("power_db")?;
+    let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+    let chunks = msg.data.chunks_exact(stride);
+    Ok(RadarReturns {
+        name: name.into(),
+        stamp_ns,
+        positions: chunks.clone().map(|p| xyz.map(|o| f32_at(p, o))).collect(),
+        power_db: chunks.map(|p| f32_at(p, power)).collect(),
+    })
+}
+
 /// Appends one `SceneUpdate`'s triangle lists to the mesh; each entity's material comes from its
 /// `material_id` metadata (0 when absent).
 fn push_mesh(mesh: &mut Mesh, update: &SceneUpdate) -> std::result::Result<(), String> {
@@ -153,6 +181,7 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
     let source = path.display().to_string();
     let mut points = MapPoints::default();
     let mut mesh = Mesh::default();
+    let mut radar = Vec::new();
     super::records::for_each_message(&data, path, |channel, sequence, payload| {
         let topic = &channel.topic;
         let at = |e: String| bad(format!("{topic} message {sequence}: {e}"));
@@ -165,6 +194,16 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
                 let update = SceneUpdate::decode(payload).map_err(|e| at(e.to_string()))?;
                 push_mesh(&mut mesh, &update).map_err(at)
             }
+            t if t.starts_with(TOPIC_RADAR_PREFIX) => {
+                let cloud = PointCloud::decode(payload).map_err(|e| at(e.to_string()))?;
+                let stamp_ns = cloud.timestamp.map_or(0, |t| {
+                    u64::from(t.sec()) * 1_000_000_000 + u64::from(t.nsec())
+                });
+                radar.push(
+                    radar_returns(&cloud, &t[TOPIC_RADAR_PREFIX.len()..], stamp_ns).map_err(at)?,
+                );
+                Ok(())
+            }
             _ => Ok(()),
         }
     })?;
@@ -172,6 +211,7 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         points,
         mesh: (!mesh.triangles.is_empty()).then_some(mesh),
         meta,
+        radar_returns: radar,
     };
     map.validate(&source)
         .map_err(|e| IoError::content(path, e))?;

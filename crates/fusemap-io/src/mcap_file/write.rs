@@ -2,8 +2,8 @@
 
 use super::out::{Out, stamp};
 use super::{
-    NORMAL_FIELDS, POINT_FIELDS, STRIDE, STRIDE_WITH_NORMALS, TOPIC_MESH, TOPIC_POINTS, TOPIC_TF,
-    TOPIC_TRAJECTORY_PREFIX,
+    NORMAL_FIELDS, POINT_FIELDS, RADAR_FIELDS, RADAR_STRIDE, STRIDE, STRIDE_WITH_NORMALS,
+    TOPIC_MESH, TOPIC_POINTS, TOPIC_RADAR_PREFIX, TOPIC_TF, TOPIC_TRAJECTORY_PREFIX,
 };
 use crate::atomic::write_atomic;
 use crate::{IoError, Result};
@@ -12,7 +12,7 @@ use foxglove::schemas::{
     Color, FrameTransform, FrameTransforms, KeyValuePair, PackedElementField, PointCloud, Pose,
     PosesInFrame, Quaternion, SceneEntity, SceneUpdate, Timestamp, TriangleListPrimitive, Vector3,
 };
-use fusemap_core::{FrameTransform as Edge, LabelledMap, PoseRecord};
+use fusemap_core::{FrameTransform as Edge, LabelledMap, PoseRecord, RadarReturns};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -104,6 +104,30 @@ fn encode_points(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<u8
         out.extend_from_slice(rec);
     }
     Ok(out)
+}
+
+/// The `foxglove.PointCloud` of one radar image's returns, stamped `ts`, in the map frame.
+fn radar_cloud(map: &LabelledMap, r: &RadarReturns, ts: Timestamp) -> PointCloud {
+    let mut data = Vec::with_capacity(r.positions.len() * RADAR_STRIDE as usize);
+    for (p, db) in r.positions.iter().zip(&r.power_db) {
+        data.extend_from_slice(bytemuck::cast_slice(p));
+        data.extend_from_slice(&db.to_le_bytes());
+    }
+    PointCloud {
+        timestamp: Some(ts),
+        frame_id: map.meta.frame_id.clone(),
+        pose: Some(pose(&PoseRecord::from(&fusemap_core::Pose::identity()))),
+        point_stride: RADAR_STRIDE,
+        fields: RADAR_FIELDS
+            .iter()
+            .map(|&(name, offset, t)| PackedElementField {
+                name: name.into(),
+                offset,
+                r#type: t,
+            })
+            .collect(),
+        data: data.into(),
+    }
 }
 
 /// One scene entity per material, each a triangle list in the material's colour. A triangle
@@ -236,6 +260,11 @@ pub fn write_mcap(path: &Path, map: &LabelledMap, config: Option<&str>) -> Resul
         if let Some(update) = mesh_update(map, ts) {
             let ch = out.channel::<SceneUpdate>(TOPIC_MESH)?;
             out.encoded(ch, t0, &update)?;
+        }
+        for r in &map.radar_returns {
+            let ch = out.channel::<PointCloud>(&format!("{TOPIC_RADAR_PREFIX}{}", r.name))?;
+            let msg = radar_cloud(map, r, stamp(path, r.stamp_ns)?);
+            out.encoded(ch, r.stamp_ns, &msg)?;
         }
         for (name, traj) in &map.meta.trajectories {
             let Some(last) = traj.samples().last() else {
