@@ -211,13 +211,19 @@ pub fn simulate(
         if let Some(l) = lidar_mount {
             extrinsics.insert("T_lidar_radar".into(), PoseRecord::from(&(l.inverse() * m)));
         }
+        // A calibration of its own generator, so that the other sensors' draws stay as they were.
+        let calibrated = scene
+            .radar
+            .as_ref()
+            .and_then(|r| r.calibrated_extrinsic_error)
+            .map(|e| PoseRecord::from(&perturb(&m, e, &mut StdRng::seed_from_u64(seed ^ 0xE7))));
         manifest.sensors.push(SensorEntry {
             name: "radar".into(),
             kind: "radar".into(),
             frame: "radar".into(),
             parent: "head".into(),
             intrinsics: None,
-            extrinsic: None,
+            extrinsic: calibrated,
             initial_guess: Some(PoseRecord::from(&perturb(&m, scene.guess_max, &mut rng))),
             bands_nm: None,
             fwhm_nm: None,
@@ -790,7 +796,7 @@ mod tests {
     fn the_loaders_read_what_the_simulator_wrote() {
         let root = datasets().join("room-small");
         let m = fusemap_io::manifest::read_manifest(&root.join("dataset.toml")).unwrap();
-        assert_eq!(m.captures.len(), 2);
+        assert_eq!(m.captures.len(), 6);
         let cam =
             fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
         let img = fusemap_io::png::read_png(&root.join(&m.captures[0].files["rgb"])).unwrap();

@@ -307,6 +307,11 @@ pub struct RadarDef {
     /// Standard deviations of per-channel errors: gain dB, phase degrees, range metres.
     #[serde(default)]
     pub channel_errors: [f64; 3],
+    /// When set, the manifest carries the radar's extrinsic as calibrated before the dataset
+    /// was recorded (as `fusemap calibrate radar-lidar` does on a reflector rig): the truth
+    /// moved by at most these metres and degrees. Without it the radar has only a hand guess.
+    #[serde(default)]
+    pub calibrated_extrinsic_error: Option<[f64; 2]>,
     /// Where a channel-calibration capture sees its lone corner reflector, radar frame
     /// (`radar/calibration.json`; none when absent).
     #[serde(default)]
