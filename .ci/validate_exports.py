@@ -2,7 +2,8 @@
 
 - map.mcap through the PyPI `mcap` reader: every message decoded with `mcap-protobuf-support`
   (CRCs validated); channels, their Foxglove schema names, the `materials` metadata and the
-  config attachment present.
+  config attachment present; the radar returns on `/radar/<scan>` as many as metrics.json says
+  the run kept.
 - map.ply and roundtrip.pcd (made by `fusemap convert map.mcap roundtrip.pcd`) parsed here with
   numpy from their headers, PCL's packed `rgb` unpacked.
 - The points of all three, field by field, equal each other, and their count equals metrics.json.
@@ -52,7 +53,7 @@ def pcd_points(path):
 def main(out):
     out = Path(out)
     metrics = json.loads((out / "metrics.json").read_text())
-    seen, decoded, clouds = {}, 0, []
+    seen, decoded, clouds, radar = {}, 0, [], 0
     with open(out / "map.mcap", "rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for schema, channel, message, proto in reader.iter_decoded_messages():
@@ -66,6 +67,11 @@ def main(out):
                     "itemsize": proto.point_stride,
                 })
                 clouds.append(np.frombuffer(proto.data, dtype=dtype))
+            elif channel.topic.startswith("/radar/"):
+                names = [fl.name for fl in proto.fields]
+                if names != ["x", "y", "z", "power_db"] or len(proto.data) % proto.point_stride:
+                    raise SystemExit(f"{channel.topic}: fields {names}, stride {proto.point_stride}")
+                radar += len(proto.data) // proto.point_stride
         f.seek(0)
         reader = make_reader(f, validate_crcs=True)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
@@ -80,6 +86,9 @@ def main(out):
         problems.append("no 'materials' metadata record")
     if "config.toml" not in attachments:
         problems.append("no config.toml attachment")
+    kept = sum(s["radar_points"] for s in (metrics.get("radar") or {}).get("scans", []))
+    if radar != kept:
+        problems.append(f"{radar} radar returns on /radar/*, metrics.json says {kept}")
     points = np.concatenate(clouds) if clouds else np.zeros(0)
     if len(points) != metrics["point_count"]:
         problems.append(f"{len(points)} decoded points, metrics.json says {metrics['point_count']}")
@@ -96,6 +105,7 @@ def main(out):
             if not np.array_equal(a.astype(b.dtype), b, equal_nan=a.dtype.kind == "f"):
                 problems.append(f"field {name} differs between MCAP and {label}")
     print(f"mcap (PyPI): decoded {decoded} messages on {len(seen)} channels; {len(points)} points; "
+          f"{radar} radar returns; "
           f"materials: {len(metadata.get('materials', {}))}; attachments: {attachments}; "
           f"PLY and PCD compared field by field")
     for p in problems:

@@ -71,10 +71,36 @@ fn room_small_model_meets_its_checks() {
     assert!(m.points.raw > m.points.after_voxel_filter);
     assert!(m.points.after_voxel_filter > m.points.after_outlier_removal);
     assert!(m.skipped.is_empty(), "{:?}", m.skipped);
-    // Both stations' radar scans are imaged and reach most of the map in front of them.
+    // All five radar scans (one at LiDAR station 0, four from radar-only positions) are
+    // imaged and reach most of the map.
     let radar = m.radar.as_ref().unwrap();
-    assert_eq!(radar.scans.len(), 2);
+    assert_eq!(radar.scans.len(), 5);
     assert!(radar.points_with_return > m.points.after_outlier_removal / 2);
+    // Seed 002 Fig. 18 on the simulator's backscatter model (R0 exp(-tan^2 t / 2 s^2) /
+    // (2 s^2 cos^4 t)): at normal incidence metal is 7.3 dB above glass and 20.4 dB above
+    // cement; its lobe (s = 0.08) falls by over 20 dB by 15 degrees, cement's (s = 0.33) by
+    // about 2 dB. The image blurs both (a 4 cm stage scan resolves about 14 cm in elevation),
+    // and speckle moves a bin by 1-3 dB between recordings (measured: metal 8-14 dB above
+    // both, falling 6-8 dB per 10 degrees more steeply than cement), so the checks keep 3 dB
+    // and 2 dB per 10 degrees of margin.
+    let shape = |name: &str| {
+        m.curve_shapes
+            .iter()
+            .find(|c| c.material == name)
+            .unwrap_or_else(|| panic!("no {name} curve: {:?}", m.curve_shapes))
+    };
+    let (metal, glass, cement) = (shape("metal"), shape("glass"), shape("cement"));
+    let level =
+        |c: &fusemap_pipeline::room_job::curve_shape::CurveShape| c.normal_incidence_db.unwrap();
+    println!("curves: {:?}", m.curve_shapes);
+    assert!(level(metal) > level(glass) + 3.0, "{metal:?} {glass:?}");
+    assert!(level(metal) > level(cement) + 3.0, "{metal:?} {cement:?}");
+    let falloff =
+        |c: &fusemap_pipeline::room_job::curve_shape::CurveShape| c.falloff_db_per_10deg.unwrap();
+    assert!(
+        falloff(metal) < falloff(cement) - 2.0,
+        "{metal:?} {cement:?}"
+    );
     // The mesh holds the room's planes; the metal plate (80 x 80 cm, 0.64 m^2) is meshed
     // but for a rim of about one mesh cell (3 cm) and the labels' edge.
     let plate = m.mesh.area_per_material_m2["metal"];
@@ -96,6 +122,16 @@ fn room_small_model_meets_its_checks() {
                 "{f}: {curves:?}"
             );
         }
+    }
+    // The MCAP file carries each scan's kept voxels, as many as the layer kept.
+    let mcap = fusemap_io::read_map(&out.join("map.mcap")).unwrap();
+    let names: Vec<&str> = mcap.radar_returns.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["scan_000", "scan_001", "scan_002", "scan_003", "scan_004"]
+    );
+    for (r, s) in mcap.radar_returns.iter().zip(&radar.scans) {
+        assert_eq!(r.positions.len(), s.radar_points, "{}", r.name);
     }
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
@@ -146,6 +182,27 @@ fn room_small_model_meets_its_checks() {
             .iter()
             .any(|f| f.starts_with(".fusemap-staging"))
     );
+    identify_in_a_second_recording(&out.join("scattering_library.json"), dir.path());
+}
+
+/// Seed 002 section 7.2: a library collected first, then a new recording's curves matched
+/// against it. The second recording is room-small simulated again with another seed (other
+/// speckle, LiDAR and camera noise, the same room); its metal and cement curves find their
+/// own entries by both measures (measured on seeds 2 and 3: RMS distances 1.2-2.2 dB to
+/// themselves against 2.7 dB and more to any other entry).
+fn identify_in_a_second_recording(library: &Path, dir: &Path) {
+    let data = dir.join("second");
+    fusemap_sim::dataset::simulate(&room_small().join("scene.toml"), &data, Some(2), |_| {})
+        .unwrap();
+    let text = format!("[identify]\nlibrary = {:?}\n", library.to_str().unwrap());
+    let config = RunConfig::parse(&text, "test").unwrap();
+    let m = run_room(&data, &config, &dir.join("second-out"), |_| {}).unwrap();
+    for name in ["metal", "cement"] {
+        let id = &m.identification[name];
+        println!("{name}: {id:?}");
+        assert_eq!(id.by_distance.as_deref(), Some(name), "{id:?}");
+        assert_eq!(id.by_ssim.as_deref(), Some(name), "{id:?}");
+    }
 }
 
 /// A truncated scan aborts the run with its name, and the output directory keeps only what

@@ -3,6 +3,7 @@
 //! room-model job ([`crate::room_job`]) runs them in order.
 
 pub mod material_areas;
+pub mod material_interior;
 pub mod neighbours;
 pub mod normals;
 pub mod outlier_filter;

@@ -69,6 +69,21 @@ impl Moments {
     }
 }
 
+/// Gives every point of every region its region's plane normal, flipped to the side of the
+/// point's own normal. A plane fitted over thousands of points is far steadier than each
+/// point's PCA normal (with 2 cm range noise and 60 neighbours those scatter by several
+/// degrees), and the incidence angles of the radar layer are measured against these normals.
+pub fn adopt_plane_normals(regions: &[PlaneRegion], normals: &mut [[f32; 3]]) {
+    for r in regions {
+        let n = r.normal.map(|v| v as f32);
+        for &i in &r.points {
+            let own = Vector3::from(normals[i]);
+            let v = if own.dot(&n) < 0.0 { -n } else { n };
+            normals[i] = [v.x, v.y, v.z];
+        }
+    }
+}
+
 /// The planar regions of `cloud`, largest first.
 pub fn segment_planes(
     cloud: &Neighbours,
@@ -181,5 +196,41 @@ mod tests {
         }
         let grouped: usize = regions.iter().map(|r| r.points.len()).sum();
         assert!(grouped >= pts.len() - 150, "{grouped}");
+    }
+
+    /// A wall sampled every 2 cm with 2 cm of range noise (room-small's LiDAR): the PCA
+    /// normals of 60 neighbours scatter by degrees, the adopted plane normal is within 0.2
+    /// degrees of the truth at every point, on the side each point's own normal faced.
+    #[test]
+    fn points_take_their_planes_normal() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let noise = Normal::new(0.0f32, 0.02).unwrap();
+        let mut pts = Vec::new();
+        for i in 0..80 {
+            for j in 0..80 {
+                pts.push([noise.sample(&mut rng), i as f32 * 0.02, j as f32 * 0.02]);
+            }
+        }
+        let cloud = Neighbours::new(&pts, "wall").unwrap();
+        let normals = estimate_normals(&cloud, 60, 0.0, |_| [-3.0, 0.8, 0.8]);
+        let settings = PlaneSettings {
+            max_angle_deg: 20.0,
+            max_distance_m: 0.08,
+            ..PlaneSettings::default()
+        };
+        let regions = segment_planes(&cloud, &normals, &settings);
+        let mut n: Vec<[f32; 3]> = normals.iter().map(|n| n.normal).collect();
+        let off = |n: &[f32; 3]| (-n[0]).clamp(-1.0, 1.0).acos().to_degrees();
+        let worst_pca = n.iter().map(off).fold(0.0f32, f32::max);
+        adopt_plane_normals(&regions, &mut n);
+        let in_plane = &regions[0].points;
+        assert!(in_plane.len() > pts.len() * 9 / 10, "{}", in_plane.len());
+        let worst = in_plane.iter().map(|&i| off(&n[i])).fold(0.0f32, f32::max);
+        assert!(
+            worst < 0.2 && worst_pca > 2.0,
+            "{worst} against PCA {worst_pca}"
+        );
     }
 }

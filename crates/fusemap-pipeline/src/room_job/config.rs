@@ -182,12 +182,27 @@ pub struct RadarConfig {
     pub voxel_m: f64,
     /// Map points farther from the radar are not imaged, metres.
     pub max_range_m: f64,
+    /// Full cone angle of the radar's beam about its boresight (`+x` of the radar frame),
+    /// degrees: map points outside it are neither imaged nor given a return by that scan (what
+    /// an image shows there is sidelobes of what the beam does light). 120 for the cascade's
+    /// patch antennas (about +-60 degrees).
+    pub fov_deg: f64,
     /// Voxels this far below the map's strongest return are dropped, dB.
     pub dynamic_range_db: f64,
     /// A map point takes the strongest radar point within this distance, metres.
     pub attach_radius_m: f64,
     /// Width of the scattering curves' incidence-angle bins, degrees.
     pub curve_bin_deg: f64,
+    /// The curves take samples only from points with no other material within this distance,
+    /// metres: about the radar image's coarsest resolution at the scan distance (the cascade
+    /// with a 4 cm stage scan resolves about 14 cm in elevation at 3.5 m), so that a bright
+    /// neighbour's spill and the labels' edge stay out of a material's curve.
+    pub curve_guard_m: f64,
+    /// The curves are compared with a library and summarised (level at normal incidence,
+    /// fall-off) over bins up to this incidence angle, degrees. Seed 002 collects its library
+    /// over 0-30 degrees from two radar positions; towards grazing angles few map points face
+    /// the radar and the bins hold mostly sidelobes of brighter neighbours.
+    pub curve_max_incidence_deg: f64,
 }
 
 impl Default for RadarConfig {
@@ -197,9 +212,12 @@ impl Default for RadarConfig {
             params: toml::Table::new(),
             voxel_m: 0.04,
             max_range_m: 6.0,
+            fov_deg: 120.0,
             dynamic_range_db: 50.0,
             attach_radius_m: 0.04,
             curve_bin_deg: 5.0,
+            curve_guard_m: 0.15,
+            curve_max_incidence_deg: 30.0,
         }
     }
 }

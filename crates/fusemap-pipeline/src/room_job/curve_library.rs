@@ -4,8 +4,11 @@
 //! dB values (as an RMS, so curves over different numbers of bins compare) and by their
 //! structural similarity, SSIM = ((2 mu_a mu_b + C1)(2 s_ab + C2)) / ((mu_a^2 + mu_b^2 + C1)
 //! (s_a^2 + s_b^2 + C2)) over those bins (Wang et al. 2004, taken whole rather than in windows,
-//! with C1 = (0.01 L)^2, C2 = (0.03 L)^2 and L the library's dB span). The best match is the
-//! lowest distance, and separately the highest similarity.
+//! with C1 = (0.01 L)^2, C2 = (0.03 L)^2 and L the library's dB span). SSIM's luminance term
+//! compares means as fractions of the dynamic range, as pixel values from 0 to L, so both
+//! curves are measured from the library's lowest value first; on raw dB values, all far from
+//! zero, that term would barely tell a 10 dB difference in level. The best match is the lowest
+//! distance, and separately the highest similarity.
 
 use crate::{PipelineError, Result};
 use fusemap_core::ScatteringCurve;
@@ -91,22 +94,27 @@ impl CurveLibrary {
         crate::outputs::write_json(path, self)
     }
 
-    /// The spread of every value in the library, dB (SSIM's dynamic range `L`).
-    fn span_db(&self) -> f64 {
-        let values = self
-            .curves
-            .iter()
-            .flat_map(|c| c.intensity_db.iter().flatten());
-        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+    /// The lowest library value and the spread of the values (SSIM's dynamic range `L`), dB,
+    /// over the bins that end at or below `max_incidence`.
+    fn range_db(&self, max_incidence: f64) -> (f64, f64) {
+        let values = self.curves.iter().flat_map(|c| {
+            c.intensity_db
+                .iter()
+                .zip(c.bin_edges_rad.get(1..).unwrap_or(&[]))
+                .filter(|(_, edge)| **edge <= max_incidence + 1e-9)
+                .filter_map(|(v, _)| *v)
+        });
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
             (l.min(v), h.max(v))
         });
-        if hi > lo { hi - lo } else { 1.0 }
+        if hi > lo { (lo, hi - lo) } else { (0.0, 1.0) }
     }
 
     /// Matches `measured` against every entry with the same bins and at least 2 shared
-    /// non-empty bins.
-    pub fn identify(&self, measured: &LibraryCurve) -> Identification {
-        let l = self.span_db();
+    /// non-empty bins that end at or below `max_incidence` (radians).
+    pub fn identify(&self, measured: &LibraryCurve, max_incidence: f64) -> Identification {
+        let upper = measured.bin_edges_rad.get(1..).unwrap_or(&[]);
+        let (lo, l) = self.range_db(max_incidence);
         let (c1, c2) = ((0.01 * l).powi(2), (0.03 * l).powi(2));
         let matches: Vec<CurveMatch> = self
             .curves
@@ -117,7 +125,9 @@ impl CurveLibrary {
                     .intensity_db
                     .iter()
                     .zip(&c.intensity_db)
-                    .filter_map(|(a, b)| Some(((*a)?, (*b)?)))
+                    .zip(upper)
+                    .filter(|(_, edge)| **edge <= max_incidence + 1e-9)
+                    .filter_map(|((a, b), _)| Some(((*a)? - lo, (*b)? - lo)))
                     .collect();
                 let n = pairs.len() as f64;
                 if pairs.len() < 2 {
@@ -204,10 +214,39 @@ mod tests {
                 .collect(),
         };
         for (k, &(name, r0, s)) in materials.iter().enumerate() {
-            let id = library.identify(&model("measured", r0, s, 1.0, 10 + k as u64));
+            let id = library.identify(
+                &model("measured", r0, s, 1.0, 10 + k as u64),
+                40f64.to_radians(),
+            );
             assert_eq!(id.by_distance.as_deref(), Some(name), "{id:?}");
             assert_eq!(id.by_ssim.as_deref(), Some(name), "{id:?}");
         }
+    }
+
+    /// A metal curve whose bins past 30 degrees are swamped (25 dB up, as a bright neighbour's
+    /// sidelobes would make them) matches metal exactly when the comparison stops at 30
+    /// degrees; over every bin the swamped ones count.
+    #[test]
+    fn bins_past_the_incidence_limit_are_left_out() {
+        let library = CurveLibrary {
+            curves: vec![
+                model("metal", 1.0, 0.08, 0.0, 0),
+                model("cement", 0.154, 0.33, 0.0, 0),
+            ],
+        };
+        let mut measured = model("measured", 1.0, 0.08, 0.0, 0);
+        for v in measured.intensity_db.iter_mut().skip(6) {
+            *v = v.map(|db| db + 25.0);
+        }
+        let near = library.identify(&measured, 30f64.to_radians());
+        assert_eq!(near.by_distance.as_deref(), Some("metal"), "{near:?}");
+        assert!(near.matches.iter().all(|m| m.shared_bins == 6));
+        assert!(near.matches[0].rms_distance_db < 1e-9, "{near:?}");
+        let all = library.identify(&measured, 90f64.to_radians());
+        let metal = &all.matches[0];
+        assert_eq!(metal.shared_bins, 8);
+        // Two of eight bins 25 dB off: an RMS of 25 / 2.
+        assert!((metal.rms_distance_db - 12.5).abs() < 1e-9, "{all:?}");
     }
 
     #[test]

@@ -7,6 +7,7 @@
 pub mod camera_layers;
 pub mod config;
 pub mod curve_library;
+pub mod curve_shape;
 pub mod radar_layer;
 pub mod report;
 pub mod scattering;
@@ -16,11 +17,12 @@ pub mod top_view;
 pub mod truth_check;
 
 use crate::assembly::material_areas::material_areas;
+use crate::assembly::material_interior::material_interior;
 use crate::assembly::neighbours::Neighbours;
 use crate::assembly::normals::estimate_normals;
 use crate::assembly::outlier_filter::remove_outliers;
 use crate::assembly::planar_mesh::planar_mesh;
-use crate::assembly::plane_segments::segment_planes;
+use crate::assembly::plane_segments::{adopt_plane_normals, segment_planes};
 use crate::assembly::station_registration::{RegistrationSettings, StationFit, register_stations};
 use crate::assembly::voxel_filter::voxel_filter;
 use crate::classify_job::Materials;
@@ -30,6 +32,7 @@ use crate::{PipelineError, Result};
 use camera_layers::{LayerStats, colour_points, label_materials};
 use config::{ExtrinsicSource, RunConfig};
 use curve_library::{CurveLibrary, Identification, LibraryCurve};
+use curve_shape::{CurveShape, curve_shape};
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{LabelledMap, MapPoints, Pose, Provenance, Trajectory};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
@@ -137,7 +140,11 @@ pub struct RoomMetrics {
     pub materials: Option<LayerStats>,
     pub radar: Option<RadarStats>,
     pub mesh: MeshStats,
-    /// Each material's curve matched against the configured library.
+    /// Each material's curve: its level at normal incidence and its fall-off, over the bins
+    /// up to `curve_max_incidence_deg`.
+    pub curve_shapes: Vec<CurveShape>,
+    pub curve_max_incidence_deg: f64,
+    /// Each material's curve matched against the configured library over the same bins.
     pub identification: BTreeMap<String, Identification>,
     pub points_per_material: BTreeMap<String, usize>,
     pub truth: Option<TruthMetrics>,
@@ -415,6 +422,9 @@ pub fn run_room(
             area_m2: areas.values().sum(),
             area_per_material_m2: areas.iter().map(|(&id, &a)| (name_of(id), a)).collect(),
         };
+        if let Some(n) = points.normals_mut() {
+            adopt_plane_normals(&regions, n);
+        }
         Ok((mesh, vertex_points, stats))
     })?;
     let has_scans = m
@@ -442,16 +452,24 @@ pub fn run_room(
             None
         }
     };
-    let (radar, samples) = match radar {
-        Some((stats, samples)) => (Some(stats), samples),
-        None => (None, Vec::new()),
+    let (radar, samples, radar_returns) = match radar {
+        Some(layer) => (Some(layer.stats), layer.samples, layer.returns),
+        None => (None, Vec::new(), Vec::new()),
     };
     let curves = if samples.is_empty() {
         stages.skip("scattering curves", "no radar returns on the map");
         Vec::new()
     } else {
         stages.run("scattering curves", || {
-            scattering::scattering_curves(&samples, points.material(), config.radar.curve_bin_deg)
+            let cloud = Neighbours::new(points.positions(), "the map")?;
+            let guard = config.radar.curve_guard_m as f32;
+            let interior = material_interior(&cloud, points.material(), guard);
+            scattering::scattering_curves(
+                &samples,
+                points.material(),
+                &interior,
+                config.radar.curve_bin_deg,
+            )
         })?
     };
     let truth = stages.run("truth check", || {
@@ -533,16 +551,23 @@ pub fn run_room(
         duration_s: started.elapsed().as_secs_f64(),
     });
     meta.provenance.append(&mut stages.provenance);
+    let max_incidence = config.radar.curve_max_incidence_deg.to_radians();
+    let curve_shapes = run_library
+        .curves
+        .iter()
+        .map(|c| curve_shape(c, max_incidence))
+        .collect();
     let identification: BTreeMap<String, Identification> = match &library {
         Some(lib) => run_library
             .curves
             .iter()
-            .map(|c| (c.name.clone(), lib.identify(c)))
+            .map(|c| (c.name.clone(), lib.identify(c, max_incidence)))
             .collect(),
         None => BTreeMap::new(),
     };
     let mut map = LabelledMap::new(points, meta, "the room map")?;
     map.mesh = Some(mesh);
+    map.radar_returns = radar_returns;
     map.validate("the room map")?;
     let outputs = stages.run("write outputs", || {
         let mut outputs = Vec::new();
@@ -576,6 +601,8 @@ pub fn run_room(
         materials,
         radar,
         mesh: mesh_stats,
+        curve_shapes,
+        curve_max_incidence_deg: config.radar.curve_max_incidence_deg,
         identification,
         points_per_material: per_material,
         truth,

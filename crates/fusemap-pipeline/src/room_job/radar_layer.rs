@@ -1,8 +1,12 @@
-//! The radar layer of the map (seed 002, section 7.1). Each station's SAR capture is imaged by
-//! the configured imager onto a grid that spans the map in front of the radar; every voxel
-//! within `dynamic_range_db` of the map's strongest return becomes a radar point, moved into
-//! the map frame by `T_map_head T_head_radar` (the radar frame is the radar at its first scan
-//! position). Each map point takes the strongest radar point within `attach_radius_m` (a
+//! The radar layer of the map (seed 002, section 7.1). Each SAR capture is imaged by the
+//! configured imager onto a grid that spans the map in front of the radar. A voxel's power is
+//! `|I(p)|^2 / K^2`, with `K` the number of (scan position, TX-RX pair) contributions the image
+//! sums, so that with the imager's spreading compensation it is proportional to the radar cross
+//! section in the voxel whatever the aperture (in the radar's own, uncalibrated units), and
+//! curves from different runs and scan lengths compare. Every voxel within `dynamic_range_db`
+//! of the map's strongest return becomes a radar point, moved into the map frame by
+//! `T_map_head T_head_radar` (the radar frame is the radar at its first scan position). Each
+//! map point takes the strongest radar point within `attach_radius_m` (a
 //! kiddo radius search) and the incidence angle between its normal and the line of sight
 //! from the aperture's centre; every (scan, point) pair is also kept as a sample for the
 //! scattering curves, so several radar positions fuse into one curve per material.
@@ -13,7 +17,7 @@ use crate::assembly::neighbours::Neighbours;
 use crate::radar_job::load_capture;
 use crate::{PipelineError, Result};
 use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
-use fusemap_core::{MapPoints, Pose, Registry};
+use fusemap_core::{MapPoints, Pose, RadarReturns, Registry};
 use fusemap_io::manifest::DatasetManifest;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
@@ -37,7 +41,7 @@ pub struct ScanStats {
 }
 
 /// One radar observation of a map point: its material, incidence angle (radians) and
-/// intensity (linear power, relative to the map's strongest return).
+/// intensity (linear voxel power per unit coherent gain, as the module notes say).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
     pub point: usize,
@@ -59,6 +63,9 @@ pub struct RadarStats {
 /// frame). Voxels are placed only once the map's strongest return says which are kept.
 struct Imaged {
     stats: ScanStats,
+    /// The returns' name (`scan_000` for the capture file `radar_scan_000`) and capture time.
+    name: String,
+    stamp_ns: u64,
     grid: VoxelGrid,
     t_map_radar: Pose,
     power: Vec<f32>,
@@ -72,14 +79,21 @@ pub fn radar_extrinsic(m: &DatasetManifest) -> Option<Pose> {
     s.extrinsic.or(s.initial_guess).and_then(|r| r.to_pose())
 }
 
-/// The grid over the map points that lie in front of the radar (`x` in the radar frame
-/// between 0.3 m and `max_range_m`), padded by one voxel; `None` when none do.
+/// Whether `q` (radar frame) lies in the beam: at least 0.3 m ahead, within `max_range_m` and
+/// inside the `fov_deg` cone about `+x`.
+fn in_beam(q: &Point3<f64>, cfg: &RadarConfig) -> bool {
+    let r = q.coords.norm();
+    q.x >= 0.3 && r <= cfg.max_range_m && q.x >= r * (0.5 * cfg.fov_deg).to_radians().cos()
+}
+
+/// The grid over the map points in the beam ([`in_beam`]), padded by one voxel; `None` when
+/// none are.
 fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Option<VoxelGrid> {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for p in points {
         let q = t_radar_map * Point3::from(p.map(f64::from));
-        if q.x >= 0.3 && q.coords.norm() <= cfg.max_range_m {
+        if in_beam(&q, cfg) {
             lo = lo.inf(&q.coords);
             hi = hi.sup(&q.coords);
         }
@@ -103,17 +117,30 @@ fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Opti
     }
 }
 
-/// Where voxel `i` of `grid` (x fastest, then y, then z) lies in the map frame.
-fn voxel_position(grid: &VoxelGrid, t_map_radar: &Pose, i: usize) -> [f32; 3] {
+/// Where voxel `i` of `grid` (x fastest, then y, then z) lies in the radar frame.
+fn voxel_centre(grid: &VoxelGrid, i: usize) -> Point3<f64> {
     let [nx, ny, _] = grid.dims;
     let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
-    let q = t_map_radar * (grid.origin + Vector3::new(x as f64, y as f64, z as f64) * grid.voxel);
+    grid.origin + Vector3::new(x as f64, y as f64, z as f64) * grid.voxel
+}
+
+/// Where voxel `i` of `grid` lies in the map frame.
+fn voxel_position(grid: &VoxelGrid, t_map_radar: &Pose, i: usize) -> [f32; 3] {
+    let q = t_map_radar * voxel_centre(grid, i);
     [q.x as f32, q.y as f32, q.z as f32]
 }
 
-/// Images every station's radar scan, writes its MIPs into `plots`, and attaches the returns
-/// to `points`; returns the statistics and every (scan, point) sample for the scattering
-/// curves.
+/// What the layer made: its statistics, every (scan, point) sample for the scattering curves,
+/// and each scan's kept voxels as radar returns in the map frame.
+pub struct RadarLayer {
+    pub stats: RadarStats,
+    pub samples: Vec<Sample>,
+    pub returns: Vec<RadarReturns>,
+}
+
+/// Images every radar scan of the dataset (at a LiDAR station or at a radar-only capture,
+/// placed by [`Stations::t_map_head_of`]), writes its MIPs into `plots`, and attaches the
+/// returns to `points`.
 pub fn attach_radar(
     root: &Path,
     m: &DatasetManifest,
@@ -122,21 +149,24 @@ pub fn attach_radar(
     cfg: &RadarConfig,
     t_head_radar: &Pose,
     plots: &Path,
-) -> Result<(RadarStats, Vec<Sample>)> {
+) -> Result<RadarLayer> {
     crate::outputs::create_dir(plots)?;
     let mut mips = Vec::new();
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?;
     let mut imaged = Vec::new();
-    for s in &stations.stations {
-        let scans = m.captures[s.capture]
+    for (capture, c) in m.captures.iter().enumerate() {
+        let scans = c
             .files
             .iter()
             .filter(|(k, v)| k.starts_with("radar_scan_") && v.ends_with(".json"));
-        for (_, rel) in scans {
-            let (json, capture) = load_capture(&root.join(rel))?;
-            let t_map_radar = s.t_map_head * t_head_radar;
+        for (key, rel) in scans {
+            let Some(t_map_head) = stations.t_map_head_of(capture) else {
+                continue;
+            };
+            let (json, radar) = load_capture(&root.join(rel))?;
+            let t_map_radar = t_map_head * t_head_radar;
             let Some(grid) = grid_over(points.positions(), &t_map_radar.inverse(), cfg) else {
                 tracing::warn!(
                     "{}: no map point lies in front of the radar",
@@ -145,13 +175,20 @@ pub fn attach_radar(
                 continue;
             };
             let start = std::time::Instant::now();
-            let volume = imager.image(&capture, &grid)?;
+            let volume = imager.image(&radar, &grid)?;
             let image_seconds = start.elapsed().as_secs_f64();
-            let prefix = format!("radar_{:03}_", s.station);
+            let prefix = format!("radar_{:03}_", c.station);
             mips.extend(crate::radar_job::write_mips(plots, &volume, &prefix)?);
-            let power: Vec<f32> = volume.data().par_iter().map(|v| v.norm_sqr()).collect();
-            let n = capture.aperture.positions.len().max(1) as f64;
-            let centre = capture
+            let looks =
+                (radar.aperture.positions.len() * radar.array.tx.len() * radar.array.rx.len())
+                    .max(1) as f32;
+            let power: Vec<f32> = volume
+                .data()
+                .par_iter()
+                .map(|v| (v / looks).norm_sqr())
+                .collect();
+            let n = radar.aperture.positions.len().max(1) as f64;
+            let centre = radar
                 .aperture
                 .positions
                 .iter()
@@ -159,7 +196,7 @@ pub fn attach_radar(
                 / n;
             imaged.push(Imaged {
                 stats: ScanStats {
-                    station: s.station,
+                    station: c.station,
                     capture: rel.clone(),
                     grid_dims: grid.dims,
                     voxel_m: grid.voxel,
@@ -167,6 +204,8 @@ pub fn attach_radar(
                     radar_points: 0,
                     map_points_reached: 0,
                 },
+                name: key.trim_start_matches("radar_").to_string(),
+                stamp_ns: c.stamp_ns,
                 grid,
                 t_map_radar,
                 power,
@@ -175,13 +214,14 @@ pub fn attach_radar(
         }
     }
     if imaged.is_empty() {
-        return Ok((
-            RadarStats {
+        return Ok(RadarLayer {
+            stats: RadarStats {
                 mips,
                 ..RadarStats::default()
             },
-            Vec::new(),
-        ));
+            samples: Vec::new(),
+            returns: Vec::new(),
+        });
     }
     let strongest = imaged
         .iter()
@@ -198,14 +238,18 @@ pub fn attach_radar(
     let mut intensity = points.intensity().to_vec();
     let mut incidence = points.incidence().to_vec();
     let mut samples = Vec::new();
+    let mut returns = Vec::new();
     let mut stats = RadarStats {
         mips,
         ..RadarStats::default()
     };
     for scan in &mut imaged {
+        let grid = &scan.grid;
         let keep: Vec<usize> = (0..scan.power.len())
-            .filter(|&i| scan.power[i] >= floor)
+            .into_par_iter()
+            .filter(|&i| scan.power[i] >= floor && in_beam(&voxel_centre(grid, i), cfg))
             .collect();
+        let t_radar_map = scan.t_map_radar.inverse();
         let kept: Vec<[f32; 3]> = keep
             .par_iter()
             .map(|&i| voxel_position(&scan.grid, &scan.t_map_radar, i))
@@ -216,6 +260,10 @@ pub fn attach_radar(
             .par_iter()
             .enumerate()
             .map(|(i, p)| {
+                let at = Point3::from(p.map(f64::from));
+                if !in_beam(&(t_radar_map * at), cfg) {
+                    return None;
+                }
                 let best = tree
                     .within(p, radius)
                     .iter()
@@ -224,14 +272,19 @@ pub fn attach_radar(
                 if best.is_nan() {
                     return None;
                 }
-                let at = Point3::from(p.map(f64::from));
                 let los = (scan.centre - at).try_normalize(1e-9)?;
                 let n = normals.map_or(los, |n| Vector3::from(n[i].map(f64::from)));
                 let angle = n.dot(&los).abs().clamp(0.0, 1.0).acos();
-                Some((f64::from(best / strongest), angle))
+                Some((f64::from(best), angle))
             })
             .collect();
         scan.stats.radar_points = kept.len();
+        returns.push(RadarReturns {
+            name: std::mem::take(&mut scan.name),
+            stamp_ns: scan.stamp_ns,
+            positions: kept,
+            power_db: keep.iter().map(|&i| 10.0 * scan.power[i].log10()).collect(),
+        });
         for (i, f) in found.iter().enumerate() {
             let Some((value, angle)) = *f else { continue };
             scan.stats.map_points_reached += 1;
@@ -250,5 +303,9 @@ pub fn attach_radar(
     stats.points_with_return = intensity.iter().filter(|v| !v.is_nan()).count();
     points.intensity_mut().copy_from_slice(&intensity);
     points.incidence_mut().copy_from_slice(&incidence);
-    Ok((stats, samples))
+    Ok(RadarLayer {
+        stats,
+        samples,
+        returns,
+    })
 }

@@ -5,6 +5,7 @@
 //! charts carry no text; the report gives their axes and colours.
 
 use super::RoomMetrics;
+use super::curve_library::CurveMatch;
 use super::top_view::top_view;
 use crate::Result;
 use crate::chart::{Chart, Ranges};
@@ -183,7 +184,7 @@ pub fn write_report(dir: &Path, map: &LabelledMap, m: &RoomMetrics) -> Result<St
         );
         let _ = writeln!(
             r,
-            "\n## Scattering curves\n\nMean radar intensity (dB below the map's strongest return) by incidence angle; bins of {:.0} deg.\n",
+            "\n## Scattering curves\n\nMean radar intensity by incidence angle, dB of the voxel power per unit coherent gain (the radar's own units); bins of {:.0} deg.\n",
             (curves[0].bin_edges_rad[1] - curves[0].bin_edges_rad[0]).to_degrees()
         );
         let _ = write!(r, "| material |");
@@ -224,17 +225,41 @@ pub fn write_report(dir: &Path, map: &LabelledMap, m: &RoomMetrics) -> Result<St
             peak
         );
     }
+    if !m.curve_shapes.is_empty() {
+        let _ = writeln!(
+            r,
+            "\n| material | at normal incidence (first bin), dB | fall-off to {:.0} deg, dB per 10 deg |\n|---|---|---|",
+            m.curve_max_incidence_deg
+        );
+        let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+        for c in &m.curve_shapes {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} |",
+                c.material,
+                opt(c.normal_incidence_db),
+                opt(c.falloff_db_per_10deg)
+            );
+        }
+    }
     if !m.identification.is_empty() {
         let _ = writeln!(
             r,
-            "\n## Curve matching\n\n| material's curve | by distance | by SSIM |\n|---|---|---|"
+            "\n## Curve matching\n\nEach material's curve against the library, over the bins to {:.0} deg.\n\n| material's curve | by distance | RMS distance, dB | by SSIM | SSIM |\n|---|---|---|---|---|",
+            m.curve_max_incidence_deg
         );
         for (n, id) in &m.identification {
+            let of = |best: &Option<String>, f: fn(&CurveMatch) -> f64| {
+                let hit = id.matches.iter().find(|c| Some(&c.name) == best.as_ref());
+                hit.map_or("-".to_string(), |c| format!("{:.2}", f(c)))
+            };
             let _ = writeln!(
                 r,
-                "| {n} | {} | {} |",
+                "| {n} | {} | {} | {} | {} |",
                 id.by_distance.as_deref().unwrap_or("-"),
-                id.by_ssim.as_deref().unwrap_or("-")
+                of(&id.by_distance, |c| c.rms_distance_db),
+                id.by_ssim.as_deref().unwrap_or("-"),
+                of(&id.by_ssim, |c| c.ssim)
             );
         }
     }

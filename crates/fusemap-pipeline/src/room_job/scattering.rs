@@ -1,7 +1,8 @@
 //! Per-material scattering curves (seed 002, section 7.1 and Fig. 18): the radar samples of
-//! every map point with a material label, from every radar position, averaged per
-//! incidence-angle bin. A curve's value is linear power relative to the map's strongest
-//! return; its count says how many samples each bin holds.
+//! the map points inside a material's labelled area (see
+//! [`crate::assembly::material_interior`]), from every radar position, averaged per
+//! incidence-angle bin. A curve's value is the mean linear power (the radar layer's units);
+//! its count says how many samples each bin holds.
 
 use super::radar_layer::Sample;
 use crate::Result;
@@ -16,16 +17,18 @@ pub fn bin_edges(bin_deg: f64) -> Vec<f64> {
         .collect()
 }
 
-/// One curve per material that has samples (material 0, unknown, left out), in id order.
+/// One curve per material that has samples at points marked `interior` (material 0, unknown,
+/// left out), in id order.
 pub fn scattering_curves(
     samples: &[Sample],
     material: &[u16],
+    interior: &[bool],
     bin_deg: f64,
 ) -> Result<Vec<ScatteringCurve>> {
     let mut by_material: BTreeMap<u16, Vec<(f64, f64)>> = BTreeMap::new();
     for s in samples {
         let m = material[s.point];
-        if m != 0 {
+        if m != 0 && interior[s.point] {
             by_material
                 .entry(m)
                 .or_default()
@@ -54,8 +57,10 @@ mod tests {
             s(1, 4.0, 3.0),
             s(2, 40.0, 5.0),
             s(3, 1.0, 9.0),
+            s(4, 3.0, 100.0),
         ];
-        let curves = scattering_curves(&samples, &[4, 4, 4, 0], 10.0).unwrap();
+        let interior = [true, true, true, true, false];
+        let curves = scattering_curves(&samples, &[4, 4, 4, 0, 4], &interior, 10.0).unwrap();
         assert_eq!(curves.len(), 1);
         let c = &curves[0];
         assert_eq!((c.material, c.count[0], c.count[4]), (4, 2, 1));

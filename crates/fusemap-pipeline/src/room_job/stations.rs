@@ -2,7 +2,8 @@
 //! its first estimate of `T_map_head`. The map frame is the head frame of the first station.
 //! A station's head pose comes from the dataset's `station_poses` file (TUM, one head pose a
 //! capture stamp, e.g. from a survey or odometry) when it has one, else from the turntable
-//! angle: the head turns about its own z axis between captures.
+//! angle: the head turns about its own z axis between captures. Captures without a LiDAR
+//! scan (a radar-only position) are placed the same way.
 
 use crate::{PipelineError, Result};
 use fusemap_core::Pose;
@@ -27,9 +28,21 @@ pub struct Station {
 pub struct Stations {
     pub t_head_lidar: Pose,
     pub stations: Vec<Station>,
+    /// `T_map_head` of every capture of the manifest, from the survey or the turntable (the
+    /// LiDAR stations' own poses, refined by registration, are in `stations`).
+    pub capture_heads: Vec<Pose>,
 }
 
 impl Stations {
+    /// `T_map_head` of capture `capture`: its LiDAR station's pose when it has one, else its
+    /// surveyed (or turntable) pose.
+    pub fn t_map_head_of(&self, capture: usize) -> Option<Pose> {
+        match self.stations.iter().find(|s| s.capture == capture) {
+            Some(s) => Some(s.t_map_head),
+            None => self.capture_heads.get(capture).copied(),
+        }
+    }
+
     /// `T_map_lidar` of station `k`.
     pub fn t_map_lidar(&self, k: usize) -> Pose {
         self.stations[k].t_map_head * self.t_head_lidar
@@ -84,37 +97,38 @@ pub fn load_stations(root: &Path, m: &DatasetManifest) -> Result<Stations> {
             scans.len()
         )));
     }
+    let head_of = |c: &fusemap_io::manifest::CaptureEntry| match &surveyed {
+        Some(t) => {
+            let at = |stamp| {
+                t.interpolate(stamp)
+                    .map_err(|e| invalid(format!("station_poses at capture stamp {stamp}: {e}")))
+            };
+            Ok(at(first.stamp_ns)?.inverse() * at(c.stamp_ns)?)
+        }
+        None => Ok(Pose::from_parts(
+            Vector3::zeros().into(),
+            UnitQuaternion::from_axis_angle(
+                &Vector3::z_axis(),
+                (c.turntable_deg - first.turntable_deg).to_radians(),
+            ),
+        )),
+    };
+    let capture_heads = m.captures.iter().map(head_of).collect::<Result<Vec<_>>>()?;
     let mut stations = Vec::with_capacity(scans.len());
     for (capture, c, rel) in scans {
         let cloud = fusemap_io::pcd::read_pcd(&root.join(rel))?;
-        let t_map_head = match &surveyed {
-            Some(t) => {
-                let at = |stamp| {
-                    t.interpolate(stamp).map_err(|e| {
-                        invalid(format!("station_poses at capture stamp {stamp}: {e}"))
-                    })
-                };
-                at(first.stamp_ns)?.inverse() * at(c.stamp_ns)?
-            }
-            None => Pose::from_parts(
-                Vector3::zeros().into(),
-                UnitQuaternion::from_axis_angle(
-                    &Vector3::z_axis(),
-                    (c.turntable_deg - first.turntable_deg).to_radians(),
-                ),
-            ),
-        };
         stations.push(Station {
             capture,
             station: c.station,
             stamp_ns: c.stamp_ns,
             points: cloud.positions().to_vec(),
-            t_map_head,
+            t_map_head: capture_heads[capture],
         });
     }
     Ok(Stations {
         t_head_lidar,
         stations,
+        capture_heads,
     })
 }
 
