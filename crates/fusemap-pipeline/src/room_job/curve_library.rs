@@ -66,6 +66,18 @@ impl LibraryCurve {
     }
 }
 
+impl LibraryCurve {
+    /// The bins that end at or below `max_incidence` (radians), each as its two edges and its
+    /// value.
+    pub fn bins_up_to(&self, max_incidence: f64) -> impl Iterator<Item = (&[f64], Option<f64>)> {
+        self.bin_edges_rad
+            .windows(2)
+            .zip(&self.intensity_db)
+            .filter(move |(w, _)| w[1] <= max_incidence + 1e-9)
+            .map(|(w, v)| (w, *v))
+    }
+}
+
 impl CurveLibrary {
     /// Reads a library file.
     pub fn read(path: &Path) -> Result<Self> {
@@ -97,13 +109,10 @@ impl CurveLibrary {
     /// The lowest library value and the spread of the values (SSIM's dynamic range `L`), dB,
     /// over the bins that end at or below `max_incidence`.
     fn range_db(&self, max_incidence: f64) -> (f64, f64) {
-        let values = self.curves.iter().flat_map(|c| {
-            c.intensity_db
-                .iter()
-                .zip(c.bin_edges_rad.get(1..).unwrap_or(&[]))
-                .filter(|(_, edge)| **edge <= max_incidence + 1e-9)
-                .filter_map(|(v, _)| *v)
-        });
+        let values = self
+            .curves
+            .iter()
+            .flat_map(|c| c.bins_up_to(max_incidence).filter_map(|(_, v)| v));
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
             (l.min(v), h.max(v))
         });
@@ -113,7 +122,6 @@ impl CurveLibrary {
     /// Matches `measured` against every entry with the same bins and at least 2 shared
     /// non-empty bins that end at or below `max_incidence` (radians).
     pub fn identify(&self, measured: &LibraryCurve, max_incidence: f64) -> Identification {
-        let upper = measured.bin_edges_rad.get(1..).unwrap_or(&[]);
         let (lo, l) = self.range_db(max_incidence);
         let (c1, c2) = ((0.01 * l).powi(2), (0.03 * l).powi(2));
         let matches: Vec<CurveMatch> = self
@@ -121,13 +129,12 @@ impl CurveLibrary {
             .iter()
             .filter(|c| c.bin_edges_rad == measured.bin_edges_rad)
             .filter_map(|c| {
+                // The bins up to a limit are a prefix (the edges increase), so they line up
+                // with the entry's first values.
                 let pairs: Vec<(f64, f64)> = measured
-                    .intensity_db
-                    .iter()
+                    .bins_up_to(max_incidence)
                     .zip(&c.intensity_db)
-                    .zip(upper)
-                    .filter(|(_, edge)| **edge <= max_incidence + 1e-9)
-                    .filter_map(|((a, b), _)| Some(((*a)? - lo, (*b)? - lo)))
+                    .filter_map(|((_, a), b)| Some((a? - lo, (*b)? - lo)))
                     .collect();
                 let n = pairs.len() as f64;
                 if pairs.len() < 2 {

@@ -25,11 +25,8 @@ pub struct CurveShape {
 pub fn curve_shape(curve: &LibraryCurve, max_incidence: f64) -> CurveShape {
     let starts_at_zero = curve.bin_edges_rad.first().is_some_and(|&e| e == 0.0);
     let points: Vec<(f64, f64)> = curve
-        .bin_edges_rad
-        .windows(2)
-        .zip(&curve.intensity_db)
-        .filter(|(w, _)| w[1] <= max_incidence + 1e-9)
-        .filter_map(|(w, v)| Some((0.5 * (w[0] + w[1]).to_degrees(), (*v)?)))
+        .bins_up_to(max_incidence)
+        .filter_map(|(w, v)| Some((0.5 * (w[0] + w[1]).to_degrees(), v?)))
         .collect();
     let n = points.len() as f64;
     let slope = (points.len() >= 3).then(|| {

@@ -309,3 +309,29 @@ pub fn attach_radar(
         returns,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default 120-degree cone: 3 m out at 50 degrees off the boresight is in, at 70
+    /// degrees out, as is anything behind, nearer than 0.3 m or beyond the range.
+    #[test]
+    fn the_beam_is_a_cone_ahead_of_the_radar() {
+        let cfg = RadarConfig::default();
+        let at = |deg: f64, r: f64| {
+            let (s, c) = deg.to_radians().sin_cos();
+            Point3::new(r * c, r * s, 0.0)
+        };
+        assert!(in_beam(&at(50.0, 3.0), &cfg));
+        assert!(!in_beam(&at(70.0, 3.0), &cfg));
+        assert!(!in_beam(&at(180.0, 3.0), &cfg));
+        assert!(!in_beam(&at(0.0, 0.2), &cfg));
+        assert!(!in_beam(&at(0.0, cfg.max_range_m + 0.1), &cfg));
+        let narrow = RadarConfig {
+            fov_deg: 60.0,
+            ..RadarConfig::default()
+        };
+        assert!(!in_beam(&at(40.0, 3.0), &narrow) && in_beam(&at(20.0, 3.0), &narrow));
+    }
+}

@@ -168,7 +168,8 @@ mod tests {
     }
 
     /// Without a survey the turntable angle turns the second station by 90 degrees about the
-    /// head's z axis; with one, the surveyed poses place it, relative to the first.
+    /// head's z axis; with one, the surveyed poses place it, relative to the first, and a
+    /// capture without a scan as well.
     #[test]
     fn station_poses_from_the_turntable_or_the_survey() {
         let dir = tempfile::tempdir().unwrap();
@@ -193,12 +194,27 @@ mod tests {
                 Pose::from_parts(Translation3::new(5.0, 2.0, 0.0), UnitQuaternion::identity()),
             )
             .unwrap();
-        let m = dataset(dir.path(), Some(&survey));
+        let mut m = dataset(dir.path(), Some(&survey));
+        // A radar-only capture half way between the two is placed by the survey too.
+        m.captures.push(fusemap_io::manifest::CaptureEntry {
+            station: 2,
+            stamp_ns: 1_500_000_000,
+            turntable_deg: 0.0,
+            illuminant_k: None,
+            files: Default::default(),
+        });
         let s = load_stations(dir.path(), &m).unwrap();
         let moved = s.stations[1].t_map_head.translation.vector;
         assert!(
             (moved - Vector3::new(0.0, 2.0, 0.0)).norm() < 1e-9,
             "{moved}"
         );
+        assert_eq!(s.stations.len(), 2);
+        let radar_only = s.t_map_head_of(2).unwrap().translation.vector;
+        assert!(
+            (radar_only - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-9,
+            "{radar_only}"
+        );
+        assert!(s.t_map_head_of(3).is_none());
     }
 }
