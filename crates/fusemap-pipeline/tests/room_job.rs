@@ -79,7 +79,7 @@ fn room_small_model_meets_its_checks() {
     // Seed 002 Fig. 18 on the simulator's backscatter model (R0 exp(-tan^2 t / 2 s^2) /
     // (2 s^2 cos^4 t)): at normal incidence metal is 7.3 dB above glass and 20.4 dB above
     // cement; its lobe (s = 0.08) falls by over 20 dB by 15 degrees, cement's (s = 0.33) by
-    // about 2 dB. The image blurs both (a 4 cm stage scan resolves about 14 cm in elevation),
+    // about 2 dB. The image blurs both (`lambda R / 2 L` with a 4 cm stage scan: about 14 cm in elevation at 3.5 m),
     // and speckle moves a bin by 1-3 dB between recordings (measured: metal 8-14 dB above
     // both, falling 6-8 dB per 10 degrees more steeply than cement), so the checks keep 3 dB
     // and 2 dB per 10 degrees of margin.

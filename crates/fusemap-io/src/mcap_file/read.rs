@@ -1,5 +1,5 @@
-//! MCAP reader: points and mesh from their messages, everything else from the `fusemap`
-//! metadata record.
+//! MCAP reader: points, mesh and radar returns from their messages, everything else from the
+//! `fusemap` metadata record.
 
 use super::{TOPIC_MESH, TOPIC_POINTS, TOPIC_RADAR_PREFIX};
 use crate::{IoError, Result};
@@ -30,10 +30,8 @@ fn field(
     }
 }
 
-/// Appends the points of one message; fields are looked up by name, so clouds from other
-/// writers with the same field names read too. Missing fields take [`MapPoint::default`]'s
-/// values; every point is checked as it is added.
-fn push_points(points: &mut MapPoints, msg: &PointCloud) -> std::result::Result<(), String> {
+/// The cloud's point stride, checked to divide its data.
+fn stride_of(msg: &PointCloud) -> std::result::Result<usize, String> {
     let stride = msg.point_stride as usize;
     if stride == 0 || !msg.data.len().is_multiple_of(stride) {
         return Err(format!(
@@ -41,9 +39,25 @@ fn push_points(points: &mut MapPoints, msg: &PointCloud) -> std::result::Result<
             msg.data.len()
         ));
     }
-    let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
-    let need =
-        |name: &str| field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"));
+    Ok(stride)
+}
+
+/// Offset of the FLOAT32 field `name`, which the cloud must have.
+fn needed_f32(msg: &PointCloud, name: &str, stride: usize) -> std::result::Result<usize, String> {
+    field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"))
+}
+
+/// The little-endian f32 at byte `o` of one point's bytes.
+fn f32_at(b: &[u8], o: usize) -> f32 {
+    f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]])
+}
+
+/// Appends the points of one message; fields are looked up by name, so clouds from other
+/// writers with the same field names read too. Missing fields take [`MapPoint::default`]'s
+/// values; every point is checked as it is added.
+fn push_points(points: &mut MapPoints, msg: &PointCloud) -> std::result::Result<(), String> {
+    let stride = stride_of(msg)?;
+    let need = |name: &str| needed_f32(msg, name, stride);
     let xyz = [need("x")?, need("y")?, need("z")?];
     let rgb = [
         field(msg, "red", 1, 1, stride)?,
@@ -90,18 +104,10 @@ fn radar_returns(
     name: &str,
     stamp_ns: u64,
 ) -> std::result::Result<RadarReturns, String> {
-    let stride = msg.point_stride as usize;
-    if stride == 0 || !msg.data.len().is_multiple_of(stride) {
-        return Err(format!(
-            "{} data bytes are not a whole number of {stride}-byte points",
-            msg.data.len()
-        ));
-    }
-    let need =
-        |name: &str| field(msg, name, 7, 4, stride)?.ok_or_else(|| format!("no '{name}' field"));
+    let stride = stride_of(msg)?;
+    let need = |name: &str| needed_f32(msg, name, stride);
     let xyz = [need("x")?, need("y")?, need("z")?];
     let power = need("power_db")?;
-    let f32_at = |b: &[u8], o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
     let chunks = msg.data.chunks_exact(stride);
     Ok(RadarReturns {
         name: name.into(),

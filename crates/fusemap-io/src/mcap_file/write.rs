@@ -53,6 +53,30 @@ fn put_len_field(out: &mut Vec<u8>, tag: u32, len: usize) {
     }
 }
 
+/// A `foxglove.PointCloud` in the map frame at `ts` with the given stride and
+/// `(name, offset, numeric type)` fields, and no data yet.
+fn cloud_head<'a>(
+    map: &LabelledMap,
+    ts: Timestamp,
+    stride: u32,
+    fields: impl Iterator<Item = &'a (&'a str, u32, i32)>,
+) -> PointCloud {
+    PointCloud {
+        timestamp: Some(ts),
+        frame_id: map.meta.frame_id.clone(),
+        pose: Some(pose(&PoseRecord::from(&fusemap_core::Pose::identity()))),
+        point_stride: stride,
+        fields: fields
+            .map(|&(name, offset, t)| PackedElementField {
+                name: name.into(),
+                offset,
+                r#type: t,
+            })
+            .collect(),
+        data: Default::default(),
+    }
+}
+
 /// The encoded `foxglove.PointCloud` of the map's points. The point bytes are appended straight
 /// after the other fields (field 6, `data`, is the message's last), so the cloud exists in memory
 /// once, as the message itself.
@@ -66,21 +90,8 @@ fn encode_points(path: &Path, map: &LabelledMap, ts: Timestamp) -> Result<Vec<u8
     };
     let fields = POINT_FIELDS
         .iter()
-        .chain(normals.map_or(&[][..], |_| &NORMAL_FIELDS[..]))
-        .map(|&(name, offset, t)| PackedElementField {
-            name: name.into(),
-            offset,
-            r#type: t,
-        })
-        .collect();
-    let head = PointCloud {
-        timestamp: Some(ts),
-        frame_id: map.meta.frame_id.clone(),
-        pose: Some(pose(&PoseRecord::from(&fusemap_core::Pose::identity()))),
-        point_stride: stride,
-        fields,
-        data: Default::default(),
-    };
+        .chain(normals.map_or(&[][..], |_| &NORMAL_FIELDS[..]));
+    let head = cloud_head(map, ts, stride, fields);
     let data_len = pts.len() * stride as usize;
     let mut out = Vec::with_capacity(head.encoded_len().unwrap_or(256) + 16 + data_len);
     head.encode(&mut out)
@@ -114,19 +125,8 @@ fn radar_cloud(map: &LabelledMap, r: &RadarReturns, ts: Timestamp) -> PointCloud
         data.extend_from_slice(&db.to_le_bytes());
     }
     PointCloud {
-        timestamp: Some(ts),
-        frame_id: map.meta.frame_id.clone(),
-        pose: Some(pose(&PoseRecord::from(&fusemap_core::Pose::identity()))),
-        point_stride: RADAR_STRIDE,
-        fields: RADAR_FIELDS
-            .iter()
-            .map(|&(name, offset, t)| PackedElementField {
-                name: name.into(),
-                offset,
-                r#type: t,
-            })
-            .collect(),
         data: data.into(),
+        ..cloud_head(map, ts, RADAR_STRIDE, RADAR_FIELDS.iter())
     }
 }
 

@@ -194,8 +194,9 @@ pub struct RadarConfig {
     /// Width of the scattering curves' incidence-angle bins, degrees.
     pub curve_bin_deg: f64,
     /// The curves take samples only from points with no other material within this distance,
-    /// metres: about the radar image's coarsest resolution at the scan distance (the cascade
-    /// with a 4 cm stage scan resolves about 14 cm in elevation at 3.5 m), so that a bright
+    /// metres: about the radar image's coarsest resolution at the scan distance (`lambda R / 2 L`:
+    /// with a 4 cm stage scan and the array's own height, L about 5 cm, some 14 cm in elevation
+    /// at 3.5 m), so that a bright
     /// neighbour's spill and the labels' edge stay out of a material's curve.
     pub curve_guard_m: f64,
     /// The curves are compared with a library and summarised (level at normal incidence,

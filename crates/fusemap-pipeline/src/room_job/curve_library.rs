@@ -64,9 +64,7 @@ impl LibraryCurve {
                 .collect(),
         }
     }
-}
 
-impl LibraryCurve {
     /// The bins that end at or below `max_incidence` (radians), each as its two edges and its
     /// value.
     pub fn bins_up_to(&self, max_incidence: f64) -> impl Iterator<Item = (&[f64], Option<f64>)> {
