@@ -5,17 +5,22 @@
 //! the matched phase `exp(-j 2 pi (f0 tau + S tau t_c - S tau^2 / 2))` removed and, optionally,
 //! the spreading loss undone by the weight `|p - TX| |RX - p|`:
 //! `I(p) = sum_c w_c(p) X_c(R_c(p) / dR) exp(-j phi(R_c(p)))`.
-//! Works for any aperture, irregular ones included. Voxel columns along x run in parallel
+//! Works for any aperture, irregular ones included. An optional taper across the aperture
+//! (`aperture_window`, [`crate::aperture_taper`]) weights each contribution `w_c` by its virtual
+//! element's place in the aperture to lower the image's sidelobes. Voxel columns along x run in parallel
 //! (rayon); for each channel, a first pass computes paths, bins and phases for the whole column
 //! in a form the compiler vectorises, a second gathers and accumulates.
 
+use crate::aperture_taper::aperture_weights;
 use crate::cpu::Build;
 use crate::fastmath::sincos_turns;
-use crate::params::flag;
+use crate::params::{flag, window};
 use crate::range::{RangeCompressor, RangeOptions, sample_at};
+use crate::window::Window;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
 use fusemap_core::radar::SarCapture;
 use fusemap_core::{CoreError, Result};
+use nalgebra::Point3;
 use num_complex::Complex32;
 use rayon::prelude::*;
 
@@ -25,6 +30,8 @@ pub struct BackProjection {
     pub range: RangeOptions,
     /// Multiply each contribution by `R_tx R_rx` (undo the `1 / (R_tx R_rx)` spreading).
     pub compensate_spreading: bool,
+    /// Taper across the aperture (none: every contribution weighs 1).
+    pub aperture_window: Window,
 }
 
 impl Default for BackProjection {
@@ -32,18 +39,21 @@ impl Default for BackProjection {
         BackProjection {
             range: RangeOptions::default(),
             compensate_spreading: true,
+            aperture_window: Window::None,
         }
     }
 }
 
 impl BackProjection {
-    /// Parameters: the [`RangeOptions`] keys and `compensate_spreading` (bool).
+    /// Parameters: the [`RangeOptions`] keys, `compensate_spreading` (bool) and
+    /// `aperture_window` (`none`, `hann` or `taylor`).
     pub fn from_params(t: &toml::Table) -> Result<Self> {
         let mut b = BackProjection {
             range: RangeOptions::from_params(t)?,
             ..Default::default()
         };
         b.compensate_spreading = flag(t, "compensate_spreading")?.unwrap_or(b.compensate_spreading);
+        b.aperture_window = window(t, "aperture_window")?.unwrap_or(b.aperture_window);
         Ok(b)
     }
 }
@@ -55,26 +65,45 @@ struct Channel {
     profile: Vec<Complex32>,
 }
 
-fn channels(capture: &SarCapture, rc: &RangeCompressor) -> Vec<Channel> {
+/// Every (position, TX-RX pair) with its range profile, weighted by the aperture taper.
+fn channels(capture: &SarCapture, rc: &RangeCompressor, window: Window) -> Vec<Channel> {
     let a = &capture.array;
-    let mut out = Vec::with_capacity(capture.aperture.positions.len() * a.tx.len() * a.rx.len());
-    for (k, pos) in capture.aperture.positions.iter().enumerate() {
-        for (t, tx) in a.tx.iter().enumerate() {
-            for (r, rx) in a.rx.iter().enumerate() {
-                let mut profile = vec![Complex32::new(0.0, 0.0); rc.bins()];
-                if let Some(s) = capture.cube.scan_samples(k, t, r) {
-                    rc.compress(s, &mut profile);
-                }
-                let f = |p: nalgebra::Point3<f64>| [p.x as f32, p.y as f32, p.z as f32];
-                out.push(Channel {
-                    tx: f(pos + tx.coords),
-                    rx: f(pos + rx.coords),
-                    profile,
-                });
+    let pairs = || {
+        capture
+            .aperture
+            .positions
+            .iter()
+            .enumerate()
+            .flat_map(|(k, pos)| {
+                a.tx.iter().enumerate().flat_map(move |(t, tx)| {
+                    a.rx.iter()
+                        .enumerate()
+                        .map(move |(r, rx)| (k, t, r, pos + tx.coords, pos + rx.coords))
+                })
+            })
+    };
+    let elements: Vec<Point3<f64>> = pairs()
+        .map(|(.., tx, rx)| nalgebra::center(&tx, &rx))
+        .collect();
+    let weights = aperture_weights(&elements, window);
+    pairs()
+        .zip(weights)
+        .map(|((k, t, r, tx, rx), w)| {
+            let mut profile = vec![Complex32::new(0.0, 0.0); rc.bins()];
+            if let Some(s) = capture.cube.scan_samples(k, t, r) {
+                rc.compress(s, &mut profile);
             }
-        }
-    }
-    out
+            if w != 1.0 {
+                profile.iter_mut().for_each(|v| *v *= w);
+            }
+            let f = |p: Point3<f64>| [p.x as f32, p.y as f32, p.z as f32];
+            Channel {
+                tx: f(tx),
+                rx: f(rx),
+                profile,
+            }
+        })
+        .collect()
 }
 
 /// The per-path constants: bins per metre of path, the matched phase `pa R - pb R^2` (turns)
@@ -260,7 +289,7 @@ impl RadarImager for BackProjection {
             .filter(|&n| n > 0)
             .ok_or_else(|| CoreError::invalid("voxel grid", "empty or overflowing"))?;
         let rc = RangeCompressor::new(&capture.chirp, self.range)?;
-        let chans = channels(capture, &rc);
+        let chans = channels(capture, &rc, self.aperture_window);
         let [nx, _, _] = grid.dims;
         let bins_per_metre = (1.0 / rc.path_per_bin()) as f32;
         let chirp = capture.chirp;

@@ -5,7 +5,7 @@
 use crate::cfar::{Threshold, find_peaks};
 use crate::cs_amp::AmpSettings;
 use crate::frame_angle::{AngleEstimator, AngleMethod};
-use crate::params::number;
+use crate::params::{number, window};
 use crate::range::RangeOptions;
 use crate::range_doppler::{RangeDoppler, range_doppler};
 use crate::window::Window;
@@ -70,12 +70,8 @@ impl FrameDetector {
     /// `min_range_m`, `max_range_m`, `angle_peaks`, `angle_within_db`, `max_detections`.
     pub fn from_params(t: &toml::Table) -> Result<Self> {
         let mut d = FrameDetector::default();
-        if let Some(v) = t.get("window") {
-            d.range.window = Window::parse(v.as_str().unwrap_or("?"))?;
-        }
-        if let Some(v) = t.get("doppler_window") {
-            d.doppler_window = Window::parse(v.as_str().unwrap_or("?"))?;
-        }
+        d.range.window = window(t, "window")?.unwrap_or(d.range.window);
+        d.doppler_window = window(t, "doppler_window")?.unwrap_or(d.doppler_window);
         let count = |key: &str, lo: usize, hi: usize| -> Result<Option<usize>> {
             number(t, key)
                 .transpose()?

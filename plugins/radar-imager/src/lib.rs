@@ -7,6 +7,7 @@
 //! compressed-sensing angle super-resolution ([`cs_amp`], seed 003 eqs 3-5). Volumes become point
 //! clouds by CFAR ([`detect`]) and pictures by maximum-intensity projection ([`mip`]).
 
+pub mod aperture_taper;
 mod axis_fft;
 pub mod backprojection;
 #[cfg(target_arch = "x86_64")]

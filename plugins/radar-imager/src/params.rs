@@ -1,6 +1,7 @@
 //! Reading an imager's or detector's `--params` TOML table: typed values with errors that
 //! name the key.
 
+use crate::window::Window;
 use fusemap_core::{CoreError, Result};
 
 /// The boolean at `key`, if given; an error naming the key if it is not `true` or `false`.
@@ -24,6 +25,18 @@ pub(crate) fn number(t: &toml::Table, key: &str) -> Option<Result<f64>> {
     })
 }
 
+/// The window named at `key` (`none`, `hann` or `taylor`), if given; an error naming the key
+/// otherwise.
+pub(crate) fn window(t: &toml::Table, key: &str) -> Result<Option<Window>> {
+    t.get(key)
+        .map(|v| {
+            v.as_str()
+                .and_then(|name| Window::parse(name).ok())
+                .ok_or_else(|| CoreError::invalid(key, "must be \"none\", \"hann\" or \"taylor\""))
+        })
+        .transpose()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -38,5 +51,9 @@ mod tests {
         assert_eq!(number(&t, "y").unwrap().unwrap(), 2.5);
         assert!(number(&t, "missing").is_none());
         assert!(number(&t, "bad").unwrap().is_err());
+        let t: toml::Table = "w = \"taylor\"\nbad = \"kaiser\"".parse().unwrap();
+        assert_eq!(window(&t, "w").unwrap(), Some(Window::Taylor));
+        assert_eq!(window(&t, "missing").unwrap(), None);
+        assert!(window(&t, "bad").unwrap_err().to_string().contains("bad"));
     }
 }

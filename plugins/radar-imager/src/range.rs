@@ -7,7 +7,7 @@
 //! peak at bin `m = U S tau N / fs` with phase `2 pi (f0 tau + S tau t_c - S tau^2 / 2)` and a
 //! real, smooth main lobe, so profiles can be interpolated between bins.
 
-use crate::params::flag;
+use crate::params::{flag, window};
 use crate::window::Window;
 use fusemap_core::radar::{ChirpConfig, SPEED_OF_LIGHT};
 use fusemap_core::{CoreError, Result};
@@ -39,9 +39,7 @@ impl RangeOptions {
     /// Reads `window`, `upsample` and `remove_dc` from a plug-in's TOML table.
     pub fn from_params(t: &toml::Table) -> Result<Self> {
         let mut o = RangeOptions::default();
-        if let Some(v) = t.get("window") {
-            o.window = Window::parse(v.as_str().unwrap_or("?"))?;
-        }
+        o.window = window(t, "window")?.unwrap_or(o.window);
         if let Some(v) = t.get("upsample") {
             o.upsample = v
                 .as_integer()

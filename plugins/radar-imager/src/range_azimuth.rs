@@ -8,6 +8,7 @@
 
 use crate::bicubic::refine_peak;
 use crate::monostatic::regular_axis;
+use crate::params::window;
 use crate::range::{RangeCompressor, RangeOptions};
 use crate::window::Window;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
@@ -264,10 +265,7 @@ impl RangeAzimuth {
                 .ok_or_else(|| CoreError::invalid("angle_bins", "must be an integer in 2..=4096"))?
                 as usize,
         };
-        let window = match t.get("window") {
-            None => Window::Hann,
-            Some(v) => Window::parse(v.as_str().unwrap_or("?"))?,
-        };
+        let window = window(t, "window")?.unwrap_or(Window::Hann);
         Ok(RangeAzimuth { angle_bins, window })
     }
 }

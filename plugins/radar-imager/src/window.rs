@@ -27,53 +27,47 @@ impl Window {
         }
     }
 
-    /// The `n` coefficients, peak 1.
-    ///
-    /// Hann: `0.5 (1 - cos(2 pi (i + 0.5) / n))` (symmetric, no zero end points). Taylor with
-    /// `nbar = 4`, `SLL = -35 dB`: `w_i = 1 + 2 sum_m F_m cos(2 pi m (i - n/2 + 1/2) / n)` with the
-    /// usual coefficients `F_m` from `A = acosh(10^(-SLL/20)) / pi` and
-    /// `sigma^2 = nbar^2 / (A^2 + (nbar - 1/2)^2)`.
+    /// The `n` coefficients, peak 1: [`Window::at`] at the sample centres `(i + 0.5) / n`.
     pub fn coefficients(self, n: usize) -> Vec<f32> {
-        let nf = n as f64;
-        let w: Vec<f64> = match self {
-            Window::None => vec![1.0; n],
-            Window::Hann => (0..n)
-                .map(|i| 0.5 * (1.0 - (std::f64::consts::TAU * (i as f64 + 0.5) / nf).cos()))
-                .collect(),
+        let w: Vec<f64> = (0..n)
+            .map(|i| self.at((i as f64 + 0.5) / n as f64))
+            .collect();
+        let peak = w.iter().cloned().fold(f64::MIN, f64::max).max(1e-12);
+        w.iter().map(|v| (v / peak) as f32).collect()
+    }
+
+    /// The window's shape at `t` in `[0, 1]` across the span (1 in the middle for Hann and
+    /// none, about 1 for Taylor).
+    ///
+    /// Hann: `0.5 (1 - cos(2 pi t))`. Taylor with `nbar = 4`, `SLL = -35 dB`:
+    /// `1 + 2 sum_m F_m cos(2 pi m (t - 1/2))` with the usual coefficients `F_m` from
+    /// `A = acosh(10^(-SLL/20)) / pi` and `sigma^2 = nbar^2 / (A^2 + (nbar - 1/2)^2)`.
+    pub fn at(self, t: f64) -> f64 {
+        match self {
+            Window::None => 1.0,
+            Window::Hann => 0.5 * (1.0 - (std::f64::consts::TAU * t).cos()),
             Window::Taylor => {
                 let (nbar, sll) = (4usize, 35.0f64);
                 let a = (10f64.powf(sll / 20.0)).acosh() / std::f64::consts::PI;
                 let s2 = (nbar * nbar) as f64 / (a * a + (nbar as f64 - 0.5).powi(2));
-                let f: Vec<f64> = (1..nbar)
-                    .map(|m| {
-                        let m2 = (m * m) as f64;
-                        let num: f64 = (1..nbar)
-                            .map(|i| 1.0 - m2 / s2 / (a * a + (i as f64 - 0.5).powi(2)))
-                            .product();
-                        let den: f64 = (1..nbar)
-                            .filter(|&i| i != m)
-                            .map(|i| 1.0 - m2 / (i * i) as f64)
-                            .product();
-                        let sign = if m % 2 == 1 { 1.0 } else { -1.0 };
-                        sign * num / (2.0 * den)
-                    })
-                    .collect();
-                (0..n)
-                    .map(|i| {
-                        let x = (i as f64 - nf / 2.0 + 0.5) / nf;
-                        1.0 + 2.0
-                            * f.iter()
-                                .enumerate()
-                                .map(|(m, fm)| {
-                                    fm * (std::f64::consts::TAU * (m + 1) as f64 * x).cos()
-                                })
-                                .sum::<f64>()
-                    })
-                    .collect()
+                let f = |m: usize| {
+                    let m2 = (m * m) as f64;
+                    let num: f64 = (1..nbar)
+                        .map(|i| 1.0 - m2 / s2 / (a * a + (i as f64 - 0.5).powi(2)))
+                        .product();
+                    let den: f64 = (1..nbar)
+                        .filter(|&i| i != m)
+                        .map(|i| 1.0 - m2 / (i * i) as f64)
+                        .product();
+                    let sign = if m % 2 == 1 { 1.0 } else { -1.0 };
+                    sign * num / (2.0 * den)
+                };
+                1.0 + 2.0
+                    * (1..nbar)
+                        .map(|m| f(m) * (std::f64::consts::TAU * m as f64 * (t - 0.5)).cos())
+                        .sum::<f64>()
             }
-        };
-        let peak = w.iter().cloned().fold(f64::MIN, f64::max).max(1e-12);
-        w.iter().map(|v| (v / peak) as f32).collect()
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use fusemap_core::plugin::RadarImager;
 use fusemap_core::radar::SPEED_OF_LIGHT;
 use fusemap_radar_imager::backprojection::BackProjection;
 use fusemap_radar_imager::calibration::ChannelCalibration;
-use fusemap_radar_imager::range::{RangeOptions, matched_phase_turns};
+use fusemap_radar_imager::range::matched_phase_turns;
 use fusemap_sim::radar::arrays::iwr6843isk_vertical;
 use fusemap_sim::radar::signal::ChannelErrors;
 use nalgebra::Point3;
@@ -66,10 +66,7 @@ fn calibration_recovers_injected_channel_errors() {
     let target = Point3::new(0.8, 0.1, 0.004);
     let ap = rail(101, 0.002);
     let grid = grid_around(target, 0.002, [40, 15, 0]);
-    let bp = BackProjection {
-        range: RangeOptions::default(),
-        compensate_spreading: true,
-    };
+    let bp = BackProjection::default();
     let side = |errs: &ChannelErrors, calibrate: bool| {
         let mut cap = capture(&chirp, &array, &ap, &[(target, 1000.0)], errs, 0.0, 3);
         if calibrate {

@@ -29,7 +29,7 @@ fn imagers(window: Window) -> Vec<(&'static str, Box<dyn RadarImager>)> {
             "backprojection",
             Box::new(BackProjection {
                 range,
-                compensate_spreading: true,
+                ..Default::default()
             }),
         ),
     ]
@@ -154,6 +154,51 @@ fn windows_trade_sidelobes_for_width() {
     let _ = SPEED_OF_LIGHT;
 }
 
+/// A taper across the aperture (back projection's `aperture_window`) does for cross-range what
+/// the fast-time window does for range: the untapered rail images a point through a sinc along
+/// the rail (peak sidelobe near -13 dB); a Hann or Taylor taper over the rail positions pushes
+/// the sidelobes more than 10 dB lower (Taylor -33 dB, Hann -30 dB measured) and widens the main
+/// lobe by the window's factor (Taylor 1.35, Hann 1.65; 1.1 to 1.8 asked).
+#[test]
+fn an_aperture_taper_trades_cross_range_sidelobes_for_width() {
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_vertical();
+    let aperture = rail(101, 0.002);
+    let target = Point3::new(0.5, 0.1, -0.0012);
+    let cap = capture(
+        &chirp,
+        &array,
+        &aperture,
+        &[(target, 1000.0)],
+        &no_errors(&array),
+        0.0,
+        1,
+    );
+    let grid = grid_around(target, 0.001, [4, 60, 0]);
+    let cross = |aperture_window: Window| {
+        let bp = BackProjection {
+            aperture_window,
+            ..Default::default()
+        };
+        let v = bp.image(&cap, &grid).unwrap();
+        let c = cut(&v, peak(&v), 1);
+        (sidelobe_ratios(&c).0, half_power_width(&c))
+    };
+    let (rect_pslr, rect_width) = cross(Window::None);
+    println!("none: cross PSLR {rect_pslr:.1} dB, width {rect_width:.2} mm");
+    assert!(rect_pslr > -18.0 && rect_pslr < -11.0, "rect {rect_pslr}");
+    for window in [Window::Taylor, Window::Hann] {
+        let (pslr, width) = cross(window);
+        println!("{window:?}: cross PSLR {pslr:.1} dB, width {width:.2} mm");
+        assert!(pslr < rect_pslr - 10.0, "{window:?} {pslr} vs {rect_pslr}");
+        let widening = width / rect_width;
+        assert!(
+            (1.1..1.8).contains(&widening),
+            "{window:?} widening {widening}"
+        );
+    }
+}
+
 /// On a uniform planar aperture the two imagers form the same image: three targets between
 /// 0.7 and 0.85 m, magnitudes compared voxel by voxel on one grid. Back projection's spreading
 /// compensation is off here, because the range migration leaves amplitudes as recorded (seed
@@ -192,6 +237,7 @@ fn rma_and_backprojection_agree_on_a_uniform_aperture() {
     let bp = BackProjection {
         range,
         compensate_spreading: false,
+        aperture_window: Window::None,
     }
     .image(&cap, &grid)
     .unwrap();

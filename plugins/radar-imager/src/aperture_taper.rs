@@ -1,0 +1,97 @@
+//! A taper across a synthetic aperture: one weight per (scan position, TX-RX pair) from where
+//! its virtual element `v = pos + (tx + rx) / 2` lies in the aperture.
+//!
+//! An untapered aperture images a point through a sinc-like response whose first sidelobe is
+//! only 13 dB down; next to a strong specular glint (a window or a plate seen square on) those
+//! sidelobes bury the weaker returns around it. Weighting the elements by a window across the
+//! aperture lowers the sidelobes (Taylor: -35 dB) at the cost of a wider main lobe (about 1.3x
+//! for Taylor, 1.6x for Hann). The aperture's axes are the principal axes of the virtual
+//! elements (the eigenvectors of their covariance), so a tilted or irregular aperture is
+//! handled as a regular one; along each axis spanning more than 1 mm the element at fraction
+//! `t` of the span takes the window's value at `t`, and the weights are the product over axes,
+//! scaled to a mean of 1 so that the image's coherent gain stays the number of contributions.
+
+use crate::window::Window;
+use nalgebra::{Matrix3, Point3, Vector3};
+
+/// Axes spanning less than this (metres) are not tapered: the aperture is flat across them.
+const MIN_SPAN_M: f64 = 1e-3;
+
+/// The weight of each virtual element under `window` (all 1 for [`Window::None`] or fewer
+/// than two elements).
+pub fn aperture_weights(elements: &[Point3<f64>], window: Window) -> Vec<f32> {
+    let n = elements.len();
+    if window == Window::None || n < 2 {
+        return vec![1.0; n];
+    }
+    let mean = elements.iter().map(|p| p.coords).sum::<Vector3<f64>>() / n as f64;
+    let cov = elements
+        .iter()
+        .map(|p| (p.coords - mean) * (p.coords - mean).transpose())
+        .sum::<Matrix3<f64>>()
+        / n as f64;
+    let axes = cov.symmetric_eigen().eigenvectors;
+    let mut w = vec![1.0f64; n];
+    for axis in axes.column_iter() {
+        let along: Vec<f64> = elements.iter().map(|p| p.coords.dot(&axis)).collect();
+        let (lo, hi) = along
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| {
+                (lo.min(a), hi.max(a))
+            });
+        if hi - lo <= MIN_SPAN_M || hi.is_nan() || lo.is_nan() {
+            continue;
+        }
+        for (w, a) in w.iter_mut().zip(&along) {
+            *w *= window.at((a - lo) / (hi - lo));
+        }
+    }
+    let total: f64 = w.iter().sum();
+    if total.is_nan() || total <= 0.0 {
+        return vec![1.0; n];
+    }
+    w.iter().map(|v| (v * n as f64 / total) as f32).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tilted 11 x 5 grid: the weights follow the window along both of its axes (not the
+    /// frame's), peak in the middle, are symmetric, and average 1.
+    #[test]
+    fn weights_follow_the_window_along_the_aperture_axes() {
+        let (u, v) = (
+            Vector3::new(1.0, 1.0, 0.0).normalize(),
+            Vector3::new(0.0, 0.0, 1.0),
+        );
+        let grid: Vec<Point3<f64>> = (0..5)
+            .flat_map(|j| (0..11).map(move |i| (i, j)))
+            .map(|(i, j)| Point3::from(u * (0.01 * i as f64) + v * (0.02 * j as f64)))
+            .collect();
+        let w = aperture_weights(&grid, Window::Hann);
+        let at = |i: usize, j: usize| w[j * 11 + i];
+        let mean = w.iter().sum::<f32>() / w.len() as f32;
+        assert!((mean - 1.0).abs() < 1e-5, "{mean}");
+        assert!(at(5, 2) > at(3, 2) && at(3, 2) > at(1, 2), "{w:?}");
+        assert!(at(5, 2) > at(5, 1), "{w:?}");
+        assert!((at(2, 1) - at(8, 3)).abs() < 1e-5, "{w:?}");
+        // Hann is zero at the ends of each axis.
+        assert!(at(0, 2).abs() < 1e-6 && at(5, 0).abs() < 1e-6, "{w:?}");
+        // A line aperture is tapered along its one axis only; no window leaves all at 1.
+        let line: Vec<Point3<f64>> = (0..9)
+            .map(|i| Point3::new(0.0, 0.0, 0.005 * i as f64))
+            .collect();
+        let w = aperture_weights(&line, Window::Taylor);
+        assert!(
+            w[4] > w[0] && w[0] > 0.0 && (w[0] - w[8]).abs() < 1e-5,
+            "{w:?}"
+        );
+        assert!(
+            aperture_weights(&line, Window::None)
+                .iter()
+                .all(|&v| v == 1.0)
+        );
+        assert_eq!(aperture_weights(&line[..1], Window::Hann), vec![1.0]);
+    }
+}
