@@ -10,6 +10,14 @@ use rand::seq::index::sample;
 use rayon::prelude::*;
 use std::collections::HashMap;
 
+/// RANSAC scores its hypotheses on at most this many of a voxel's points, drawn afresh for
+/// each plane; the refits use them all. A dense scan (a Livox Mid-70 class frame of 1.6 M
+/// points) puts up to 190,000 points in a 1 m voxel, and a plane's share of the voxel is known
+/// from 20,000 of them within about 0.7 % (binomial standard deviation at a share of one half),
+/// well inside the margin by which one plane outnumbers another. Sparser voxels are scored
+/// whole.
+const MAX_SCORED: usize = 20_000;
+
 /// How planes are found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlaneSettings {
@@ -141,17 +149,31 @@ pub fn planes_in(all: Vec<Point3<f64>>, s: &PlaneSettings, seed: u64) -> Vec<Pla
         if planes.len() == s.max_planes || pts.len() < min_points.max(3) {
             break;
         }
+        let drawn: Vec<Point3<f64>>;
+        let scored = if pts.len() > MAX_SCORED {
+            drawn = sample(rng, pts.len(), MAX_SCORED)
+                .iter()
+                .map(|i| pts[i])
+                .collect();
+            &drawn
+        } else {
+            &pts
+        };
         let mut best: Option<(usize, Vector3<f64>, f64)> = None;
         for _ in 0..s.iterations {
-            let idx = sample(rng, pts.len(), 3);
-            let (a, b, c) = (pts[idx.index(0)], pts[idx.index(1)], pts[idx.index(2)]);
+            let idx = sample(rng, scored.len(), 3);
+            let (a, b, c) = (
+                scored[idx.index(0)],
+                scored[idx.index(1)],
+                scored[idx.index(2)],
+            );
             let Some(n) = (b - a).cross(&(c - a)).try_normalize(1e-9) else {
                 continue;
             };
             let d = n.dot(&a.coords);
             // Scored in half the tolerance: a plane cutting diagonally across a corner holds
             // many points within the full tolerance but few close to it.
-            let count = pts
+            let count = scored
                 .iter()
                 .filter(|p| (n.dot(&p.coords) - d).abs() < 0.5 * s.tolerance_m)
                 .count();
@@ -160,6 +182,8 @@ pub fn planes_in(all: Vec<Point3<f64>>, s: &PlaneSettings, seed: u64) -> Vec<Pla
             }
         }
         let Some((count, n, d)) = best else { break };
+        // The count in the whole voxel, as estimated from the points scored.
+        let count = count * pts.len() / scored.len();
         if 2 * count < min_points {
             break;
         }
@@ -264,18 +288,39 @@ fn fit(pts: &[Point3<f64>], s: &PlaneSettings) -> Option<(Vector3<f64>, f64, f64
 mod tests {
     use super::*;
 
-    /// Points on the two walls of a corner at x = y = 0.05 m, with ±1 cm of scatter off each wall.
-    fn corner() -> Vec<Point3<f64>> {
+    /// Points on the two walls of a corner at x = y = 0.05 m, `n x n` on each 0.9 m square,
+    /// with ±1 cm of scatter off each wall.
+    fn corner_of(n: usize) -> Vec<Point3<f64>> {
         let mut pts = Vec::new();
-        for i in 0..40 {
-            for j in 0..40 {
-                let (u, v) = (i as f64 * 0.025, j as f64 * 0.025);
+        for i in 0..n {
+            for j in 0..n {
+                let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
                 let e = 0.01 * (((i * 7 + j * 13) % 21) as f64 / 10.0 - 1.0);
                 pts.push(Point3::new(0.05 + u * 0.9, 0.05 + e, 0.05 + v * 0.9));
                 pts.push(Point3::new(0.05 + e, 0.05 + u * 0.9, 0.05 + v * 0.9));
             }
         }
         pts
+    }
+
+    fn corner() -> Vec<Point3<f64>> {
+        corner_of(40)
+    }
+
+    /// A voxel denser than `MAX_SCORED` (2 x 40,000 points) is scored on a sample and still
+    /// gives both walls, each refitted on all its points.
+    #[test]
+    fn a_dense_voxel_is_scored_on_a_sample() {
+        let pts = corner_of(200);
+        assert!(pts.len() > 3 * MAX_SCORED);
+        let planes = planes_in(pts, &PlaneSettings::outdoor(), 7);
+        assert_eq!(planes.len(), 2);
+        for q in &planes {
+            let axis = q.normal.x.abs().max(q.normal.y.abs());
+            assert!(axis > 0.999, "{:?}", q.normal);
+            assert!((q.offset.abs() - 0.05).abs() < 0.002, "{}", q.offset);
+            assert!(q.inliers.len() >= 38_000, "{}", q.inliers.len());
+        }
     }
 
     #[test]
