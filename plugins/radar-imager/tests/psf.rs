@@ -102,24 +102,29 @@ fn point_spread_matches_the_resolution_limits_at_several_ranges() {
     }
 }
 
-/// Peak and integrated sidelobe ratios per window, in range and cross-range: tapering must
-/// lower the range sidelobes (rectangular: -13.3 dB for a far-field sinc, a little lower once the
-/// near-field aperture integrates over range).
-#[test]
-fn windows_trade_sidelobes_for_width() {
-    let chirp = seed001_chirp();
+/// One noise-free point target 0.5 m in front of the middle of seed 001's shortened rail (101
+/// positions 2 mm apart, the ISK's 8 vertical virtual elements).
+fn target_half_a_metre_out() -> (Point3<f64>, fusemap_core::radar::SarCapture) {
     let array = iwr6843isk_vertical();
-    let aperture = rail(101, 0.002);
     let target = Point3::new(0.5, 0.1, -0.0012);
     let cap = capture(
-        &chirp,
+        &seed001_chirp(),
         &array,
-        &aperture,
+        &rail(101, 0.002),
         &[(target, 1000.0)],
         &no_errors(&array),
         0.0,
         1,
     );
+    (target, cap)
+}
+
+/// Peak and integrated sidelobe ratios per window, in range and cross-range: tapering must
+/// lower the range sidelobes (rectangular: -13.3 dB for a far-field sinc, a little lower once the
+/// near-field aperture integrates over range).
+#[test]
+fn windows_trade_sidelobes_for_width() {
+    let (target, cap) = target_half_a_metre_out();
     let grid = grid_around(target, 0.002, [80, 10, 0]);
     for (name, _) in imagers(Window::None) {
         let mut range_pslr = Vec::new();
@@ -161,19 +166,7 @@ fn windows_trade_sidelobes_for_width() {
 /// lobe by the window's factor (Taylor 1.35, Hann 1.65; 1.1 to 1.8 asked).
 #[test]
 fn an_aperture_taper_trades_cross_range_sidelobes_for_width() {
-    let chirp = seed001_chirp();
-    let array = iwr6843isk_vertical();
-    let aperture = rail(101, 0.002);
-    let target = Point3::new(0.5, 0.1, -0.0012);
-    let cap = capture(
-        &chirp,
-        &array,
-        &aperture,
-        &[(target, 1000.0)],
-        &no_errors(&array),
-        0.0,
-        1,
-    );
+    let (target, cap) = target_half_a_metre_out();
     let grid = grid_around(target, 0.001, [4, 60, 0]);
     let cross = |aperture_window: Window| {
         let bp = BackProjection {
