@@ -270,7 +270,8 @@ enum CalibrateJob {
     LidarCamera {
         /// Dataset directory (captures with a lidar scan and a camera image).
         dataset: PathBuf,
-        /// The camera sensor's name.
+        /// The camera sensor's name (an RGB camera, or a multispectral one, whose edges are
+        /// found in its pseudo-panchromatic image).
         #[arg(long, default_value = "rgb")]
         camera: String,
         /// Voxel side for the LiDAR planes, metres. livox_camera_calib's 0.5 m suits dense
@@ -507,6 +508,9 @@ fn summarise_room(
     }
     for s in &m.skipped {
         sayln!(stdout, "  skipped {s}");
+    }
+    for w in &m.warnings {
+        sayln!(stdout, "  warning: {w}");
     }
     sayln!(stdout, "written to {}:", out.display());
     for o in &m.outputs {

@@ -6,18 +6,20 @@
 
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
-use fusemap_core::image::{PixelData, SpectralImage};
+use fusemap_core::image::{Image, PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
 use fusemap_core::visibility::Visibility;
 use fusemap_core::{AttributeColumn, MapPoints, Pose};
 use fusemap_io::atomic::{os_err, write_atomic};
-use fusemap_io::manifest::{DatasetManifest, read_manifest};
-use fusemap_multispectral::demosaic::{Method, demosaic};
+use fusemap_io::manifest::{CaptureEntry, DatasetManifest, read_manifest};
+use fusemap_multispectral::demosaic::{Method, demosaic, pseudo_panchromatic};
 use fusemap_multispectral::forest::ForestSettings;
 use fusemap_multispectral::model::{MaterialClass, MaterialModel};
 use fusemap_multispectral::mosaic::Mosaic;
 use fusemap_multispectral::projection::{LabelStats, label_points};
-use fusemap_multispectral::reflectance::{CalibrationSettings, ExposureReport, calibrate};
+use fusemap_multispectral::reflectance::{
+    CalibrationSettings, ExposureReport, ReflectanceMosaic, calibrate,
+};
 use fusemap_multispectral::regions::regularise;
 use fusemap_multispectral::report::{ClassScore, Confusion, composite, label_picture};
 use fusemap_multispectral::training::{LabelledSpectra, from_polygons};
@@ -157,19 +159,60 @@ pub struct Capture {
     pub station: usize,
 }
 
-fn image(root: &Path, rel: Option<&String>, what: &str) -> Result<fusemap_core::image::Image> {
+fn image(root: &Path, rel: Option<&String>, what: &str) -> Result<Image> {
     let rel =
         rel.ok_or_else(|| PipelineError::Invalid(format!("the capture has no {what} file")))?;
     Ok(fusemap_io::png::read_png(&root.join(rel))?)
 }
 
-/// Reads capture `index` of the dataset at `root`.
+/// Reads capture `index` (counting only the captures with a multispectral frame) of the
+/// dataset at `root`.
 pub fn load_capture(
     root: &Path,
     index: usize,
     method: Method,
 ) -> Result<(DatasetManifest, Capture)> {
     let m = read_manifest(&root.join("dataset.toml"))?;
+    let c = m
+        .captures
+        .iter()
+        .filter(|c| c.files.contains_key("multispectral_raw"))
+        .nth(index)
+        .ok_or_else(|| {
+            PipelineError::Invalid(format!(
+                "{}: no multispectral capture {index}",
+                root.display()
+            ))
+        })?;
+    let capture = read_capture(root, &m, c, method)?;
+    Ok((m, capture))
+}
+
+/// Calibrates and demosaicks capture `c` of manifest `m` (the dataset at `root`).
+pub fn read_capture(
+    root: &Path,
+    m: &DatasetManifest,
+    c: &CaptureEntry,
+    method: Method,
+) -> Result<Capture> {
+    let (refl, mosaic, bands, exposure) = read_reflectance(root, m, c)?;
+    let data = demosaic(&refl, &mosaic, method);
+    let cube = SpectralImage::new(refl.width, refl.height, bands, data)?;
+    Ok(Capture {
+        cube,
+        exposure,
+        files: c.files.clone(),
+        station: c.station,
+    })
+}
+
+/// The reflectance mosaic of capture `c` (raw, dark and white frames, seed 002 section 4.2),
+/// with the mosaic layout and band centres of the dataset's multispectral sensor.
+fn read_reflectance(
+    root: &Path,
+    m: &DatasetManifest,
+    c: &CaptureEntry,
+) -> Result<(ReflectanceMosaic, Mosaic, Vec<f64>, ExposureReport)> {
     let sensor = m
         .sensors
         .iter()
@@ -187,41 +230,26 @@ pub fn load_capture(
             bands.len()
         )));
     }
-    let c = m
-        .captures
-        .iter()
-        .filter(|c| c.files.contains_key("multispectral_raw"))
-        .nth(index)
-        .ok_or_else(|| {
-            PipelineError::Invalid(format!(
-                "{}: no multispectral capture {index}",
-                root.display()
-            ))
-        })?
-        .clone();
-    let raw = image(root, c.files.get("multispectral_raw"), "multispectral_raw")?;
-    let dark = image(
-        root,
-        c.files.get("multispectral_dark"),
-        "multispectral_dark",
-    )?;
-    let white = image(
-        root,
-        c.files.get("multispectral_white"),
-        "multispectral_white",
-    )?;
+    let frame = |role: &str| image(root, c.files.get(role), role);
+    let (raw, dark, white) = (
+        frame("multispectral_raw")?,
+        frame("multispectral_dark")?,
+        frame("multispectral_white")?,
+    );
     let (refl, exposure) = calibrate(&raw, &dark, &white, &CalibrationSettings::default())?;
-    let data = demosaic(&refl, &mosaic, method);
-    let cube = SpectralImage::new(refl.width, refl.height, bands, data)?;
-    Ok((
-        m,
-        Capture {
-            cube,
-            exposure,
-            files: c.files,
-            station: c.station,
-        },
-    ))
+    Ok((refl, mosaic, bands, exposure))
+}
+
+/// The pseudo-panchromatic image of capture `c` (every band weighed equally at full
+/// resolution, [`pseudo_panchromatic`]) as a one-channel reflectance image, masked pixels
+/// black: the grey picture an edge detector sees through the multispectral camera.
+pub fn panchromatic_image(root: &Path, m: &DatasetManifest, c: &CaptureEntry) -> Result<Image> {
+    let (refl, mosaic, _, _) = read_reflectance(root, m, c)?;
+    let ppi: Vec<f32> = pseudo_panchromatic(&refl, &mosaic)
+        .into_iter()
+        .map(|v| if v.is_finite() { v } else { 0.0 })
+        .collect();
+    Ok(Image::new(refl.width, refl.height, 1, PixelData::F32(ppi))?)
 }
 
 /// The LabelMe polygons of a capture as (label, vertices); rectangles become four corners.

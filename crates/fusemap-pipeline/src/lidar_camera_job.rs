@@ -4,13 +4,14 @@
 //! the extrinsic, the per-radius report, overlays of the projected scan before and after, and
 //! the errors against the dataset's truth when it has one.
 
+use crate::classify_job::panchromatic_image;
 use crate::outputs::{create_dir, write_json, write_toml};
 use crate::truth::{PoseError, truth_extrinsic};
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::image::{Image, PixelData};
 use fusemap_core::{Pose, PoseRecord};
-use fusemap_io::manifest::DatasetManifest;
+use fusemap_io::manifest::{CaptureEntry, DatasetManifest, SensorEntry};
 use fusemap_lidar_camera::Pair;
 use fusemap_lidar_camera::edge_refine::{EdgeScene, RefineSettings, Stage, refine, visible_edges};
 use fusemap_lidar_camera::image_edges::{CannySettings, ImageEdges};
@@ -114,7 +115,7 @@ pub fn calibrate_lidar_camera(
     )?;
     let initial = t_head_camera.inverse() * t_head_lidar;
     let start = std::time::Instant::now();
-    let captures = load_captures(root, &m, job, &camera, &initial)?;
+    let captures = load_captures(root, &m, cam, job, &camera, &initial)?;
     let scenes: Vec<EdgeScene> = captures
         .iter()
         .map(|c| EdgeScene {
@@ -134,7 +135,11 @@ pub fn calibrate_lidar_camera(
         }
     }
     write_extrinsic(&out.join("extrinsic.toml"), &r.pose, &t_head_lidar)?;
-    let truth = truth_extrinsic(root, &m, "T_camera_lidar");
+    // The true `T_camera_lidar` from the true mounts of both sensors on the head.
+    let truth_mount = |frame: &str| truth_extrinsic(root, &m, &format!("T_head_{frame}"));
+    let truth = truth_mount(&cam.frame)
+        .zip(truth_mount(&lidar.frame))
+        .map(|(camera, lidar)| camera.inverse() * lidar);
     let error = |p: &Pose| truth.map(|t| PoseError::between(p, &t));
     let checks = truth.and_then(|t| check_pairs(&captures, &t, &camera));
     let check = |p: &Pose| {
@@ -164,18 +169,47 @@ pub fn calibrate_lidar_camera(
     Ok(metrics)
 }
 
+/// The image capture `c` holds of camera `cam`, with its file's name, or `None` when it has
+/// none: an RGB (or grey) camera's own PNG, or a multispectral camera's pseudo-panchromatic
+/// image, whose edges are those of every band at the sensor's full resolution.
+fn camera_image(
+    root: &Path,
+    m: &DatasetManifest,
+    cam: &SensorEntry,
+    c: &CaptureEntry,
+) -> Result<Option<(Image, String)>> {
+    let role = if cam.kind == "multispectral" {
+        "multispectral_raw"
+    } else {
+        cam.name.as_str()
+    };
+    let Some(rel) = c.files.get(role) else {
+        return Ok(None);
+    };
+    let image = if cam.kind == "multispectral" {
+        panchromatic_image(root, m, c)?
+    } else {
+        fusemap_io::png::read_png(&root.join(rel))?
+    };
+    Ok(Some((image, rel.clone())))
+}
+
 /// Every capture with a LiDAR scan and an image of the camera: its edges, the LiDAR's kept
 /// where the camera sees them at `initial`.
 fn load_captures(
     root: &Path,
     m: &DatasetManifest,
+    cam: &SensorEntry,
     job: &LidarCameraJob,
     camera: &CameraModel,
     initial: &Pose,
 ) -> Result<Vec<Capture>> {
     let (mut captures, mut skipped) = (Vec::new(), Vec::new());
     for c in &m.captures {
-        let (Some(scan), Some(img)) = (c.files.get("lidar"), c.files.get(&job.camera)) else {
+        let Some(scan) = c.files.get("lidar") else {
+            continue;
+        };
+        let Some((image, img)) = camera_image(root, m, cam, c)? else {
             continue;
         };
         let cloud = fusemap_io::pcd::read_pcd(&root.join(scan))?;
@@ -184,12 +218,11 @@ fn load_captures(
             .iter()
             .map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
             .collect();
-        let image = fusemap_io::png::read_png(&root.join(img))?;
         // A capture without edges is left out; the fit fails only when none has any.
         let found = lidar_edges(&points, &job.edges, scan).and_then(|e| {
             Ok((
                 visible_edges(&e, &cloud, initial, camera),
-                ImageEdges::detect(&image, job.canny, img)?,
+                ImageEdges::detect(&image, job.canny, &img)?,
             ))
         });
         let (edges, image_edges) = match found {

@@ -39,8 +39,13 @@ fn files_in(dir: &Path) -> Vec<String> {
 /// `range_noise_m`), and the raw merged scans sit 16 mm RMS off the true surfaces; projecting
 /// each point onto the plane of its 60 nearest neighbours (or all within 6 cm) averages that
 /// noise down (measured 5.3 mm), so the 1 cm holds with room. Labels: the forest scores 0.98 on held-out
-/// pixels and the multispectral extrinsic is the dataset's guess (about 1 cm and 1 deg off),
-/// which mislabels a rim around each region: 97.5 % measured against the 95 % asked.
+/// pixels and the multispectral extrinsic comes from the edge calibration (0.15 deg off the
+/// true mount, where the dataset's guess is 1.2 deg off and mislabelled a rim around each
+/// region: 97.5 %); 99.1 % measured against the 95 % asked. Material areas: the mesh's area
+/// per label against the labelled truth's, within 5 % for the materials whose regions are
+/// large against the labels' edge (measured cement +0.1, glass +2.2, metal -4.5, tile +0.2,
+/// wood -4.2 %); paint's +6.4 % (wood points of the table beside the cabinet taken for
+/// paint, also with the true extrinsic) is held to 10 %.
 #[test]
 fn room_small_model_meets_its_checks() {
     let dir = tempfile::tempdir().unwrap();
@@ -71,6 +76,23 @@ fn room_small_model_meets_its_checks() {
     assert!(m.points.raw > m.points.after_voxel_filter);
     assert!(m.points.after_voxel_filter > m.points.after_outlier_removal);
     assert!(m.skipped.is_empty(), "{:?}", m.skipped);
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    for (material, within) in [
+        ("cement", 0.05),
+        ("glass", 0.05),
+        ("metal", 0.05),
+        ("tile", 0.05),
+        ("wood", 0.05),
+        ("paint", 0.10),
+    ] {
+        let area = m.mesh.area_per_material_m2[material];
+        let true_area = truth.true_area_m2[material];
+        println!("{material}: {area:.3} m^2 against {true_area:.3} m^2");
+        assert!(
+            (area / true_area - 1.0).abs() < within,
+            "{material}: {area} m^2 against {true_area} m^2"
+        );
+    }
     // All five radar scans (one at LiDAR station 0, four from radar-only positions) are
     // imaged and reach most of the map.
     let radar = m.radar.as_ref().unwrap();
@@ -161,7 +183,7 @@ fn room_small_model_meets_its_checks() {
         glb.meta
             .provenance
             .iter()
-            .any(|p| p.name.starts_with("materials (fusemap-multispectral"))
+            .any(|p| p.name.starts_with("materials (") && p.name.contains("fusemap-multispectral"))
     );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for plot in [
@@ -189,7 +211,8 @@ fn room_small_model_meets_its_checks() {
 /// against it. The second recording is room-small simulated again with another seed (other
 /// speckle, LiDAR and camera noise, the same room); its metal and cement curves find their
 /// own entries by both measures (measured on seeds 2 and 3: RMS distances 1.2-2.2 dB to
-/// themselves against 2.7 dB and more to any other entry).
+/// themselves against 2.7 dB and more to any other entry). Its multispectral calibration
+/// fails and falls back to the dataset's extrinsic with a warning.
 fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let data = dir.join("second");
     fusemap_sim::dataset::simulate(&room_small().join("scene.toml"), &data, Some(2), |_| {})
@@ -197,6 +220,19 @@ fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let text = format!("[identify]\nlibrary = {:?}\n", library.to_str().unwrap());
     let config = RunConfig::parse(&text, "test").unwrap();
     let m = run_room(&data, &config, &dir.join("second-out"), |_| {}).unwrap();
+    // In this recording the multispectral camera's few edges do not fix its extrinsic (the fit
+    // leaves its search region, measured 306 mm from the start); the run says so, goes on
+    // with the dataset's extrinsic and still labels 96.9 % of the points right.
+    println!("second recording: {:?}", m.warnings);
+    assert!(
+        m.warnings.len() == 1
+            && m.warnings[0].starts_with("multispectral: the LiDAR-camera calibration failed")
+            && m.warnings[0].ends_with("the dataset's extrinsic is used"),
+        "{:?}",
+        m.warnings
+    );
+    let labels = m.truth.as_ref().and_then(|t| t.label_accuracy).unwrap();
+    assert!(labels >= 0.95, "{labels}");
     for name in ["metal", "cement"] {
         let id = &m.identification[name];
         println!("{name}: {id:?}");

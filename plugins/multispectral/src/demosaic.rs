@@ -104,8 +104,11 @@ fn tent_per_band(w: usize, h: usize, values: &[f32], mosaic: &Mosaic) -> Vec<f32
     cube
 }
 
-/// The PPI: the tent-weighted mean of all valid samples around each pixel.
-fn pseudo_panchromatic(m: &ReflectanceMosaic, mosaic: &Mosaic) -> Vec<f32> {
+/// The PPI (module docs): the tent-weighted mean of all valid samples around each pixel,
+/// given back its high frequencies from the pixel's own band; NaN where no valid sample lies
+/// within `p - 1` pixels. The LiDAR-camera calibration finds a multispectral camera's edges
+/// in it.
+pub fn pseudo_panchromatic(m: &ReflectanceMosaic, mosaic: &Mosaic) -> Vec<f32> {
     let (w, h) = (m.width, m.height);
     let k = kernel(mosaic.period());
     let mut ppi = vec![f32::NAN; w * h];

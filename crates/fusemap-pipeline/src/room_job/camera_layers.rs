@@ -6,7 +6,7 @@
 
 use super::config::{CameraStageConfig, MaterialsConfig};
 use super::stations::Stations;
-use crate::classify_job::{ClassifySettings, classify_capture, load_capture, train_model};
+use crate::classify_job::{ClassifySettings, classify_capture, read_capture, train_model};
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::visibility::Visibility;
@@ -91,13 +91,11 @@ pub fn label_materials(
     let camera = camera_model(root, m, &cfg.camera)?;
     let mut stats = LayerStats::default();
     for s in &stations.stations {
-        if !m.captures[s.capture]
-            .files
-            .contains_key("multispectral_raw")
-        {
+        let entry = &m.captures[s.capture];
+        if !entry.files.contains_key("multispectral_raw") {
             continue;
         }
-        let (_, capture) = load_capture(root, s.capture, settings.demosaic)?;
+        let capture = read_capture(root, m, entry, settings.demosaic)?;
         let (labels, _) = classify_capture(&model, &capture, &settings)?;
         let t_camera_map = (s.t_map_head * t_head_camera).inverse();
         let seen = label_points(

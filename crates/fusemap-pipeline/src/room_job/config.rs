@@ -150,7 +150,7 @@ impl Default for CameraStageConfig {
 pub struct MaterialsConfig {
     /// The multispectral camera's sensor name.
     pub camera: String,
-    /// Its extrinsic (the edge calibration needs an RGB image, so the dataset's by default).
+    /// Its extrinsic: the edge calibration runs on the camera's pseudo-panchromatic image.
     pub extrinsic: ExtrinsicSource,
     /// The captures whose LabelMe polygons train the random forest (empty: every capture with
     /// a LabelMe file).
@@ -163,7 +163,7 @@ impl Default for MaterialsConfig {
     fn default() -> Self {
         MaterialsConfig {
             camera: "multispectral".into(),
-            extrinsic: ExtrinsicSource::Dataset,
+            extrinsic: ExtrinsicSource::Calibrate,
             train_captures: Vec::new(),
             params: toml::Table::new(),
         }

@@ -65,7 +65,7 @@ pub const STAGES: [(&str, &str); 12] = [
     ),
     (
         "materials",
-        "fusemap-multispectral: reflectance, demosaic, random forest",
+        "fusemap-lidar-camera: edge calibration; fusemap-multispectral: reflectance, demosaic, random forest",
     ),
     ("mesh", "fusemap-pipeline: region growing, spade Delaunay"),
     ("radar", "fusemap-radar-imager"),
@@ -150,6 +150,9 @@ pub struct RoomMetrics {
     pub truth: Option<TruthMetrics>,
     pub stages: Vec<StageTime>,
     pub skipped: Vec<String>,
+    /// What did not go as configured but still gave a result (a calibration that fell back to
+    /// the dataset's extrinsic).
+    pub warnings: Vec<String>,
     pub outputs: Vec<Output>,
     pub total_seconds: f64,
 }
@@ -207,7 +210,9 @@ impl<F: FnMut(Event)> Stages<'_, F> {
 }
 
 /// `T_head_sensor` of a camera: from the LiDAR-camera calibration (staged under
-/// `calibration/`) or the dataset; `None` when the dataset has no such sensor.
+/// `calibration/`) or the dataset; `None` when the dataset has no such sensor. A calibration
+/// whose fit fails (its edges do not fix the extrinsic) falls back to the dataset's extrinsic
+/// with a line in `warnings`; a file that does not read still aborts.
 fn camera_extrinsic(
     root: &Path,
     m: &DatasetManifest,
@@ -215,27 +220,39 @@ fn camera_extrinsic(
     camera: &str,
     source: ExtrinsicSource,
     staging: &Staging,
+    warnings: &mut Vec<String>,
 ) -> Result<Option<Pose>> {
     let Some(sensor) = m.sensors.iter().find(|s| s.name == camera) else {
         return Ok(None);
     };
-    match source {
-        ExtrinsicSource::Dataset => Ok(sensor
-            .extrinsic
-            .or(sensor.initial_guess)
-            .and_then(|r| r.to_pose())),
-        ExtrinsicSource::Calibrate => {
-            let job = LidarCameraJob {
-                camera: camera.into(),
-                ..LidarCameraJob::default()
-            };
-            let out = staging.path(&format!("calibration/lidar-{camera}"));
-            let fit = calibrate_lidar_camera(root, &job, &out)?;
+    let dataset = sensor
+        .extrinsic
+        .or(sensor.initial_guess)
+        .and_then(|r| r.to_pose());
+    if source == ExtrinsicSource::Dataset {
+        return Ok(dataset);
+    }
+    let job = LidarCameraJob {
+        camera: camera.into(),
+        ..LidarCameraJob::default()
+    };
+    let out = staging.path(&format!("calibration/lidar-{camera}"));
+    match calibrate_lidar_camera(root, &job, &out) {
+        Ok(fit) => {
             let t_camera_lidar = fit.refined.to_pose().ok_or_else(|| {
                 PipelineError::Invalid(format!("{camera}: the calibration gave no pose"))
             })?;
             Ok(Some(stations.t_head_lidar * t_camera_lidar.inverse()))
         }
+        Err(e @ (PipelineError::Core(_) | PipelineError::Invalid(_))) if dataset.is_some() => {
+            let note = format!(
+                "{camera}: the LiDAR-camera calibration failed ({e}); the dataset's extrinsic is used"
+            );
+            tracing::warn!("{note}");
+            warnings.push(note);
+            Ok(dataset)
+        }
+        Err(e) => Err(e),
     }
 }
 
@@ -351,10 +368,11 @@ pub fn run_room(
     let has_sensor = |name: &str| m.sensors.iter().any(|s| s.name == name);
     // The camera's extrinsic (calibrated or the dataset's); the dataset's sensor is checked
     // before the stage starts.
-    let extrinsic = |camera: &str, source| {
-        camera_extrinsic(root, &m, &stations, camera, source, &staging)?.ok_or_else(|| {
-            PipelineError::Invalid(format!("sensor {camera} has no usable extrinsic"))
-        })
+    let mut warnings = Vec::new();
+    let mut extrinsic = |camera: &str, source| {
+        camera_extrinsic(root, &m, &stations, camera, source, &staging, &mut warnings)?.ok_or_else(
+            || PipelineError::Invalid(format!("sensor {camera} has no usable extrinsic")),
+        )
     };
     let cc = &config.colour;
     let colour = if has_sensor(&cc.camera) {
@@ -608,6 +626,7 @@ pub fn run_room(
         truth,
         stages: stages.times,
         skipped: stages.skipped,
+        warnings,
         outputs,
         total_seconds: started.elapsed().as_secs_f64(),
     };

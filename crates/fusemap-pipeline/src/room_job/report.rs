@@ -52,6 +52,9 @@ pub fn write_report(dir: &Path, map: &LabelledMap, m: &RoomMetrics) -> Result<St
     for s in &m.skipped {
         let _ = writeln!(r, "| {s} | skipped |");
     }
+    for w in &m.warnings {
+        let _ = writeln!(r, "\nWarning: {w}");
+    }
     if !m.registration.is_empty() {
         let _ = writeln!(
             r,

@@ -1,0 +1,45 @@
+//! The LiDAR-camera edge calibration job on the bundled `room-small` dataset, for its RGB
+//! camera and for its multispectral camera (whose edges come from the pseudo-panchromatic
+//! image), against the dataset's true sensor mounts.
+
+use fusemap_pipeline::lidar_camera_job::{LidarCameraJob, calibrate_lidar_camera};
+use std::path::Path;
+
+/// Both cameras start from the dataset's initial guess (RGB 2.7 deg and 79 mm off, the
+/// multispectral camera 1.2 deg and 11 mm) and the fit brings the rotation within 0.4 deg of
+/// the true mount (measured 0.14 and 0.15 deg). With LiDAR noise of 2 cm and the room's walls
+/// 2-4 m away, translation is the weak direction (a 3 cm shift at 3 m moves an edge by about
+/// 0.6 deg): the RGB camera ends 8 mm off, the multispectral one, which sees fewer edges
+/// (the floor line at station 0, two wall corners at station 1), 34 mm. What the check pairs
+/// see is the sum: 24 true scan points reproject closer after the fit than before (RGB
+/// 29.7 to 0.4 px RMS, multispectral 8.0 to 3.0 px).
+#[test]
+fn edges_calibrate_the_rgb_and_the_multispectral_camera() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small");
+    for camera in ["rgb", "multispectral"] {
+        let dir = tempfile::tempdir().unwrap();
+        let job = LidarCameraJob {
+            camera: camera.into(),
+            ..LidarCameraJob::default()
+        };
+        let m = calibrate_lidar_camera(&root, &job, dir.path()).unwrap();
+        let (before, after) = (m.initial_error.unwrap(), m.refined_error.unwrap());
+        let (check_before, check_after) = (m.check_initial.unwrap(), m.check_refined.unwrap());
+        println!(
+            "{camera}: {before:?} -> {after:?}, check {:.1} -> {:.1} px",
+            check_before.rms, check_after.rms
+        );
+        assert!(
+            after.rotation_deg < 0.4 && after.rotation_deg < before.rotation_deg / 2.0,
+            "{camera}: {before:?} -> {after:?}"
+        );
+        assert!(
+            check_after.rms < check_before.rms,
+            "{camera}: {} -> {} px",
+            check_before.rms,
+            check_after.rms
+        );
+        assert!(m.scenes.iter().all(|s| s.image_edge_pixels > 0));
+        assert!(dir.path().join("extrinsic.toml").is_file());
+    }
+}
