@@ -93,18 +93,22 @@ fn room_small_model_meets_its_checks() {
             "{material}: {area} m^2 against {true_area} m^2"
         );
     }
-    // All five radar scans (one at LiDAR station 0, four from radar-only positions) are
+    // All six radar scans (one at LiDAR station 0, five from radar-only positions) are
     // imaged and reach most of the map.
     let radar = m.radar.as_ref().unwrap();
-    assert_eq!(radar.scans.len(), 5);
+    assert_eq!(radar.scans.len(), 6);
     assert!(radar.points_with_return > m.points.after_outlier_removal / 2);
     // Seed 002 Fig. 18 on the simulator's backscatter model (R0 exp(-tan^2 t / 2 s^2) /
     // (2 s^2 cos^4 t)): at normal incidence metal is 7.3 dB above glass and 20.4 dB above
     // cement; its lobe (s = 0.08) falls by over 20 dB by 15 degrees, cement's (s = 0.33) by
     // about 2 dB. The image blurs both (`lambda R / 2 L` with a 4 cm stage scan: about 14 cm in elevation at 3.5 m),
     // and speckle moves a bin by 1-3 dB between recordings (measured: metal 8-14 dB above
-    // both, falling 6-8 dB per 10 degrees more steeply than cement), so the checks keep 3 dB
-    // and 2 dB per 10 degrees of margin.
+    // both, falling 5-6 dB per 10 degrees more steeply than cement), so the checks keep 3 dB
+    // and 2 dB per 10 degrees of margin. Glass has metal's lobe (s = 0.08) but starts 7 dB
+    // lower, nearer the floor the image leaves around a glint (one scan alone does not
+    // resolve the lobe across the window; its fall-off comes from the position that sees the
+    // window from the side): measured 3.8 dB per 10 degrees steeper than cement here, 0.8
+    // and 2.0 on seeds 2 and 3, so 1 dB is asked.
     let shape = |name: &str| {
         m.curve_shapes
             .iter()
@@ -122,6 +126,10 @@ fn room_small_model_meets_its_checks() {
     assert!(
         falloff(metal) < falloff(cement) - 2.0,
         "{metal:?} {cement:?}"
+    );
+    assert!(
+        falloff(glass) < falloff(cement) - 1.0,
+        "{glass:?} {cement:?}"
     );
     // The mesh holds the room's planes; the metal plate (80 x 80 cm, 0.64 m^2) is meshed
     // but for a rim of about one mesh cell (3 cm) and the labels' edge.
@@ -150,7 +158,9 @@ fn room_small_model_meets_its_checks() {
     let names: Vec<&str> = mcap.radar_returns.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(
         names,
-        ["scan_000", "scan_001", "scan_002", "scan_003", "scan_004"]
+        [
+            "scan_000", "scan_001", "scan_002", "scan_003", "scan_004", "scan_005"
+        ]
     );
     for (r, s) in mcap.radar_returns.iter().zip(&radar.scans) {
         assert_eq!(r.positions.len(), s.radar_points, "{}", r.name);
@@ -209,9 +219,10 @@ fn room_small_model_meets_its_checks() {
 
 /// Seed 002 section 7.2: a library collected first, then a new recording's curves matched
 /// against it. The second recording is room-small simulated again with another seed (other
-/// speckle, LiDAR and camera noise, the same room); its metal and cement curves find their
-/// own entries by both measures (measured on seeds 2 and 3: RMS distances 1.2-2.2 dB to
-/// themselves against 2.7 dB and more to any other entry). Its multispectral calibration
+/// speckle, LiDAR and camera noise, the same room); its metal, glass and cement curves find
+/// their own entries by both measures (measured on seeds 2 and 3: metal and cement 1.3-1.8 dB
+/// RMS from themselves against 3.1 dB and more from any other entry; glass 2.46 dB from glass
+/// against 2.55 from cement on seed 2, the closest call, and 1.53 against 3.06 on seed 3). Its multispectral calibration
 /// fails and falls back to the dataset's extrinsic with a warning.
 fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let data = dir.join("second");
@@ -233,7 +244,7 @@ fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     );
     let labels = m.truth.as_ref().and_then(|t| t.label_accuracy).unwrap();
     assert!(labels >= 0.95, "{labels}");
-    for name in ["metal", "cement"] {
+    for name in ["metal", "glass", "cement"] {
         let id = &m.identification[name];
         println!("{name}: {id:?}");
         assert_eq!(id.by_distance.as_deref(), Some(name), "{id:?}");

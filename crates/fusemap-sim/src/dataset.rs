@@ -796,7 +796,7 @@ mod tests {
     fn the_loaders_read_what_the_simulator_wrote() {
         let root = datasets().join("room-small");
         let m = fusemap_io::manifest::read_manifest(&root.join("dataset.toml")).unwrap();
-        assert_eq!(m.captures.len(), 6);
+        assert_eq!(m.captures.len(), 7);
         let cam =
             fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
         let img = fusemap_io::png::read_png(&root.join(&m.captures[0].files["rgb"])).unwrap();
