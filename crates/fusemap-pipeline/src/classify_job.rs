@@ -16,7 +16,7 @@ use fusemap_multispectral::demosaic::{Method, demosaic, pseudo_panchromatic};
 use fusemap_multispectral::forest::ForestSettings;
 use fusemap_multispectral::model::{MaterialClass, MaterialModel};
 use fusemap_multispectral::mosaic::Mosaic;
-use fusemap_multispectral::projection::{LabelStats, label_points};
+use fusemap_multispectral::projection::{LabelStats, MAX_INCIDENCE_DEG, label_points};
 use fusemap_multispectral::reflectance::{
     CalibrationSettings, ExposureReport, ReflectanceMosaic, calibrate,
 };
@@ -650,6 +650,7 @@ pub fn lidar_labels(
         &camera,
         labels,
         Visibility::default(),
+        MAX_INCIDENCE_DEG,
     )?;
     Ok(Some((points, stats)))
 }

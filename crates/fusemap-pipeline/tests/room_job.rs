@@ -41,11 +41,11 @@ fn files_in(dir: &Path) -> Vec<String> {
 /// noise down (measured 5.3 mm), so the 1 cm holds with room. Labels: the forest scores 0.98 on held-out
 /// pixels and the multispectral extrinsic comes from the edge calibration (0.15 deg off the
 /// true mount, where the dataset's guess is 1.2 deg off and mislabelled a rim around each
-/// region: 97.5 %); 99.1 % measured against the 95 % asked. Material areas: the mesh's area
-/// per label against the labelled truth's, within 5 % for the materials whose regions are
-/// large against the labels' edge (measured cement +0.1, glass +2.2, metal -4.5, tile +0.2,
-/// wood -4.2 %); paint's +6.4 % (wood points of the table beside the cabinet taken for
-/// paint, also with the true extrinsic) is held to 10 %.
+/// region: 97.5 %), and points the camera sees more than 75 degrees off their normal take no
+/// label from that view; 99.2 % measured against the 95 % asked. Material areas: the mesh's
+/// area per label against the labelled truth's, within 5 % as asked (measured cement 0.0,
+/// glass +2.2, metal -4.5, tile +0.2, wood +0.4, paint +0.7 %; paint was +6.4 % while the
+/// far edge of the table top, seen at 77 degrees, was labelled paint).
 #[test]
 fn room_small_model_meets_its_checks() {
     let dir = tempfile::tempdir().unwrap();
@@ -77,19 +77,12 @@ fn room_small_model_meets_its_checks() {
     assert!(m.points.after_voxel_filter > m.points.after_outlier_removal);
     assert!(m.skipped.is_empty(), "{:?}", m.skipped);
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
-    for (material, within) in [
-        ("cement", 0.05),
-        ("glass", 0.05),
-        ("metal", 0.05),
-        ("tile", 0.05),
-        ("wood", 0.05),
-        ("paint", 0.10),
-    ] {
+    for material in ["cement", "glass", "metal", "tile", "wood", "paint"] {
         let area = m.mesh.area_per_material_m2[material];
         let true_area = truth.true_area_m2[material];
         println!("{material}: {area:.3} m^2 against {true_area:.3} m^2");
         assert!(
-            (area / true_area - 1.0).abs() < within,
+            (area / true_area - 1.0).abs() < 0.05,
             "{material}: {area} m^2 against {true_area} m^2"
         );
     }

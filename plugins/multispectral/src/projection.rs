@@ -1,11 +1,13 @@
 //! Labels onto the map: each map point the multispectral camera sees (by the z-buffer of
 //! [`fusemap_core::visibility`]) takes the material and confidence of its pixel; hidden points
-//! and points outside the image keep their label.
+//! and points outside the image keep their label, as do points the camera sees too obliquely
+//! ([`MAX_INCIDENCE_DEG`]).
 
 use fusemap_core::camera::CameraModel;
 use fusemap_core::plugin::MaterialImage;
 use fusemap_core::visibility::{Seen, Visibility, visible_pixels};
 use fusemap_core::{CoreError, MapPoints, Pose, Result};
+use nalgebra::{Point3, Vector3};
 use serde::Serialize;
 
 /// What happened to the points.
@@ -14,17 +16,31 @@ pub struct LabelStats {
     pub points: usize,
     pub outside: usize,
     pub occluded: usize,
+    /// Seen, but more than the incidence limit off their normal: left as they were.
+    pub oblique: usize,
     /// Seen by the camera and labelled (the pixel's material may be 0, unknown).
     pub labelled: usize,
 }
 
+/// The default incidence limit of [`label_points`], degrees. A surface seen at incidence
+/// `theta` returns `cos(theta)` of the light it would square on (the white reference, held in
+/// its place, dims alike, so the calibrated reflectance is unbiased but noisier) and spreads a
+/// pixel's footprint `1 / cos(theta)` along the line of sight (3.9x at 75 degrees). On
+/// `room-small` the table top, seen at 71-77 degrees, is where the classifier errs: a strip
+/// along its far edge, at 77 degrees, was labelled paint.
+pub const MAX_INCIDENCE_DEG: f64 = 75.0;
+
 /// Writes the labels of `labels` (an image of the camera `camera`) onto the visible points.
+/// Where the points have normals, a point whose normal lies more than `max_incidence_deg`
+/// from its line of sight to the camera keeps what it had (see [`MAX_INCIDENCE_DEG`]; 90
+/// turns the check off).
 pub fn label_points(
     points: &mut MapPoints,
     t_camera_map: &Pose,
     camera: &CameraModel,
     labels: &MaterialImage,
     visibility: Visibility,
+    max_incidence_deg: f64,
 ) -> Result<LabelStats> {
     let (w, h) = (camera.width as usize, camera.height as usize);
     if labels.width != w || labels.height != h {
@@ -43,10 +59,23 @@ pub fn label_points(
     };
     let mut material = points.material().to_vec();
     let mut confidence = points.confidence().to_vec();
+    let camera_centre = t_camera_map.inverse() * Point3::origin();
+    let min_cos = max_incidence_deg.to_radians().cos();
+    let oblique = |i: usize| {
+        let Some(n) = points.normals() else {
+            return false;
+        };
+        let p = Point3::from(points.positions()[i].map(f64::from));
+        let n = Vector3::from(n[i].map(f64::from));
+        (camera_centre - p)
+            .try_normalize(1e-9)
+            .is_some_and(|d| n.dot(&d).abs() < min_cos)
+    };
     for (i, s) in seen.iter().enumerate() {
         match *s {
             Seen::Outside => stats.outside += 1,
             Seen::Hidden => stats.occluded += 1,
+            Seen::At(..) if oblique(i) => stats.oblique += 1,
             Seen::At(x, y) => {
                 stats.labelled += 1;
                 material[i] = labels.labels[y * w + x];
@@ -89,11 +118,46 @@ mod tests {
             &camera,
             &labels,
             Visibility::default(),
+            MAX_INCIDENCE_DEG,
         )
         .unwrap();
         assert_eq!((stats.labelled, stats.occluded, stats.outside), (1, 1, 1));
         // (0, 0, 2) projects to pixel (2, 1).
         assert_eq!(points.material(), &[6, 0, 0]);
+        // With normals: facing the camera (labelled), and turned 80 degrees from the line of
+        // sight (kept as it was), whichever way the normal points.
+        let (sin, cos) = 80f32.to_radians().sin_cos();
+        for (normal, want, oblique) in [
+            ([0.0, 0.0, -1.0], 6, 0),
+            ([0.0, 0.0, 1.0], 6, 0),
+            ([sin, 0.0, -cos], 0, 1),
+            ([-sin, 0.0, cos], 0, 1),
+        ] {
+            let n = points.len();
+            let mut p = MapPoints::from_columns(
+                points.positions().to_vec(),
+                vec![[128; 3]; n],
+                vec![0; n],
+                vec![0.0; n],
+                vec![f32::NAN; n],
+                vec![f32::NAN; n],
+                vec![0; n],
+                Some(vec![normal; n]),
+                "t",
+            )
+            .unwrap();
+            let stats = label_points(
+                &mut p,
+                &Pose::identity(),
+                &camera,
+                &labels,
+                Visibility::default(),
+                MAX_INCIDENCE_DEG,
+            )
+            .unwrap();
+            assert_eq!(p.material()[0], want, "{normal:?}");
+            assert_eq!((stats.oblique, stats.labelled), (oblique, 1 - oblique));
+        }
         let wrong = MaterialImage { width: 3, ..labels };
         assert!(
             label_points(
@@ -101,7 +165,8 @@ mod tests {
                 &Pose::identity(),
                 &camera,
                 &wrong,
-                Visibility::default()
+                Visibility::default(),
+                MAX_INCIDENCE_DEG,
             )
             .is_err()
         );

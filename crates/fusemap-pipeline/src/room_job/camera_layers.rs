@@ -104,6 +104,7 @@ pub fn label_materials(
             &camera,
             &labels,
             Visibility::default(),
+            cfg.max_incidence_deg,
         )?;
         stats.per_station.push((s.station, seen.labelled));
     }

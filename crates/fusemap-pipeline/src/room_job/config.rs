@@ -9,6 +9,7 @@ use crate::assembly::outlier_filter::OutlierSettings;
 use crate::assembly::planar_mesh::MeshSettings;
 use crate::assembly::plane_segments::PlaneSettings;
 use crate::{PipelineError, Result};
+use fusemap_multispectral::projection::MAX_INCIDENCE_DEG;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -155,6 +156,10 @@ pub struct MaterialsConfig {
     /// The captures whose LabelMe polygons train the random forest (empty: every capture with
     /// a LabelMe file).
     pub train_captures: Vec<usize>,
+    /// A point whose normal is further than this from the camera's line of sight, degrees,
+    /// takes no label from that view (seen that obliquely, its spectrum is dim and its
+    /// footprint long; 90 labels every view).
+    pub max_incidence_deg: f64,
     /// The classifier's settings, as for `fusemap classify train --params`.
     pub params: toml::Table,
 }
@@ -165,6 +170,7 @@ impl Default for MaterialsConfig {
             camera: "multispectral".into(),
             extrinsic: ExtrinsicSource::Calibrate,
             train_captures: Vec::new(),
+            max_incidence_deg: MAX_INCIDENCE_DEG,
             params: toml::Table::new(),
         }
     }
