@@ -91,6 +91,7 @@ pub fn label_points(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fusemap_core::MapPoint;
 
     #[test]
     fn seen_points_take_their_pixel_and_sizes_must_agree() {
@@ -112,15 +113,17 @@ mod tests {
             labels: (0..12).collect(),
             confidence: vec![0.5; 12],
         };
-        let stats = label_points(
-            &mut points,
-            &Pose::identity(),
-            &camera,
-            &labels,
-            Visibility::default(),
-            MAX_INCIDENCE_DEG,
-        )
-        .unwrap();
+        let label = |points: &mut MapPoints, labels: &MaterialImage| {
+            label_points(
+                points,
+                &Pose::identity(),
+                &camera,
+                labels,
+                Visibility::default(),
+                MAX_INCIDENCE_DEG,
+            )
+        };
+        let stats = label(&mut points, &labels).unwrap();
         assert_eq!((stats.labelled, stats.occluded, stats.outside), (1, 1, 1));
         // (0, 0, 2) projects to pixel (2, 1).
         assert_eq!(points.material(), &[6, 0, 0]);
@@ -133,42 +136,20 @@ mod tests {
             ([sin, 0.0, -cos], 0, 1),
             ([-sin, 0.0, cos], 0, 1),
         ] {
-            let n = points.len();
-            let mut p = MapPoints::from_columns(
-                points.positions().to_vec(),
-                vec![[128; 3]; n],
-                vec![0; n],
-                vec![0.0; n],
-                vec![f32::NAN; n],
-                vec![f32::NAN; n],
-                vec![0; n],
-                Some(vec![normal; n]),
-                "t",
-            )
-            .unwrap();
-            let stats = label_points(
-                &mut p,
-                &Pose::identity(),
-                &camera,
-                &labels,
-                Visibility::default(),
-                MAX_INCIDENCE_DEG,
-            )
-            .unwrap();
+            let mut p = MapPoints::from_positions(Vec::new(), "t").unwrap();
+            for i in 0..points.len() {
+                p.push(MapPoint {
+                    material: 0,
+                    normal: Some(normal),
+                    ..points.get(i).unwrap()
+                })
+                .unwrap();
+            }
+            let stats = label(&mut p, &labels).unwrap();
             assert_eq!(p.material()[0], want, "{normal:?}");
             assert_eq!((stats.oblique, stats.labelled), (oblique, 1 - oblique));
         }
         let wrong = MaterialImage { width: 3, ..labels };
-        assert!(
-            label_points(
-                &mut points,
-                &Pose::identity(),
-                &camera,
-                &wrong,
-                Visibility::default(),
-                MAX_INCIDENCE_DEG,
-            )
-            .is_err()
-        );
+        assert!(label(&mut points, &wrong).is_err());
     }
 }
