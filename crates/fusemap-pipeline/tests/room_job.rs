@@ -226,7 +226,7 @@ fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let m = run_room(&data, &config, &dir.join("second-out"), |_| {}).unwrap();
     // In this recording the multispectral camera's few edges do not fix its extrinsic (the fit
     // leaves its search region, measured 306 mm from the start); the run says so, goes on
-    // with the dataset's extrinsic and still labels 96.9 % of the points right.
+    // with the dataset's extrinsic and still labels 97.3 % of the points right.
     println!("second recording: {:?}", m.warnings);
     assert!(
         m.warnings.len() == 1
