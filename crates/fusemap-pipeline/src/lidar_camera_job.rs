@@ -178,7 +178,8 @@ fn camera_image(
     cam: &SensorEntry,
     c: &CaptureEntry,
 ) -> Result<Option<(Image, String)>> {
-    let role = if cam.kind == "multispectral" {
+    let multispectral = cam.kind == "multispectral";
+    let role = if multispectral {
         "multispectral_raw"
     } else {
         cam.name.as_str()
@@ -186,7 +187,7 @@ fn camera_image(
     let Some(rel) = c.files.get(role) else {
         return Ok(None);
     };
-    let image = if cam.kind == "multispectral" {
+    let image = if multispectral {
         panchromatic_image(root, m, c)?
     } else {
         fusemap_io::png::read_png(&root.join(rel))?

@@ -215,8 +215,9 @@ fn room_small_model_meets_its_checks() {
 /// speckle, LiDAR and camera noise, the same room); its metal, glass and cement curves find
 /// their own entries by both measures (measured on seeds 2 and 3: metal and cement 1.3-1.8 dB
 /// RMS from themselves against 3.1 dB and more from any other entry; glass 2.46 dB from glass
-/// against 2.55 from cement on seed 2, the closest call, and 1.53 against 3.06 on seed 3). Its multispectral calibration
-/// fails and falls back to the dataset's extrinsic with a warning.
+/// against 2.55 from cement on seed 2, the closest call, and 1.53 against 3.06 on seed 3).
+/// Its multispectral calibration fails and falls back to the dataset's extrinsic with a
+/// warning.
 fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let data = dir.join("second");
     fusemap_sim::dataset::simulate(&room_small().join("scene.toml"), &data, Some(2), |_| {})

@@ -4,8 +4,9 @@
 //! An untapered aperture images a point through a sinc-like response whose first sidelobe is
 //! only 13 dB down; next to a strong specular glint (a window or a plate seen square on) those
 //! sidelobes bury the weaker returns around it. Weighting the elements by a window across the
-//! aperture lowers the sidelobes (Taylor: -35 dB) at the cost of a wider main lobe (about 1.3x
-//! for Taylor, 1.6x for Hann). The aperture's axes are the principal axes of the virtual
+//! aperture lowers the sidelobes (Taylor's design: -35 dB) at the cost of a wider main lobe
+//! (across a rail, measured in tests/psf.rs: -32.9 dB and 1.35x for Taylor, -30.0 dB and
+//! 1.65x for Hann). The aperture's axes are the principal axes of the virtual
 //! elements (the eigenvectors of their covariance), so a tilted or irregular aperture is
 //! handled as a regular one; along each axis spanning more than 1 mm the element at fraction
 //! `t` of the span takes the window's value at `t`, and the weights are the product over axes,

@@ -6,10 +6,11 @@
 //! the spreading loss undone by the weight `|p - TX| |RX - p|`:
 //! `I(p) = sum_c w_c(p) X_c(R_c(p) / dR) exp(-j phi(R_c(p)))`.
 //! Works for any aperture, irregular ones included. An optional taper across the aperture
-//! (`aperture_window`, [`crate::aperture_taper`]) weights each contribution `w_c` by its virtual
-//! element's place in the aperture to lower the image's sidelobes. Voxel columns along x run in parallel
-//! (rayon); for each channel, a first pass computes paths, bins and phases for the whole column
-//! in a form the compiler vectorises, a second gathers and accumulates.
+//! (`aperture_window`, [`crate::aperture_taper`]) weights each contribution `w_c` by its
+//! virtual element's place in the aperture to lower the image's sidelobes. Voxel columns
+//! along x run in parallel (rayon); for each channel, a first pass computes paths, bins and
+//! phases for the whole column in a form the compiler vectorises, a second gathers and
+//! accumulates.
 
 use crate::aperture_taper::aperture_weights;
 use crate::cpu::Build;
