@@ -26,9 +26,29 @@ impl VoxelGrid {
         self.dims.iter().try_fold(1usize, |a, &b| a.checked_mul(b))
     }
 
+    /// The grid's voxel count, once every index of `voxels` is checked to lie inside it.
+    pub fn check_voxels(&self, voxels: &[usize]) -> Result<usize> {
+        let count = self
+            .voxel_count()
+            .ok_or_else(|| CoreError::invalid("voxel grid", "its voxel count overflows"))?;
+        match voxels.iter().find(|&&i| i >= count) {
+            Some(i) => Err(CoreError::invalid(
+                "voxel list",
+                format!("voxel {i} lies outside the {:?} grid", self.dims),
+            )),
+            None => Ok(count),
+        }
+    }
+
     /// Centre of voxel `(i, j, k)`.
     pub fn centre(&self, i: usize, j: usize, k: usize) -> Point3<f64> {
         self.origin + nalgebra::Vector3::new(i as f64, j as f64, k as f64) * self.voxel
+    }
+
+    /// Centre of the voxel at `index` in [`RadarVolume`]'s order (x fastest, then y, then z).
+    pub fn centre_at(&self, index: usize) -> Point3<f64> {
+        let [nx, ny, _] = self.dims;
+        self.centre(index % nx, (index / nx) % ny, index / (nx * ny))
     }
 }
 
@@ -96,6 +116,25 @@ pub trait SpatialMapping: Send + Sync {
 /// capture recorded over an aperture.
 pub trait RadarImager: Send + Sync {
     fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume>;
+
+    /// The image at the listed voxels of `grid` only (indices in [`RadarVolume`]'s order, x
+    /// fastest), zero at every other voxel: a map needs its radar image only near its
+    /// surfaces. The default images the whole grid and clears the rest; an imager that forms
+    /// each voxel on its own (back projection) computes only the listed ones.
+    fn image_voxels(
+        &self,
+        capture: &SarCapture,
+        grid: &VoxelGrid,
+        voxels: &[usize],
+    ) -> Result<RadarVolume> {
+        let count = grid.check_voxels(voxels)?;
+        let full = self.image(capture, grid)?;
+        let mut data = vec![Complex32::new(0.0, 0.0); count];
+        for &i in voxels {
+            data[i] = full.data[i];
+        }
+        RadarVolume::new(*grid, data)
+    }
 }
 
 /// Labels each pixel of a reflectance cube with a material.

@@ -282,50 +282,84 @@ fn add_samples_portable(
     }
 }
 
-impl RadarImager for BackProjection {
-    fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
+impl BackProjection {
+    /// The capture's taper-weighted channels and the path constants of its chirp.
+    fn prepare(&self, capture: &SarCapture) -> Result<(Vec<Channel>, Focus)> {
         capture.validate()?;
-        let count = grid
-            .voxel_count()
-            .filter(|&n| n > 0)
-            .ok_or_else(|| CoreError::invalid("voxel grid", "empty or overflowing"))?;
         let rc = RangeCompressor::new(&capture.chirp, self.range)?;
         let chans = channels(capture, &rc, self.aperture_window);
-        let [nx, _, _] = grid.dims;
-        let bins_per_metre = (1.0 / rc.path_per_bin()) as f32;
         let chirp = capture.chirp;
         let tc =
             chirp.adc_start_time_s + (chirp.samples as f64 - 1.0) / (2.0 * chirp.sample_rate_hz);
         let c = fusemap_core::radar::SPEED_OF_LIGHT;
         // phase(path) = pa path - pb path^2 turns; in f32 a 5 m path rounds to about 1e-4 turns
         // (0.04 degrees).
-        let pa = ((chirp.start_frequency_hz + chirp.slope_hz_per_s * tc) / c) as f32;
-        let pb = (0.5 * chirp.slope_hz_per_s / (c * c)) as f32;
         let focus = Focus {
-            bins_per_metre,
-            pa,
-            pb,
+            bins_per_metre: (1.0 / rc.path_per_bin()) as f32,
+            pa: ((chirp.start_frequency_hz + chirp.slope_hz_per_s * tc) / c) as f32,
+            pb: (0.5 * chirp.slope_hz_per_s / (c * c)) as f32,
             spread: f32::from(u8::from(self.compensate_spreading)),
         };
-        let build = Build::detect();
-        // Tasks of whole x rows, at least 512 voxels each, so the inner loops run long.
-        let chunk = nx * 512usize.div_ceil(nx);
+        Ok((chans, focus))
+    }
+}
+
+/// The image at `count` points, point `v` at `centre(v)`, in parallel tasks of `chunk` points.
+fn back_project(
+    chans: &[Channel],
+    focus: Focus,
+    count: usize,
+    chunk: usize,
+    centre: impl Fn(usize) -> Point3<f64> + Sync,
+) -> Vec<Complex32> {
+    let build = Build::detect();
+    let mut data = vec![Complex32::new(0.0, 0.0); count];
+    data.par_chunks_mut(chunk).enumerate().for_each_init(
+        || Scratch::new(chunk),
+        |scratch, (task, out)| {
+            let n = out.len();
+            for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
+                let c = centre(task * chunk + v);
+                (*x, *y, *z) = (c.x as f32, c.y as f32, c.z as f32);
+            }
+            build.accumulate(chans, focus, scratch, out);
+        },
+    );
+    data
+}
+
+/// Points a task images, so that the inner loops run long.
+const TASK_POINTS: usize = 512;
+
+impl RadarImager for BackProjection {
+    fn image(&self, capture: &SarCapture, grid: &VoxelGrid) -> Result<RadarVolume> {
+        let count = grid
+            .voxel_count()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| CoreError::invalid("voxel grid", "empty or overflowing"))?;
+        let (chans, focus) = self.prepare(capture)?;
+        // Tasks of whole x rows.
+        let nx = grid.dims[0];
+        let chunk = nx * TASK_POINTS.div_ceil(nx);
+        let data = back_project(&chans, focus, count, chunk, |v| grid.centre_at(v));
+        RadarVolume::new(*grid, data)
+    }
+
+    fn image_voxels(
+        &self,
+        capture: &SarCapture,
+        grid: &VoxelGrid,
+        voxels: &[usize],
+    ) -> Result<RadarVolume> {
+        let count = grid.check_voxels(voxels)?;
+        let (chans, focus) = self.prepare(capture)?;
+        let values = back_project(&chans, focus, voxels.len(), TASK_POINTS, |v| {
+            grid.centre_at(voxels[v])
+        });
         let mut data = vec![Complex32::new(0.0, 0.0); count];
-        data.par_chunks_mut(chunk).enumerate().for_each_init(
-            || Scratch::new(chunk),
-            |scratch, (task, out)| {
-                let n = out.len();
-                for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
-                    let c = grid.centre(
-                        (task * chunk + v) % nx,
-                        (task * chunk + v) / nx % grid.dims[1],
-                        (task * chunk + v) / (nx * grid.dims[1]),
-                    );
-                    (*x, *y, *z) = (c.x as f32, c.y as f32, c.z as f32);
-                }
-                build.accumulate(&chans, focus, scratch, out);
-            },
-        );
+        for (&i, v) in voxels.iter().zip(values) {
+            data[i] = v;
+        }
         RadarVolume::new(*grid, data)
     }
 }
