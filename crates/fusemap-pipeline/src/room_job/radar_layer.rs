@@ -1,5 +1,8 @@
 //! The radar layer of the map (seed 002, section 7.1). Each SAR capture is imaged by the
-//! configured imager onto a grid that spans the map in front of the radar. A voxel's power is
+//! configured imager on a grid that spans the map in front of the radar, at the voxels within
+//! `attach_radius_m` of a map point only (the shell around the map's surfaces: the only voxels
+//! a map point can take its return from; back projection then costs in proportion to the
+//! room's surface, not its volume). A voxel's power is
 //! `|I(p)|^2 / K^2`, with `K` the number of (scan position, TX-RX pair) contributions the image
 //! sums, so that with the imager's spreading compensation it is proportional to the radar cross
 //! section in the voxel whatever the aperture (in the radar's own, uncalibrated units), and
@@ -34,6 +37,8 @@ pub struct ScanStats {
     pub capture: String,
     pub grid_dims: [usize; 3],
     pub voxel_m: f64,
+    /// The grid's voxels near the map, the ones imaged.
+    pub imaged_voxels: usize,
     pub image_seconds: f64,
     /// Voxels kept as radar points, and the map points they reached.
     pub radar_points: usize,
@@ -117,16 +122,47 @@ fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Opti
     }
 }
 
-/// Where voxel `i` of `grid` (x fastest, then y, then z) lies in the radar frame.
-fn voxel_centre(grid: &VoxelGrid, i: usize) -> Point3<f64> {
-    let [nx, ny, _] = grid.dims;
-    let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
-    grid.origin + Vector3::new(x as f64, y as f64, z as f64) * grid.voxel
+/// The voxels of `grid` (indices, ascending) whose centres lie within `radius` of a map point in
+/// the beam. The margin of a millimetre keeps a voxel at the radius itself, which the
+/// attachment's f32 search may still reach.
+fn voxels_near(
+    points: &[[f32; 3]],
+    t_radar_map: &Pose,
+    grid: &VoxelGrid,
+    radius: f64,
+    cfg: &RadarConfig,
+) -> Vec<usize> {
+    let [nx, ny, nz] = grid.dims;
+    let mut near = vec![false; nx * ny * nz];
+    let r = radius + 1e-3;
+    let reach = (r / grid.voxel).ceil() as i64;
+    let span = |c: f64, n: usize| {
+        let c = c.round() as i64;
+        (c - reach).max(0)..=(c + reach).min(n as i64 - 1)
+    };
+    for p in points {
+        let q = t_radar_map * Point3::from(p.map(f64::from));
+        if !in_beam(&q, cfg) {
+            continue;
+        }
+        let c = (q - grid.origin) / grid.voxel;
+        for k in span(c.z, nz) {
+            for j in span(c.y, ny) {
+                for i in span(c.x, nx) {
+                    let (i, j, k) = (i as usize, j as usize, k as usize);
+                    if (grid.centre(i, j, k) - q).norm() <= r {
+                        near[i + nx * (j + ny * k)] = true;
+                    }
+                }
+            }
+        }
+    }
+    (0..near.len()).filter(|&i| near[i]).collect()
 }
 
 /// Where voxel `i` of `grid` lies in the map frame.
 fn voxel_position(grid: &VoxelGrid, t_map_radar: &Pose, i: usize) -> [f32; 3] {
-    let q = t_map_radar * voxel_centre(grid, i);
+    let q = t_map_radar * grid.centre_at(i);
     [q.x as f32, q.y as f32, q.z as f32]
 }
 
@@ -167,15 +203,23 @@ pub fn attach_radar(
             };
             let (json, radar) = load_capture(&root.join(rel))?;
             let t_map_radar = t_map_head * t_head_radar;
-            let Some(grid) = grid_over(points.positions(), &t_map_radar.inverse(), cfg) else {
+            let t_radar_map = t_map_radar.inverse();
+            let Some(grid) = grid_over(points.positions(), &t_radar_map, cfg) else {
                 tracing::warn!(
                     "{}: no map point lies in front of the radar",
                     json.display()
                 );
                 continue;
             };
+            let near = voxels_near(
+                points.positions(),
+                &t_radar_map,
+                &grid,
+                cfg.attach_radius_m,
+                cfg,
+            );
             let start = std::time::Instant::now();
-            let volume = imager.image(&radar, &grid)?;
+            let volume = imager.image_voxels(&radar, &grid, &near)?;
             let image_seconds = start.elapsed().as_secs_f64();
             let prefix = format!("radar_{:03}_", c.station);
             mips.extend(crate::radar_job::write_mips(plots, &volume, &prefix)?);
@@ -200,6 +244,7 @@ pub fn attach_radar(
                     capture: rel.clone(),
                     grid_dims: grid.dims,
                     voxel_m: grid.voxel,
+                    imaged_voxels: near.len(),
                     image_seconds,
                     radar_points: 0,
                     map_points_reached: 0,
@@ -247,7 +292,7 @@ pub fn attach_radar(
         let grid = &scan.grid;
         let keep: Vec<usize> = (0..scan.power.len())
             .into_par_iter()
-            .filter(|&i| scan.power[i] >= floor && in_beam(&voxel_centre(grid, i), cfg))
+            .filter(|&i| scan.power[i] >= floor && in_beam(&grid.centre_at(i), cfg))
             .collect();
         let t_radar_map = scan.t_map_radar.inverse();
         let kept: Vec<[f32; 3]> = keep
@@ -333,5 +378,27 @@ mod tests {
             ..RadarConfig::default()
         };
         assert!(!in_beam(&at(40.0, 3.0), &narrow) && in_beam(&at(20.0, 3.0), &narrow));
+    }
+
+    /// Two points in the grid, one in the beam and one nearer than its 0.3 m: the voxels near
+    /// the first are exactly those a brute-force search over the grid puts within the radius
+    /// (plus the millimetre margin), and the second adds none.
+    #[test]
+    fn the_shell_holds_the_voxels_a_point_can_reach() {
+        let cfg = RadarConfig::default();
+        let grid = VoxelGrid {
+            origin: Point3::new(0.1, -0.3, -0.3),
+            voxel: 0.04,
+            dims: [35, 15, 15],
+        };
+        let ahead = [1.333f32, 0.021, -0.05];
+        let points = [ahead, [0.2, 0.0, 0.0]];
+        let near = voxels_near(&points, &Pose::identity(), &grid, 0.07, &cfg);
+        let q = Point3::from(ahead.map(f64::from));
+        let want: Vec<usize> = (0..grid.voxel_count().unwrap())
+            .filter(|&i| (grid.centre_at(i) - q).norm() <= 0.071)
+            .collect();
+        assert!(want.len() > 20, "{}", want.len());
+        assert_eq!(near, want);
     }
 }
