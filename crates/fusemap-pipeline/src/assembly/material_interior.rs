@@ -5,24 +5,85 @@
 //! curves off one 80 x 80 cm patch of each material for the same reason).
 
 use super::neighbours::Neighbours;
+use crate::Result;
 use rayon::prelude::*;
+use std::collections::{BTreeSet, HashMap};
 
-/// For each point of `cloud`: `true` when it has a material (not 0) and no point within
+/// The labelled points of one `guard`-sized cube: all of one material, or of several.
+#[derive(Clone, Copy, PartialEq)]
+enum Cell {
+    One(u16),
+    Mixed,
+}
+
+/// The cube of edge `guard` that holds `p`.
+fn cell_of(p: &[f32; 3], guard: f32) -> [i64; 3] {
+    p.map(|v| (v / guard).floor() as i64)
+}
+
+/// The cells whose labelled points, and those of the 26 cells around them, are all of the
+/// cell's own material: every point within `guard` of a point in such a cell lies in those 27
+/// cells, so the cell's points are interior without a search.
+fn pure_cells(points: &[[f32; 3]], material: &[u16], guard: f32) -> HashMap<[i64; 3], bool> {
+    let mut cells: HashMap<[i64; 3], Cell> = HashMap::new();
+    for (p, &m) in points.iter().zip(material).filter(|&(_, &m)| m != 0) {
+        let cell = cells.entry(cell_of(p, guard)).or_insert(Cell::One(m));
+        if *cell != Cell::One(m) {
+            *cell = Cell::Mixed;
+        }
+    }
+    let around = |c: [i64; 3]| {
+        (-1..=1).flat_map(move |i| {
+            (-1..=1).flat_map(move |j| (-1..=1).map(move |k| [c[0] + i, c[1] + j, c[2] + k]))
+        })
+    };
+    cells
+        .iter()
+        .map(|(&c, &cell)| {
+            let pure = cell != Cell::Mixed
+                && around(c).all(|n| cells.get(&n).is_none_or(|&other| other == cell));
+            (c, pure)
+        })
+        .collect()
+}
+
+/// For each point of `points`: `true` when it has a material (not 0) and no point within
 /// `guard` metres has a different one (points without a material do not count as a boundary:
-/// the camera did not see them).
-pub fn material_interior(cloud: &Neighbours, material: &[u16], guard: f32) -> Vec<bool> {
-    cloud
-        .points()
+/// the camera did not see them). Points in [`pure_cells`] are interior at once; the others ask
+/// each other material's k-d tree for its nearest point. A dense map holds hundreds of points
+/// within a 15 cm guard, which a radius search would visit one by one.
+pub fn material_interior(points: &[[f32; 3]], material: &[u16], guard: f32) -> Result<Vec<bool>> {
+    let pure = pure_cells(points, material, guard);
+    let ids: BTreeSet<u16> = material.iter().copied().filter(|&m| m != 0).collect();
+    let own: Vec<(u16, Vec<[f32; 3]>)> = ids
+        .into_iter()
+        .map(|m| {
+            let of_m = points.iter().zip(material).filter(|&(_, &k)| k == m);
+            (m, of_m.map(|(p, _)| *p).collect())
+        })
+        .collect();
+    let trees = own
+        .iter()
+        .map(|(m, pts)| {
+            Ok((
+                *m,
+                Neighbours::new(pts, &format!("the points of material {m}"))?,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(points
         .par_iter()
         .zip(material)
         .map(|(p, &m)| {
             m != 0
-                && cloud
-                    .within(p, guard)
-                    .iter()
-                    .all(|&(j, _)| material[j] == m || material[j] == 0)
+                && (pure.get(&cell_of(p, guard)) == Some(&true)
+                    || trees.iter().filter(|(k, _)| *k != m).all(|(_, tree)| {
+                        tree.nearest(p, 1)
+                            .first()
+                            .is_none_or(|&(_, d2)| d2 > guard * guard)
+                    }))
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -37,9 +98,50 @@ mod tests {
         let pts: Vec<[f32; 3]> = (0..40).map(|i| [i as f32 * 0.02, 0.0, 0.0]).collect();
         let mut material: Vec<u16> = (0..40).map(|i| if i <= 20 { 4 } else { 1 }).collect();
         material[32] = 0;
-        let cloud = Neighbours::new(&pts, "row").unwrap();
-        let inside = material_interior(&cloud, &material, 0.101);
+        let inside = material_interior(&pts, &material, 0.101).unwrap();
         let out: Vec<usize> = (0..40).filter(|&i| !inside[i]).collect();
         assert_eq!(out, [16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 32]);
+    }
+
+    /// 4,000 scattered points in a 2 m cube: three slabs of material, every 50th point
+    /// unlabelled and every 97th a speck of material 2 inside the others. The cells' shortcut
+    /// and the trees give exactly what comparing every pair of points gives.
+    #[test]
+    fn the_shortcut_agrees_with_every_pair() {
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let pts: Vec<[f32; 3]> = (0..4000)
+            .map(|_| [2.0 * next(), 2.0 * next(), 2.0 * next()])
+            .collect();
+        let material: Vec<u16> = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| match () {
+                _ if i % 50 == 0 => 0,
+                _ if i % 97 == 0 => 2,
+                _ if p[0] < 0.8 => 1,
+                _ if p[0] < 1.4 => 2,
+                _ => 3,
+            })
+            .collect();
+        let guard = 0.15f32;
+        let want: Vec<bool> = (0..pts.len())
+            .map(|i| {
+                material[i] != 0
+                    && (0..pts.len()).all(|j| {
+                        let d2: f32 = (0..3).map(|k| (pts[i][k] - pts[j][k]).powi(2)).sum();
+                        material[j] == material[i] || material[j] == 0 || d2 > guard * guard
+                    })
+            })
+            .collect();
+        let got = material_interior(&pts, &material, guard).unwrap();
+        let inside = got.iter().filter(|&&b| b).count();
+        assert!(inside > 500 && inside < 3500, "{inside} interior points");
+        assert_eq!(got, want);
     }
 }

@@ -479,9 +479,8 @@ pub fn run_room(
         Vec::new()
     } else {
         stages.run("scattering curves", || {
-            let cloud = Neighbours::new(points.positions(), "the map")?;
             let guard = config.radar.curve_guard_m as f32;
-            let interior = material_interior(&cloud, points.material(), guard);
+            let interior = material_interior(points.positions(), points.material(), guard)?;
             scattering::scattering_curves(
                 &samples,
                 points.material(),
