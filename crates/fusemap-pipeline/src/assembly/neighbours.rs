@@ -53,6 +53,7 @@ impl<'a> Neighbours<'a> {
         self.tree
             .query(q)
             .within::<SquaredEuclidean<f32>>(radius * radius)
+            .unsorted()
             .execute()
             .iter()
             .map(|n| (n.item as usize, n.distance))

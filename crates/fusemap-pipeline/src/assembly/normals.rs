@@ -46,9 +46,12 @@ pub fn estimate_normals(
         .map(|(i, p)| {
             let at = Vector3::from(p.map(f64::from));
             let towards = Vector3::from(viewpoint(i).map(f64::from)) - at;
-            let mut near = cloud.nearest(p, k);
-            if near.last().is_some_and(|n| n.1 < min_radius * min_radius) {
-                near = cloud.within(p, min_radius);
+            // The k nearest lie within `min_radius` exactly when at least k points lie strictly
+            // inside it; on a dense cloud the radius search alone then answers.
+            let r2 = min_radius * min_radius;
+            let mut near = cloud.within(p, min_radius);
+            if near.iter().filter(|n| n.1 < r2).count() < k {
+                near = cloud.nearest(p, k);
             }
             let fallback = Normal {
                 normal: towards
