@@ -71,6 +71,19 @@ impl RadarVolume {
         Ok(RadarVolume { grid, data })
     }
 
+    /// A volume that is zero but at `voxels`, which take `values` in turn.
+    pub fn sparse(
+        grid: VoxelGrid,
+        voxels: &[usize],
+        values: impl IntoIterator<Item = Complex32>,
+    ) -> Result<Self> {
+        let mut data = vec![Complex32::new(0.0, 0.0); grid.check_voxels(voxels)?];
+        for (&i, v) in voxels.iter().zip(values) {
+            data[i] = v;
+        }
+        Ok(RadarVolume { grid, data })
+    }
+
     /// The voxel values.
     pub fn data(&self) -> &[Complex32] {
         &self.data
@@ -127,13 +140,9 @@ pub trait RadarImager: Send + Sync {
         grid: &VoxelGrid,
         voxels: &[usize],
     ) -> Result<RadarVolume> {
-        let count = grid.check_voxels(voxels)?;
+        grid.check_voxels(voxels)?;
         let full = self.image(capture, grid)?;
-        let mut data = vec![Complex32::new(0.0, 0.0); count];
-        for &i in voxels {
-            data[i] = full.data[i];
-        }
-        RadarVolume::new(*grid, data)
+        RadarVolume::sparse(*grid, voxels, voxels.iter().map(|&i| full.data[i]))
     }
 }
 

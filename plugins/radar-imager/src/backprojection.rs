@@ -351,16 +351,12 @@ impl RadarImager for BackProjection {
         grid: &VoxelGrid,
         voxels: &[usize],
     ) -> Result<RadarVolume> {
-        let count = grid.check_voxels(voxels)?;
+        grid.check_voxels(voxels)?;
         let (chans, focus) = self.prepare(capture)?;
         let values = back_project(&chans, focus, voxels.len(), TASK_POINTS, |v| {
             grid.centre_at(voxels[v])
         });
-        let mut data = vec![Complex32::new(0.0, 0.0); count];
-        for (&i, v) in voxels.iter().zip(values) {
-            data[i] = v;
-        }
-        RadarVolume::new(*grid, data)
+        RadarVolume::sparse(*grid, voxels, values)
     }
 }
 
