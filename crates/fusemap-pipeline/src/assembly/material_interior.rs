@@ -7,7 +7,7 @@
 use super::neighbours::Neighbours;
 use crate::Result;
 use rayon::prelude::*;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 /// The labelled points of one `guard`-sized cube: all of one material, or of several.
 #[derive(Clone, Copy, PartialEq)]
@@ -24,7 +24,7 @@ fn cell_of(p: &[f32; 3], guard: f32) -> [i64; 3] {
 /// The cells whose labelled points, and those of the 26 cells around them, are all of the
 /// cell's own material: every point within `guard` of a point in such a cell lies in those 27
 /// cells, so the cell's points are interior without a search.
-fn pure_cells(points: &[[f32; 3]], material: &[u16], guard: f32) -> HashMap<[i64; 3], bool> {
+fn pure_cells(points: &[[f32; 3]], material: &[u16], guard: f32) -> HashSet<[i64; 3]> {
     let mut cells: HashMap<[i64; 3], Cell> = HashMap::new();
     for (p, &m) in points.iter().zip(material).filter(|&(_, &m)| m != 0) {
         let cell = cells.entry(cell_of(p, guard)).or_insert(Cell::One(m));
@@ -39,11 +39,11 @@ fn pure_cells(points: &[[f32; 3]], material: &[u16], guard: f32) -> HashMap<[i64
     };
     cells
         .iter()
-        .map(|(&c, &cell)| {
-            let pure = cell != Cell::Mixed
-                && around(c).all(|n| cells.get(&n).is_none_or(|&other| other == cell));
-            (c, pure)
+        .filter(|&(&c, &cell)| {
+            cell != Cell::Mixed
+                && around(c).all(|n| cells.get(&n).is_none_or(|&other| other == cell))
         })
+        .map(|(&c, _)| c)
         .collect()
 }
 
@@ -76,7 +76,7 @@ pub fn material_interior(points: &[[f32; 3]], material: &[u16], guard: f32) -> R
         .zip(material)
         .map(|(p, &m)| {
             m != 0
-                && (pure.get(&cell_of(p, guard)) == Some(&true)
+                && (pure.contains(&cell_of(p, guard))
                     || trees.iter().filter(|(k, _)| *k != m).all(|(_, tree)| {
                         tree.nearest(p, 1)
                             .first()

@@ -26,6 +26,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Voxels a scan's grid may hold; a larger map coarsens the grid to fit.
 const MAX_GRID_VOXELS: usize = 4_000_000;
@@ -133,17 +134,17 @@ fn voxels_near(
     cfg: &RadarConfig,
 ) -> Vec<usize> {
     let [nx, ny, nz] = grid.dims;
-    let mut near = vec![false; nx * ny * nz];
+    let near: Vec<AtomicBool> = (0..nx * ny * nz).map(|_| AtomicBool::new(false)).collect();
     let r = radius + 1e-3;
     let reach = (r / grid.voxel).ceil() as i64;
     let span = |c: f64, n: usize| {
         let c = c.round() as i64;
         (c - reach).max(0)..=(c + reach).min(n as i64 - 1)
     };
-    for p in points {
+    points.par_iter().for_each(|p| {
         let q = t_radar_map * Point3::from(p.map(f64::from));
         if !in_beam(&q, cfg) {
-            continue;
+            return;
         }
         let c = (q - grid.origin) / grid.voxel;
         for k in span(c.z, nz) {
@@ -151,13 +152,15 @@ fn voxels_near(
                 for i in span(c.x, nx) {
                     let (i, j, k) = (i as usize, j as usize, k as usize);
                     if (grid.centre(i, j, k) - q).norm() <= r {
-                        near[i + nx * (j + ny * k)] = true;
+                        near[i + nx * (j + ny * k)].store(true, Ordering::Relaxed);
                     }
                 }
             }
         }
-    }
-    (0..near.len()).filter(|&i| near[i]).collect()
+    });
+    (0..near.len())
+        .filter(|&i| near[i].load(Ordering::Relaxed))
+        .collect()
 }
 
 /// Where voxel `i` of `grid` lies in the map frame.
