@@ -95,11 +95,14 @@ enum Command {
     /// Radar-only odometry from detection frames: trajectory.tum, a radar map (.glb, .mcap,
     /// .ply) with the trajectory, metrics.json (ATE and RPE against the dataset's truth).
     Odometry {
-        /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, a CSV
-        /// recording (frame or stamp column), an MCAP of foxglove.PointCloud or ROS 2
-        /// PointCloud2 detections, or a rig .toml of several mounted radars.
+        /// Dataset directory (its radar_frame_* files), a directory of frame CSVs, a directory
+        /// of radar folders (radar1/, radar2/, ...: index-named CSV scans and a
+        /// timestamp_and_odom.csv each) or one such folder, a CSV recording (frame or stamp
+        /// column), an MCAP of foxglove.PointCloud or ROS 2 PointCloud2 detections, or a rig
+        /// .toml of several mounted radars.
         input: PathBuf,
-        /// landmark-icp (DBSCAN landmarks, seed 003), doppler-icp (point-to-line onto a local
+        /// landmark-icp (DBSCAN landmarks, seed 003), doppler-window (Doppler fused with
+        /// scan-to-map matching in a sliding window), doppler-icp (point-to-line onto a local
         /// map), icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
         #[arg(long, default_value = "landmark-icp")]
         method: String,
@@ -115,6 +118,18 @@ enum Command {
         /// the radar imager (range-Doppler, CFAR, CS-AMP angles) instead of reading detections.
         #[arg(long)]
         raw: bool,
+        /// Mounts of a directory of radar folders: CSV radar,x,y,yaw (metres, radians; or
+        /// yaw_deg), default INPUT/mounts.csv.
+        #[arg(long)]
+        mounts: Option<PathBuf>,
+        /// The true trajectory (TUM, KITTI poses, or a CSV of timestamp, x, y, yaw), in place of
+        /// what the input carries.
+        #[arg(long)]
+        truth: Option<PathBuf>,
+        /// No side slip: the sideways velocity at the platform's origin is zero (a car whose
+        /// origin is its rear axle, as RadarScenes').
+        #[arg(long)]
+        nonholonomic: bool,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -775,32 +790,52 @@ fn run(cli: Cli) -> Result<()> {
             mode,
             columns,
             raw,
+            mounts,
+            truth,
+            nonholonomic,
             out,
         } => {
-            let method =
-                fusemap_pipeline::odometry_job::method_named(&method).context("odometry")?;
-            let mode = fusemap_pipeline::odometry_job::mode_named(&mode).context("odometry")?;
-            let read = fusemap_pipeline::odometry_input::ReadOptions {
-                columns: fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
-                    .context("odometry --columns")?,
-                raw,
+            use fusemap_pipeline::odometry_job::{OdometryJob, method_named, mode_named};
+            let job = OdometryJob {
+                method: method_named(&method).context("odometry")?,
+                mode: mode_named(&mode).context("odometry")?,
+                read: fusemap_pipeline::odometry_input::ReadOptions {
+                    columns: fusemap_radar_odometry::frames_csv::Columns::parse(&columns)
+                        .context("odometry --columns")?,
+                    raw,
+                    mounts,
+                },
+                truth,
+                nonholonomic,
             };
             let bar = spinner(cli.quiet);
             bar.set_message("radar odometry");
-            let m =
-                fusemap_pipeline::odometry_job::run_odometry(&input, (method, mode), &read, &out)
-                    .context("odometry")?;
+            let m = fusemap_pipeline::odometry_job::run_odometry(&input, &job, &out)
+                .context("odometry")?;
             bar.finish_and_clear();
             if !cli.quiet {
                 sayln!(
                     stdout,
-                    "{} frames ({} skipped), {:.2} ms a frame, {} map points; written to {}",
+                    "{} frames ({} skipped), {:.2} ms a frame ({:.2} with reading), {} map \
+                     points; written to {}",
                     m.frames,
                     m.skipped,
                     m.ms_per_frame,
+                    m.ms_per_frame_with_io,
                     m.map_points,
                     out.display()
                 );
+                if let Some(d) = m
+                    .divergence
+                    .as_ref()
+                    .filter(|d| !d.flagged_frames.is_empty())
+                {
+                    sayln!(
+                        stdout,
+                        "warning: {} frames depart from the Doppler dead reckoning (see report.md)",
+                        d.flagged_frames.len()
+                    );
+                }
                 if let (Some(a), Some(r)) = (&m.ate_m, &m.rpe_translation_m) {
                     sayln!(
                         stdout,

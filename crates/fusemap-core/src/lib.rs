@@ -16,6 +16,7 @@ pub mod pose;
 pub mod pose_vector;
 pub mod radar;
 pub mod registry;
+pub mod seconds;
 pub mod trajectory;
 pub mod visibility;
 

@@ -10,6 +10,12 @@ use std::path::Path;
 /// Reads a TUM trajectory. Timestamps become integer nanoseconds, parsed as decimal text so that
 /// Unix times keep all nine decimals (an f64 keeps only about seven at 1.7e9 s).
 pub fn read_tum(path: &Path) -> Result<Trajectory> {
+    Trajectory::from_samples(read_tum_samples(path)?).map_err(|e| IoError::content(path, e))
+}
+
+/// Reads a TUM file's poses as they are, repeated stamps included (as evo reads a reference
+/// trajectory); stamps must not decrease.
+pub fn read_tum_samples(path: &Path) -> Result<Vec<TrajectorySample>> {
     let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
     let mut samples = Vec::new();
     for (n, at, line) in crate::text_lines::numbered_lines(&text) {
@@ -41,9 +47,17 @@ pub fn read_tum(path: &Path) -> Result<Trajectory> {
         }
         .to_pose()
         .ok_or_else(|| bad("pose is not finite or its quaternion is zero".into()))?;
+        if let Some(last) = samples.last().map(|s: &TrajectorySample| s.stamp_ns)
+            && stamp_ns < last
+        {
+            return Err(bad(format!(
+                "timestamp {} s comes before the previous line's",
+                words[0]
+            )));
+        }
         samples.push(TrajectorySample { stamp_ns, pose });
     }
-    Trajectory::from_samples(samples).map_err(|e| IoError::content(path, e))
+    Ok(samples)
 }
 
 /// Seconds as decimal text (`1700000000.123456789`) to nanoseconds; exponent forms go through
@@ -62,12 +76,8 @@ fn parse_stamp_ns(word: &str) -> Option<u64> {
     } else {
         secs.parse().ok()?
     };
-    let mut digits: String = frac.chars().take(9).collect();
-    while digits.len() < 9 {
-        digits.push('0');
-    }
     secs.checked_mul(1_000_000_000)?
-        .checked_add(digits.parse().ok()?)
+        .checked_add(fusemap_core::seconds::fraction_ns(frac)?)
 }
 
 /// Writes a TUM trajectory (atomically), timestamps with nine decimals.

@@ -7,7 +7,7 @@
 use crate::chart::{Chart, Ranges};
 use crate::outputs::{create_dir, write_json};
 use crate::{PipelineError, Result};
-use fusemap_core::Trajectory;
+use fusemap_core::TrajectorySample;
 use fusemap_radar_odometry::trajectory_error::{
     Alignment, ErrorStats, aligned, ape, associate, rpe, umeyama,
 };
@@ -51,9 +51,13 @@ pub struct EvalMetrics {
     pub charts: Option<[Ranges; 2]>,
 }
 
-/// Reads a trajectory: KITTI odometry poses when its first line holds twelve numbers, TUM
-/// otherwise.
-pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
+/// Reads a trajectory's poses: a CSV of planar poses (`.csv`, [`crate::truth_csv`]), KITTI
+/// odometry poses when its first line holds twelve numbers, TUM otherwise. Repeated stamps
+/// are kept, as evo keeps them.
+pub fn read_trajectory(path: &Path) -> Result<Vec<TrajectorySample>> {
+    if path.extension().is_some_and(|x| x == "csv") {
+        return crate::truth_csv::read_truth_csv(path);
+    }
     let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
         path: path.into(),
         error,
@@ -63,8 +67,10 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
         .map(str::trim)
         .find(|l| !l.is_empty() && !l.starts_with('#'));
     Ok(match first.map(|l| l.split_whitespace().count()) {
-        Some(12) => fusemap_io::kitti::read_kitti_poses(path)?,
-        _ => fusemap_io::tum::read_tum(path)?,
+        Some(12) => fusemap_io::kitti::read_kitti_poses(path)?
+            .samples()
+            .to_vec(),
+        _ => fusemap_io::tum::read_tum_samples(path)?,
     })
 }
 
@@ -84,8 +90,8 @@ pub fn evaluate(
 /// [`evaluate`] on trajectories already read; `names` (estimate, reference) name them in the
 /// metrics and in errors.
 pub fn evaluate_trajectories(
-    est: &Trajectory,
-    gt: &Trajectory,
+    est: &[TrajectorySample],
+    gt: &[TrajectorySample],
     [estimate, reference]: [String; 2],
     job: &EvalJob,
     out: Option<&Path>,

@@ -17,11 +17,13 @@ pub mod lidar_camera_job;
 pub mod odometry_input;
 pub mod odometry_job;
 pub mod outputs;
+pub mod radar_folders;
 pub mod radar_job;
 pub mod radar_lidar_job;
 pub mod radar_map_job;
 pub mod room_job;
 pub mod sample_room;
 pub mod truth;
+pub mod truth_csv;
 
 pub use error::{PipelineError, Result};

@@ -3,12 +3,16 @@
 //! - a directory of `.csv` frames, one a file, in name order;
 //! - one `.csv` recording of many frames (a frame or stamp column);
 //! - an `.mcap` of `foxglove.PointCloud` or ROS 2 `sensor_msgs/msg/PointCloud2` detections;
+//! - a directory of radar folders (`radar1/`, `radar2/`, ...: index-named CSV scans and a
+//!   stamps file each, RadarScenes' layout; [`crate::radar_folders`]), mounted by a mounts
+//!   CSV, or one such folder alone;
 //! - a rig file (`.toml`) naming several radars of one platform, each with its frames (any
 //!   of the above) and its mounting pose, combined into platform scans
-//!   (`fusemap_radar_odometry::platform`):
+//!   (`fusemap_radar_odometry::platform`; the rig's cycle found from the stamps unless
+//!   `window_ms` gives it):
 //!
 //! ```toml
-//! window_ms = 20            # frames this close make one cycle (default 20)
+//! window_ms = 20            # optional: frames this close make one cycle (default: from the stamps)
 //! truth = "truth.tum"       # optional: the platform's true trajectory
 //! [[radars]]
 //! name = "front"
@@ -19,6 +23,10 @@
 //! frames = "left/"
 //! columns = "velocity=doppler"   # optional: this radar's own CSV column names
 //! mount = { translation = [0.0, 0.25, 0.3], rpy_deg = [0.0, 0.0, 90.0] }
+//! [[radars]]
+//! name = "right"
+//! frames = "radar1/"        # index-named scans and their stamps file
+//! mount = { x = 3.663, y = -0.873, yaw = -1.48418552 }   # planar: metres, radians (or yaw_deg)
 //! ```
 //!
 //! CSV columns are read through a `Columns` map (`--columns`). With `raw`, a dataset's raw
@@ -26,13 +34,16 @@
 //! instead: range-Doppler, CA-CFAR, CS-AMP angles
 //! (`fusemap_radar_imager::frame_detect`, as `fusemap radar detect --param angle=cs-amp`).
 
+use crate::eval_job::read_trajectory;
+use crate::radar_folders::{load_radar_folders, radar_folders, read_radar_folder};
 use crate::radar_job::{detect_scans, frame_capture_paths};
 use crate::{PipelineError, Result};
-use fusemap_core::PoseDef;
+use fusemap_core::{Pose, PoseDef, TrajectorySample};
 use fusemap_radar_imager::frame_detect::FrameDetector;
 use fusemap_radar_odometry::frames::{Frame, frames_of_scans};
 use fusemap_radar_odometry::frames_csv::{Columns, read_frames, read_recording};
-use fusemap_radar_odometry::platform::{MountedRadar, combine};
+use fusemap_radar_odometry::platform::{MountedRadar, combine, rig_cycle_ns};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -42,10 +53,15 @@ pub struct ReadOptions {
     pub columns: Columns,
     /// Detect raw frame cubes instead of reading detections.
     pub raw: bool,
+    /// The mounts of a directory of radar folders (CSV `radar,x,y,yaw`).
+    pub mounts: Option<PathBuf>,
 }
 
-/// The frames at `input` and the true trajectory when the input names one.
-pub fn load_frames(input: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+/// True poses read with the frames, when the input carries or names them.
+pub type Truth = Option<Vec<TrajectorySample>>;
+
+/// The frames at `input` and the true trajectory when the input carries or names one.
+pub fn load_frames(input: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Truth)> {
     if options.raw {
         return load_raw(input);
     }
@@ -60,25 +76,51 @@ pub fn load_frames(input: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, O
         "toml" if input.file_name().is_some_and(|n| n != "dataset.toml") => {
             load_rig(input, options)?
         }
+        _ if !input.join("dataset.toml").is_file() && !radar_folders(input)?.is_empty() => {
+            let folders = radar_folders(input)?;
+            let (radars, truth) =
+                load_radar_folders(input, &folders, options.mounts.as_deref(), columns)?;
+            let window = rig_cycle_ns(&radars)?;
+            let frames = combine(&radars, window)?;
+            (frames, (!truth.is_empty()).then_some(truth))
+        }
+        _ if is_radar_folder(input) => {
+            let (frames, truth) = read_radar_folder(input, columns)?;
+            (frames, (!truth.is_empty()).then_some(truth))
+        }
         _ => {
             let (files, truth) = frame_files(input)?;
+            let truth = truth.map(|t| read_trajectory(&t)).transpose()?;
             (read_frames(&files, columns)?, truth)
         }
     })
+}
+
+/// Whether `dir` is one radar's folder: index-named CSV scans and a stamps file.
+fn is_radar_folder(dir: &Path) -> bool {
+    dir.is_dir()
+        && std::fs::read_dir(dir).is_ok_and(|entries| {
+            let names: Vec<String> = entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect();
+            names
+                .iter()
+                .any(|n| n.contains("timestamp") && n.ends_with(".csv"))
+                && names.iter().any(|n| {
+                    n.strip_suffix(".csv")
+                        .is_some_and(|s| s.parse::<u64>().is_ok())
+                })
+        })
 }
 
 /// A rig file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Rig {
-    #[serde(default = "default_window_ms")]
-    window_ms: f64,
+    window_ms: Option<f64>,
     truth: Option<PathBuf>,
     radars: Vec<RigRadar>,
-}
-
-fn default_window_ms() -> f64 {
-    20.0
 }
 
 #[derive(Debug, Deserialize)]
@@ -86,18 +128,63 @@ fn default_window_ms() -> f64 {
 struct RigRadar {
     name: String,
     frames: PathBuf,
-    mount: PoseDef,
+    mount: MountDef,
     columns: Option<String>,
 }
 
+/// A radar's mount: a full pose, or planar `x, y` (metres) and `yaw` (radians) or `yaw_deg`,
+/// with an optional height `z`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum MountDef {
+    Pose(PoseDef),
+    Planar(PlanarMount),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanarMount {
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    z: f64,
+    yaw: Option<f64>,
+    yaw_deg: Option<f64>,
+}
+
+impl MountDef {
+    fn pose(&self, what: &str) -> Result<Pose> {
+        match self {
+            MountDef::Pose(p) => Ok(p.pose()),
+            MountDef::Planar(m) => {
+                let yaw = match (m.yaw, m.yaw_deg) {
+                    (Some(y), None) => y,
+                    (None, Some(d)) => d.to_radians(),
+                    _ => {
+                        return Err(PipelineError::Invalid(format!(
+                            "{what}: a planar mount takes yaw (radians) or yaw_deg, one of them"
+                        )));
+                    }
+                };
+                Ok(Pose::from_parts(
+                    Translation3::new(m.x, m.y, m.z),
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+                ))
+            }
+        }
+    }
+}
+
 /// Detections of raw frame cubes, and the dataset's true trajectory.
-fn load_raw(input: &Path) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+fn load_raw(input: &Path) -> Result<(Vec<Frame>, Truth)> {
     let mut params = toml::Table::new();
     params.insert("angle".into(), "cs-amp".into());
     let detector = FrameDetector::from_params(&params)?;
     let paths = frame_capture_paths(input)?;
     let (scans, _) = detect_scans(&paths, &detector, |_, _, _| Ok(()))?;
-    let truth = dataset_truth(input)?;
+    let truth = dataset_truth(input)?
+        .map(|t| read_trajectory(&t))
+        .transpose()?;
     Ok((frames_of_scans(&scans)?, truth))
 }
 
@@ -111,7 +198,7 @@ fn dataset_truth(input: &Path) -> Result<Option<PathBuf>> {
     Ok(m.truth.get("radar_odometry_poses").map(|t| input.join(t)))
 }
 
-fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<PathBuf>)> {
+fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Truth)> {
     let what = path.display();
     let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
         path: path.into(),
@@ -119,10 +206,11 @@ fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<Pa
     })?;
     let rig: Rig = toml::from_str(&text)
         .map_err(|e| PipelineError::Invalid(format!("{what}: {}", e.message())))?;
-    if !(rig.window_ms.is_finite() && rig.window_ms >= 0.0) {
+    if let Some(w) = rig.window_ms
+        && !(w.is_finite() && w > 0.0)
+    {
         return Err(PipelineError::Invalid(format!(
-            "{what}: window_ms {} must be a non-negative number",
-            rig.window_ms
+            "{what}: window_ms {w} must be a positive number"
         )));
     }
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -134,6 +222,7 @@ fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<Pa
                 None => options.columns.clone(),
             },
             raw: false,
+            mounts: None,
         };
         let source = dir.join(&r.frames);
         if source.extension().is_some_and(|x| x == "toml") {
@@ -144,15 +233,26 @@ fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Option<Pa
         }
         let (frames, _) = load_frames(&source, &own)
             .map_err(|e| PipelineError::Invalid(format!("{what}: radar {}: {e}", r.name)))?;
+        let mount = r.mount.pose(&format!("{what}: radar {}", r.name))?;
         radars.push(MountedRadar {
             name: r.name,
-            mount: r.mount.pose(),
+            mount,
             frames,
         });
     }
-    let frames = combine(&radars, (rig.window_ms * 1e6) as u64)
-        .map_err(|e| PipelineError::Invalid(format!("{what}: {e}")))?;
-    Ok((frames, rig.truth.map(|t| dir.join(t))))
+    let window = match rig.window_ms {
+        Some(w) => (w * 1e6) as u64,
+        None => {
+            rig_cycle_ns(&radars).map_err(|e| PipelineError::Invalid(format!("{what}: {e}")))?
+        }
+    };
+    let frames =
+        combine(&radars, window).map_err(|e| PipelineError::Invalid(format!("{what}: {e}")))?;
+    let truth = rig
+        .truth
+        .map(|t| read_trajectory(&dir.join(t)))
+        .transpose()?;
+    Ok((frames, truth))
 }
 
 /// The frame files `input` stands for, in name order, and the true trajectory when a
@@ -183,7 +283,11 @@ fn frame_files(input: &Path) -> Result<(Vec<PathBuf>, Option<PathBuf>)> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "csv"))
         .collect();
-    files.sort();
+    // Index-named frames in numeric order (2.csv before 10.csv), others by name.
+    files.sort_by_key(|p| {
+        let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        (stem.parse::<u64>().ok(), p.clone())
+    });
     if files.is_empty() {
         return Err(PipelineError::Invalid(format!(
             "{}: no dataset.toml and no .csv detection frames",
@@ -244,7 +348,7 @@ mod tests {
         // The corridor's 197 frames, five of them joined by the left radar's.
         assert_eq!(scans.len(), 197);
         for (s, f) in scans.iter().zip(frames) {
-            assert_eq!(s.stamp_ns, f.stamp_ns + 2_500_000);
+            assert_eq!(s.stamp_ns, f.stamp_ns + 5_000_000);
             assert_eq!(s.detections.len(), 2 * f.detections.len());
             let (a, b) = s.detections.split_at(f.detections.len());
             for ((x, y), d) in a.iter().zip(b).zip(&f.detections) {

@@ -3,13 +3,46 @@
 //! holding a whole recording, with a frame column or a stamp column telling its frames
 //! apart. Columns are found by name through a [`Columns`] map, in polar form (range, azimuth,
 //! optional elevation) or Cartesian (x, y, optional z), with the range rate and an optional
-//! intensity (RCS, SNR). Other columns are ignored; a header lacking what the map names is an
-//! error naming the missing columns, and every bad row is named by file and line.
+//! intensity (RCS in dBsm, negative included, or SNR). Where the map keeps fusemap's own
+//! names, the names drivers and public datasets use are found too ([`ALIASES`]: RadarScenes'
+//! `range, azimuth, vr, rcs`, say). Columns derived from a dataset's truth (RadarScenes'
+//! `vr_comp`, `x_cc`, `x_seq`, `label_id`, ...) are never read: naming one is an error.
+//! Other columns are ignored; a header lacking what the map names is an error naming the
+//! missing columns, and every bad row is named by file and line.
 
 use crate::frames::{Detection, Frame, in_time_order};
 use fusemap_core::{CoreError, Result};
 use nalgebra::Point3;
 use std::path::Path;
+
+/// Other names each quantity goes by, tried where the map keeps fusemap's own name.
+pub const ALIASES: [(&str, &[&str]); 8] = [
+    ("range", &["range", "r"]),
+    ("azimuth", &["azimuth", "az"]),
+    ("elevation", &["elevation", "el"]),
+    ("x", &["x"]),
+    ("y", &["y"]),
+    ("z", &["z"]),
+    (
+        "velocity",
+        &["vr", "radial_velocity", "range_rate", "doppler", "v_r"],
+    ),
+    ("intensity", &["rcs", "snr", "power"]),
+];
+
+/// Columns a dataset derives from its truth (ego-motion-compensated range rates, positions
+/// placed by the true poses, labels): never odometry input.
+pub const TRUTH_DERIVED: [&str; 9] = [
+    "vr_comp",
+    "x_cc",
+    "y_cc",
+    "x_seq",
+    "y_seq",
+    "label_id",
+    "track_id",
+    "uuid",
+    "instance_id",
+];
 
 /// The names of the columns that hold each quantity, and their units.
 #[derive(Debug, Clone, PartialEq)]
@@ -105,6 +138,14 @@ impl Columns {
                     ));
                 }
             };
+            if TRUTH_DERIVED.contains(&value) {
+                return Err(CoreError::invalid(
+                    "columns",
+                    format!(
+                        "{key}={value}: '{value}' is derived from the dataset's truth, not radar input"
+                    ),
+                ));
+            }
             *slot = value.to_owned();
         }
         Ok(c)
@@ -129,7 +170,33 @@ enum Position {
 impl Layout {
     fn of(header: &str, c: &Columns, what: &str) -> Result<Layout> {
         let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-        let col = |name: &str| cols.iter().position(|h| *h == name);
+        let defaults = Columns::default();
+        let exact = |name: &str| cols.iter().position(|h| *h == name);
+        // The mapped name, or where it is fusemap's own, the first alias the header has.
+        let find = |key: &str, name: &str, own: &str| {
+            exact(name).or_else(|| {
+                (name == own)
+                    .then(|| ALIASES.iter().find(|(k, _)| *k == key))
+                    .flatten()
+                    .and_then(|(_, names)| names.iter().find_map(|n| exact(n)))
+            })
+        };
+        let col = |name: &str| {
+            let pairs = [
+                ("range", &c.range, &defaults.range),
+                ("azimuth", &c.azimuth, &defaults.azimuth),
+                ("elevation", &c.elevation, &defaults.elevation),
+                ("x", &c.x, &defaults.x),
+                ("y", &c.y, &defaults.y),
+                ("z", &c.z, &defaults.z),
+                ("velocity", &c.radial_velocity, &defaults.radial_velocity),
+                ("intensity", &c.intensity, &defaults.intensity),
+            ];
+            match pairs.iter().find(|(_, n, _)| n.as_str() == name) {
+                Some((key, n, own)) => find(key, n, own),
+                None => exact(name),
+            }
+        };
         let position = match (col(&c.range), col(&c.azimuth), col(&c.x), col(&c.y)) {
             (Some(r), Some(a), _, _) => Position::Polar(r, a, col(&c.elevation)),
             (_, _, Some(x), Some(y)) => Position::Cartesian(x, y, col(&c.z)),
@@ -242,19 +309,14 @@ fn read_rows(path: &Path, c: &Columns) -> Result<(Option<u64>, Layout, Vec<Row>)
     Ok((comment_stamp, layout, rows))
 }
 
-/// A stamp in integer nanoseconds, or decimal seconds when `seconds`.
+/// A stamp in integer nanoseconds, or decimal seconds of any length when `seconds` (rounded
+/// at the nanosecond, [`fusemap_core::seconds`]).
 fn parse_stamp(text: &str, seconds: bool) -> Option<u64> {
-    if !seconds {
-        return text.parse::<u64>().ok();
+    if seconds {
+        fusemap_core::seconds::seconds_to_ns(text)
+    } else {
+        text.parse::<u64>().ok()
     }
-    // Whole and fractional seconds apart, so nanoseconds survive (f64 keeps 16 digits).
-    let (whole, frac) = text.split_once('.').unwrap_or((text, ""));
-    let whole: u64 = whole.parse().ok()?;
-    if frac.len() > 9 || !frac.bytes().all(|b| b.is_ascii_digit()) {
-        return None;
-    }
-    let nanos: u64 = format!("{frac:0<9}").parse().ok()?;
-    whole.checked_mul(1_000_000_000)?.checked_add(nanos)
 }
 
 /// Reads a file of one frame, stamped by a `# stamp_ns` line or its stamp column.
@@ -281,6 +343,16 @@ pub fn read_frame(path: &Path, c: &Columns) -> Result<Frame> {
             ));
         }
     };
+    Ok(Frame {
+        stamp_ns,
+        detections: rows.into_iter().map(|r| r.detection).collect(),
+    })
+}
+
+/// Reads a file of one frame stamped `stamp_ns` from elsewhere (a stamps file beside it);
+/// stamps in the file itself are ignored.
+pub fn read_frame_at(path: &Path, c: &Columns, stamp_ns: u64) -> Result<Frame> {
+    let (_, _, rows) = read_rows(path, c)?;
     Ok(Frame {
         stamp_ns,
         detections: rows.into_iter().map(|r| r.detection).collect(),

@@ -10,6 +10,7 @@
 
 mod anderson;
 pub mod dbscan;
+pub mod divergence;
 pub mod ego_velocity;
 pub mod frames;
 pub mod frames_csv;
@@ -22,5 +23,7 @@ pub mod ndt;
 pub mod odometry;
 mod odometry3d;
 pub mod platform;
+pub mod sliding_window;
 pub mod trajectory_error;
+pub mod twist;
 pub mod umeyama;

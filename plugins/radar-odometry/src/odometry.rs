@@ -12,11 +12,21 @@
 //! - `icp`: ICP of all points onto the previous frame's, from no motion (the baseline of plain
 //!   scan-to-scan ICP);
 //! - `ndt`: the normal-distributions transform of all points onto the previous frame's;
-//! - `doppler`: the Doppler prior alone (dead reckoning, no turn).
+//! - `doppler`: the Doppler prior alone (dead reckoning; it turns with the Doppler yaw rate
+//!   where the radars' lever arms make it observable);
+//! - `doppler-window`: the Doppler ego-motion fused with scan-to-map matching onto a local
+//!   map of keyframes in a sliding-window least squares ([`crate::sliding_window`]).
 //!
 //! The motions are chained into the trajectory of the radar in the first frame's coordinates.
 //! A frame whose ego-velocity fails or jumps beyond a plausible acceleration, or whose ICP
-//! fails, keeps the prior and is reported as skipped.
+//! fails, keeps the prior and is reported as skipped, with the reason.
+//!
+//! The prior over a step is the SE(2) exponential of the two frames' mean Doppler velocity
+//! and yaw rate ([`crate::twist::se2_exp`]); without a Doppler yaw rate (one radar at the
+//! origin) the last step's turn rate stands in. Detections of a platform scan's earlier
+//! radars are moved to the scan's time by its ego-motion ([`crate::platform::compensate`]);
+//! the `icp` and `ndt` baselines, which do not use the Doppler, move them by the last step's
+//! motion (a constant-velocity model) and start each registration from it.
 
 use crate::ego_velocity::{EgoSettings, EgoVelocity, ego_velocity};
 use crate::frames::{Detection, Frame};
@@ -24,8 +34,11 @@ use crate::icp::{IcpSettings, PairMetric, Prior, icp, icp_with_prior};
 use crate::landmark_match::{MatchSettings, match_landmarks};
 use crate::landmarks::{Landmark, LandmarkSettings, landmarks};
 use crate::ndt::{NdtSettings, ndt};
+use crate::platform::compensate;
+use crate::sliding_window::{WindowSettings, sliding_window};
+use crate::twist::se2_exp;
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
-use nalgebra::{Isometry2, Point2, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry2, Matrix3, Point2, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// Planar (SE(2), a ground robot: x, y, heading) or 3-D (SE(3)) motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +55,7 @@ pub enum Method {
     Icp,
     Ndt,
     Doppler,
+    DopplerWindow,
 }
 
 /// Odometry settings.
@@ -64,10 +78,15 @@ pub struct OdometrySettings {
     /// Fewest landmark matches `landmark-icp` registers on; with fewer the frame keeps the
     /// Doppler prior.
     pub min_matches: usize,
+    /// The pair distance of `landmark-icp`'s ICP of matched landmarks' points (the other
+    /// methods take `icp.max_pair_m`).
+    pub landmark_pair_m: f64,
     /// A frame's ego-velocity that differs from the last one by more than this times the
     /// time between them (plus 0.2 m/s for their noise) is refused: the detections of such
     /// a frame are consistent but move (a passing vehicle filling the view).
     pub max_acceleration_mps2: f64,
+    /// The `doppler-window` method's settings.
+    pub window: WindowSettings,
 }
 
 impl Default for OdometrySettings {
@@ -87,8 +106,35 @@ impl Default for OdometrySettings {
             landmarks: LandmarkSettings::default(),
             matching: MatchSettings::default(),
             min_matches: 2,
+            landmark_pair_m: 0.4,
             max_acceleration_mps2: 5.0,
+            window: WindowSettings::default(),
         }
+    }
+}
+
+impl OdometrySettings {
+    /// The settings for a recording that sees `scale` times farther than the indoor radar the
+    /// defaults were set for (5 m median range): a detection's cross-range error grows with
+    /// its range (a fixed angular error), so the landmarks' DBSCAN radius, the matching gate,
+    /// landmark ICP's pair distance and the NDT cell grow by `scale` (the scan-to-scan and
+    /// scan-to-map ICPs keep theirs: measured on the development drive, a wider pair distance
+    /// made both worse), the prior's position
+    /// tolerances too, and its heading tolerance by `scale^2` (the heading of a scan-to-scan
+    /// match of points `scale` times farther out and `scale` times noisier across is as good,
+    /// while the Doppler's own yaw rate, when it has one, carries the mounts' small yaw
+    /// errors, which grow with speed).
+    pub fn scale_to_range(&mut self, scale: f64) {
+        let s = scale.max(1.0);
+        self.landmarks.dbscan.eps *= s;
+        self.matching.gate_m *= s;
+        self.ndt.cell_m *= s;
+        self.landmark_pair_m *= s;
+        self.prior_sigma = [
+            self.prior_sigma[0] * s,
+            self.prior_sigma[1] * s,
+            self.prior_sigma[2] * s * s,
+        ];
     }
 }
 
@@ -96,8 +142,14 @@ impl Default for OdometrySettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameReport {
     pub stamp_ns: u64,
-    /// The Doppler ego-velocity, radar frame (none for `icp` or when it failed).
+    /// The Doppler ego-velocity, radar (platform) frame (none for `icp` or when it failed).
     pub velocity: Option<Vector3<f64>>,
+    /// The Doppler yaw rate, rad/s, where the lever arms make it observable.
+    pub yaw_rate: Option<f64>,
+    /// The covariance of the Doppler `(v_x, v_y, w)` (zero rows for what was not estimated).
+    pub covariance: Option<Matrix3<f64>>,
+    /// The range-rate noise scale of its static points (1.4826 MAD), m/s.
+    pub doppler_sigma_mps: Option<f64>,
     /// Which of the frame's detections the ego-velocity found static (none when it failed
     /// or was refused).
     pub is_static: Option<Vec<bool>>,
@@ -122,29 +174,49 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         return crate::odometry3d::odometry_3d(frames, s);
     }
     let (mut reports, detections) = static_frames(frames, s, &s.ego);
-    let marks: Vec<Vec<Landmark<2>>> = frame_landmarks(&detections, s, &mut reports)?;
     let clouds: Vec<Vec<Point2<f64>>> = detections
         .iter()
         .map(|c| c.iter().map(|d| d.position.xy()).collect())
         .collect();
+    if s.method == Method::DopplerWindow {
+        let poses = sliding_window(frames, &detections, &mut reports, &s.window)?;
+        let mut trajectory = Trajectory::new();
+        for (f, p) in frames.iter().zip(&poses) {
+            trajectory.push(f.stamp_ns, lift(p))?;
+        }
+        return Ok((trajectory, reports));
+    }
+    let marks: Vec<Vec<Landmark<2>>> = frame_landmarks(&detections, s, &mut reports)?;
     let mut trajectory = Trajectory::new();
     let mut pose = Isometry2::identity();
     let mut placed = vec![pose];
     trajectory.push(frames[0].stamp_ns, lift(&pose))?;
     let (mut last_v, mut turn_rate) = (Vector3::zeros(), 0.0);
+    // The baselines' constant-velocity model: the last step's motion per second.
+    let mut last_step = (Vector3::zeros(), 0.0);
+    let mut last_cloud = clouds[0].clone();
     for k in 1..frames.len() {
         let dt = step_seconds(frames, k)?;
-        let v = doppler_velocity(&reports, k, &mut last_v);
-        let prior = Isometry2::new(v.xy() * dt, turn_rate * dt);
+        let (v, w) = doppler_twist(&reports, k, &mut last_v);
+        let prior = se2_exp(v.xy(), w.unwrap_or(turn_rate), dt);
         let next = match s.method {
-            Method::Doppler => pose * prior,
+            Method::Doppler | Method::DopplerWindow => pose * prior,
             Method::Icp | Method::Ndt => {
-                let (a, b) = (&clouds[k], &clouds[k - 1]);
+                let mut moved = frames[k].detections.clone();
+                compensate(&mut moved, last_step.0, last_step.1);
+                let a: Vec<Point2<f64>> = moved.iter().map(|d| d.position.xy()).collect();
+                let guess = se2_exp(last_step.0.xy(), last_step.1, dt);
                 let step = match s.method {
-                    Method::Ndt => ndt(a, b, Isometry2::identity(), &s.ndt),
-                    _ => icp(a, b, Isometry2::identity(), &s.icp),
+                    Method::Ndt => ndt(&a, &last_cloud, guess, &s.ndt),
+                    _ => icp(&a, &last_cloud, guess, &s.icp),
                 };
-                pose * kept(step, Isometry2::identity(), &mut reports[k])
+                let t = kept(step, guess, &mut reports[k]);
+                last_step = (
+                    Vector3::new(t.translation.x, t.translation.y, 0.0) / dt,
+                    t.rotation.angle() / dt,
+                );
+                last_cloud = a;
+                pose * t
             }
             Method::LandmarkIcp => {
                 let carry = |key: &[f64; 2]| {
@@ -155,9 +227,13 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                     pose: prior,
                     sigma: s.prior_sigma,
                 };
+                let pairing = IcpSettings {
+                    max_pair_m: s.landmark_pair_m,
+                    ..s.icp
+                };
                 let step = matched_points(&marks, &clouds, k, carry, s, &mut reports[k]).and_then(
                     |(source, target)| {
-                        icp_with_prior(&source, &target, guess, PairMetric::PointToPoint, &s.icp)
+                        icp_with_prior(&source, &target, guess, PairMetric::PointToPoint, &pairing)
                     },
                 );
                 let t = kept(step, prior, &mut reports[k]);
@@ -209,17 +285,22 @@ pub(crate) fn static_frames(
                 ),
                 (_, Ok(e)) => {
                     accepted = Some((f.stamp_ns, e.velocity));
-                    let pts: Vec<Detection> = f
+                    let mut pts: Vec<Detection> = f
                         .detections
                         .iter()
                         .zip(&e.is_static)
                         .filter(|(_, st)| **st)
                         .map(|(d, _)| *d)
                         .collect();
-                    (report(f.stamp_ns, Some(e.velocity), pts.len(), None), pts)
+                    compensate(&mut pts, e.velocity, e.yaw_rate.unwrap_or(0.0));
+                    let mut r = report(f.stamp_ns, Some(e.velocity), pts.len(), None);
+                    r.yaw_rate = e.yaw_rate;
+                    r.covariance = Some(e.covariance);
+                    r.doppler_sigma_mps = Some(e.sigma_mps);
+                    (r, pts)
                 }
                 (_, Err(err)) => {
-                    tracing::warn!("{err}");
+                    tracing::debug!("{err}");
                     (
                         report(f.stamp_ns, None, 0, Some(err.to_string())),
                         Vec::new(),
@@ -306,20 +387,25 @@ pub(crate) fn step_seconds(frames: &[Frame], k: usize) -> Result<f64> {
     Ok((frames[k].stamp_ns - frames[k - 1].stamp_ns) as f64 * 1e-9)
 }
 
-/// The Doppler velocity over the step into frame `k`: the mean of the two frames' (a frame
-/// without one takes its neighbour's, both without take `last`, which it updates).
-pub(crate) fn doppler_velocity(
+/// The Doppler velocity and yaw rate over the step into frame `k`: the mean of the two
+/// frames' (a frame without one takes its neighbour's, both without take `last`, which it
+/// updates); the yaw rate only where both frames, or the one that has a velocity, have one.
+pub(crate) fn doppler_twist(
     reports: &[FrameReport],
     k: usize,
     last: &mut Vector3<f64>,
-) -> Vector3<f64> {
-    let now = reports[k]
-        .velocity
-        .or(reports[k - 1].velocity)
-        .unwrap_or(*last);
-    let before = reports[k - 1].velocity.unwrap_or(now);
+) -> (Vector3<f64>, Option<f64>) {
+    let (a, b) = (&reports[k], &reports[k - 1]);
+    let now = a.velocity.or(b.velocity).unwrap_or(*last);
+    let before = b.velocity.unwrap_or(now);
     *last = now;
-    (now + before) * 0.5
+    let w = match (a.velocity.and(a.yaw_rate), b.velocity.and(b.yaw_rate)) {
+        (Some(x), Some(y)) => Some(0.5 * (x + y)),
+        (Some(x), None) if b.velocity.is_none() => Some(x),
+        (None, Some(y)) if a.velocity.is_none() => Some(y),
+        _ => None,
+    };
+    ((now + before) * 0.5, w)
 }
 
 /// `e`, unless its velocity jumps from the last accepted one (at `last`) by more than
@@ -350,7 +436,7 @@ fn plausible(
 /// The motion `step` found, or `fallback` with the failure logged and reported.
 pub(crate) fn kept<T>(step: Result<T>, fallback: T, report: &mut FrameReport) -> T {
     step.unwrap_or_else(|err| {
-        tracing::warn!("frame {}: {err}", report.stamp_ns);
+        tracing::debug!("frame {}: {err}", report.stamp_ns);
         report.skipped.get_or_insert(err.to_string());
         fallback
     })
@@ -365,6 +451,9 @@ fn report(
     FrameReport {
         stamp_ns,
         velocity,
+        yaw_rate: None,
+        covariance: None,
+        doppler_sigma_mps: None,
         is_static: None,
         static_points: n,
         landmarks: Vec::new(),

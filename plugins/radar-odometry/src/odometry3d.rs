@@ -13,7 +13,7 @@ use crate::icp3d::{Icp3dSettings, icp_3d};
 use crate::icp3d_prior::{Prior3, icp_3d_with_prior};
 use crate::landmarks::Landmark;
 use crate::odometry::{
-    FrameReport, Method, OdometrySettings, doppler_velocity, frame_landmarks, kept, matched_points,
+    FrameReport, Method, OdometrySettings, doppler_twist, frame_landmarks, kept, matched_points,
     static_frames, step_seconds,
 };
 use fusemap_core::{CoreError, Pose, Result, Trajectory};
@@ -24,7 +24,10 @@ pub(crate) fn odometry_3d(
     frames: &[Frame],
     s: &OdometrySettings,
 ) -> Result<(Trajectory, Vec<FrameReport>)> {
-    if matches!(s.method, Method::DopplerIcp | Method::Ndt) {
+    if matches!(
+        s.method,
+        Method::DopplerIcp | Method::Ndt | Method::DopplerWindow
+    ) {
         return Err(CoreError::invalid(
             "odometry",
             format!(
@@ -49,7 +52,7 @@ pub(crate) fn odometry_3d(
     let (mut last_v, mut turn_rate) = (Vector3::zeros(), Vector3::zeros());
     for k in 1..frames.len() {
         let dt = step_seconds(frames, k)?;
-        let v = doppler_velocity(&reports, k, &mut last_v);
+        let (v, _) = doppler_twist(&reports, k, &mut last_v);
         let prior = Pose::from_parts(
             Translation3::from(v * dt),
             UnitQuaternion::from_scaled_axis(turn_rate * dt),

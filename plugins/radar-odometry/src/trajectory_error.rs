@@ -1,9 +1,10 @@
 //! Trajectory errors as evo (PyPI `evo`, Grupp 2017) computes them, so that a figure from
 //! `fusemap eval` and one from `evo_ape` / `evo_rpe` on the same files are the same number:
 //!
-//! - association: for each reference pose, the estimate pose nearest in time within `max_diff`
-//!   (evo's `matching_time_indices`: the closer of the two neighbours, the later one on a tie
-//!   of distances from above);
+//! - association: for each pose of the trajectory with fewer poses (the estimate when both
+//!   have as many), the other's pose nearest in time within `max_diff` (evo's
+//!   `associate_trajectories` and `matching_time_indices`: the closer of the two neighbours,
+//!   the earlier one on a tie; repeated stamps are kept as evo keeps them);
 //! - alignment of the estimate's positions onto the reference's by Umeyama's least squares
 //!   ([`crate::umeyama`]), with scale for Sim(3);
 //! - the absolute pose error on the translation part, `|t(Q_i^-1 P_i)| = |t_P - t_Q|`;
@@ -11,7 +12,7 @@
 //!   `E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j)`, its translation norm and its rotation angle;
 //! - statistics over the errors: RMSE, mean, median, population standard deviation, min, max.
 
-use fusemap_core::{CoreError, Pose, Result, Trajectory};
+use fusemap_core::{CoreError, Pose, Result, Trajectory, TrajectorySample};
 use nalgebra::{Translation3, Vector3};
 use serde::Serialize;
 
@@ -78,41 +79,34 @@ pub struct Associated {
     pub estimate: Vec<Pose>,
 }
 
-/// Pairs each reference pose with the estimate pose nearest in time within `max_diff_ns`
-/// (evo's association). Fails when fewer than `min` pairs are found.
+/// Pairs the poses of the trajectory with fewer poses (the estimate when both have as many)
+/// each with the other's pose nearest in time within `max_diff_ns` (evo's association); the
+/// stamps must not decrease. Fails when fewer than `min` pairs are found.
 pub fn associate(
-    reference: &Trajectory,
-    estimate: &Trajectory,
+    reference: &[TrajectorySample],
+    estimate: &[TrajectorySample],
     max_diff_ns: u64,
     min: usize,
 ) -> Result<Associated> {
-    let est = estimate.samples();
+    let estimate_longer = estimate.len() > reference.len();
+    let (short, long) = if estimate_longer {
+        (reference, estimate)
+    } else {
+        (estimate, reference)
+    };
     let mut out = Associated {
         stamps_ns: Vec::new(),
         reference: Vec::new(),
         estimate: Vec::new(),
     };
-    for q in reference.samples() {
-        let t = q.stamp_ns;
-        // First estimate stamp after t (evo: searchsorted, side right), and the one before.
-        let above = est.partition_point(|s| s.stamp_ns <= t);
-        let after = est.get(above.min(est.len().saturating_sub(1)));
-        let before = above.checked_sub(1).and_then(|i| est.get(i));
-        let up = after
-            .map(|s| s.stamp_ns.abs_diff(t))
-            .filter(|_| above < est.len());
-        let down = before.map(|s| t - s.stamp_ns);
-        let best = match (up, down) {
-            (Some(u), Some(d)) if u < d => after.filter(|_| u <= max_diff_ns),
-            (Some(u), None) => after.filter(|_| u <= max_diff_ns),
-            (_, Some(d)) => before.filter(|_| d <= max_diff_ns),
-            (None, None) => None,
+    for q in short {
+        let Some(p) = nearest_in_time(long, q.stamp_ns, max_diff_ns) else {
+            continue;
         };
-        if let Some(p) = best {
-            out.stamps_ns.push(t);
-            out.reference.push(q.pose);
-            out.estimate.push(p.pose);
-        }
+        let (r, e) = if estimate_longer { (q, p) } else { (p, q) };
+        out.stamps_ns.push(r.stamp_ns);
+        out.reference.push(r.pose);
+        out.estimate.push(e.pose);
     }
     if out.reference.len() < min {
         return Err(CoreError::invalid(
@@ -125,6 +119,33 @@ pub fn associate(
         ));
     }
     Ok(out)
+}
+
+/// The sample of `long` nearest `t` within `max_diff_ns` (evo's `matching_time_indices`: the
+/// first stamp after `t` and the one before it, the earlier on a tie).
+fn nearest_in_time(
+    long: &[TrajectorySample],
+    t: u64,
+    max_diff_ns: u64,
+) -> Option<&TrajectorySample> {
+    let above = long.partition_point(|s| s.stamp_ns <= t);
+    let up = long.get(above).map(|s| (s.stamp_ns - t, s));
+    let down = above
+        .checked_sub(1)
+        .map(|i| (t - long[i].stamp_ns, &long[i]));
+    let best = match (up, down) {
+        (Some(u), Some(d)) => {
+            if u.0 < d.0 {
+                u
+            } else {
+                d
+            }
+        }
+        (Some(u), None) => u,
+        (None, Some(d)) => d,
+        (None, None) => return None,
+    };
+    (best.0 <= max_diff_ns).then_some(best.1)
 }
 
 /// The similarity `(R, t, c)` best taking the estimate's positions onto the reference's
@@ -153,7 +174,7 @@ pub fn aligned(a: &Associated, alignment: Alignment) -> Result<Vec<Pose>> {
 /// The ATE statistics of `estimate` against `truth`: poses paired by equal stamps, the
 /// estimate aligned in SE(3) (`evo_ape -a` on the same files).
 pub fn ate(estimate: &Trajectory, truth: &Trajectory) -> Result<ErrorStats> {
-    let a = associate(truth, estimate, 0, 3)?;
+    let a = associate(truth.samples(), estimate.samples(), 0, 3)?;
     ErrorStats::of(&ape(&a, Alignment::Se3)?)
 }
 
@@ -222,10 +243,10 @@ mod tests {
                 .map(|k| k * 100_000_000 + if k == 6 { 30_000_000 } else { 4_000_000 }),
             wander,
         );
-        let a = associate(&truth, &est, 10_000_000, 3).unwrap();
+        let a = associate(truth.samples(), est.samples(), 10_000_000, 3).unwrap();
         assert_eq!(a.reference.len(), 8);
         assert!(!a.stamps_ns.contains(&300_000_000) && !a.stamps_ns.contains(&600_000_000));
-        assert!(associate(&truth, &est, 1_000_000, 3).is_err());
+        assert!(associate(truth.samples(), est.samples(), 1_000_000, 3).is_err());
     }
 
     #[test]
@@ -236,14 +257,14 @@ mod tests {
             let p = g * wander(t);
             Pose::from_parts(Translation3::from(p.translation.vector * 0.5), p.rotation)
         });
-        let a = associate(&truth, &scaled, 0, 3).unwrap();
+        let a = associate(truth.samples(), scaled.samples(), 0, 3).unwrap();
         let sim = ErrorStats::of(&ape(&a, Alignment::Sim3).unwrap()).unwrap();
         assert!(sim.max < 1e-9, "{sim:?}");
         let se3 = ErrorStats::of(&ape(&a, Alignment::Se3).unwrap()).unwrap();
         assert!(se3.rmse > 0.1);
         // The relative errors do not see a rigid motion, only the scale.
         let rigid = path((0..30).map(|k| k * 100_000_000), |t| g * wander(t));
-        let b = associate(&truth, &rigid, 0, 3).unwrap();
+        let b = associate(truth.samples(), rigid.samples(), 0, 3).unwrap();
         let (tr, rot) = rpe(&b, Alignment::None, 5).unwrap();
         assert_eq!(tr.len(), 5);
         assert!(tr.iter().chain(&rot).all(|e| *e < 1e-9));

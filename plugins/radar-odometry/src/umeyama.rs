@@ -6,11 +6,13 @@
 //! `t = mu_y - c R mu_x`. The trajectory alignment of evo and the ICP step use it.
 
 use fusemap_core::{CoreError, Pose, Result};
-use nalgebra::{Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// `(R, t)` as a pose and `c`, best taking `x` onto `y` (`c = 1` unless `with_scale`); `what`
-/// names the fit in errors, which are refused for unequal or empty sets and for an `x` that
-/// does not spread.
+/// names the fit in errors, which are refused for unequal or empty sets, non-finite
+/// coordinates, an `x` that does not spread and a cross-covariance without a finite SVD.
+/// The rotation is built from the SVD's orthonormal factors directly (no iterative
+/// projection, which does not end on a half-turn).
 pub fn umeyama(
     x: &[Vector3<f64>],
     y: &[Vector3<f64>],
@@ -27,6 +29,9 @@ pub fn umeyama(
             ),
         ));
     }
+    if !x.iter().chain(y).all(|v| v.iter().all(|c| c.is_finite())) {
+        return Err(CoreError::invalid(what, "a coordinate is not finite"));
+    }
     let n = x.len() as f64;
     let (mx, my) = (
         x.iter().sum::<Vector3<f64>>() / n,
@@ -42,8 +47,10 @@ pub fn umeyama(
     let cov = x.iter().zip(y).fold(Matrix3::zeros(), |c, (a, b)| {
         c + (b - my) * (a - mx).transpose()
     }) / n;
-    let svd = cov.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+    let svd = cov
+        .try_svd(true, true, 1e-15, 10_000)
+        .filter(|s| s.singular_values.iter().all(|v| v.is_finite()));
+    let Some((Some(u), Some(v_t), singular)) = svd.map(|s| (s.u, s.v_t, s.singular_values)) else {
         return Err(CoreError::invalid(what, "the cross-covariance has no SVD"));
     };
     let mut s = Matrix3::identity();
@@ -52,13 +59,57 @@ pub fn umeyama(
     }
     let r = u * s * v_t;
     let c = if with_scale {
-        (Matrix3::from_diagonal(&svd.singular_values) * s).trace() / sigma_x
+        (Matrix3::from_diagonal(&singular) * s).trace() / sigma_x
     } else {
         1.0
     };
-    let rotation = UnitQuaternion::from_matrix(&r);
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
     Ok((
         Pose::from_parts(Translation3::from(my - r * mx * c), rotation),
         c,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A half-turn about z (the alignment that once never ended), a reflection-prone planar
+    /// set and non-finite or degenerate input.
+    #[test]
+    fn half_turns_align_and_degenerate_sets_are_refused() {
+        let x: Vec<Vector3<f64>> = (0..20)
+            .map(|i| {
+                let t = i as f64 * 0.3;
+                Vector3::new(t.cos() * 3.0 + t, t.sin() * 2.0, 0.0)
+            })
+            .collect();
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+        let y: Vec<Vector3<f64>> = x
+            .iter()
+            .map(|v| turn * v + Vector3::new(5.0, 1.0, 0.0))
+            .collect();
+        let (pose, c) = umeyama(&x, &y, false, "test").unwrap();
+        assert_eq!(c, 1.0);
+        assert!(pose.rotation.angle_to(&turn) < 1e-9, "{}", pose.rotation);
+        for (a, b) in x.iter().zip(&y) {
+            assert!((pose * nalgebra::Point3::from(*a) - nalgebra::Point3::from(*b)).norm() < 1e-9);
+        }
+        let mut bad = x.clone();
+        bad[3].x = f64::NAN;
+        assert!(
+            umeyama(&bad, &y, false, "test")
+                .unwrap_err()
+                .to_string()
+                .contains("finite")
+        );
+        let same = vec![Vector3::new(1.0, 2.0, 3.0); 5];
+        assert!(
+            umeyama(&same, &y[..5], true, "test")
+                .unwrap_err()
+                .to_string()
+                .contains("spread")
+        );
+        assert!(umeyama(&x, &y[..3], false, "test").is_err());
+    }
 }

@@ -102,7 +102,7 @@ fn landmark_icp(frames: &[Frame], truth: &Trajectory) -> (f64, Vec<f64>) {
     use fusemap_radar_odometry::odometry::{OdometrySettings, odometry};
     use fusemap_radar_odometry::trajectory_error::{Alignment, associate, ate, rpe};
     let (t, _) = odometry(frames, &OdometrySettings::default()).unwrap();
-    let a = associate(truth, &t, 10_000_000, 3).unwrap();
+    let a = associate(truth.samples(), t.samples(), 10_000_000, 3).unwrap();
     let (steps, _) = rpe(&a, Alignment::Se3, 1).unwrap();
     (ate(&t, truth).unwrap().rmse, steps)
 }
