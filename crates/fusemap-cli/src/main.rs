@@ -130,6 +130,9 @@ enum Command {
         /// origin is its rear axle, as RadarScenes').
         #[arg(long)]
         nonholonomic: bool,
+        /// The no-side-slip constraint's standard deviation, m/s (0 holds it exactly).
+        #[arg(long, default_value_t = 0.1)]
+        side_slip: f64,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -793,8 +796,12 @@ fn run(cli: Cli) -> Result<()> {
             mounts,
             truth,
             nonholonomic,
+            side_slip,
             out,
         } => {
+            if !(side_slip.is_finite() && side_slip >= 0.0) {
+                anyhow::bail!("odometry: --side-slip {side_slip}: expected m/s >= 0");
+            }
             use fusemap_pipeline::odometry_job::{OdometryJob, method_named, mode_named};
             let job = OdometryJob {
                 method: method_named(&method).context("odometry")?,
@@ -807,6 +814,7 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 truth,
                 nonholonomic,
+                side_slip_mps: side_slip,
             };
             let bar = spinner(cli.quiet);
             bar.set_message("radar odometry");

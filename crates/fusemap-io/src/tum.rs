@@ -133,11 +133,24 @@ mod tests {
             ("# c\n1.0 0 0 0 0 0 0\n", "line 2: 7 values"),
             ("1.0 0 0 0 0 0 0 x\n", "'x' is not a number"),
             ("1.0 0 0 0 0 0 0 0\n", "quaternion is zero"),
-            ("2.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n", "increase"),
+            (
+                "2.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n",
+                "line 2: timestamp 1.0 s comes before",
+            ),
+            ("1.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n", "increase"),
         ] {
             std::fs::write(&f, body).unwrap();
             let e = read_tum(&f).unwrap_err().to_string();
             assert!(e.contains(want), "{e}");
         }
+        // A reference with repeated stamps reads as evo reads it.
+        std::fs::write(
+            &f,
+            "1.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n2.5 1 0 0 0 0 0 1\n",
+        )
+        .unwrap();
+        let samples = read_tum_samples(&f).unwrap();
+        assert_eq!(samples.len(), 3);
+        assert_eq!(samples[1].stamp_ns, samples[0].stamp_ns);
     }
 }

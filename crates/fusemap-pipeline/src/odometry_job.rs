@@ -114,8 +114,10 @@ pub struct OdometryJob {
     pub read: ReadOptions,
     /// The true trajectory (TUM, KITTI or a CSV of planar poses), over what the input carries.
     pub truth: Option<PathBuf>,
-    /// Hold the sideways velocity at the platform's origin at zero (a car's rear axle).
+    /// Hold the sideways velocity at the platform's origin at zero (a car's rear axle)...
     pub nonholonomic: bool,
+    /// ... to within this standard deviation, m/s (0: exactly).
+    pub side_slip_mps: f64,
 }
 
 /// The number-free form of a skip reason, so that reasons group (`only 3 of 40 ...` and
@@ -152,6 +154,7 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
         ..OdometrySettings::default()
     };
     settings.ego.nonholonomic = job.nonholonomic;
+    settings.ego.side_slip_mps = job.side_slip_mps;
     let scale = range_scale(&frames);
     settings.scale_to_range(scale);
     let start = Instant::now();

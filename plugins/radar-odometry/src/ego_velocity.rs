@@ -7,8 +7,13 @@
 //! linear in `(v_x, v_y, v_z, w)`, so the static points of a scan give the motion by least
 //! squares. The yaw rate is seen only through the lever arms: several radars (or one off
 //! the platform's origin, with the non-holonomic constraint) make it observable; one radar at
-//! the origin does not, and the fit then leaves it out. The non-holonomic constraint holds
-//! `v_y = 0` (no side slip at the platform's origin, a car's rear axle); planar mode holds
+//! the origin does not, and the fit then leaves it out. The non-holonomic constraint says
+//! `v_y = 0` (no side slip at the platform's origin, a car's rear axle): held exactly when
+//! `side_slip_mps` is 0, else as one more row of the least squares, `0 = v_y` of standard
+//! deviation `side_slip_mps` (a car's slip angle of a few tenths of a degree is 0.05-0.1 m/s
+//! at 15 m/s). The two ways of seeing the yaw rate (the radars' lateral velocity over the
+//! lever arm, and the left and right radars' along-track velocities differing by `2 w y`)
+//! carry different mount errors, and the soft constraint weighs both. Planar mode holds
 //! `v_z = 0` (a ground vehicle).
 //!
 //! Moving people, vehicles, multipath ghosts and clutter do not obey the model: RANSAC over
@@ -40,6 +45,8 @@ pub struct EgoSettings {
     pub yaw_rate: bool,
     /// Hold the sideways velocity at the platform's origin at zero (no side slip).
     pub nonholonomic: bool,
+    /// The constraint's standard deviation (m/s): 0 holds it exactly.
+    pub side_slip_mps: f64,
     /// Fewest static points an estimate needs.
     pub min_static: usize,
     /// Least share of the frame's detections that must be static (a few random points always
@@ -57,6 +64,7 @@ impl Default for EgoSettings {
             planar: true,
             yaw_rate: true,
             nonholonomic: false,
+            side_slip_mps: 0.1,
             min_static: 5,
             min_static_share: 0.3,
             seed: 1,
@@ -117,11 +125,13 @@ impl Unknowns {
     }
 }
 
-/// The model's rows (`v_r = row . x`) and range rates of every detection, computed once.
+/// The model's rows (`v_r = row . x`) and range rates of every detection, computed once,
+/// and the soft constraint `0 = v_y` (the column of `v_y` and its standard deviation).
 struct Model {
     rows: Vec<[f64; 4]>,
     b: Vec<f64>,
     k: usize,
+    slip: Option<(usize, f64)>,
 }
 
 impl Model {
@@ -139,13 +149,16 @@ impl Model {
                 .collect(),
             b: d.iter().map(|x| x.radial_velocity).collect(),
             k: u.count(),
+            slip: None,
         }
     }
 
-    /// The design matrix of `ids` (weights `w` on the rows when given).
-    fn design(&self, ids: &[usize], w: Option<&[f64]>) -> (DMatrix<f64>, DVector<f64>) {
-        let mut a = DMatrix::zeros(ids.len(), self.k);
-        let mut b = DVector::zeros(ids.len());
+    /// The design matrix of `ids` (weights `w` on the rows when given), with the soft
+    /// constraint's row scaled to range rates of noise `sigma`.
+    fn design(&self, ids: &[usize], w: Option<&[f64]>, sigma: f64) -> (DMatrix<f64>, DVector<f64>) {
+        let extra = usize::from(self.slip.is_some());
+        let mut a = DMatrix::zeros(ids.len() + extra, self.k);
+        let mut b = DVector::zeros(ids.len() + extra);
         for (r, &i) in ids.iter().enumerate() {
             let sw = w.map_or(1.0, |w| w[r].sqrt());
             for c in 0..self.k {
@@ -153,12 +166,15 @@ impl Model {
             }
             b[r] = self.b[i] * sw;
         }
+        if let Some((col, slip)) = self.slip {
+            a[(ids.len(), col)] = sigma / slip;
+        }
         (a, b)
     }
 
     /// Weighted least squares over `ids`; `None` when singular or not finite.
-    fn solve(&self, ids: &[usize], w: Option<&[f64]>) -> Option<DVector<f64>> {
-        let (a, b) = self.design(ids, w);
+    fn solve(&self, ids: &[usize], w: Option<&[f64]>, sigma: f64) -> Option<DVector<f64>> {
+        let (a, b) = self.design(ids, w, sigma);
         if !a.iter().chain(b.iter()).all(|v| v.is_finite()) {
             return None;
         }
@@ -181,7 +197,7 @@ impl Model {
     /// the lines of sight): the design's columns, scaled to unit length, have a smallest
     /// singular value over 1e-3.
     fn observable(&self, ids: &[usize]) -> bool {
-        let (mut a, _) = self.design(ids, None);
+        let (mut a, _) = self.design(ids, None, 1.0);
         for mut col in a.column_iter_mut() {
             let n = col.norm();
             if n < 1e-9 {
@@ -217,7 +233,7 @@ fn consensus(
             .into_iter()
             .map(|i| usable[i])
             .collect();
-        let Some(x) = model.solve(&pick, None) else {
+        let Some(x) = model.solve(&pick, None, 1.0) else {
             continue;
         };
         let inliers: Vec<usize> = usable
@@ -235,7 +251,7 @@ fn consensus(
             needed = ((1.0f64 - 0.999).ln() / miss.ln()).ceil().max(1.0) as usize;
         }
     }
-    let x = model.solve(&best, None)?;
+    let x = model.solve(&best, None, 1.0)?;
     Some((best, x))
 }
 
@@ -270,9 +286,10 @@ pub fn ego_velocity(d: &[Detection], s: &EgoSettings, stamp_ns: u64) -> Result<E
     if u.0[3] && !Model::of(d, u).observable(&usable) {
         u.0[3] = false;
     }
-    let model = Model::of(d, u);
-    let (best, mut x) = consensus(&model, &usable, s, stamp_ns)
+    let hard = Model::of(d, u);
+    let (best, x_hard) = consensus(&hard, &usable, s, stamp_ns)
         .ok_or_else(|| CoreError::invalid(&what, "the fit is singular"))?;
+    let (model, mut x) = (hard, x_hard);
     let need = need.max((s.min_static_share * d.len() as f64).ceil() as usize);
     if best.len() < need {
         return Err(CoreError::invalid(
@@ -306,12 +323,30 @@ pub fn ego_velocity(d: &[Detection], s: &EgoSettings, stamp_ns: u64) -> Result<E
         if next.len() <= u.count() {
             break;
         }
-        match model.solve(&next, Some(&w)) {
+        match model.solve(&next, Some(&w), sigma) {
             Some(refit) => x = refit,
             None => break,
         }
         ids = next;
     }
+    // The soft constraint: the static set and its weights found with v_y held at zero, the
+    // last fit frees v_y and weighs the constraint in.
+    let c = 2.385 * sigma;
+    let w: Vec<f64> = ids
+        .iter()
+        .map(|&i| 1.0 / (1.0 + (model.residual(i, &x) / c).powi(2)))
+        .collect();
+    let (model, x) = if s.nonholonomic && s.side_slip_mps > 0.0 {
+        u.0[1] = true;
+        let mut soft = Model::of(d, u);
+        soft.slip = Some((1, s.side_slip_mps));
+        let x = soft
+            .solve(&ids, Some(&w), sigma)
+            .ok_or_else(|| CoreError::invalid(&what, "the fit is singular"))?;
+        (soft, x)
+    } else {
+        (model, x)
+    };
     let mut is_static = vec![false; d.len()];
     for &i in &ids {
         is_static[i] = true;
@@ -322,12 +357,7 @@ pub fn ego_velocity(d: &[Detection], s: &EgoSettings, stamp_ns: u64) -> Result<E
         .sum::<f64>()
         / ids.len().max(1) as f64)
         .sqrt();
-    let c = 2.385 * sigma;
-    let w: Vec<f64> = ids
-        .iter()
-        .map(|&i| 1.0 / (1.0 + (model.residual(i, &x) / c).powi(2)))
-        .collect();
-    let (a, _) = model.design(&ids, Some(&w));
+    let (a, _) = model.design(&ids, Some(&w), sigma);
     let info = a.transpose() * a;
     let cov = info
         .try_inverse()

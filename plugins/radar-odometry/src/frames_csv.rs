@@ -170,36 +170,30 @@ enum Position {
 impl Layout {
     fn of(header: &str, c: &Columns, what: &str) -> Result<Layout> {
         let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-        let defaults = Columns::default();
+        let own = Columns::default();
         let exact = |name: &str| cols.iter().position(|h| *h == name);
         // The mapped name, or where it is fusemap's own, the first alias the header has.
-        let find = |key: &str, name: &str, own: &str| {
+        let col = |key: &str, name: &str, own: &str| {
+            let aliases = ALIASES
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map_or(&[][..], |a| a.1);
             exact(name).or_else(|| {
                 (name == own)
-                    .then(|| ALIASES.iter().find(|(k, _)| *k == key))
+                    .then(|| aliases.iter().find_map(|n| exact(n)))
                     .flatten()
-                    .and_then(|(_, names)| names.iter().find_map(|n| exact(n)))
             })
         };
-        let col = |name: &str| {
-            let pairs = [
-                ("range", &c.range, &defaults.range),
-                ("azimuth", &c.azimuth, &defaults.azimuth),
-                ("elevation", &c.elevation, &defaults.elevation),
-                ("x", &c.x, &defaults.x),
-                ("y", &c.y, &defaults.y),
-                ("z", &c.z, &defaults.z),
-                ("velocity", &c.radial_velocity, &defaults.radial_velocity),
-                ("intensity", &c.intensity, &defaults.intensity),
-            ];
-            match pairs.iter().find(|(_, n, _)| n.as_str() == name) {
-                Some((key, n, own)) => find(key, n, own),
-                None => exact(name),
+        let (range, azimuth) = (
+            col("range", &c.range, &own.range),
+            col("azimuth", &c.azimuth, &own.azimuth),
+        );
+        let (x, y) = (col("x", &c.x, &own.x), col("y", &c.y, &own.y));
+        let position = match (range, azimuth, x, y) {
+            (Some(r), Some(a), _, _) => {
+                Position::Polar(r, a, col("elevation", &c.elevation, &own.elevation))
             }
-        };
-        let position = match (col(&c.range), col(&c.azimuth), col(&c.x), col(&c.y)) {
-            (Some(r), Some(a), _, _) => Position::Polar(r, a, col(&c.elevation)),
-            (_, _, Some(x), Some(y)) => Position::Cartesian(x, y, col(&c.z)),
+            (_, _, Some(x), Some(y)) => Position::Cartesian(x, y, col("z", &c.z, &own.z)),
             _ => {
                 return Err(CoreError::invalid(
                     what,
@@ -210,18 +204,19 @@ impl Layout {
                 ));
             }
         };
-        let velocity = col(&c.radial_velocity).ok_or_else(|| {
-            CoreError::invalid(
-                what,
-                format!("header '{header}' has no {} column", c.radial_velocity),
-            )
-        })?;
+        let velocity =
+            col("velocity", &c.radial_velocity, &own.radial_velocity).ok_or_else(|| {
+                CoreError::invalid(
+                    what,
+                    format!("header '{header}' has no {} column", c.radial_velocity),
+                )
+            })?;
         Ok(Layout {
             position,
             velocity,
-            intensity: col(&c.intensity),
-            frame: col(&c.frame),
-            stamp: col(&c.stamp),
+            intensity: col("intensity", &c.intensity, &own.intensity),
+            frame: exact(&c.frame),
+            stamp: exact(&c.stamp),
             width: cols.len(),
         })
     }

@@ -115,15 +115,14 @@ impl Default for OdometrySettings {
 
 impl OdometrySettings {
     /// The settings for a recording that sees `scale` times farther than the indoor radar the
-    /// defaults were set for (5 m median range): a detection's cross-range error grows with
+    /// defaults were set for (5 m median range). A detection's cross-range error grows with
     /// its range (a fixed angular error), so the landmarks' DBSCAN radius, the matching gate,
-    /// landmark ICP's pair distance and the NDT cell grow by `scale` (the scan-to-scan and
-    /// scan-to-map ICPs keep theirs: measured on the development drive, a wider pair distance
-    /// made both worse), the prior's position
-    /// tolerances too, and its heading tolerance by `scale^2` (the heading of a scan-to-scan
-    /// match of points `scale` times farther out and `scale` times noisier across is as good,
-    /// while the Doppler's own yaw rate, when it has one, carries the mounts' small yaw
-    /// errors, which grow with speed).
+    /// landmark ICP's pair distance, the NDT cell and the prior's position tolerances grow by
+    /// `scale`. The prior's heading tolerance grows by `scale^2`: the Doppler yaw rate it
+    /// comes from carries the mounts' yaw errors, which grow with the speed, itself larger
+    /// where the radar sees farther (a car against a walking robot). The scan-to-scan and
+    /// scan-to-map ICPs keep their pair distance: on the development drive a wider one made
+    /// both worse (icp 21.4 -> 49.6 m, doppler-icp 10.1 -> 16.8 m ATE).
     pub fn scale_to_range(&mut self, scale: f64) {
         let s = scale.max(1.0);
         self.landmarks.dbscan.eps *= s;

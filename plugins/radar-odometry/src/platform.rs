@@ -281,12 +281,17 @@ mod tests {
             let e = ego_velocity(&scan.detections, &settings, scan.stamp_ns).unwrap();
             assert!((e.velocity - v).norm() < 1e-6, "{}", e.velocity);
             assert!((e.yaw_rate.unwrap() - w).abs() < 1e-6);
-            let held = EgoSettings {
-                nonholonomic: true,
-                ..settings
-            };
-            let e = ego_velocity(&scan.detections, &held, scan.stamp_ns).unwrap();
-            assert!((e.yaw_rate.unwrap() - w).abs() < 1e-6 && e.velocity.y == 0.0);
+            // The constraint held exactly, and weighed in (the data agree with it).
+            for slip in [0.0, 0.1] {
+                let held = EgoSettings {
+                    nonholonomic: true,
+                    side_slip_mps: slip,
+                    ..settings
+                };
+                let e = ego_velocity(&scan.detections, &held, scan.stamp_ns).unwrap();
+                assert!((e.yaw_rate.unwrap() - w).abs() < 1e-6 && e.velocity.y.abs() < 1e-9);
+                assert!(slip > 0.0 || e.velocity.y == 0.0);
+            }
             let mut moved = scan.detections.clone();
             compensate(&mut moved, e.velocity, w);
             let car = car_at(scan.stamp_ns as f64 * 1e-9);
