@@ -14,10 +14,14 @@
 //!   not see: the twist changing within the step, a mount's small yaw error, side slip);
 //!   a scan without an ego-motion takes its neighbour's with a loose `q`.
 //! - **Scan to map**, for every static point `p_i` of a window scan: `r = X_j p_i - m_i` with
-//!   `m_i` the nearest map point within `gate_m`, of standard deviation
-//!   `sigma_i = sqrt(sigma_0^2 + (rho_i sigma_az)^2)` (`rho_i` its range: the radar's
-//!   cross-range error grows with it), weighted by Cauchy's kernel
-//!   `1 / (1 + |r / sigma_i|^2 / c^2)` (`c = 2`) against points that have no true partner.
+//!   `m_i` the nearest map point within `gate_m` and information `(C_m + sigma_i^2 I)^-1`:
+//!   `C_m` the covariance of `m_i`'s `neighbours` nearest map points when it joined the map
+//!   (point to distribution: a line of guard-rail returns holds a point across the rail,
+//!   hardly along it; zero with fewer than three, plain point to point), `sigma_i =
+//!   sqrt(sigma_0^2 + (rho_i sigma_az)^2)` (`rho_i` its range: the radar's cross-range error
+//!   grows with it); weighted by Cauchy's kernel `1 / (1 + r^T Omega r / c^2)` (`c = 2`)
+//!   against points that have no true partner. No yaw rate (one radar at the origin) counts
+//!   as a yaw rate of 0 within the floor.
 //!
 //! Gauss-Newton on the `3 frames` unknowns (analytic Jacobians, the nearest map points found
 //! again at each iteration) minimises their sum. When a scan leaves the window its pose is
