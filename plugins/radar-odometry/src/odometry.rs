@@ -134,6 +134,7 @@ impl OdometrySettings {
             self.prior_sigma[1] * s,
             self.prior_sigma[2] * s * s,
         ];
+        self.window.unobserved_turn_rad *= s * s;
     }
 }
 

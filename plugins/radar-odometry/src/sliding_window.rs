@@ -12,7 +12,9 @@
 //!   X_j` and `r = (t_E, theta_E)`, of standard deviation `dt sqrt(Sigma_v + q^2)` per
 //!   component (`Sigma_v` the ego-motion fit's covariance, `q` a floor for what the fit does
 //!   not see: the twist changing within the step, a mount's small yaw error, side slip);
-//!   a scan without an ego-motion takes its neighbour's with a loose `q`.
+//!   a scan without an ego-motion takes its neighbour's with a loose `q`; where the Doppler
+//!   gives no yaw rate (one radar at the origin), the heading change is held at none within
+//!   `unobserved_turn_rad` a step, the other methods' prior.
 //! - **Scan to map**, for every static point `p_i` of a window scan: `r = X_j p_i - m_i` with
 //!   `m_i` the nearest map point within `gate_m` and information `(C_m + sigma_i^2 I)^-1`:
 //!   `C_m` the covariance of `m_i`'s `neighbours` nearest map points when it joined the map
@@ -64,6 +66,9 @@ pub struct WindowSettings {
     /// The same for a scan whose ego-motion failed (it takes its neighbour's).
     pub missing_velocity_mps: f64,
     pub missing_yaw_rate_radps: f64,
+    /// The heading change's standard deviation per step where the Doppler gives no yaw rate
+    /// (radians): the no-turn prior of the other methods (`OdometrySettings::prior_sigma`).
+    pub unobserved_turn_rad: f64,
     /// Gauss-Newton iterations per scan.
     pub iterations: usize,
     /// Map neighbours whose spread shapes a map point's residual (point to distribution);
@@ -86,6 +91,7 @@ impl Default for WindowSettings {
             yaw_rate_floor_radps: 0.05,
             missing_velocity_mps: 1.0,
             missing_yaw_rate_radps: 0.2,
+            unobserved_turn_rad: 0.002,
             iterations: 6,
             neighbours: 6,
         }
@@ -170,7 +176,13 @@ fn doppler_steps(
         let sigma = Vector3::new(
             dt * (c[(0, 0)] + fv * fv).sqrt(),
             dt * (c[(1, 1)] + fl * fl).sqrt(),
-            dt * (c[(2, 2)] + fw * fw).sqrt(),
+            if reports[k].yaw_rate.is_none() && reports[k - 1].yaw_rate.is_none() {
+                // No yaw rate from the Doppler (one radar at the origin): the prior says no
+                // turn, as the other methods' priors do.
+                s.unobserved_turn_rad
+            } else {
+                dt * (c[(2, 2)] + fw * fw).sqrt()
+            },
         );
         out.push(Step {
             motion: se2_exp(v.xy(), w, dt),

@@ -54,7 +54,7 @@ fn doppler_gives_the_radar_velocity_on_the_corridor() {
     assert!(rms < 0.05, "{rms}");
 }
 
-/// The five methods over the corridor (about 50 m, turns of up to 13 deg): ATE after rigid
+/// The six methods over the corridor (about 50 m, turns of up to 13 deg): ATE after rigid
 /// alignment. Landmark-ICP and Doppler-ICP are at least twice as good as plain scan-to-scan
 /// ICP (as asked) and NDT; their 0.17 m misses the 0.10 m asked (they are no better than
 /// Doppler dead reckoning here: about ten static detections a frame near the radar's height,
@@ -72,6 +72,7 @@ fn landmark_icp_odometry_on_the_corridor() {
         Method::Icp,
         Method::Ndt,
         Method::Doppler,
+        Method::DopplerWindow,
     ] {
         let s = OdometrySettings {
             method,
@@ -95,6 +96,10 @@ fn landmark_icp_odometry_on_the_corridor() {
             "{rmse:?}"
         );
     }
+    // doppler-window, built for radars that give a yaw rate, falls back to the same no-turn
+    // prior here and registers onto keyframes of these sparse scans: within 0.1 m of the
+    // 0.17 m of driving straight (measured 0.22 m).
+    assert!(rmse[5] < rmse[4] + 0.1, "{rmse:?}");
 }
 
 /// Landmark-ICP over `frames`: its ATE RMSE and per-frame RPE (translation, metres).
