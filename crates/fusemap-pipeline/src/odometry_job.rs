@@ -208,8 +208,11 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
         skipped_by_reason: by_reason,
         skipped_reasons: skipped.into_iter().take(5).collect(),
         landmarks_per_frame: marks as f64 / n,
-        landmarks_matched: reports.iter().map(|r| r.matches).sum::<usize>() as f64
-            / marks.max(1) as f64,
+        landmarks_matched: if job.method == Method::LandmarkIcp {
+            reports.iter().map(|r| r.matches).sum::<usize>() as f64 / marks.max(1) as f64
+        } else {
+            0.0
+        },
         map_pairs_per_frame: if job.method == Method::DopplerWindow {
             reports.iter().map(|r| r.matches).sum::<usize>() as f64 / n
         } else {
