@@ -16,7 +16,10 @@ use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory, TrajectorySample};
 use fusemap_radar_odometry::divergence::{Divergence, DivergenceSettings, divergence};
 use fusemap_radar_odometry::frames::Frame;
-use fusemap_radar_odometry::odometry::{FrameReport, Method, Mode, OdometrySettings, odometry};
+use fusemap_radar_odometry::odometry::{
+    FrameReport, Method, Mode, OdometrySettings, dead_reckoning, odometry,
+};
+use fusemap_radar_odometry::platform::compensate;
 use fusemap_radar_odometry::trajectory_error::{Alignment, ErrorStats};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -172,7 +175,7 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
         tracing::warn!("{n} of {} frames kept their prior: {reason}", frames.len());
     }
     let diverged = (job.method != Method::Doppler && job.mode == Mode::Planar)
-        .then(|| doppler_divergence(&frames, &settings, &trajectory))
+        .then(|| doppler_divergence(&frames, &reports, &trajectory))
         .transpose()?
         .flatten();
     if let Some(d) = diverged.as_ref().filter(|d| !d.flagged_frames.is_empty()) {
@@ -268,25 +271,22 @@ fn range_scale(frames: &[Frame]) -> f64 {
     (ranges[ranges.len() / 2] / 5.0).clamp(1.0, 8.0)
 }
 
-/// The divergence of `trajectory` from the same frames' Doppler dead reckoning; `None` when
-/// no frame has a Doppler ego-motion.
+/// The divergence of `trajectory` from the Doppler dead reckoning of the same frames (from
+/// the run's own reports, so the ego-motion is not estimated twice); `None` when no frame
+/// has a Doppler ego-motion.
 fn doppler_divergence(
     frames: &[Frame],
-    settings: &OdometrySettings,
+    reports: &[FrameReport],
     trajectory: &Trajectory,
 ) -> Result<Option<Divergence>> {
-    let doppler = OdometrySettings {
-        method: Method::Doppler,
-        ..*settings
-    };
-    let (dead, reports) = odometry(frames, &doppler)?;
     if reports.iter().all(|r| r.velocity.is_none()) {
         return Ok(None);
     }
-    let poses = |t: &Trajectory| t.samples().iter().map(|s| s.pose).collect::<Vec<Pose>>();
+    let dead = dead_reckoning(frames, reports)?;
+    let poses: Vec<Pose> = trajectory.samples().iter().map(|s| s.pose).collect();
     Ok(Some(divergence(
-        &poses(trajectory),
-        &poses(&dead),
+        &poses,
+        &dead,
         &DivergenceSettings::default(),
     )))
 }
@@ -395,7 +395,8 @@ fn evaluate(
 /// Every static detection (as the odometry's Doppler ego-velocity found them; all
 /// detections when it failed) moved into the first frame by the trajectory, with its intensity (sensor
 /// `radar`), and the key point of every landmark (sensor `radar-landmarks`); the trajectory
-/// goes with the map as `radar`. The map's intensity is linear: where any detection's
+/// goes with the map as `radar`. Detections of a platform scan's earlier radars are moved
+/// to the scan's time by its Doppler ego-motion first. The map's intensity is linear: where any detection's
 /// intensity is negative the input's intensities are logarithmic (RCS in dBsm, SNR in dB),
 /// and every one is written as `10^(I / 10)` (m^2 for an RCS); otherwise as read.
 fn radar_map(
@@ -419,12 +420,13 @@ fn radar_map(
     let poses: Vec<Pose> = trajectory.samples().iter().map(|s| s.pose).collect();
     for ((frame, report), pose) in frames.iter().zip(reports).zip(&poses) {
         let keep = |i: usize| report.is_static.as_ref().is_none_or(|s| s[i]);
-        for (_, d) in frame
-            .detections
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| keep(*i))
-        {
+        // A platform scan's earlier radars' detections, moved to the scan's time as the
+        // odometry moved them.
+        let mut detections = frame.detections.clone();
+        if let Some(v) = report.velocity {
+            compensate(&mut detections, v, report.yaw_rate.unwrap_or(0.0));
+        }
+        for (_, d) in detections.iter().enumerate().filter(|(i, _)| keep(*i)) {
             let p = pose * d.position;
             points.push(MapPoint {
                 position: [p.x as f32, p.y as f32, p.z as f32],

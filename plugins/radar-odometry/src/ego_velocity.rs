@@ -283,10 +283,11 @@ pub fn ego_velocity(d: &[Detection], s: &EgoSettings, stamp_ns: u64) -> Result<E
         ));
     }
     // The yaw rate is left out when the lever arms do not make it observable.
-    if u.0[3] && !Model::of(d, u).observable(&usable) {
+    let mut hard = Model::of(d, u);
+    if u.0[3] && !hard.observable(&usable) {
         u.0[3] = false;
+        hard = Model::of(d, u);
     }
-    let hard = Model::of(d, u);
     let (best, x_hard) = consensus(&hard, &usable, s, stamp_ns)
         .ok_or_else(|| CoreError::invalid(&what, "the fit is singular"))?;
     let (model, mut x) = (hard, x_hard);

@@ -142,7 +142,8 @@ impl OdometrySettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameReport {
     pub stamp_ns: u64,
-    /// The Doppler ego-velocity, radar (platform) frame (none for `icp` or when it failed).
+    /// The Doppler ego-velocity, radar (platform) frame (none when it failed; `icp` and
+    /// `ndt` record it without using it).
     pub velocity: Option<Vector3<f64>>,
     /// The Doppler yaw rate, rad/s, where the lever arms make it observable.
     pub yaw_rate: Option<f64>,
@@ -278,28 +279,36 @@ pub(crate) fn static_frames(
             let e = ego_velocity(&f.detections, ego, f.stamp_ns)
                 .and_then(|e| plausible(e, accepted, f.stamp_ns, s.max_acceleration_mps2));
             let is_static = e.as_ref().ok().map(|e| e.is_static.clone());
-            let (mut report, cloud) = match (s.method, e) {
-                (Method::Icp | Method::Ndt, _) => (
-                    report(f.stamp_ns, None, f.detections.len(), None),
-                    f.detections.clone(),
-                ),
-                (_, Ok(e)) => {
+            let baseline = matches!(s.method, Method::Icp | Method::Ndt);
+            let (mut report, cloud) = match e {
+                Ok(e) => {
                     accepted = Some((f.stamp_ns, e.velocity));
-                    let mut pts: Vec<Detection> = f
-                        .detections
-                        .iter()
-                        .zip(&e.is_static)
-                        .filter(|(_, st)| **st)
-                        .map(|(d, _)| *d)
-                        .collect();
-                    compensate(&mut pts, e.velocity, e.yaw_rate.unwrap_or(0.0));
-                    let mut r = report(f.stamp_ns, Some(e.velocity), pts.len(), None);
+                    // The baselines register every detection as measured; the Doppler is
+                    // recorded for the divergence check alone.
+                    let cloud = if baseline {
+                        f.detections.clone()
+                    } else {
+                        let mut pts: Vec<Detection> = f
+                            .detections
+                            .iter()
+                            .zip(&e.is_static)
+                            .filter(|(_, st)| **st)
+                            .map(|(d, _)| *d)
+                            .collect();
+                        compensate(&mut pts, e.velocity, e.yaw_rate.unwrap_or(0.0));
+                        pts
+                    };
+                    let mut r = report(f.stamp_ns, Some(e.velocity), cloud.len(), None);
                     r.yaw_rate = e.yaw_rate;
                     r.covariance = Some(e.covariance);
                     r.doppler_sigma_mps = Some(e.sigma_mps);
-                    (r, pts)
+                    (r, cloud)
                 }
-                (_, Err(err)) => {
+                Err(_) if baseline => (
+                    report(f.stamp_ns, None, f.detections.len(), None),
+                    f.detections.clone(),
+                ),
+                Err(err) => {
                     tracing::debug!("{err}");
                     (
                         report(f.stamp_ns, None, 0, Some(err.to_string())),
@@ -385,6 +394,22 @@ pub(crate) fn step_seconds(frames: &[Frame], k: usize) -> Result<f64> {
         ));
     }
     Ok((frames[k].stamp_ns - frames[k - 1].stamp_ns) as f64 * 1e-9)
+}
+
+/// The Doppler dead reckoning of `frames` from their reports' ego-motions (what the
+/// `doppler` method gives): each step the SE(2) exponential of [`doppler_twist`], no turn
+/// where there is no yaw rate.
+pub fn dead_reckoning(frames: &[Frame], reports: &[FrameReport]) -> Result<Vec<Pose>> {
+    let mut last = Vector3::zeros();
+    let mut pose = Isometry2::identity();
+    let mut out = vec![lift(&pose)];
+    for k in 1..frames.len().min(reports.len()) {
+        let dt = step_seconds(frames, k)?;
+        let (v, w) = doppler_twist(reports, k, &mut last);
+        pose *= se2_exp(v.xy(), w.unwrap_or(0.0), dt);
+        out.push(lift(&pose));
+    }
+    Ok(out)
 }
 
 /// The Doppler velocity and yaw rate over the step into frame `k`: the mean of the two
