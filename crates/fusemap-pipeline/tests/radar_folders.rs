@@ -226,7 +226,8 @@ fn first_scans(drive: &Path, dir: &Path, n: usize) {
 /// The first 300 scans of the real development drive (about 22 s and 250 m at 11.6 m/s,
 /// gentle curves). The bounds are about twice what each method measured there on
 /// 2026-12-20 (doppler-window 0.36 m, landmark-icp 1.23 m, doppler 1.57 m, doppler-icp
-/// 0.28 m, icp 1.34 m ATE; the no-side-slip constraint weighed at 0.1 m/s): the truth is
+/// 0.28 m, icp 1.34 m ATE, ndt 1.19 m onto its local map since the second stop; the
+/// no-side-slip constraint weighed at 0.1 m/s): the truth is
 /// the car's own odometry, so no noise model of ours sets them. They sit inside what the Doppler's known limit allows: a tenth of a degree of
 /// mount yaw seen through a 3.7 m lever arm at 11.6 m/s is a yaw-rate bias of 0.005 rad/s,
 /// 0.1 rad over the stretch, which bends 250 m of path by a few metres.
@@ -250,6 +251,7 @@ fn the_first_300_scans_of_the_real_drive() {
         (Method::Doppler, 3.0),
         (Method::DopplerIcp, 0.6),
         (Method::Icp, 2.7),
+        (Method::Ndt, 2.5),
     ] {
         let out = tmp.path().join(format!("out-{method:?}"));
         let m = run_odometry(tmp.path(), &job(method), &out).unwrap();
@@ -260,7 +262,7 @@ fn the_first_300_scans_of_the_real_drive() {
             m.skipped, m.ms_per_frame
         );
         assert!(ate < bound, "{method:?}: ATE {ate} m, over {bound} m");
-        if method != Method::Icp {
+        if !matches!(method, Method::Icp | Method::Ndt) {
             // RadarScenes' range rates: about 0.06 m/s of noise on static returns.
             assert!(m.doppler_sigma_mps.is_some_and(|s| s > 0.01 && s < 0.2));
         }

@@ -13,6 +13,7 @@
 use fusemap_core::{CoreError, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Isometry2, Point2, Vector2};
+use rayon::prelude::*;
 
 /// How ICP iterates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,9 +145,10 @@ pub fn icp_with_prior(
     s: &IcpSettings,
 ) -> Result<Isometry2<f64>> {
     let tree = target_tree(source, target, 3, s)?;
-    let normals = match metric {
+    // Each target point's line normal, found the first time the point pairs.
+    let mut normals: Vec<Option<Vector2<f64>>> = match metric {
         PairMetric::PointToPoint => Vec::new(),
-        PairMetric::PointToLine => line_normals(target, &tree),
+        PairMetric::PointToLine => vec![None; target.len()],
     };
     let (mut x, mut y, mut th) = (
         prior.pose.translation.x,
@@ -161,16 +163,25 @@ pub fn icp_with_prior(
         let mut h = nalgebra::Matrix3::<f64>::zeros();
         let mut g = nalgebra::Vector3::<f64>::zeros();
         let mut pairs = 0;
-        for p in source {
-            let q = t * p;
-            let near = tree
-                .query(&[q.x, q.y])
-                .nearest_one::<SquaredEuclidean<f64>>()
-                .execute();
-            if near.distance > max_d * max_d {
-                continue;
-            }
-            let tq = target[near.item as usize];
+        // The nearest target point of each moved source point, queried in parallel.
+        let nearest: Vec<(Point2<f64>, Option<usize>)> = source
+            .par_iter()
+            .with_min_len(64)
+            .map(|p| {
+                let q = t * p;
+                let near = tree
+                    .query(&[q.x, q.y])
+                    .nearest_one::<SquaredEuclidean<f64>>()
+                    .execute();
+                (
+                    q,
+                    (near.distance <= max_d * max_d).then_some(near.item as usize),
+                )
+            })
+            .collect();
+        for (p, (q, near)) in source.iter().zip(nearest) {
+            let Some(i) = near else { continue };
+            let tq = target[i];
             let rp = t.rotation * p.coords;
             // d(q)/d(tx, ty, theta) is [1, 0, -rp.y; 0, 1, rp.x].
             let turn = Vector2::new(-rp.y, rp.x);
@@ -180,7 +191,9 @@ pub fn icp_with_prior(
                 g += j * n.dot(&(q - tq));
             };
             match metric {
-                PairMetric::PointToLine => add(normals[near.item as usize]),
+                PairMetric::PointToLine => {
+                    add(*normals[i].get_or_insert_with(|| line_normal(target, &tree, i)))
+                }
                 PairMetric::PointToPoint => {
                     add(Vector2::x());
                     add(Vector2::y());
@@ -217,42 +230,39 @@ pub fn icp_with_prior(
         x += step[0];
         y += step[1];
         th += step[2];
-        if step.norm() < 1e-8 {
+        // 1 um and 1 urad: far under what a radar resolves, and each step pairs anew.
+        if step.norm() < 1e-6 {
             break;
         }
     }
     Ok(Isometry2::new(Vector2::new(x, y), th))
 }
 
-/// The normal of each target point's local line: the minor principal axis of its six
-/// nearest neighbours.
-fn line_normals(target: &[Point2<f64>], tree: &ImmutableKdTree<f64, 2>) -> Vec<Vector2<f64>> {
+/// The normal of target point `i`'s local line: the minor principal axis of its six nearest
+/// neighbours (itself included).
+fn line_normal(target: &[Point2<f64>], tree: &ImmutableKdTree<f64, 2>, i: usize) -> Vector2<f64> {
     let k = std::num::NonZero::new(6.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
-    target
+    let p = target[i];
+    let near = tree
+        .query(&[p.x, p.y])
+        .nearest_n::<SquaredEuclidean<f64>>(k)
+        .execute();
+    let m = near
         .iter()
-        .map(|p| {
-            let near = tree
-                .query(&[p.x, p.y])
-                .nearest_n::<SquaredEuclidean<f64>>(k)
-                .execute();
-            let m = near
-                .iter()
-                .map(|n| target[n.item as usize].coords)
-                .sum::<Vector2<f64>>()
-                / near.len() as f64;
-            let cov = near.iter().fold(nalgebra::Matrix2::zeros(), |a, n| {
-                let d = target[n.item as usize].coords - m;
-                a + d * d.transpose()
-            });
-            let e = cov.symmetric_eigen();
-            let i = if e.eigenvalues[0] <= e.eigenvalues[1] {
-                0
-            } else {
-                1
-            };
-            e.eigenvectors.column(i).into_owned()
-        })
-        .collect()
+        .map(|n| target[n.item as usize].coords)
+        .sum::<Vector2<f64>>()
+        / near.len() as f64;
+    let cov = near.iter().fold(nalgebra::Matrix2::zeros(), |a, n| {
+        let d = target[n.item as usize].coords - m;
+        a + d * d.transpose()
+    });
+    let e = cov.symmetric_eigen();
+    let minor = if e.eigenvalues[0] <= e.eigenvalues[1] {
+        0
+    } else {
+        1
+    };
+    e.eigenvectors.column(minor).into_owned()
 }
 
 /// The Gauss-Newton step `-H^-1 g` of a planar fit on `(tx, ty, theta)`; `what` names the fit

@@ -2,13 +2,16 @@
 //! target scan is cut into square cells, each cell with three or more points becomes a
 //! normal distribution (mean `mu`, covariance `Sigma`, its smaller eigenvalue held at least
 //! a hundredth of the larger so a straight wall stays invertible), and the source scan's
-//! pose maximises `sum_i exp(-q_i^T Sigma^-1 q_i / 2)`, `q_i = T x_i - mu` over the cell under
-//! each moved point and its eight neighbours. Solved by iteratively reweighted Gauss-Newton on
-//! `(tx, ty, theta)`: each term weighs `q^T Sigma^-1 q` by its own score.
+//! pose maximises `sum_i exp(-q_i^T Sigma^-1 q_i / 2)`, `q_i = T x_i - mu` over the four
+//! cells whose centres are nearest each moved point (the 2 x 2 block around it: a point near a
+//! cell's edge also sees the cell across it). Solved by iteratively reweighted Gauss-Newton on
+//! `(tx, ty, theta)`: each term weighs `q^T Sigma^-1 q` by its own score, and a step that
+//! lowers the score is halved (a backtracking line search, as Magnusson 2009 uses one).
 
 use crate::icp::planar_step;
 use fusemap_core::{CoreError, Result};
-use nalgebra::{Isometry2, Matrix2, Matrix3, Point2, Vector2, Vector3};
+use nalgebra::{Isometry2, Matrix2, Matrix2x3, Matrix3, Point2, Vector2, Vector3};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// How NDT cuts and iterates.
@@ -31,108 +34,188 @@ impl Default for NdtSettings {
     }
 }
 
-/// The motion taking `source` onto `target`, from `initial`. Fails when the target has no
-/// cell of three points or too few source points fall near one.
+/// The target's normal distributions, and for every 2 x 2 block of cells the distributions
+/// in it (so a moved source point needs one lookup).
+struct Distributions {
+    cell_m: f64,
+    mean: Vec<Point2<f64>>,
+    /// `Sigma^-1` of each distribution.
+    info: Vec<Matrix2<f64>>,
+    near: HashMap<(i64, i64), Vec<usize>>,
+}
+
+/// The score of a pose, `sum exp(-m / 2)` with `m = q^T Sigma^-1 q`, the normal equations of
+/// its reweighted Gauss-Newton step, and how many source points fall near a distribution.
+#[derive(Default)]
+struct Evaluation {
+    score: f64,
+    h: Matrix3<f64>,
+    g: Vector3<f64>,
+    pairs: usize,
+}
+
+impl Distributions {
+    fn key(&self, p: &Point2<f64>) -> (i64, i64) {
+        (
+            (p.x / self.cell_m).floor() as i64,
+            (p.y / self.cell_m).floor() as i64,
+        )
+    }
+
+    /// The key of the 2 x 2 block of cells whose centres are nearest `p`: `(i, j)` is the
+    /// block of cells `i, i + 1` by `j, j + 1`.
+    fn corner(&self, p: &Point2<f64>) -> (i64, i64) {
+        (
+            (p.x / self.cell_m - 0.5).floor() as i64,
+            (p.y / self.cell_m - 0.5).floor() as i64,
+        )
+    }
+
+    fn new(target: &[Point2<f64>], cell_m: f64) -> Result<Self> {
+        let mut d = Distributions {
+            cell_m,
+            mean: Vec::new(),
+            info: Vec::new(),
+            near: HashMap::new(),
+        };
+        let mut cells: HashMap<(i64, i64), Vec<Point2<f64>>> = HashMap::new();
+        for p in target.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
+            cells.entry(d.key(p)).or_default().push(*p);
+        }
+        for ((cx, cy), pts) in cells.into_iter().filter(|(_, pts)| pts.len() >= 3) {
+            let n = pts.len() as f64;
+            let mu = Point2::from(pts.iter().map(|p| p.coords).sum::<Vector2<f64>>() / n);
+            let cov = pts.iter().fold(Matrix2::zeros(), |c, p| {
+                let q = p - mu;
+                c + q * q.transpose()
+            }) / (n - 1.0);
+            let e = cov.symmetric_eigen();
+            let top = e.eigenvalues.max().max(1e-6);
+            let held = e.eigenvalues.map(|v| v.max(0.01 * top));
+            d.info.push(
+                e.eigenvectors
+                    * Matrix2::from_diagonal(&held.map(|v| 1.0 / v))
+                    * e.eigenvectors.transpose(),
+            );
+            d.mean.push(mu);
+            let index = d.mean.len() - 1;
+            for (i, j) in [(-1, -1), (-1, 0), (0, -1), (0, 0)] {
+                d.near.entry((cx + i, cy + j)).or_default().push(index);
+            }
+        }
+        if d.mean.is_empty() {
+            return Err(CoreError::invalid(
+                "NDT",
+                format!("no {cell_m} m cell of the target holds three points"),
+            ));
+        }
+        Ok(d)
+    }
+
+    /// The score and normal equations of `source` moved by `t`, its points in parallel.
+    fn evaluate(&self, source: &[Point2<f64>], t: &Isometry2<f64>) -> Evaluation {
+        source
+            .par_iter()
+            .with_min_len(128)
+            .fold(Evaluation::default, |e, p| self.add_point(e, p, t))
+            .reduce(Evaluation::default, |a, b| Evaluation {
+                score: a.score + b.score,
+                h: a.h + b.h,
+                g: a.g + b.g,
+                pairs: a.pairs + b.pairs,
+            })
+    }
+
+    /// `e` with the terms of source point `p` moved by `t`.
+    fn add_point(&self, mut e: Evaluation, p: &Point2<f64>, t: &Isometry2<f64>) -> Evaluation {
+        let q = t * p;
+        let Some(near) = self.near.get(&self.corner(&q)) else {
+            return e;
+        };
+        let rp = t.rotation * p.coords;
+        // d(q)/d(tx, ty, theta).
+        let j = Matrix2x3::new(1.0, 0.0, -rp.y, 0.0, 1.0, rp.x);
+        let mut paired = false;
+        for &c in near {
+            let (d, info) = (q - self.mean[c], &self.info[c]);
+            let m = d.dot(&(info * d));
+            // exp(-m / 2) under 1e-6: too far to count (and its exp never taken).
+            if m > 27.6 {
+                continue;
+            }
+            let w = (-0.5 * m).exp();
+            paired = true;
+            e.score += w;
+            // The residual `L^T d` with `Sigma^-1 = L L^T` enters only as `info`: the
+            // weighted normal equations of `w d^T info d`.
+            let jt_info = j.transpose() * info;
+            e.g += w * jt_info * d;
+            e.h += w * jt_info * j;
+        }
+        e.pairs += usize::from(paired);
+        e
+    }
+}
+
+/// The motion taking `source` onto `target`, from `initial`. Each Gauss-Newton step is
+/// halved until the score does not fall (at most eight times; then the pose is a maximum and
+/// the iteration stops), so a step can never run away from the distributions. Fails when the
+/// target has no cell of three points or too few source points fall near one.
 pub fn ndt(
     source: &[Point2<f64>],
     target: &[Point2<f64>],
     initial: Isometry2<f64>,
     s: &NdtSettings,
 ) -> Result<Isometry2<f64>> {
-    let key = |p: &Point2<f64>| {
-        (
-            (p.x / s.cell_m).floor() as i64,
-            (p.y / s.cell_m).floor() as i64,
-        )
-    };
-    let mut cells: HashMap<(i64, i64), Vec<Point2<f64>>> = HashMap::new();
-    for p in target.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
-        cells.entry(key(p)).or_default().push(*p);
-    }
-    let normals: HashMap<(i64, i64), (Point2<f64>, Matrix2<f64>)> = cells
-        .into_iter()
-        .filter(|(_, pts)| pts.len() >= 3)
-        .map(|(k, pts)| {
-            let n = pts.len() as f64;
-            let mu = Point2::from(pts.iter().map(|p| p.coords).sum::<Vector2<f64>>() / n);
-            let cov = pts.iter().fold(Matrix2::zeros(), |c, p| {
-                let d = p - mu;
-                c + d * d.transpose()
-            }) / (n - 1.0);
-            let e = cov.symmetric_eigen();
-            let top = e.eigenvalues.max().max(1e-6);
-            let held = e.eigenvalues.map(|v| v.max(0.01 * top));
-            let info = e.eigenvectors
-                * Matrix2::from_diagonal(&held.map(|v| 1.0 / v))
-                * e.eigenvectors.transpose();
-            (k, (mu, info))
-        })
-        .collect();
-    if normals.is_empty() {
-        return Err(CoreError::invalid(
-            "NDT",
-            format!("no {} m cell of the target holds three points", s.cell_m),
-        ));
-    }
-    let (mut x, mut y, mut th) = (
+    let d = Distributions::new(target, s.cell_m)?;
+    let x = Vector3::new(
         initial.translation.x,
         initial.translation.y,
         initial.rotation.angle(),
     );
+    Ok(pose(&ascend(source, &d, x, s)?))
+}
+
+fn pose(x: &Vector3<f64>) -> Isometry2<f64> {
+    Isometry2::new(x.xy(), x.z)
+}
+
+/// The reweighted Gauss-Newton ascent of the score from `x`.
+fn ascend(
+    source: &[Point2<f64>],
+    d: &Distributions,
+    mut x: Vector3<f64>,
+    s: &NdtSettings,
+) -> Result<Vector3<f64>> {
+    let mut at = d.evaluate(source, &pose(&x));
     for _ in 0..s.iterations {
-        let t = Isometry2::new(Vector2::new(x, y), th);
-        let (mut h, mut g, mut pairs) = (Matrix3::<f64>::zeros(), Vector3::<f64>::zeros(), 0usize);
-        for p in source {
-            let q = t * p;
-            let (cx, cy) = key(&q);
-            let rp = t.rotation * p.coords;
-            let dq = [
-                Vector2::new(1.0, 0.0),
-                Vector2::new(0.0, 1.0),
-                Vector2::new(-rp.y, rp.x),
-            ];
-            let mut near = false;
-            for (mu, info) in (-1..=1)
-                .flat_map(|i| (-1..=1).map(move |j| (cx + i, cy + j)))
-                .filter_map(|k| normals.get(&k))
-            {
-                let d = q - mu;
-                let m = d.dot(&(info * d));
-                let w = (-0.5 * m).exp();
-                if w < 1e-6 {
-                    continue;
-                }
-                near = true;
-                // The residual `L^T d` with `Sigma^-1 = L L^T` enters only as `info`: the
-                // weighted normal equations of `w d^T info d`.
-                let jd: Vec<Vector2<f64>> = dq.iter().map(|v| info * v).collect();
-                for a in 0..3 {
-                    g[a] += w * jd[a].dot(&d);
-                    for b in 0..3 {
-                        h[(a, b)] += w * dq[b].dot(&jd[a]);
-                    }
-                }
-            }
-            pairs += usize::from(near);
-        }
-        if pairs < s.min_pairs {
+        if at.pairs < s.min_pairs {
             return Err(CoreError::invalid(
                 "NDT",
                 format!(
-                    "only {pairs} points fall near a distribution (at least {} needed)",
-                    s.min_pairs
+                    "only {} points fall near a {} m distribution (at least {} needed)",
+                    at.pairs, d.cell_m, s.min_pairs
                 ),
             ));
         }
-        let step = planar_step(&h, &g, "NDT")?;
-        x += step[0];
-        y += step[1];
-        th += step[2];
-        if step.norm() < 1e-7 {
+        let mut step = planar_step(&at.h, &at.g, "NDT")?;
+        let better = (0..8).find_map(|_| {
+            let next = d.evaluate(source, &pose(&(x + step)));
+            let ok = next.score >= at.score && step.iter().all(|v| v.is_finite());
+            if !ok {
+                step *= 0.5;
+            }
+            ok.then_some(next)
+        });
+        let Some(next) = better else { break };
+        x += step;
+        at = next;
+        // 10 um and 10 urad: the score's reweighted steps shrink slowly near its maximum.
+        if step.norm() < 1e-5 {
             break;
         }
     }
-    Ok(Isometry2::new(Vector2::new(x, y), th))
+    Ok(x)
 }
 
 #[cfg(test)]
@@ -175,5 +258,49 @@ mod tests {
             &NdtSettings::default(),
         );
         assert!(empty.unwrap_err().to_string().contains("three points"));
+    }
+
+    /// Points along one straight wall `y = 3` every 5 cm, 1 cm of scatter across it.
+    fn wall() -> Vec<Point2<f64>> {
+        (0..400)
+            .map(|i| Point2::new(-10.0 + i as f64 * 0.05, 3.0 + 0.01 * (i as f64 * 1.7).sin()))
+            .collect()
+    }
+
+    /// A start half a cell and 3 deg off still comes back (the 2 x 2 block of cells around
+    /// each point reaches the distributions it left), to the same 1 cm and 2 mrad.
+    #[test]
+    fn a_start_half_a_cell_off_comes_back() {
+        let mut target = wall();
+        target.extend((0..200).map(|i| Point2::new(4.0, 3.0 - i as f64 * 0.05)));
+        let truth = Isometry2::new(Vector2::new(0.3, -0.2), 0.03);
+        let source: Vec<Point2<f64>> = target.iter().map(|p| truth.inverse() * p).collect();
+        let start = Isometry2::new(Vector2::new(-0.1, 0.2), -0.02);
+        let t = ndt(&source, &target, start, &NdtSettings::default()).unwrap();
+        assert!(
+            (t.translation.vector - truth.translation.vector).norm() < 0.01,
+            "{t}"
+        );
+        assert!((t.rotation.angle() - 0.03).abs() < 0.002, "{t}");
+    }
+
+    /// A single wall fixes the motion across it and the heading, not along it: NDT places the
+    /// scan across the wall (from 4 cm off: the wall's distributions are about 3 cm thick,
+    /// a hundredth of their variance along it) and, its steps never lowering the score, does not wander along
+    /// it further than a cell from the start (plain Gauss-Newton on a nearly singular
+    /// system could).
+    #[test]
+    fn along_a_single_wall_the_motion_stays_near_the_start() {
+        let target = wall();
+        let source: Vec<Point2<f64>> = target
+            .iter()
+            .filter(|p| p.x.abs() < 6.0)
+            .map(|p| Point2::new(p.x, p.y - 0.04))
+            .collect();
+        let start = Isometry2::new(Vector2::new(0.4, 0.0), 0.0);
+        let t = ndt(&source, &target, start, &NdtSettings::default()).unwrap();
+        assert!((t.translation.y - 0.04).abs() < 0.01, "{t}");
+        assert!(t.rotation.angle().abs() < 0.002, "{t}");
+        assert!((t.translation.x - 0.4).abs() < 1.0, "{t}");
     }
 }

@@ -11,7 +11,9 @@
 //!   sideways motion and the heading, the Doppler the motion along it;
 //! - `icp`: ICP of all points onto the previous frame's, from no motion (the baseline of plain
 //!   scan-to-scan ICP);
-//! - `ndt`: the normal-distributions transform of all points onto the previous frame's;
+//! - `ndt`: the normal-distributions transform of all points onto a local map of the last
+//!   `map_frames` frames' points, placed by their poses (scan to map, as NDT odometry is run:
+//!   a single sparse radar scan fills too few cells);
 //! - `doppler`: the Doppler prior alone (dead reckoning; it turns with the Doppler yaw rate
 //!   where the radars' lever arms make it observable);
 //! - `doppler-window`: the Doppler ego-motion fused with scan-to-map matching onto a local
@@ -66,7 +68,7 @@ pub struct OdometrySettings {
     pub ego: EgoSettings,
     pub icp: IcpSettings,
     pub ndt: NdtSettings,
-    /// Frames in the local map `doppler-icp` registers onto.
+    /// Frames in the local map `doppler-icp` and `ndt` register onto.
     pub map_frames: usize,
     /// How far the Doppler prior is trusted per frame: along x, along y (metres), heading
     /// (radians).
@@ -117,8 +119,11 @@ impl OdometrySettings {
     /// The settings for a recording that sees `scale` times farther than the indoor radar the
     /// defaults were set for (5 m median range). A detection's cross-range error grows with
     /// its range (a fixed angular error), so the landmarks' DBSCAN radius, the matching gate,
-    /// landmark ICP's pair distance, the NDT cell and the prior's position tolerances grow by
-    /// `scale`. The prior's heading tolerance grows by `scale^2`: the Doppler yaw rate it
+    /// landmark ICP's pair distance and the prior's position tolerances grow by `scale`. The
+    /// NDT cell grows by `sqrt(scale)` only: a cell must resolve the structures it models,
+    /// and the local map it cuts holds ten scans, dense enough for smaller cells (on the
+    /// development drive: 2.1 m cells 19-22 m ATE, 3 m 14-34 m, the linear 4.5 m 86 m). The
+    /// prior's heading tolerance grows by `scale^2`: the Doppler yaw rate it
     /// comes from carries the mounts' yaw errors, which grow with the speed, itself larger
     /// where the radar sees farther (a car against a walking robot). The scan-to-scan and
     /// scan-to-map ICPs keep their pair distance: on the development drive a wider one made
@@ -127,7 +132,7 @@ impl OdometrySettings {
         let s = scale.max(1.0);
         self.landmarks.dbscan.eps *= s;
         self.matching.gate_m *= s;
-        self.ndt.cell_m *= s;
+        self.ndt.cell_m *= s.sqrt();
         self.landmark_pair_m *= s;
         self.prior_sigma = [
             self.prior_sigma[0] * s,
@@ -195,7 +200,8 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
     let (mut last_v, mut turn_rate) = (Vector3::zeros(), 0.0);
     // The baselines' constant-velocity model: the last step's motion per second.
     let mut last_step = (Vector3::zeros(), 0.0);
-    let mut last_cloud = clouds[0].clone();
+    // The baselines' clouds: every detection, deskewed by the constant-velocity model.
+    let mut raw: Vec<Vec<Point2<f64>>> = vec![clouds[0].clone()];
     for k in 1..frames.len() {
         let dt = step_seconds(frames, k)?;
         let (v, w) = doppler_twist(&reports, k, &mut last_v);
@@ -207,17 +213,24 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                 compensate(&mut moved, last_step.0, last_step.1);
                 let a: Vec<Point2<f64>> = moved.iter().map(|d| d.position.xy()).collect();
                 let guess = se2_exp(last_step.0.xy(), last_step.1, dt);
-                let step = match s.method {
-                    Method::Ndt => ndt(&a, &last_cloud, guess, &s.ndt),
-                    _ => icp(&a, &last_cloud, guess, &s.icp),
+                let next = match s.method {
+                    Method::Ndt => {
+                        let map = local_map(&raw, &placed, k, s.map_frames);
+                        let g = pose * guess;
+                        kept(ndt(&a, &map, g, &s.ndt), g, &mut reports[k])
+                    }
+                    _ => pose * kept(icp(&a, &raw[k - 1], guess, &s.icp), guess, &mut reports[k]),
                 };
-                let t = kept(step, guess, &mut reports[k]);
+                // `next` itself becomes the pose: `pose * (pose^-1 * next)` would multiply
+                // the rotation's unit complex number by its squared modulus, doubling its
+                // rounding error every scan until it overflows.
+                let t = pose.inverse() * next;
                 last_step = (
                     Vector3::new(t.translation.x, t.translation.y, 0.0) / dt,
                     t.rotation.angle() / dt,
                 );
-                last_cloud = a;
-                pose * t
+                raw.push(a);
+                next
             }
             Method::LandmarkIcp => {
                 let carry = |key: &[f64; 2]| {
@@ -242,18 +255,14 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
                 pose * t
             }
             Method::DopplerIcp => {
-                let from = k.saturating_sub(s.map_frames.max(1));
-                let map: Vec<Point2<f64>> = (from..k)
-                    .flat_map(|j| clouds[j].iter().map(move |p| (j, p)))
-                    .map(|(j, p)| placed[j] * p)
-                    .collect();
+                let map = local_map(&clouds, &placed, k, s.map_frames);
                 let guess = Prior {
                     pose: pose * prior,
                     sigma: s.prior_sigma,
                 };
                 let step = icp_with_prior(&clouds[k], &map, guess, PairMetric::PointToLine, &s.icp);
                 let t = kept(step, guess.pose, &mut reports[k]);
-                turn_rate = (t.rotation.angle() - pose.rotation.angle()) / dt;
+                turn_rate = (pose.inverse() * t).rotation.angle() / dt;
                 t
             }
         };
@@ -262,6 +271,20 @@ pub fn odometry(frames: &[Frame], s: &OdometrySettings) -> Result<(Trajectory, V
         trajectory.push(frames[k].stamp_ns, lift(&pose))?;
     }
     Ok((trajectory, reports))
+}
+
+/// The local map before frame `k`: the clouds of the last `frames` frames (at least one),
+/// each placed by its pose.
+fn local_map(
+    clouds: &[Vec<Point2<f64>>],
+    placed: &[Isometry2<f64>],
+    k: usize,
+    frames: usize,
+) -> Vec<Point2<f64>> {
+    let from = k.saturating_sub(frames.max(1));
+    (from..k)
+        .flat_map(|j| clouds[j].iter().map(move |p| placed[j] * p))
+        .collect()
 }
 
 /// Each frame's report and the detections it registers with: the static ones (by the
