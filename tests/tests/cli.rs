@@ -107,7 +107,32 @@ fn malformed_files_fail_with_a_message_naming_them() {
         assert!(!t.contains("panicked"), "{name}: {t}");
         checked += 1;
     }
-    assert!(checked >= 7);
+    assert!(checked >= 9);
+}
+
+/// A KITTI velodyne scan goes through `convert` and `inspect` like any cloud: the points
+/// and their positions come through, the scan's reflectance column is listed.
+#[test]
+fn kitti_scans_convert_and_inspect() {
+    let dir = tempfile::tempdir().unwrap();
+    let sample = workspace().join("datasets/sample-room/sample-room.glb");
+    let reference = fusemap_io::read_map(&sample).unwrap();
+    let bin = dir.path().join("000000.bin");
+    let o = run(&["convert", sample.to_str().unwrap(), bin.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&["inspect", bin.to_str().unwrap()]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains(&format!("points:       {}", reference.points.len()))
+            && t.contains("reflectance"),
+        "{t}"
+    );
+    let ply = dir.path().join("scan.ply");
+    let o = run(&["convert", bin.to_str().unwrap(), ply.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let back = fusemap_io::read_map(&ply).unwrap();
+    assert_eq!(back.points.positions(), reference.points.positions());
 }
 
 #[test]

@@ -63,7 +63,7 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
     },
-    /// Show what a .glb, .mcap, .ply or .pcd file holds.
+    /// Show what a .glb, .mcap, .ply, .pcd or KITTI .bin file holds.
     Inspect {
         /// The file to inspect.
         file: PathBuf,
@@ -85,7 +85,8 @@ enum Command {
         #[command(subcommand)]
         job: CalibrateJob,
     },
-    /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd), chosen by extension.
+    /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd, KITTI .bin), chosen by
+    /// extension.
     Convert {
         /// Input file.
         input: PathBuf,

@@ -1,6 +1,7 @@
 //! Picks a codec from a file's extension, and moves maps between formats.
 
 use crate::cloud_view::CloudView;
+use crate::kitti::{read_velodyne, write_velodyne};
 use crate::pcd::{PcdEncoding, read_pcd, write_pcd};
 use crate::ply::{read_ply, write_ply};
 use crate::{IoError, Result, glb, mcap_file};
@@ -19,6 +20,8 @@ pub enum MapFormat {
     Ply,
     /// PCD: points and their columns only.
     Pcd,
+    /// A KITTI velodyne scan (`.bin`): x, y, z and reflectance as little-endian float32.
+    KittiBin,
 }
 
 impl MapFormat {
@@ -33,9 +36,10 @@ impl MapFormat {
             Some("mcap") => Ok(MapFormat::Mcap),
             Some("ply") => Ok(MapFormat::Ply),
             Some("pcd") => Ok(MapFormat::Pcd),
+            Some("bin") => Ok(MapFormat::KittiBin),
             _ => Err(IoError::UnknownFormat {
                 file: path.to_owned(),
-                expected: ".glb, .mcap, .ply, .pcd".into(),
+                expected: ".glb, .mcap, .ply, .pcd, .bin (KITTI velodyne)".into(),
             }),
         }
     }
@@ -46,11 +50,12 @@ impl MapFormat {
     }
 }
 
-/// Reads a point cloud file (PLY or PCD) as it is, with all its columns.
+/// Reads a point cloud file (PLY, PCD or KITTI `.bin`) as it is, with all its columns.
 pub fn read_cloud(path: &Path) -> Result<PointCloud> {
     match MapFormat::from_path(path)? {
         MapFormat::Ply => read_ply(path),
         MapFormat::Pcd => read_pcd(path),
+        MapFormat::KittiBin => read_velodyne(path),
         MapFormat::Glb | MapFormat::Mcap => {
             let map = read_map(path)?;
             Ok(map.points.to_point_cloud(&map.meta.frame_id, 0))
@@ -97,11 +102,13 @@ pub fn read_map(path: &Path) -> Result<LabelledMap> {
         MapFormat::Mcap => mcap_file::read_mcap(path),
         MapFormat::Ply => map_from_cloud(&read_ply(path)?, path),
         MapFormat::Pcd => map_from_cloud(&read_pcd(path)?, path),
+        MapFormat::KittiBin => map_from_cloud(&read_velodyne(path)?, path),
     }
 }
 
 /// Writes a map in the format its extension names; `config` is attached to MCAP files.
-/// PCD is written binary.
+/// PCD is written binary; a KITTI `.bin` holds positions only, its reflectance written 0 (a
+/// map keeps no LiDAR reflectance; read back, a scan's reflectance is dropped the same way).
 pub fn write_map(path: &Path, map: &LabelledMap, config: Option<&str>) -> Result<()> {
     let view = || {
         map.validate(&path.display().to_string())
@@ -113,6 +120,11 @@ pub fn write_map(path: &Path, map: &LabelledMap, config: Option<&str>) -> Result
         MapFormat::Mcap => mcap_file::write_mcap(path, map, config),
         MapFormat::Ply => write_ply(path, &view()?),
         MapFormat::Pcd => write_pcd(path, &view()?, PcdEncoding::Binary),
+        MapFormat::KittiBin => {
+            view()?;
+            let positions = map.points.positions();
+            write_velodyne(path, positions, &vec![0.0; positions.len()])
+        }
     }
 }
 
@@ -146,11 +158,31 @@ mod tests {
         }
     }
 
+    /// A KITTI scan keeps positions only: written from a map and read back, the positions
+    /// are the same bits and the map's colours and radar intensities are gone; a scan's own
+    /// reflectance is kept when it is read as a cloud.
+    #[test]
+    fn a_kitti_scan_keeps_the_positions() {
+        let dir = tempfile::tempdir().unwrap();
+        let map = test_map(50);
+        let f = dir.path().join("000001.bin");
+        write_map(&f, &map, None).unwrap();
+        assert_eq!(std::fs::metadata(&f).unwrap().len(), 50 * 16);
+        let back = read_map(&f).unwrap();
+        assert_eq!(back.points.positions(), map.points.positions());
+        assert!(back.points.intensity().iter().all(|v| v.is_nan()));
+        let cloud = read_cloud(&f).unwrap();
+        assert_eq!(cloud.frame_id, "velodyne");
+        let r = cloud.column("reflectance").unwrap();
+        assert_eq!(r.get_f64(0), Some(0.0));
+        assert!(!MapFormat::KittiBin.keeps_metadata());
+    }
+
     #[test]
     fn damaged_files_give_errors_or_valid_maps_never_panics() {
         let dir = tempfile::tempdir().unwrap();
         let map = test_map(120);
-        for ext in ["glb", "mcap", "ply", "pcd"] {
+        for ext in ["glb", "mcap", "ply", "pcd", "bin"] {
             let good_path = dir.path().join(format!("good.{ext}"));
             write_map(&good_path, &map, None).unwrap();
             let good = std::fs::read(&good_path).unwrap();

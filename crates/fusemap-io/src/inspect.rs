@@ -32,7 +32,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
     let format = MapFormat::from_path(path)?;
     // One read: a cloud file keeps its own columns for the listing and is checked as a map.
     let (map, cloud) = match format {
-        MapFormat::Ply | MapFormat::Pcd => {
+        MapFormat::Ply | MapFormat::Pcd | MapFormat::KittiBin => {
             let cloud = read_cloud(path)?;
             (map_from_cloud(&cloud, path)?, cloud)
         }

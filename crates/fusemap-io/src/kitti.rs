@@ -5,9 +5,11 @@
 //! odometry benchmark's poses (one row-major 3 x 4 `[R | t]` of twelve numbers per line, no
 //! time stamps).
 
+use crate::atomic::write_atomic;
 use crate::{IoError, Result};
 use fusemap_core::{AttributeColumn, PointCloud, Pose, Trajectory, TrajectorySample};
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use std::io::Write;
 use std::path::Path;
 
 /// Reads a velodyne scan: positions and a `reflectance` column, in frame `velodyne`.
@@ -38,6 +40,30 @@ pub fn read_velodyne(path: &Path) -> Result<PointCloud> {
         .map_err(|e| IoError::format(path, e.to_string()))
 }
 
+/// Writes a velodyne scan: each point's x, y, z and `reflectance` as little-endian float32,
+/// to a temporary file renamed into place.
+pub fn write_velodyne(path: &Path, positions: &[[f32; 3]], reflectance: &[f32]) -> Result<()> {
+    if positions.len() != reflectance.len() {
+        return Err(IoError::format(
+            path,
+            format!(
+                "{} positions but {} reflectances",
+                positions.len(),
+                reflectance.len()
+            ),
+        ));
+    }
+    write_atomic(path, |w| {
+        for (p, r) in positions.iter().zip(reflectance) {
+            for v in [p[0], p[1], p[2], *r] {
+                w.write_all(&v.to_le_bytes())
+                    .map_err(|e| IoError::os(path, e))?;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The calibration of one KITTI frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KittiCalib {
@@ -48,20 +74,37 @@ pub struct KittiCalib {
 }
 
 impl KittiCalib {
-    /// `T_rectcam_velodyne = R0_rect Tr_velo_to_cam`: LiDAR points into the rectified camera
-    /// frame that `P2` projects from.
-    pub fn t_camera_lidar(&self) -> Pose {
+    /// Camera 2's intrinsic matrix `K`: the left 3 x 3 of `P2`.
+    pub fn camera_matrix(&self) -> Matrix3<f64> {
+        self.p2.fixed_view::<3, 3>(0, 0).into_owned()
+    }
+
+    /// `T_camera2_velodyne = [I | t2] R0_rect Tr_velo_to_cam`: LiDAR points into camera 2's
+    /// own frame, so that `K T x` is the devkit's `P2 R0_rect Tr_velo_to_cam x`. `P2 = K [I |
+    /// t2]` in the rectified reference camera's frame, so `t2 = K^-1 P2[:, 3]`: camera 2 sits
+    /// about 6 cm beside the reference camera 0, an offset that leaving out the fourth
+    /// column would put into the extrinsic. Fails when `K` is singular.
+    pub fn t_camera_lidar(&self) -> Result<Pose> {
+        let k = self.camera_matrix();
+        let t2 = k.try_inverse().ok_or_else(|| {
+            IoError::format(
+                Path::new("KITTI calibration"),
+                "P2's camera matrix is singular",
+            )
+        })? * self.p2.column(3);
+        let mut offset = Matrix4::identity();
+        offset.fixed_view_mut::<3, 1>(0, 3).copy_from(&t2);
         let mut r0 = Matrix4::identity();
         r0.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.r0_rect);
         let mut tr = Matrix4::identity();
         tr.fixed_view_mut::<3, 4>(0, 0)
             .copy_from(&self.tr_velo_to_cam);
-        let m = r0 * tr;
+        let m = offset * r0 * tr;
         let rot = Rotation3::from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned());
-        Pose::from_parts(
+        Ok(Pose::from_parts(
             Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
             UnitQuaternion::from_rotation_matrix(&rot),
-        )
+        ))
     }
 }
 
@@ -89,11 +132,15 @@ pub fn read_calib(path: &Path) -> Result<KittiCalib> {
         }
         Ok(values)
     };
-    Ok(KittiCalib {
+    let calib = KittiCalib {
         p2: Matrix3x4::from_row_slice(&get("P2", 12)?),
         r0_rect: Matrix3::from_row_slice(&get("R0_rect", 9)?),
         tr_velo_to_cam: Matrix3x4::from_row_slice(&get("Tr_velo_to_cam", 12)?),
-    })
+    };
+    if calib.camera_matrix().try_inverse().is_none() {
+        return Err(IoError::format(path, "P2's camera matrix is singular"));
+    }
+    Ok(calib)
 }
 
 /// Reads a KITTI odometry pose file. Line `k` gets the stamp `k` seconds (the format has
@@ -161,10 +208,32 @@ mod tests {
         .unwrap();
         let k = read_calib(&calib).unwrap();
         assert_eq!(k.p2[(0, 3)], 45.0);
-        // The LiDAR's forward axis (x) is the camera's optical axis (z).
-        let t = k.t_camera_lidar();
+        // The LiDAR's forward axis (x) is the camera's optical axis (z); camera 2's frame is
+        // the reference camera's moved by t2 = K^-1 P2[:, 3].
+        let t = k.t_camera_lidar().unwrap();
         let fwd = t * nalgebra::Point3::new(1.0, 0.0, 0.0);
-        assert!((fwd.coords - nalgebra::Vector3::new(0.1, -0.2, 0.7)).norm() < 1e-12);
+        let t2 = nalgebra::Vector3::new(
+            (45.0 - 604.0 * 4.9e-3) / 707.0,
+            (-0.3 - 180.0 * 4.9e-3) / 707.0,
+            4.9e-3,
+        );
+        assert!((fwd.coords - nalgebra::Vector3::new(0.1, -0.2, 0.7) - t2).norm() < 1e-12);
+        // K T x projects where the devkit's P2 R0_rect Tr_velo_to_cam x does.
+        let x = nalgebra::Point3::new(12.0, -3.0, 0.5);
+        let ours = k.camera_matrix() * (t * x).coords;
+        let devkit = k.p2 * (k.r0_rect * k.tr_velo_to_cam * x.to_homogeneous()).push(1.0);
+        assert!(
+            (ours / ours.z - devkit / devkit.z).norm() < 1e-9,
+            "{ours} {devkit}"
+        );
+        std::fs::write(
+            &calib,
+            "P2: 0 0 0 0 0 0 0 0 0 0 0 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n\
+             Tr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
+        )
+        .unwrap();
+        let e = read_calib(&calib).unwrap_err().to_string();
+        assert!(e.contains("000000.txt") && e.contains("singular"), "{e}");
         std::fs::write(&calib, "P2: 1 2 3\n").unwrap();
         assert!(
             read_calib(&calib)

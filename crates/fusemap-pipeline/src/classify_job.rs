@@ -630,7 +630,7 @@ pub fn lidar_labels(
     let Some(rel) = capture.files.get("lidar") else {
         return Ok(None);
     };
-    let cloud = fusemap_io::pcd::read_pcd(&root.join(rel))?;
+    let cloud = fusemap_io::read_cloud(&root.join(rel))?;
     let (Some(t_head_ms), Some(t_head_lidar)) = (
         extrinsic(root, m, "multispectral"),
         extrinsic(root, m, "lidar"),

@@ -213,7 +213,7 @@ fn load_captures(
         let Some((image, img)) = camera_image(root, m, cam, c)? else {
             continue;
         };
-        let cloud = fusemap_io::pcd::read_pcd(&root.join(scan))?;
+        let cloud = fusemap_io::read_cloud(&root.join(scan))?;
         let cloud = cloud.positions().to_vec();
         let points: Vec<Point3<f64>> = cloud
             .iter()

@@ -221,15 +221,16 @@ pub fn calibrate_radar_lidar(
     Ok(metrics)
 }
 
-/// A scan's points and reflectivities (the `intensity` column, or zeros without one).
+/// A scan's points and reflectivities (the `intensity` column, a KITTI scan's
+/// `reflectance`, or zeros without either), from PCD, PLY or KITTI `.bin`.
 fn read_scan(path: &Path) -> Result<(Vec<Point3<f64>>, Vec<f32>)> {
-    let cloud = fusemap_io::pcd::read_pcd(path)?;
+    let cloud = fusemap_io::read_cloud(path)?;
     let points: Vec<Point3<f64>> = cloud
         .positions()
         .iter()
         .map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
         .collect();
-    let intensity = match cloud.column("intensity") {
+    let intensity = match cloud.column("intensity").or(cloud.column("reflectance")) {
         Some(AttributeColumn::F32(v)) => v.clone(),
         _ => {
             tracing::warn!(

@@ -116,7 +116,7 @@ pub fn load_stations(root: &Path, m: &DatasetManifest) -> Result<Stations> {
     let capture_heads = m.captures.iter().map(head_of).collect::<Result<Vec<_>>>()?;
     let mut stations = Vec::with_capacity(scans.len());
     for (capture, c, rel) in scans {
-        let cloud = fusemap_io::pcd::read_pcd(&root.join(rel))?;
+        let cloud = fusemap_io::read_cloud(&root.join(rel))?;
         stations.push(Station {
             capture,
             station: c.station,
