@@ -111,7 +111,8 @@ fn malformed_files_fail_with_a_message_naming_them() {
 }
 
 /// A KITTI velodyne scan goes through `convert` and `inspect` like any cloud: the points
-/// and their positions come through, the scan's reflectance column is listed.
+/// and their positions come through, the scan's reflectance column is listed, and what each
+/// conversion drops is said.
 #[test]
 fn kitti_scans_convert_and_inspect() {
     let dir = tempfile::tempdir().unwrap();
@@ -119,7 +120,11 @@ fn kitti_scans_convert_and_inspect() {
     let reference = fusemap_io::read_map(&sample).unwrap();
     let bin = dir.path().join("000000.bin");
     let o = run(&["convert", sample.to_str().unwrap(), bin.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        o.status.success() && text(&o).contains("keeps positions only"),
+        "{}",
+        text(&o)
+    );
     let o = run(&["inspect", bin.to_str().unwrap()]);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
@@ -130,7 +135,12 @@ fn kitti_scans_convert_and_inspect() {
     );
     let ply = dir.path().join("scan.ply");
     let o = run(&["convert", bin.to_str().unwrap(), ply.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", text(&o));
+    // The scan's reflectance has no map column: the warning names it.
+    assert!(
+        o.status.success() && text(&o).contains("column(s) reflectance"),
+        "{}",
+        text(&o)
+    );
     let back = fusemap_io::read_map(&ply).unwrap();
     assert_eq!(back.points.positions(), reference.points.positions());
 }

@@ -1019,21 +1019,33 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Convert { input, output } => {
-            let bar = spinner(cli.quiet);
-            bar.set_message(format!("reading {}", input.display()));
-            let map = fusemap_io::read_map(&input).context("convert: reading")?;
-            bar.set_message(format!("writing {}", output.display()));
-            fusemap_io::write_map(&output, &map, None).context("convert: writing")?;
-            bar.finish_and_clear();
             let (from, to) = (
                 fusemap_io::MapFormat::from_path(&input)?,
                 fusemap_io::MapFormat::from_path(&output)?,
             );
-            if from.keeps_metadata() && !to.keeps_metadata() {
-                tracing::warn!(
-                    "{} keeps points only: mesh, frames and material names are not stored",
-                    output.display()
-                );
+            let bar = spinner(cli.quiet);
+            bar.set_message(format!("reading {}", input.display()));
+            let map = if from.keeps_metadata() {
+                fusemap_io::read_map(&input).context("convert: reading")?
+            } else {
+                // A bare cloud: read once, its columns that a map has no place for named.
+                let cloud = fusemap_io::read_cloud(&input).context("convert: reading")?;
+                let dropped = fusemap_io::format::unmapped_columns(&cloud);
+                if !dropped.is_empty() {
+                    tracing::warn!(
+                        "{}: column(s) {} have no place in a map and are not written",
+                        input.display(),
+                        dropped.join(", ")
+                    );
+                }
+                fusemap_io::format::map_from_cloud(&cloud, &input).context("convert: reading")?
+            };
+            bar.set_message(format!("writing {}", output.display()));
+            fusemap_io::write_map(&output, &map, None).context("convert: writing")?;
+            bar.finish_and_clear();
+            let loses_more = from.keeps_metadata() || to == fusemap_io::MapFormat::KittiBin;
+            if let Some(lost) = fusemap_io::format::lost_in(to).filter(|_| loses_more) {
+                tracing::warn!("{} {lost}", output.display());
             }
             if !cli.quiet {
                 sayln!(

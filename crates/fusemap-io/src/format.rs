@@ -63,6 +63,44 @@ pub fn read_cloud(path: &Path) -> Result<PointCloud> {
     }
 }
 
+/// The columns of `cloud` that have no place in a map (reading it as one drops them), in the
+/// cloud's order.
+pub fn unmapped_columns(cloud: &PointCloud) -> Vec<String> {
+    use fusemap_core::labelled_map::columns as c;
+    let kept = [
+        c::RED,
+        c::GREEN,
+        c::BLUE,
+        c::MATERIAL,
+        c::CONFIDENCE,
+        c::INTENSITY,
+        c::INCIDENCE,
+        c::SENSOR,
+    ];
+    cloud
+        .columns()
+        .iter()
+        .map(|(name, _)| name)
+        .filter(|name| !kept.contains(&name.as_str()) && !c::NORMAL.contains(&name.as_str()))
+        .cloned()
+        .collect()
+}
+
+/// What a map written as `format` loses: a description for a warning, or none when the
+/// format keeps the whole map.
+pub fn lost_in(format: MapFormat) -> Option<&'static str> {
+    match format {
+        MapFormat::Glb | MapFormat::Mcap => None,
+        MapFormat::Ply | MapFormat::Pcd => {
+            Some("keeps points only: mesh, frames, trajectories and material names are not stored")
+        }
+        MapFormat::KittiBin => Some(
+            "keeps positions only: colour, material, confidence, radar values, sensor, normals, \
+             mesh and tables are not stored",
+        ),
+    }
+}
+
 /// A map from a bare cloud: its columns fill the map schema (see
 /// [`MapPoints::from_point_cloud`]); material and sensor ids that the cloud uses get placeholder
 /// table entries (`material_<id>`, `sensor_<id>`), since PLY and PCD carry no tables.
