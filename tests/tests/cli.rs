@@ -187,6 +187,7 @@ fn every_subcommand_has_help() {
         &["calibrate", "radar-map"],
         &["calibrate", "radar-lidar"],
         &["odometry"],
+        &["register"],
         &["eval", "ate"],
         &["eval", "rpe"],
     ] {

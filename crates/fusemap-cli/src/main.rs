@@ -93,6 +93,32 @@ enum Command {
         /// Output file; an existing file is replaced only once the new one is complete.
         output: PathBuf,
     },
+    /// Register two clouds (PLY, PCD, KITTI .bin, .glb, .mcap) by ICP: transform.txt (the
+    /// 4 x 4 T_target_source), transform.tum, metrics.json (fitness, RMSE, why it stopped).
+    Register {
+        /// The cloud to move.
+        source: PathBuf,
+        /// The cloud it is moved onto.
+        target: PathBuf,
+        /// point-to-point or point-to-plane.
+        #[arg(long, default_value = "point-to-plane")]
+        method: String,
+        /// Voxel edge of a voxel-grid filter applied to both clouds first, metres.
+        #[arg(long)]
+        voxel: Option<f64>,
+        /// Pairs farther apart than this are left out, metres.
+        #[arg(long, default_value_t = 1.0)]
+        max_distance: f64,
+        /// Iteration cap.
+        #[arg(long, default_value_t = 30)]
+        max_iterations: usize,
+        /// Starting T_target_source: a 4 x 4 matrix file (as transform.txt is written).
+        #[arg(long)]
+        init: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Radar-only odometry from detection frames: trajectory.tum, a radar map (.glb, .mcap,
     /// .ply) with the trajectory, metrics.json (ATE and RPE against the dataset's truth).
     Odometry {
@@ -786,6 +812,49 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 sayln!(stdout, "written to {}", out.display());
+            }
+        }
+        Command::Register {
+            source,
+            target,
+            method,
+            voxel,
+            max_distance,
+            max_iterations,
+            init,
+            out,
+        } => {
+            use fusemap_pipeline::register_job::{
+                RegisterJob, method_named, read_transform, run_register,
+            };
+            let job = RegisterJob {
+                method: method_named(&method).context("register")?,
+                voxel_m: voxel,
+                max_correspondence_m: max_distance,
+                max_iterations,
+                initial: match &init {
+                    Some(path) => read_transform(path).context("register --init")?,
+                    None => fusemap_core::Pose::identity(),
+                },
+            };
+            let bar = spinner(cli.quiet);
+            bar.set_message("registering");
+            let m = run_register(&source, &target, &job, &out).context("register")?;
+            bar.finish_and_clear();
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} onto {}: fitness {:.4}, RMSE {:.4} m, {} iterations ({}), {:.2} s; \
+                     written to {}",
+                    source.display(),
+                    target.display(),
+                    m.fitness,
+                    m.rmse_m,
+                    m.iterations,
+                    m.stopped,
+                    m.seconds,
+                    out.display()
+                );
             }
         }
         Command::Odometry {

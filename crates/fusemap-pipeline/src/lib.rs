@@ -21,6 +21,7 @@ pub mod radar_folders;
 pub mod radar_job;
 pub mod radar_lidar_job;
 pub mod radar_map_job;
+pub mod register_job;
 pub mod room_job;
 pub mod sample_room;
 pub mod truth;
