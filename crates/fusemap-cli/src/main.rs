@@ -100,7 +100,7 @@ enum Command {
         source: PathBuf,
         /// The cloud it is moved onto.
         target: PathBuf,
-        /// point-to-point or point-to-plane.
+        /// point-to-point, point-to-plane or gicp.
         #[arg(long, default_value = "point-to-plane")]
         method: String,
         /// Voxel edge of a voxel-grid filter applied to both clouds first, metres.

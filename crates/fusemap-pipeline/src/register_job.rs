@@ -33,13 +33,14 @@ pub struct RegisterJob {
     pub initial: Pose,
 }
 
-/// The method named on the command line: `point-to-point` or `point-to-plane`.
+/// The method named on the command line: `point-to-point`, `point-to-plane` or `gicp`.
 pub fn method_named(name: &str) -> Result<Icp3dMethod> {
     match name {
         "point-to-point" => Ok(Icp3dMethod::PointToPoint),
         "point-to-plane" => Ok(Icp3dMethod::PointToPlane),
+        "gicp" => Ok(Icp3dMethod::Gicp),
         other => Err(PipelineError::Invalid(format!(
-            "--method {other}: expected point-to-point or point-to-plane"
+            "--method {other}: expected point-to-point, point-to-plane or gicp"
         ))),
     }
 }
@@ -170,6 +171,7 @@ pub fn run_register(
         method: match job.method {
             Icp3dMethod::PointToPoint => "point-to-point",
             Icp3dMethod::PointToPlane => "point-to-plane",
+            Icp3dMethod::Gicp => "gicp",
         }
         .into(),
         transform,

@@ -84,7 +84,11 @@ fn a_moved_room_corner_comes_back() {
     let source = dir.path().join("source.bin");
     write_moved(&target, &pts, &Pose::identity());
     write_moved(&source, &pts, &motion());
-    for method in [Icp3dMethod::PointToPoint, Icp3dMethod::PointToPlane] {
+    for method in [
+        Icp3dMethod::PointToPoint,
+        Icp3dMethod::PointToPlane,
+        Icp3dMethod::Gicp,
+    ] {
         let out = dir.path().join(format!("{method:?}"));
         let m = run_register(&source, &target, &job(method), &out).unwrap();
         assert_recovered(&pose_of(&m.transform), &motion());
@@ -117,10 +121,10 @@ fn what_register_cannot_do_is_refused() {
     let f = dir.path().join("a.bin");
     write_moved(&f, &room(), &Pose::identity());
     assert!(
-        method_named("gicp")
+        method_named("ndt")
             .unwrap_err()
             .to_string()
-            .contains("point-to-plane")
+            .contains("gicp")
     );
     for bad in [
         RegisterJob {
@@ -176,8 +180,11 @@ fn the_kitti_frame_moved_comes_back() {
     let cloud = fusemap_io::read_cloud(&frame).unwrap();
     let source = dir.path().join("moved.bin");
     write_moved(&source, cloud.positions(), &motion());
-    let m = run_register(&source, &frame, &job(Icp3dMethod::PointToPlane), dir.path()).unwrap();
-    assert_recovered(&pose_of(&m.transform), &motion());
+    for method in [Icp3dMethod::PointToPlane, Icp3dMethod::Gicp] {
+        let out = dir.path().join(format!("{method:?}"));
+        let m = run_register(&source, &frame, &job(method), &out).unwrap();
+        assert_recovered(&pose_of(&m.transform), &motion());
+    }
 }
 
 /// The pose of a row-major 4 x 4 matrix (`metrics.json`'s `transform`).

@@ -32,6 +32,17 @@ use serde::Serialize;
 pub enum Icp3dMethod {
     PointToPoint,
     PointToPlane,
+    /// Generalized ICP, plane to plane ([`crate::gicp`]).
+    Gicp,
+}
+
+/// What the steps know of the surfaces besides the points.
+pub(crate) enum Surface {
+    Points,
+    /// The target's unit normals (point-to-plane).
+    Normals(Vec<Vector3<f64>>),
+    /// Both clouds' regularised covariances (GICP).
+    Shapes(crate::gicp::Shapes),
 }
 
 /// How the 3-D ICP iterates (Open3D's defaults, but for the distance, which has none).
@@ -87,9 +98,10 @@ pub fn icp_3d(
     // they stay in cache (a scan's own order jumps across the room from one return to the
     // next).
     let source = &morton_order(source, s.max_correspondence_m);
-    let normals = match s.method {
-        Icp3dMethod::PointToPlane => target_normals(target, &tree),
-        Icp3dMethod::PointToPoint => Vec::new(),
+    let surface = match s.method {
+        Icp3dMethod::PointToPlane => Surface::Normals(target_normals(target, &tree)),
+        Icp3dMethod::Gicp => Surface::Shapes(crate::gicp::Shapes::new(source, target, &tree)?),
+        Icp3dMethod::PointToPoint => Surface::Points,
     };
     let max_d = s.max_correspondence_m;
     let max_sq = max_d * max_d;
@@ -105,7 +117,8 @@ pub fn icp_3d(
         source
             .par_iter()
             .zip(nearest.par_iter_mut())
-            .filter_map(|(p, known)| {
+            .enumerate()
+            .filter_map(|(index, (p, known))| {
                 let q = t * p;
                 // `Some(Some(pair))`: the nearest is known; `Some(None)`: nothing is within the
                 // correspondence distance (the candidates are farther, and so is every other
@@ -148,6 +161,7 @@ pub fn icp_3d(
                     Some((found[0].item as usize, found[0].distance))
                 })?;
                 (squared <= max_sq).then_some(Pair {
+                    index,
                     source: *p,
                     target: item,
                     squared,
@@ -155,17 +169,18 @@ pub fn icp_3d(
             })
             .collect()
     };
-    iterate(pair, source.len(), target, &normals, initial, s)
+    iterate(pair, source.len(), target, &surface, initial, s)
 }
 
 /// The ICP iterations from `initial`, pairing the `sources` source points with `pair` at each
-/// pose: a step (Kabsch, or point-to-plane with the target `normals`) on the pairs, until the
-/// fitness and RMS distance settle or `max_iterations`.
+/// pose: a step (Kabsch, point-to-plane with the target's normals or GICP with both clouds'
+/// shapes, as `surface` holds) on the pairs, until the fitness and RMS distance settle or
+/// `max_iterations`.
 fn iterate(
     mut pair: impl FnMut(&Pose) -> Vec<Pair>,
     sources: usize,
     target: &[Point3<f64>],
-    normals: &[Vector3<f64>],
+    surface: &Surface,
     initial: Pose,
     s: &Icp3dSettings,
 ) -> Result<Icp3dResult> {
@@ -199,9 +214,10 @@ fn iterate(
                 ),
             ));
         }
-        let plain = match s.method {
-            Icp3dMethod::PointToPoint => kabsch(&pairs, target)?,
-            Icp3dMethod::PointToPlane => plane_step(&pairs, target, normals, &pose)?,
+        let plain = match surface {
+            Surface::Points => kabsch(&pairs, target)?,
+            Surface::Normals(normals) => plane_step(&pairs, target, normals, &pose)?,
+            Surface::Shapes(shapes) => shapes.step(&pairs, target, &pose)?,
         };
         iterations += 1;
         // Point-to-point steps are accelerated, and an accelerated step that raises the
@@ -281,11 +297,12 @@ fn morton_order(points: &[Point3<f64>], cell: f64) -> Vec<Point3<f64>> {
     keyed.into_iter().map(|k| k.1).collect()
 }
 
-/// A source point and its partner (an index into the target).
-struct Pair {
-    source: Point3<f64>,
-    target: usize,
-    squared: f64,
+/// A source point (`index` into the source) and its partner (an index into the target).
+pub(crate) struct Pair {
+    pub(crate) index: usize,
+    pub(crate) source: Point3<f64>,
+    pub(crate) target: usize,
+    pub(crate) squared: f64,
 }
 
 /// What errors call this registration.
@@ -306,27 +323,36 @@ struct Nearest {
     at: Point3<f64>,
 }
 
+/// The covariance of the `k` points of `points` nearest `p` (`tree` indexes `points`).
+pub(crate) fn local_covariance(
+    points: &[Point3<f64>],
+    tree: &ImmutableKdTree<f64, 3>,
+    p: &Point3<f64>,
+    k: usize,
+) -> Matrix3<f64> {
+    let k = std::num::NonZero::new(k.min(points.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
+    let near = tree
+        .query(&[p.x, p.y, p.z])
+        .nearest_n::<SquaredEuclidean<f64>>(k)
+        .execute();
+    let m = near
+        .iter()
+        .map(|n| points[n.item as usize].coords)
+        .sum::<Vector3<f64>>()
+        / near.len() as f64;
+    near.iter().fold(Matrix3::zeros(), |c, n| {
+        let d = points[n.item as usize].coords - m;
+        c + d * d.transpose()
+    }) / near.len() as f64
+}
+
 /// Unit normals of `target`: the smallest principal axis of each point's 10 nearest
 /// neighbours (in parallel).
 fn target_normals(target: &[Point3<f64>], tree: &ImmutableKdTree<f64, 3>) -> Vec<Vector3<f64>> {
-    let k = std::num::NonZero::new(10.min(target.len())).unwrap_or(std::num::NonZero::<usize>::MIN);
     target
         .par_iter()
         .map(|p| {
-            let near = tree
-                .query(&[p.x, p.y, p.z])
-                .nearest_n::<SquaredEuclidean<f64>>(k)
-                .execute();
-            let m = near
-                .iter()
-                .map(|n| target[n.item as usize].coords)
-                .sum::<Vector3<f64>>()
-                / near.len() as f64;
-            let cov = near.iter().fold(Matrix3::zeros(), |c, n| {
-                let d = target[n.item as usize].coords - m;
-                c + d * d.transpose()
-            });
-            let e = cov.symmetric_eigen();
+            let e = local_covariance(target, tree, p, 10).symmetric_eigen();
             let i = e.eigenvalues.imin();
             e.eigenvectors.column(i).into_owned()
         })
@@ -511,7 +537,8 @@ mod tests {
         let brute = |t: &Pose| -> Vec<Pair> {
             source
                 .iter()
-                .filter_map(|p| {
+                .enumerate()
+                .filter_map(|(index, p)| {
                     let q = t * p;
                     let (i, squared) = target
                         .iter()
@@ -519,6 +546,7 @@ mod tests {
                         .enumerate()
                         .min_by(|a, b| a.1.total_cmp(&b.1))?;
                     (squared <= max_sq).then_some(Pair {
+                        index,
                         source: *p,
                         target: i,
                         squared,
@@ -526,7 +554,15 @@ mod tests {
                 })
                 .collect()
         };
-        let want = iterate(brute, source.len(), &target, &[], Pose::identity(), &s).unwrap();
+        let want = iterate(
+            brute,
+            source.len(),
+            &target,
+            &Surface::Points,
+            Pose::identity(),
+            &s,
+        )
+        .unwrap();
         assert!(want.fitness < 0.95, "some points stay unpaired: {want:?}");
         assert_eq!(
             (got.iterations, got.fitness),

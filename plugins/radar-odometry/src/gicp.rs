@@ -1,0 +1,152 @@
+//! Generalized ICP (Segal, Haehnel and Thrun 2009, "Generalized-ICP"), in the plane-to-plane
+//! form small_gicp and Open3D use. Every point of both clouds gets the covariance of its 20
+//! nearest neighbours in its own cloud, its eigenvalues replaced by `(1e-3, 1, 1)`: a thin
+//! disc along the local surface, so a flat patch is certain across itself and loose along it
+//! whatever the sampling. A pair `(p, q)` at the pose `T = (R, t)` has the residual
+//! `e = T p - q`, weighed by `M = (C_q + R C_p R^T)^-1`; each step minimises `sum e^T M e` by
+//! Gauss-Newton on the update `exp(w, v) T`, where `de/dw = -[T p]x` and `de/dv = I`.
+
+use crate::icp3d::{Pair, local_covariance};
+use fusemap_core::{CoreError, Pose, Result};
+use kiddo::ImmutableKdTree;
+use nalgebra::{
+    Matrix3, Matrix3x6, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+use rayon::prelude::*;
+
+/// Neighbours a covariance is taken over (small_gicp's default).
+const NEIGHBOURS: usize = 20;
+
+/// The regularised covariances of the source's and the target's points.
+pub(crate) struct Shapes {
+    source: Vec<Matrix3<f64>>,
+    target: Vec<Matrix3<f64>>,
+}
+
+impl Shapes {
+    /// Both clouds' covariances (`tree` indexes `target`; the source gets its own tree).
+    pub(crate) fn new(
+        source: &[Point3<f64>],
+        target: &[Point3<f64>],
+        tree: &ImmutableKdTree<f64, 3>,
+    ) -> Result<Self> {
+        let coords: Vec<[f64; 3]> = source.iter().map(|p| [p.x, p.y, p.z]).collect();
+        let source_tree = ImmutableKdTree::<f64, 3>::new_from_slice(&coords)
+            .map_err(|e| CoreError::invalid("GICP", format!("source index: {e}")))?;
+        Ok(Shapes {
+            source: plane_covariances(source, &source_tree),
+            target: plane_covariances(target, tree),
+        })
+    }
+
+    /// One Gauss-Newton step of the pairs' plane-to-plane residuals from `pose`.
+    pub(crate) fn step(&self, pairs: &[Pair], target: &[Point3<f64>], pose: &Pose) -> Result<Pose> {
+        let r = pose.rotation.to_rotation_matrix();
+        let (h, g) = pairs
+            .par_iter()
+            .filter_map(|p| {
+                let q = pose * p.source;
+                let e = q - target[p.target];
+                let c = self.target[p.target] + r * self.source[p.index] * r.transpose();
+                let m = c.try_inverse()?;
+                let mut j = Matrix3x6::zeros();
+                j.fixed_view_mut::<3, 3>(0, 0)
+                    .copy_from(&(-q.coords.cross_matrix()));
+                j.fixed_view_mut::<3, 3>(0, 3)
+                    .copy_from(&Matrix3::identity());
+                let jtm = j.transpose() * m;
+                Some((jtm * j, jtm * e))
+            })
+            .reduce(
+                || (Matrix6::zeros(), Vector6::zeros()),
+                |a, b| (a.0 + b.0, a.1 + b.1),
+            );
+        let step = h.cholesky().map(|c| c.solve(&(-g))).ok_or_else(|| {
+            CoreError::invalid("3-D ICP", "the pairs do not fix the motion (GICP)")
+        })?;
+        let update = Pose::from_parts(
+            Translation3::new(step[3], step[4], step[5]),
+            UnitQuaternion::from_scaled_axis(Vector3::new(step[0], step[1], step[2])),
+        );
+        Ok(update * pose)
+    }
+}
+
+/// Each point's covariance over its nearest neighbours with the eigenvalues set to `(1e-3, 1,
+/// 1)`, smallest first (in parallel).
+fn plane_covariances(points: &[Point3<f64>], tree: &ImmutableKdTree<f64, 3>) -> Vec<Matrix3<f64>> {
+    points
+        .par_iter()
+        .map(|p| {
+            let e = local_covariance(points, tree, p, NEIGHBOURS).symmetric_eigen();
+            let smallest = e.eigenvalues.imin();
+            let scale = Vector3::from_fn(|i, _| if i == smallest { 1e-3 } else { 1.0 });
+            e.eigenvectors * Matrix3::from_diagonal(&scale) * e.eigenvectors.transpose()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::icp3d::{Icp3dMethod, Icp3dSettings, icp_3d};
+    use fusemap_core::Pose;
+    use nalgebra::{Point3, Vector3};
+
+    /// A floor, two walls and a slanted roof, points on a jittered 5 cm lattice.
+    fn room() -> Vec<Point3<f64>> {
+        let mut out = Vec::new();
+        for i in 0..40 {
+            for j in 0..40 {
+                let jitter = 0.01 * ((i * 7 + j * 13) % 5) as f64;
+                let (a, b) = (i as f64 * 0.05 + jitter, j as f64 * 0.05 - jitter);
+                out.push(Point3::new(a, b, 0.0));
+                out.push(Point3::new(a, 0.0, b));
+                out.push(Point3::new(0.0, a, b));
+                out.push(Point3::new(a, b, 2.0 + 0.3 * a));
+            }
+        }
+        out
+    }
+
+    /// A known motion of 3 cm and 2 deg comes back to 1e-6 (the source is the target moved,
+    /// point for point, so the plane-to-plane residuals vanish at the truth), and GICP agrees
+    /// with point-to-plane there.
+    #[test]
+    fn a_known_motion_comes_back() {
+        let target = room();
+        let truth = Pose::new(
+            Vector3::new(0.03, -0.02, 0.01),
+            Vector3::new(0.01, -0.02, 0.03).normalize() * 2f64.to_radians(),
+        );
+        let source: Vec<Point3<f64>> = target.iter().map(|p| truth.inverse() * p).collect();
+        let s = Icp3dSettings {
+            method: Icp3dMethod::Gicp,
+            max_iterations: 50,
+            ..Icp3dSettings::default()
+        };
+        let got = icp_3d(&source, &target, Pose::identity(), &s).unwrap();
+        let off = got.pose.inverse() * truth;
+        assert!(off.translation.vector.norm() < 1e-6, "{got:?}");
+        assert!(off.rotation.angle() < 1e-6, "{got:?}");
+        assert!(got.fitness > 0.999);
+    }
+
+    /// Points in a line have no plane: their covariances are still invertible after the
+    /// regularisation, but a line cannot fix the rotation about itself, and the step says so.
+    #[test]
+    fn a_line_does_not_fix_the_motion() {
+        let target: Vec<Point3<f64>> = (0..200)
+            .map(|i| Point3::new(i as f64 * 0.01, 0.0, 0.0))
+            .collect();
+        let source: Vec<Point3<f64>> = target
+            .iter()
+            .map(|p| p + Vector3::new(0.005, 0.0, 0.0))
+            .collect();
+        let s = Icp3dSettings {
+            method: Icp3dMethod::Gicp,
+            ..Icp3dSettings::default()
+        };
+        let e = icp_3d(&source, &target, Pose::identity(), &s).unwrap_err();
+        assert!(e.to_string().contains("do not fix"), "{e}");
+    }
+}
