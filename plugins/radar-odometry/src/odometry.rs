@@ -9,8 +9,8 @@
 //!   points onto a local map (the static points of the last `map_frames` frames, placed by
 //!   their poses) refines it, the prior weighed in: along a corridor the walls fix the
 //!   sideways motion and the heading, the Doppler the motion along it;
-//! - `icp`: ICP of all points onto the previous frame's, from no motion (the baseline of plain
-//!   scan-to-scan ICP);
+//! - `icp`: ICP of all points onto the previous frame's, from the last step's motion (the
+//!   baseline of plain scan-to-scan ICP);
 //! - `ndt`: the normal-distributions transform of all points onto a local map of the last
 //!   `map_frames` frames' points, placed by their poses (scan to map, as NDT odometry is run:
 //!   a single sparse radar scan fills too few cells);
