@@ -85,6 +85,11 @@ enum Command {
         #[command(subcommand)]
         job: CalibrateJob,
     },
+    /// Turn a public recording into a fusemap dataset.
+    Import {
+        #[command(subcommand)]
+        job: ImportJob,
+    },
     /// Convert between map and cloud formats (.glb, .mcap, .ply, .pcd, KITTI .bin), chosen by
     /// extension.
     Convert {
@@ -262,6 +267,34 @@ enum RadarJob {
         /// Detector parameters as TOML, e.g. 'pfa = 1e-5'.
         #[arg(long, default_value = "")]
         params: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum ImportJob {
+    /// KITTI frames (object benchmark: velodyne/, image_2/, calib/; a raw drive:
+    /// velodyne_points/, image_02/ and its calib_*.txt; or one folder of NAME.bin, NAME.png,
+    /// NAME.txt) as a dataset with camera 2, the Velodyne and the published calibration as
+    /// truth.
+    Kitti {
+        /// The KITTI folder.
+        dir: PathBuf,
+        /// Frame names to keep, comma-separated (default: all).
+        #[arg(long, value_delimiter = ',')]
+        frames: Option<Vec<String>>,
+        /// Start the camera's initial guess this many degrees (about a random axis) from the
+        /// published calibration ...
+        #[arg(long, default_value_t = 0.0)]
+        perturb_deg: f64,
+        /// ... and this many centimetres (in a random direction).
+        #[arg(long, default_value_t = 0.0)]
+        perturb_cm: f64,
+        /// Seed of the random axis and direction.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The dataset directory to write.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -1039,6 +1072,15 @@ fn run(cli: Cli) -> Result<()> {
                     m.seconds,
                     out.display()
                 );
+                if let Some(u) = &m.uncertainty {
+                    let [rx, ry, rz] = u.rotation_deg;
+                    let [tx, ty, tz] = u.translation_m.map(|t| t * 1e3);
+                    sayln!(
+                        stdout,
+                        "standard deviations (camera x, y, z): {rx:.3} {ry:.3} {rz:.3} deg, \
+                         {tx:.1} {ty:.1} {tz:.1} mm"
+                    );
+                }
                 if let (Some(a), Some(b)) = (m.initial_error, m.refined_error) {
                     sayln!(
                         stdout,
@@ -1084,6 +1126,52 @@ fn run(cli: Cli) -> Result<()> {
                     m.distortion,
                     m.rms_px,
                     out.display()
+                );
+            }
+        }
+        Command::Import {
+            job:
+                ImportJob::Kitti {
+                    dir,
+                    frames,
+                    perturb_deg,
+                    perturb_cm,
+                    seed,
+                    out,
+                },
+        } => {
+            use fusemap_pipeline::kitti_import::{KittiImport, Perturbation, import_kitti};
+            let bad = |v: f64| !(v.is_finite() && v >= 0.0);
+            if bad(perturb_deg) || bad(perturb_cm) {
+                anyhow::bail!(
+                    "import kitti: --perturb-deg and --perturb-cm must be finite and >= 0"
+                );
+            }
+            let job = KittiImport {
+                frames,
+                perturb: (perturb_deg > 0.0 || perturb_cm > 0.0).then_some(Perturbation {
+                    deg: perturb_deg,
+                    m: perturb_cm / 100.0,
+                    seed,
+                }),
+            };
+            let m = import_kitti(&dir, &job, &out).context("import kitti")?;
+            for s in &m.skipped {
+                tracing::warn!("left out {s}");
+            }
+            if !cli.quiet {
+                sayln!(
+                    stdout,
+                    "{} frames of a KITTI {} layout ({}) written to {}{}",
+                    m.frames.len(),
+                    m.layout,
+                    m.frames.join(", "),
+                    out.display(),
+                    if m.per_capture_cameras {
+                        "; the frames' camera models differ, so each has its own"
+                    } else {
+                        ""
+                    }
                 );
             }
         }

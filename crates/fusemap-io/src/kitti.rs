@@ -108,35 +108,70 @@ impl KittiCalib {
     }
 }
 
-/// Parses a calibration file (`P2`, `R0_rect` and `Tr_velo_to_cam` are required).
+/// Parses an object-benchmark calibration file (`P2`, `R0_rect` and `Tr_velo_to_cam` are
+/// required).
 pub fn read_calib(path: &Path) -> Result<KittiCalib> {
     let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
-    let get = |key: &str, n: usize| -> Result<Vec<f64>> {
-        let line = text
-            .lines()
-            .find(|l| l.split_once(':').is_some_and(|(k, _)| k.trim() == key))
-            .ok_or_else(|| IoError::format(path, format!("no {key} line")))?;
-        let values: Vec<f64> = line
-            .split_once(':')
-            .map(|(_, v)| v)
-            .unwrap_or("")
-            .split_whitespace()
-            .map(|v| v.parse::<f64>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|e| IoError::format(path, format!("{key}: {e}")))?;
-        if values.len() != n {
-            return Err(IoError::format(
-                path,
-                format!("{key} has {} values, {n} expected", values.len()),
-            ));
-        }
-        Ok(values)
-    };
-    let calib = KittiCalib {
-        p2: Matrix3x4::from_row_slice(&get("P2", 12)?),
-        r0_rect: Matrix3::from_row_slice(&get("R0_rect", 9)?),
-        tr_velo_to_cam: Matrix3x4::from_row_slice(&get("Tr_velo_to_cam", 12)?),
-    };
+    let get = |key: &str, n: usize| keyed_values(&text, path, key, n);
+    checked(
+        KittiCalib {
+            p2: Matrix3x4::from_row_slice(&get("P2", 12)?),
+            r0_rect: Matrix3::from_row_slice(&get("R0_rect", 9)?),
+            tr_velo_to_cam: Matrix3x4::from_row_slice(&get("Tr_velo_to_cam", 12)?),
+        },
+        path,
+    )
+}
+
+/// Parses a raw recording's calibration: `calib_cam_to_cam.txt` (`P_rect_02`, `R_rect_00`)
+/// and `calib_velo_to_cam.txt` (`R`, `T`), into the object benchmark's terms.
+pub fn read_raw_calib(cam_to_cam: &Path, velo_to_cam: &Path) -> Result<KittiCalib> {
+    let cam = std::fs::read_to_string(cam_to_cam).map_err(|e| IoError::os(cam_to_cam, e))?;
+    let velo = std::fs::read_to_string(velo_to_cam).map_err(|e| IoError::os(velo_to_cam, e))?;
+    let r = keyed_values(&velo, velo_to_cam, "R", 9)?;
+    let t = keyed_values(&velo, velo_to_cam, "T", 3)?;
+    let mut tr = Matrix3x4::zeros();
+    tr.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::from_row_slice(&r));
+    tr.set_column(3, &nalgebra::Vector3::from_row_slice(&t));
+    checked(
+        KittiCalib {
+            p2: Matrix3x4::from_row_slice(&keyed_values(&cam, cam_to_cam, "P_rect_02", 12)?),
+            r0_rect: Matrix3::from_row_slice(&keyed_values(&cam, cam_to_cam, "R_rect_00", 9)?),
+            tr_velo_to_cam: tr,
+        },
+        cam_to_cam,
+    )
+}
+
+/// The `n` numbers of the `key: values` line of `text` (read from `path`).
+fn keyed_values(text: &str, path: &Path, key: &str, n: usize) -> Result<Vec<f64>> {
+    let line = text
+        .lines()
+        .find(|l| l.split_once(':').is_some_and(|(k, _)| k.trim() == key))
+        .ok_or_else(|| IoError::format(path, format!("no {key} line")))?;
+    let values: Vec<f64> = line
+        .split_once(':')
+        .map(|(_, v)| v)
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|v| v.parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| IoError::format(path, format!("{key}: {e}")))?;
+    if values.len() != n || values.iter().any(|v| !v.is_finite()) {
+        return Err(IoError::format(
+            path,
+            format!(
+                "{key} has {} values, {n} finite ones expected",
+                values.len()
+            ),
+        ));
+    }
+    Ok(values)
+}
+
+/// `calib` once its camera matrix is known to be invertible.
+fn checked(calib: KittiCalib, path: &Path) -> Result<KittiCalib> {
     if calib.camera_matrix().try_inverse().is_none() {
         return Err(IoError::format(path, "P2's camera matrix is singular"));
     }
@@ -269,6 +304,48 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("4 values")
+        );
+    }
+
+    /// A raw recording's two calibration files say what an object frame's one file says.
+    #[test]
+    fn raw_calibration_files_match_the_object_layout() {
+        let dir = tempfile::tempdir().unwrap();
+        let (cam, velo, obj) = (
+            dir.path().join("calib_cam_to_cam.txt"),
+            dir.path().join("calib_velo_to_cam.txt"),
+            dir.path().join("000000.txt"),
+        );
+        std::fs::write(
+            &cam,
+            "calib_time: 09-Jan-2012 13:57:47\ncorner_dist: 9.950000e-02\n\
+             S_rect_02: 1.242000e+03 3.750000e+02\n\
+             R_rect_00: 0.9999 0.0098 -0.0074 -0.0099 0.9999 -0.0043 0.0074 0.0044 1.0\n\
+             P_rect_02: 7.2e2 0 6.1e2 4.5e1 0 7.2e2 1.7e2 0.2 0 0 1 2.7e-3\n",
+        )
+        .unwrap();
+        std::fs::write(
+            &velo,
+            "calib_time: 15-Mar-2012 11:37:16\n\
+             R: 7.5e-3 -0.99997 -6.2e-4 1.5e-2 7.3e-4 -0.99989 0.99986 7.5e-3 1.5e-2\n\
+             T: -4.1e-3 -7.6e-2 -2.7e-1\ndelta_f: 0 0\ndelta_c: 0 0\n",
+        )
+        .unwrap();
+        std::fs::write(
+            &obj,
+            "P2: 7.2e2 0 6.1e2 4.5e1 0 7.2e2 1.7e2 0.2 0 0 1 2.7e-3\n\
+             R0_rect: 0.9999 0.0098 -0.0074 -0.0099 0.9999 -0.0043 0.0074 0.0044 1.0\n\
+             Tr_velo_to_cam: 7.5e-3 -0.99997 -6.2e-4 -4.1e-3 1.5e-2 7.3e-4 -0.99989 -7.6e-2 \
+             0.99986 7.5e-3 1.5e-2 -2.7e-1\n",
+        )
+        .unwrap();
+        let raw = read_raw_calib(&cam, &velo).unwrap();
+        assert_eq!(raw, read_calib(&obj).unwrap());
+        std::fs::write(&velo, "R: 1 0 0 0 1 0 0 0 1\n").unwrap();
+        let e = read_raw_calib(&cam, &velo).unwrap_err().to_string();
+        assert!(
+            e.contains("no T line") && e.contains("calib_velo_to_cam"),
+            "{e}"
         );
     }
 }

@@ -1,8 +1,13 @@
 //! The extrinsic job behind `fusemap calibrate lidar-camera`: from the dataset's initial guess
 //! of the RGB camera's pose, refine `T_camera_lidar` on the edges of every capture that has
 //! both a LiDAR scan and an RGB image (seed 002 section 5.1, after Yuan et al. 2021), and write
-//! the extrinsic, the per-radius report, overlays of the projected scan before and after, and
-//! the errors against the dataset's truth when it has one.
+//! the extrinsic, the per-radius report, how far the result can be trusted (standard
+//! deviations, unfixed axes, whether it moved away from the edges), overlays of the projected
+//! scan before and after, and the errors against the dataset's truth when it has one.
+//!
+//! A capture may carry its own camera model (a `<camera>_intrinsics` file, as KITTI frames
+//! of different drives do); a scan in a spinning LiDAR's laser order (or with a `ring`
+//! column) gives silhouettes as well as creases.
 
 use crate::classify_job::panchromatic_image;
 use crate::outputs::{create_dir, write_json, write_toml};
@@ -13,9 +18,11 @@ use fusemap_core::image::{Image, PixelData};
 use fusemap_core::{Pose, PoseRecord};
 use fusemap_io::manifest::{CaptureEntry, DatasetManifest, SensorEntry};
 use fusemap_lidar_camera::Pair;
+use fusemap_lidar_camera::depth_edges::{DepthEdgeSettings, depth_edges, scan_rings};
 use fusemap_lidar_camera::edge_refine::{EdgeScene, RefineSettings, Stage, refine, visible_edges};
 use fusemap_lidar_camera::image_edges::{CannySettings, ImageEdges};
-use fusemap_lidar_camera::lidar_edges::{EdgePoint, EdgeSettings, lidar_edges};
+use fusemap_lidar_camera::lidar_edges::{EdgeKind, EdgePoint, EdgeSettings, lidar_edges};
+use fusemap_lidar_camera::refine_quality::Uncertainty;
 use fusemap_lidar_camera::report::{Reprojection, reprojection};
 use nalgebra::Point3;
 use serde::Serialize;
@@ -27,6 +34,8 @@ pub struct LidarCameraJob {
     /// The camera sensor's name in the manifest.
     pub camera: String,
     pub edges: EdgeSettings,
+    /// Silhouettes of scans in laser order (`None`: creases only).
+    pub silhouettes: Option<DepthEdgeSettings>,
     pub canny: CannySettings,
     pub refine: RefineSettings,
 }
@@ -38,6 +47,7 @@ impl Default for LidarCameraJob {
             // 1 m voxels: a single Livox-class scan (100,000 points, 2 cm range noise) puts
             // too few points in 0.5 m cubes for both planes of an edge.
             edges: EdgeSettings::outdoor(),
+            silhouettes: Some(DepthEdgeSettings::default()),
             canny: CannySettings::default(),
             refine: RefineSettings::default(),
         }
@@ -48,8 +58,12 @@ impl Default for LidarCameraJob {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SceneSummary {
     pub station: usize,
+    /// Edge points in view at the start, creases and silhouettes together.
     pub lidar_edge_points: usize,
+    pub silhouette_points: usize,
     pub image_edge_pixels: usize,
+    /// The Canny thresholds the image's edges were found with, low and high.
+    pub canny: [f32; 2],
 }
 
 /// What `calibrate lidar-camera` measured.
@@ -59,6 +73,18 @@ pub struct LidarCameraMetrics {
     pub stages: Vec<Stage>,
     pub initial: PoseRecord,
     pub refined: PoseRecord,
+    /// Standard deviations of the result from the fit's Hessian (lower bounds: neighbouring
+    /// edge points are not independent).
+    pub uncertainty: Option<Uncertainty>,
+    /// How far silhouettes lie beyond their near returns, degrees of azimuth.
+    pub outline_offset_deg: f64,
+    /// Median distance of the projected edge points from image edges running their way,
+    /// pixels, at the start and at the result.
+    pub edge_distance_px: [f64; 2],
+    /// Why the result should not be trusted as it stands (empty when nothing says so): axes
+    /// the edges do not fix, a result further from the edges (or, with a truth, its check
+    /// points further from their pixels) than the start.
+    pub warnings: Vec<String>,
     /// Against the truth's `T_camera_lidar`, when the dataset has one.
     pub initial_error: Option<PoseError>,
     pub refined_error: Option<PoseError>,
@@ -72,6 +98,7 @@ pub struct LidarCameraMetrics {
 /// One capture's inputs.
 struct Capture {
     station: usize,
+    camera: CameraModel,
     cloud: Vec<[f32; 3]>,
     image: Image,
     edges: Vec<EdgePoint>,
@@ -121,7 +148,7 @@ pub fn calibrate_lidar_camera(
         .map(|c| EdgeScene {
             edges: &c.edges,
             image: &c.image_edges,
-            camera: &camera,
+            camera: &c.camera,
         })
         .collect();
     let r = refine(&scenes, initial, &job.refine)?;
@@ -129,7 +156,7 @@ pub fn calibrate_lidar_camera(
     create_dir(out)?;
     for c in &captures {
         for (name, p) in [("before", &initial), ("after", &r.pose)] {
-            let img = overlay(&c.image, &c.cloud, &c.edges, p, &camera);
+            let img = overlay(&c.image, &c.cloud, &c.edges, p, &c.camera);
             let path = out.join(format!("overlay_{name}_{:03}.png", c.station));
             fusemap_io::png::write_png(&path, &img)?;
         }
@@ -141,28 +168,63 @@ pub fn calibrate_lidar_camera(
         .zip(truth_mount(&lidar.frame))
         .map(|(camera, lidar)| camera.inverse() * lidar);
     let error = |p: &Pose| truth.map(|t| PoseError::between(p, &t));
-    let checks = truth.and_then(|t| check_pairs(&captures, &t, &camera));
+    let checks = truth.and_then(|t| check_pairs(&captures, &t));
     let check = |p: &Pose| {
         checks
             .as_ref()
-            .map(|c| reprojection(c, |x| camera.project(&(p * x))))
+            .map(|(c, cam)| reprojection(c, |x| cam.project(&(p * x))))
     };
+    let (check_initial, check_refined) = (check(&initial), check(&r.pose));
+    let mut warnings: Vec<String> = r
+        .unobservable
+        .iter()
+        .map(|axis| format!("the edges do not fix the {axis} better than the start was known"))
+        .collect();
+    if r.moved_away {
+        warnings.push(format!(
+            "the result puts the LiDAR edges further from the image's edges than the start did \
+             (median {:.2} px against {:.2} px): it moved away from what it fitted",
+            r.edge_distance_px[1], r.edge_distance_px[0]
+        ));
+    }
+    if let (Some(a), Some(b)) = (&check_initial, &check_refined)
+        && b.rms > a.rms
+    {
+        warnings.push(format!(
+            "the check points reproject further from their true pixels after the fit than \
+             before ({:.2} px RMS against {:.2} px)",
+            b.rms, a.rms
+        ));
+    }
+    for w in &warnings {
+        tracing::warn!("{w}");
+    }
     let metrics = LidarCameraMetrics {
         scenes: captures
             .iter()
             .map(|c| SceneSummary {
                 station: c.station,
                 lidar_edge_points: c.edges.len(),
+                silhouette_points: c
+                    .edges
+                    .iter()
+                    .filter(|e| e.kind != EdgeKind::Crease)
+                    .count(),
                 image_edge_pixels: c.image_edges.pixels().len(),
+                canny: c.image_edges.thresholds(),
             })
             .collect(),
         stages: r.stages.clone(),
         initial: PoseRecord::from(&initial),
         refined: PoseRecord::from(&r.pose),
+        uncertainty: r.uncertainty,
+        outline_offset_deg: r.outline_offset_deg,
+        edge_distance_px: r.edge_distance_px,
+        warnings,
         initial_error: error(&initial),
         refined_error: error(&r.pose),
-        check_initial: check(&initial),
-        check_refined: check(&r.pose),
+        check_initial,
+        check_refined,
         seconds,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
@@ -195,7 +257,8 @@ fn camera_image(
     Ok(Some((image, rel.clone())))
 }
 
-/// Every capture with a LiDAR scan and an image of the camera: its edges, the LiDAR's kept
+/// Every capture with a LiDAR scan and an image of the camera: its camera model (its own
+/// `<camera>_intrinsics` file, else the sensor's `camera`) and its edges, the LiDAR's kept
 /// where the camera sees them at `initial`.
 fn load_captures(
     root: &Path,
@@ -213,16 +276,30 @@ fn load_captures(
         let Some((image, img)) = camera_image(root, m, cam, c)? else {
             continue;
         };
-        let cloud = fusemap_io::read_cloud(&root.join(scan))?;
-        let cloud = cloud.positions().to_vec();
+        let camera = match c.files.get(&format!("{}_intrinsics", cam.name)) {
+            Some(own) => fusemap_io::camera_yaml::read_camera_yaml(&root.join(own))?,
+            None => *camera,
+        };
+        if (camera.width as usize, camera.height as usize) != (image.width(), image.height()) {
+            return Err(PipelineError::Invalid(format!(
+                "{}: {img} is {} x {} pixels, its camera model {} x {}",
+                root.display(),
+                image.width(),
+                image.height(),
+                camera.width,
+                camera.height
+            )));
+        }
+        let scan_cloud = fusemap_io::read_cloud(&root.join(scan))?;
+        let cloud = scan_cloud.positions().to_vec();
         let points: Vec<Point3<f64>> = cloud
             .iter()
             .map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
             .collect();
         // A capture without edges is left out; the fit fails only when none has any.
-        let found = lidar_edges(&points, &job.edges, scan).and_then(|e| {
+        let found = scan_edges(&points, scan_cloud.column("ring"), job, scan).and_then(|e| {
             Ok((
-                visible_edges(&e, &cloud, initial, camera),
+                visible_edges(&e, &cloud, initial, &camera),
                 ImageEdges::detect(&image, job.canny, &img)?,
             ))
         });
@@ -235,13 +312,15 @@ fn load_captures(
             }
         };
         tracing::info!(
-            "station {}: {} LiDAR edge points in view, {} image edge pixels",
+            "station {}: {} LiDAR edge points in view, {} image edge pixels (Canny {:?})",
             c.station,
             edges.len(),
-            image_edges.pixels().len()
+            image_edges.pixels().len(),
+            image_edges.thresholds()
         );
         captures.push(Capture {
             station: c.station,
+            camera,
             cloud,
             image,
             edges,
@@ -259,10 +338,41 @@ fn load_captures(
     Ok(captures)
 }
 
-/// 24 scan points spread over the first capture's view, each with its pixel at the truth.
-fn check_pairs(captures: &[Capture], truth: &Pose, camera: &CameraModel) -> Option<Vec<Pair>> {
-    let seen: Vec<Pair> = captures
-        .first()?
+/// The creases of a scan and, when it is a spinning LiDAR's (in laser order, or with a `ring`
+/// column) and the job asks for them, its silhouettes.
+fn scan_edges(
+    points: &[Point3<f64>],
+    ring: Option<&fusemap_core::AttributeColumn>,
+    job: &LidarCameraJob,
+    scan: &str,
+) -> fusemap_core::Result<Vec<EdgePoint>> {
+    let creases = lidar_edges(points, &job.edges, scan);
+    let Some(settings) = &job.silhouettes else {
+        return creases;
+    };
+    let silhouettes = match scan_rings(points, ring, scan) {
+        Ok(rings) => depth_edges(points, &rings, settings),
+        Err(e) => {
+            tracing::debug!("{scan}: no silhouettes ({e})");
+            Vec::new()
+        }
+    };
+    match creases {
+        Ok(mut e) => {
+            e.extend(silhouettes);
+            Ok(e)
+        }
+        Err(_) if !silhouettes.is_empty() => Ok(silhouettes),
+        Err(e) => Err(e),
+    }
+}
+
+/// 24 scan points spread over the first capture's view, each with its pixel at the truth, and
+/// that capture's camera.
+fn check_pairs(captures: &[Capture], truth: &Pose) -> Option<(Vec<Pair>, CameraModel)> {
+    let first = captures.first()?;
+    let camera = first.camera;
+    let seen: Vec<Pair> = first
         .cloud
         .iter()
         .filter_map(|p| {
@@ -272,11 +382,13 @@ fn check_pairs(captures: &[Capture], truth: &Pose, camera: &CameraModel) -> Opti
         })
         .collect();
     (seen.len() >= 24).then(|| {
-        seen.iter()
+        let pairs = seen
+            .iter()
             .step_by(seen.len() / 24)
             .take(24)
             .copied()
-            .collect()
+            .collect();
+        (pairs, camera)
     })
 }
 

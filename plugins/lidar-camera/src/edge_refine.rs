@@ -1,25 +1,31 @@
 //! Extrinsic refinement on edges (Yuan et al. 2021, as FUSEN's section 5.1 uses it).
 //!
-//! A coarse search first: grids of small rotations (about the camera centre) and
-//! translations around the starting `T_camera_lidar`, each pose scored by how many projected
-//! LiDAR edge points land near an image edge pixel, `sum max(0, 1 - d^2 / tau^2)`, with a
-//! tolerance `tau` that shrinks from grid to grid. Then the fine fit: each projected LiDAR
-//! edge point takes the line through its nearest Canny edge pixels, kept only when the line
-//! runs the way the projected LiDAR edge runs; Levenberg-Marquardt moves the pose (rotation
-//! vector and translation) a few steps to minimise the Huber-weighted point-to-line
-//! distances, and matching and fitting alternate at a shrinking search radius. A matched
-//! point also pays for sliding along its line beyond the search radius, so the fit cannot
-//! shrink the whole projection onto a point where the lines cross. Any number of scenes (a
-//! scan and an image taken together) count at once.
+//! A coarse search first: grids of small rotations about the camera centre around the
+//! starting `T_camera_lidar`, each pose scored by how many projected LiDAR edge points land
+//! near an image edge pixel, `sum max(0, 1 - d^2 / tau^2)`, with a tolerance `tau` that
+//! halves from grid to grid. Then the fine fit: each projected LiDAR edge point takes the
+//! line through its nearest Canny edge pixels that run its way (a crease's pixels along its
+//! projected direction, a silhouette's across its projected laser ring); Levenberg-Marquardt
+//! moves the pose (rotation vector and translation) and the silhouettes' outline offset a few
+//! steps to minimise the Huber-weighted point-to-line distances, and matching and fitting
+//! alternate at a shrinking search radius. A matched point also pays for sliding along its
+//! line beyond the search radius, so the fit cannot shrink the whole projection onto a point
+//! where the lines cross. Any number of scenes (a scan and an image taken together, each
+//! with its own camera) count at once.
+//!
+//! The result carries what it can be trusted for ([`crate::refine_quality`]): each axis's
+//! standard deviation, the axes the edges do not fix, and whether the projected edge points
+//! ended further from the image's edges than they started.
 
-use crate::image_edges::{EdgeLine, ImageEdges};
-use crate::lidar_edges::EdgePoint;
+use crate::image_edges::{EdgeLine, ImageEdges, Orientation};
+use crate::lidar_edges::{EdgeKind, EdgePoint};
+use crate::refine_quality::{self, Uncertainty};
 use fusemap_core::camera::CameraModel;
-use fusemap_core::least_squares::levenberg_marquardt_steps;
+use fusemap_core::least_squares::{jacobian, levenberg_marquardt_steps};
 use fusemap_core::pose_vector::{params_of, pose_of};
 use fusemap_core::visibility::{Seen, Visibility, visible_pixels};
 use fusemap_core::{CoreError, Pose, Result};
-use nalgebra::{DVector, Point2, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, DVector, Point2, Point3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::num::NonZero;
@@ -37,7 +43,8 @@ pub struct RefineSettings {
     /// Half-width of the first rotation grid, degrees (the starting extrinsic's expected
     /// error); its step is a sixth of it.
     pub coarse_deg: f64,
-    /// Half-width of the first translation grid, metres; its step is a quarter of it.
+    /// The starting extrinsic's expected translation error, metres: the scale of the
+    /// translation prior and of the region the result must stay in.
     pub coarse_m: f64,
     /// Score tolerance of the first grid, pixels (halved for each later grid).
     pub coarse_px: f64,
@@ -52,10 +59,18 @@ pub struct RefineSettings {
     pub neighbours: NonZero<usize>,
     /// Largest angle between a projected LiDAR edge and its image edge, degrees.
     pub max_angle_deg: f64,
+    /// Smallest angle between a silhouette point's projected laser ring and its image edge,
+    /// degrees (the outline crosses the ring; an image edge along the ring is another one).
+    pub min_crossing_deg: f64,
     /// Residuals beyond this many pixels count linearly (Huber).
     pub huber_px: f64,
     /// Fewest matches a fit needs.
     pub min_matches: usize,
+    /// Starts the coarse search hands the fine fit (besides the starting extrinsic itself).
+    pub candidates: usize,
+    /// Prior width of the silhouettes' outline offset, degrees of azimuth: of the order of a
+    /// spinning LiDAR's beam width (0.1-0.2 deg).
+    pub outline_prior_deg: f64,
 }
 
 impl Default for RefineSettings {
@@ -69,8 +84,11 @@ impl Default for RefineSettings {
             steps: 10,
             neighbours: NonZero::new(5).unwrap_or(NonZero::<usize>::MIN),
             max_angle_deg: 10.0,
+            min_crossing_deg: 30.0,
             huber_px: 1.0,
             min_matches: 30,
+            candidates: 3,
+            outline_prior_deg: 0.2,
         }
     }
 }
@@ -88,12 +106,29 @@ pub struct Stage {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refinement {
     pub pose: Pose,
+    /// How far silhouettes lie beyond their near returns, degrees of azimuth (estimated with
+    /// the pose; 0 when the scenes have no silhouettes).
+    pub outline_offset_deg: f64,
     pub stages: Vec<Stage>,
+    /// Standard deviations from the fit's Hessian (`None`: singular, some motion leaves
+    /// every edge point where it is).
+    pub uncertainty: Option<Uncertainty>,
+    /// The axes the edges do not fix better than the start was known
+    /// ([`crate::refine_quality::unobservable`]); a warning belongs with each.
+    pub unobservable: Vec<String>,
+    /// Median distance of the projected edge points from the nearest image edge running
+    /// their way, pixels: at the start and at the result.
+    pub edge_distance_px: [f64; 2],
+    /// The result puts the edge points further from the image's edges than the start did:
+    /// the fit moved away from what it was fitting, whatever its own residual says.
+    pub moved_away: bool,
 }
 
 /// A LiDAR edge point matched to an image edge line.
 struct Match<'a> {
     point: Point3<f64>,
+    /// A silhouette point's ring direction, across its outline.
+    outward: Option<Vector3<f64>>,
     line: EdgeLine,
     camera: &'a CameraModel,
 }
@@ -121,8 +156,79 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
             "the coarse search's half-widths and tolerance must be positive",
         ));
     }
-    let mut pose = coarse_search(scenes, initial, s);
+    // The fine fit from each of the coarse search's best separate rotations (and from the
+    // start itself); the one whose edge points match the most image edges at the finest
+    // radius wins.
+    let mut best: Option<(usize, FineFit)> = None;
+    let mut failure = None;
+    for start in coarse_candidates(scenes, initial, s) {
+        match fine_fit(scenes, start, &initial, s) {
+            Ok((fit, matched)) => {
+                if best.as_ref().is_none_or(|(m, _)| matched > *m) {
+                    best = Some((matched, fit));
+                }
+            }
+            Err(e) => failure = Some(e),
+        }
+    }
+    let Some((
+        _,
+        FineFit {
+            pose,
+            outline,
+            stages,
+        },
+    )) = best
+    else {
+        return Err(failure.unwrap_or_else(|| CoreError::invalid("edge refinement", "no start")));
+    };
+    let radius = s.radii_px.last().copied().unwrap_or(1.0);
+    let matches: Vec<Match> = scenes
+        .iter()
+        .flat_map(|sc| match_scene(sc, &pose, radius, s))
+        .collect();
+    let silhouettes = matches.iter().any(|m| m.outward.is_some());
+    let uncertainty = local_jacobian(&matches, &pose, outline, radius, s.huber_px)
+        .and_then(|(j, r)| refine_quality::uncertainty(&j, &r, silhouettes));
+    let unobservable = refine_quality::unobservable(uncertainty.as_ref(), s.coarse_deg, s.coarse_m);
+    let edge_distance_px = [
+        edge_distance(scenes, &initial, s),
+        edge_distance(scenes, &pose, s),
+    ];
+    Ok(Refinement {
+        pose,
+        outline_offset_deg: outline.to_degrees(),
+        stages,
+        uncertainty,
+        unobservable,
+        // Unless no further than at the start (NaN, nothing in view, counts as further).
+        moved_away: !matches!(
+            edge_distance_px[1].partial_cmp(&edge_distance_px[0]),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        ),
+        edge_distance_px,
+    })
+}
+
+/// A fine fit's pose, outline offset (radians) and stages.
+struct FineFit {
+    pose: Pose,
+    outline: f64,
+    stages: Vec<Stage>,
+}
+
+/// The fine fit from `pose` (matching and Levenberg-Marquardt at each radius in turn), held
+/// to `initial` by the prior, and the number of edge points matched at the last radius.
+/// Fails when too few match, or when the fit leaves the search region (further from the
+/// start than 1.5 times the coarse half-width and the expected translation error).
+fn fine_fit(
+    scenes: &[EdgeScene],
+    mut pose: Pose,
+    initial: &Pose,
+    s: &RefineSettings,
+) -> Result<(FineFit, usize)> {
     let mut stages = Vec::new();
+    let mut outline = 0.0;
     for &radius in &s.radii_px {
         let mut stage = Stage {
             radius_px: radius,
@@ -147,12 +253,13 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
                 ));
             }
             let p = levenberg_marquardt_steps(
-                params_of(&pose),
+                params_of(&pose).push(outline),
                 |p| {
                     let at = pose_of(p);
-                    let mut r = residuals(&matches, &at, radius, s.huber_px);
-                    let prior = prior(&at, &initial, s);
+                    let mut r = residuals(&matches, &at, p[6], radius, s.huber_px);
+                    let prior = prior(&at, initial, s);
                     r.extend(prior.iter().copied());
+                    r.extend([p[6] / s.outline_prior_deg.to_radians()]);
                     r
                 },
                 s.steps,
@@ -162,8 +269,11 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
                 next.rotation.angle_to(&pose.rotation),
                 (next.translation.vector - pose.translation.vector).norm(),
             );
-            pose = next;
-            let d: Vec<f64> = matches.iter().map(|m| m.offsets(&pose, radius).0).collect();
+            (pose, outline) = (next, p[6]);
+            let d: Vec<f64> = matches
+                .iter()
+                .map(|m| m.offsets(&pose, outline, radius).0)
+                .collect();
             stage.matches = matches.len();
             stage.rms_px = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
             if moved.0 < 1e-5 && moved.1 < 1e-5 {
@@ -176,8 +286,7 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
         pose.rotation.angle_to(&initial.rotation).to_degrees(),
         (pose.translation.vector - initial.translation.vector).norm(),
     );
-    // The coarse search alone reaches 1.25 (rotation) and 1.375 (translation) times its
-    // half-widths.
+    // The coarse search alone reaches 1.25 times its rotation half-width.
     if turn > 1.5 * s.coarse_deg || shift > 1.5 * s.coarse_m {
         return Err(CoreError::invalid(
             "edge refinement",
@@ -191,32 +300,77 @@ pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result
             ),
         ));
     }
-    Ok(Refinement { pose, stages })
+    let matched = stages.last().map_or(0, |st| st.matches);
+    Ok((
+        FineFit {
+            pose,
+            outline,
+            stages,
+        },
+        matched,
+    ))
+}
+
+/// The Jacobian of the matches' residuals (no prior) at `pose` in the result's local frame:
+/// `[dr, dt, d_outline]` moving the pose to `(exp(dr) R, t + dt)`; and the residuals.
+fn local_jacobian(
+    matches: &[Match],
+    pose: &Pose,
+    outline: f64,
+    radius: f64,
+    huber: f64,
+) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let at = |d: &DVector<f64>| {
+        Pose::from_parts(
+            Translation3::from(pose.translation.vector + Vector3::new(d[3], d[4], d[5])),
+            UnitQuaternion::from_scaled_axis(Vector3::new(d[0], d[1], d[2])) * pose.rotation,
+        )
+    };
+    let f = |d: &DVector<f64>| residuals(matches, &at(d), outline + d[6], radius, huber);
+    let zero = DVector::zeros(7);
+    let r = f(&zero);
+    (!matches.is_empty()).then(|| (jacobian(&zero, &r, &f), r))
+}
+
+/// The median distance of the scenes' projected edge points (those in view at `pose`) from
+/// the nearest image edge pixel running their way, pixels (infinite when none is in view).
+fn edge_distance(scenes: &[EdgeScene], pose: &Pose, s: &RefineSettings) -> f64 {
+    let mut d: Vec<f64> = scenes
+        .iter()
+        .flat_map(|sc| {
+            sc.edges
+                .par_iter()
+                .filter_map(move |e| {
+                    let (q, o) = projected(sc, pose, e, s)?;
+                    Some(sc.image.nearest_oriented_squared(&q, &o).sqrt())
+                })
+                .collect::<Vec<f64>>()
+        })
+        .collect();
+    if d.is_empty() {
+        return f64::INFINITY;
+    }
+    let mid = d.len() / 2;
+    *d.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 /// The edge points of one scene that find an image edge within `radius` of their projection
-/// running within `max_angle_deg` of their own projected direction.
+/// running within `max_angle_deg` of their own projected direction (a crease), or at least
+/// `min_crossing_deg` across their projected laser ring (a silhouette).
 fn match_scene<'a>(
     sc: &EdgeScene<'a>,
     pose: &Pose,
     radius: f64,
     s: &RefineSettings,
 ) -> Vec<Match<'a>> {
-    let cos_max = s.max_angle_deg.to_radians().cos();
     sc.edges
         .par_iter()
         .filter_map(|e| {
-            let q = sc.camera.project(&(pose * e.point))?;
-            if !sc.camera.contains(&q) {
-                return None;
-            }
-            let ahead = sc
-                .camera
-                .project(&(pose * (e.point + e.direction * 0.05)))?;
-            let dir = (ahead - q).try_normalize(1e-3)?;
-            let line = sc.image.line_near(&q, radius, s.neighbours)?;
-            (line.direction.dot(&dir).abs() >= cos_max).then_some(Match {
+            let (q, o) = projected(sc, pose, e, s)?;
+            let line = sc.image.line_near(&q, radius, s.neighbours, &o)?;
+            o.accepts_line(&line.direction).then_some(Match {
                 point: e.point,
+                outward: (e.kind == EdgeKind::Silhouette).then_some(e.direction),
                 line,
                 camera: sc.camera,
             })
@@ -224,13 +378,47 @@ fn match_scene<'a>(
         .collect()
 }
 
+/// Where edge point `e` projects at `pose` (inside the image) and the image edges it may
+/// take there: within `max_angle_deg` of its projected direction (a crease), or at least
+/// `min_crossing_deg` across its projected laser ring (a silhouette).
+fn projected(
+    sc: &EdgeScene,
+    pose: &Pose,
+    e: &EdgePoint,
+    s: &RefineSettings,
+) -> Option<(Point2<f64>, Orientation)> {
+    let q = sc.camera.project(&(pose * e.point))?;
+    if !sc.camera.contains(&q) {
+        return None;
+    }
+    let ahead = sc
+        .camera
+        .project(&(pose * (e.point + e.direction * 0.05)))?;
+    let direction = (ahead - q).try_normalize(1e-3)?;
+    let o = match e.kind {
+        EdgeKind::Crease => Orientation::Along {
+            direction,
+            max_rad: s.max_angle_deg.to_radians(),
+        },
+        EdgeKind::Silhouette | EdgeKind::SilhouetteAcrossRings => Orientation::Across {
+            direction,
+            min_rad: s.min_crossing_deg.to_radians(),
+        },
+    };
+    Some((q, o))
+}
+
 impl Match<'_> {
     /// The point's distance from its line at `pose` and how far it has slid along the line
     /// beyond `radius` of the line's centre, pixels (`radius` both when it falls behind the
-    /// camera).
-    fn offsets(&self, pose: &Pose, radius: f64) -> (f64, f64) {
+    /// camera). A silhouette point first moves `outline` radians of azimuth across its
+    /// outline: `x + outline * |x_xy| * outward`.
+    fn offsets(&self, pose: &Pose, outline: f64, radius: f64) -> (f64, f64) {
+        let x = self.outward.map_or(self.point, |d| {
+            self.point + d * (outline * self.point.coords.xy().norm())
+        });
         self.camera
-            .project(&(pose * self.point))
+            .project(&(pose * x))
             .map_or((radius, radius), |q: Point2<f64>| {
                 let along = self.line.direction.dot(&(q - self.line.point)).abs();
                 (self.line.distance(&q), (along - radius).max(0.0))
@@ -240,7 +428,13 @@ impl Match<'_> {
 
 /// Huber residuals of the matches' offsets: `r` inside `delta`,
 /// `sign(r) sqrt(2 delta |r| - delta^2)` beyond, whose squares are Huber's loss.
-fn residuals(matches: &[Match], pose: &Pose, radius: f64, delta: f64) -> DVector<f64> {
+fn residuals(
+    matches: &[Match],
+    pose: &Pose,
+    outline: f64,
+    radius: f64,
+    delta: f64,
+) -> DVector<f64> {
     let huber = |r: f64| {
         if r.abs() <= delta {
             r
@@ -251,7 +445,7 @@ fn residuals(matches: &[Match], pose: &Pose, radius: f64, delta: f64) -> DVector
     DVector::from_iterator(
         2 * matches.len(),
         matches.iter().flat_map(|m| {
-            let (d, slide) = m.offsets(pose, radius);
+            let (d, slide) = m.offsets(pose, outline, radius);
             [huber(d), huber(slide)]
         }),
     )
@@ -266,76 +460,86 @@ fn prior(at: &Pose, initial: &Pose, s: &RefineSettings) -> [f64; 6] {
     [r.x, r.y, r.z, t.x, t.y, t.z]
 }
 
-/// The coarse search: a rotation grid, a translation grid, then both again over one and a half
-/// of the first steps (a quarter of the rotation step, three-eighths of the translation step)
-/// with half the tolerance; each grid keeps its best-scoring pose.
-fn coarse_search(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Pose {
-    let mut pose = initial;
-    let (mut deg, mut metres, mut tau) = (s.coarse_deg, s.coarse_m, s.coarse_px);
-    for _ in 0..2 {
-        {
-            pose = best_on_grid(scenes, pose, tau, |v| {
-                Pose::from_parts(
-                    Translation3::identity(),
-                    UnitQuaternion::from_scaled_axis(v * (deg / 6.0).to_radians()),
-                )
-            });
-        }
-        {
-            pose = best_on_grid(scenes, pose, tau / 2.0f64.sqrt(), |v| {
-                Pose::from_parts(
-                    Translation3::from(v * (metres / 4.0)),
-                    UnitQuaternion::identity(),
-                )
-            });
-        }
-        (deg, metres, tau) = (deg / 6.0 * 1.5, metres / 4.0 * 1.5, tau / 2.0);
-    }
-    pose
+/// The coarse search: a grid of 13^3 rotations about the camera centre over the coarse
+/// half-width, then, around each of its best `candidates` poses (each at least two steps
+/// from a better one), a grid over one and a half of its steps with half the tolerance; the
+/// best of each second grid is a start for the fine fit, and so is `initial` itself. Only
+/// rotations: the pixel error of a start is mostly its rotation's (1 deg is 12 px at a focal
+/// length of 700 px; 5 cm is 4 px at 8 m), and on a textured real image a translation grid
+/// mostly finds texture that happens to line up (measured on the KITTI development frame: 4
+/// of 10 starts 1.5 deg / 5 cm off left the search region with it, 1 of 10 without). The
+/// fine fit moves the translation. Several starts, since on a textured image the grid's best
+/// score is not always the right rotation.
+fn coarse_candidates(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Vec<Pose> {
+    let step = (s.coarse_deg / 6.0).to_radians();
+    let first = top_on_grid(scenes, initial, s.coarse_px, step, s.candidates.max(1), s);
+    let mut starts = vec![initial];
+    starts.extend(first.into_iter().map(|p| {
+        top_on_grid(scenes, p, s.coarse_px / 2.0, step / 4.0, 1, s)
+            .into_iter()
+            .next()
+            .unwrap_or(p)
+    }));
+    starts
 }
 
-/// The best of `delta(v) * pose` over the grid `v` in `{-6..6}^3` for rotations
-/// (`{-4..4}^3` when `delta` is a translation: the grid's extent follows its step count).
-fn best_on_grid(
+/// The best `keep` of `exp(step v) * pose` over the rotation grid `v` in `{-6..6}^3`, best
+/// first, each at least two grid steps (in every axis' index) from every better one kept.
+fn top_on_grid(
     scenes: &[EdgeScene],
     pose: Pose,
     tau: f64,
-    delta: impl Fn(Vector3<f64>) -> Pose + Sync,
-) -> Pose {
-    let n = if delta(Vector3::x()).translation.vector.norm() > 0.0 {
-        4
-    } else {
-        6
-    };
-    let grid: Vec<Vector3<f64>> = (-n..=n)
-        .flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| (i, j, k))))
-        .map(|(i, j, k)| Vector3::new(f64::from(i), f64::from(j), f64::from(k)))
+    step: f64,
+    keep: usize,
+    s: &RefineSettings,
+) -> Vec<Pose> {
+    let n = 6;
+    let grid: Vec<[i32; 3]> = (-n..=n)
+        .flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| [i, j, k])))
         .collect();
-    let score = |p: &Pose| -> f64 { scenes.iter().map(|sc| overlap(sc, p, tau)).sum() };
-    let start = score(&pose);
-    grid.par_iter()
+    let at = |v: &[i32; 3]| {
+        let v = Vector3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+        Pose::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_scaled_axis(v * step),
+        ) * pose
+    };
+    let mut scored: Vec<(f64, [i32; 3])> = grid
+        .par_iter()
         .map(|v| {
-            let p = delta(*v) * pose;
-            (score(&p), p)
+            let p = at(v);
+            (scenes.iter().map(|sc| overlap(sc, &p, tau, s)).sum(), *v)
         })
-        .reduce(|| (start, pose), |a, b| if b.0 > a.0 { b } else { a })
-        .1
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut kept: Vec<[i32; 3]> = Vec::new();
+    for (_, v) in scored {
+        if kept.len() >= keep {
+            break;
+        }
+        if kept
+            .iter()
+            .all(|k| (0..3).any(|a| (k[a] - v[a]).abs() >= 2))
+        {
+            kept.push(v);
+        }
+    }
+    kept.iter().map(at).collect()
 }
 
 /// How well the scene's LiDAR edges land on image edges at `pose`:
 /// `sum max(0, 1 - d^2 / tau^2)` over (at most 2000, evenly taken) edge points, `d` the
-/// distance to the nearest edge pixel.
-fn overlap(sc: &EdgeScene, pose: &Pose, tau: f64) -> f64 {
+/// distance to the nearest edge pixel running the way the point's edge may (on the pixel
+/// grid: [`ImageEdges::grid_oriented_squared`]).
+fn overlap(sc: &EdgeScene, pose: &Pose, tau: f64, s: &RefineSettings) -> f64 {
     let stride = sc.edges.len().div_ceil(2000).max(1);
     sc.edges
         .iter()
         .step_by(stride)
         .filter_map(|e| {
-            let q = sc.camera.project(&(pose * e.point))?;
-            sc.camera.contains(&q).then(|| {
-                let d2 = sc.image.nearest_squared(&q);
-                (1.0 - d2 / (tau * tau)).max(0.0)
-            })
+            let (q, o) = projected(sc, pose, e, s)?;
+            let d2 = sc.image.grid_oriented_squared(&q, &o);
+            Some((1.0 - d2 / (tau * tau)).max(0.0))
         })
         .sum()
 }
@@ -408,9 +612,16 @@ mod tests {
     /// LiDAR edge points every 2 cm and the image's edge pixels (the segments drawn at the
     /// true pose, every 0.2 px, rounded to whole pixels as Canny reports them).
     fn scene(truth: &Pose) -> (Vec<EdgePoint>, ImageEdges) {
-        let cam = camera();
+        scene_of(truth, &segments(), &camera())
+    }
+
+    fn scene_of(
+        truth: &Pose,
+        segments: &[(Vector3<f64>, Vector3<f64>)],
+        cam: &CameraModel,
+    ) -> (Vec<EdgePoint>, ImageEdges) {
         let (mut points, mut pixels) = (Vec::new(), std::collections::BTreeSet::new());
-        for (a, b) in segments() {
+        for &(a, b) in segments {
             let d = (b - a).normalize();
             let n = ((b - a).norm() / 0.002) as usize;
             for k in 0..=n {
@@ -419,6 +630,7 @@ mod tests {
                     points.push(EdgePoint {
                         point: p,
                         direction: d,
+                        kind: EdgeKind::Crease,
                     });
                 }
                 if let Some(q) = cam.project(&(truth * p)).filter(|q| cam.contains(q)) {
@@ -491,6 +703,117 @@ mod tests {
         }];
         let e = refine(&sc, start, &narrow).unwrap_err();
         assert!(e.to_string().contains("left the search region"), "{e}");
+    }
+
+    /// Posts seen as silhouettes whose returns lie 0.15 deg of azimuth inside their outlines
+    /// (as a beam narrower than its step would leave them), with the room's creases: the fit
+    /// finds the offset with the pose.
+    #[test]
+    fn silhouettes_give_the_pose_and_their_outline_offset() {
+        let truth = truth();
+        let cam = camera();
+        let (mut points, _) = scene(&truth);
+        let v = Vector3::new;
+        let inside = 0.15f64.to_radians();
+        let mut segments = segments();
+        for &(x, left, right) in &[(2.5, 0.9, 0.6), (3.2, -0.2, -0.45), (2.2, -0.9, -1.3)] {
+            for (y, sign) in [(left, -1.0), (right, 1.0)] {
+                let (a, b) = (v(x, y, -1.2), v(x, y, 1.3));
+                segments.push((a, b));
+                let turn = UnitQuaternion::from_scaled_axis(Vector3::z() * (sign * inside));
+                for k in 0..=125 {
+                    let p = a + (b - a) * (f64::from(k) / 125.0);
+                    let outward = Vector3::new(-p.y, p.x, 0.0).normalize() * -sign;
+                    points.push(EdgePoint {
+                        point: Point3::from(turn * p),
+                        direction: turn * outward,
+                        kind: EdgeKind::Silhouette,
+                    });
+                }
+            }
+        }
+        let (_, image) = scene_of(&truth, &segments, &cam);
+        let start = Pose::from_parts(
+            Translation3::from(truth.translation.vector + Vector3::new(0.03, -0.02, 0.02)),
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.01, -0.015, 0.01)) * truth.rotation,
+        );
+        let sc = [EdgeScene {
+            edges: &points,
+            image: &image,
+            camera: &cam,
+        }];
+        let r = refine(&sc, start, &RefineSettings::default()).unwrap();
+        let angle = r.pose.rotation.angle_to(&truth.rotation).to_degrees();
+        let dt = (r.pose.translation.vector - truth.translation.vector).norm();
+        // Pixel rounding (0.29 px RMS) is the only noise, as in the test above: the same
+        // bounds (0.020 deg and 0.8 mm measured); the offset, 1.4 px at 520 px focal length,
+        // within 0.02 deg, 0.18 px (0.153 deg measured).
+        assert!(angle < 0.05 && dt < 0.002, "{angle} deg, {dt} m");
+        assert!(
+            (r.outline_offset_deg - 0.15).abs() < 0.02,
+            "{}",
+            r.outline_offset_deg
+        );
+        assert!(r.unobservable.is_empty(), "{:?}", r.unobservable);
+        assert!(!r.moved_away && r.edge_distance_px[1] < r.edge_distance_px[0]);
+    }
+
+    /// Vertical edges only, running past the top and bottom of the image of a camera without
+    /// distortion (which would bend them, and so fix a shift along them a little): nothing
+    /// fixes a shift along them, and the result says so instead of reporting that axis as
+    /// fitted.
+    #[test]
+    fn edges_all_one_way_leave_an_axis_unobservable() {
+        let truth = truth();
+        let v = Vector3::new;
+        let posts: Vec<_> = [
+            (4.0, 1.2),
+            (3.0, 0.4),
+            (2.5, -0.3),
+            (3.5, -1.1),
+            (4.0, -1.9),
+        ]
+        .iter()
+        .map(|&(x, y)| (v(x, y, -3.0), v(x, y, 3.0)))
+        .collect();
+        let cam = CameraModel {
+            distortion: [0.0; 5],
+            ..camera()
+        };
+        let (points, image) = scene_of(&truth, &posts, &cam);
+        let start = Pose::from_parts(
+            truth.translation,
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.01, 0.0)) * truth.rotation,
+        );
+        let sc = [EdgeScene {
+            edges: &points,
+            image: &image,
+            camera: &cam,
+        }];
+        let r = refine(&sc, start, &RefineSettings::default()).unwrap();
+        let u = r.uncertainty.unwrap();
+        // Infinite measured: no residual responds to it. The rotation about x still moves the
+        // posts sideways a little off the image centre (0.005 deg measured).
+        assert!(u.translation_m[1] > 0.1, "{u:?}");
+        assert!(
+            r.unobservable
+                .iter()
+                .any(|a| a.starts_with("translation along y")),
+            "{:?}",
+            r.unobservable
+        );
+        // The horizontal placement is fixed: sideways translation and the rotation about the
+        // vertical axis (camera y) are not named.
+        assert!(
+            !r.unobservable
+                .iter()
+                .any(|a| a.starts_with("translation along x"))
+        );
+        assert!(
+            !r.unobservable
+                .iter()
+                .any(|a| a.starts_with("rotation about y"))
+        );
     }
 
     #[test]

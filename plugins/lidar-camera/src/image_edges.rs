@@ -4,25 +4,35 @@
 //! point: the principal axis of its nearest edge pixels (Yuan et al. 2021 fit a line to the
 //! k nearest Canny pixels of each projected LiDAR edge point).
 
+use crate::edge_distance_maps::EdgeDistanceMaps;
 use fusemap_core::image::Image;
 use fusemap_core::{CoreError, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix2, Point2, Vector2};
+use std::f64::consts::PI;
 use std::num::NonZero;
 
 /// Canny's hysteresis thresholds on the Sobel gradient magnitude of the 8-bit grey image
-/// (after imageproc's Gaussian blur, sigma 1.4).
+/// (after imageproc's Gaussian blur, sigma 1.4), and the largest share of the image's pixels
+/// that may be edges: while more are, both thresholds rise by half. The outlines and creases
+/// of a scene's structure are a few percent of an image; far more is texture (foliage, paving,
+/// tiles), which offers every projected LiDAR edge point a wrong edge to match.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CannySettings {
     pub low: f32,
     pub high: f32,
+    pub max_edge_fraction: f64,
 }
 
 impl Default for CannySettings {
+    /// 6 / 20: low enough for the 5-grey-level step where two walls of one material meet
+    /// under one lamp; at most 15 % edges (a KITTI street image is 18 % edges at 6 / 20, 14 %
+    /// once raised to 13.5 / 45).
     fn default() -> Self {
         CannySettings {
             low: 6.0,
             high: 20.0,
+            max_edge_fraction: 0.15,
         }
     }
 }
@@ -42,10 +52,55 @@ impl EdgeLine {
     }
 }
 
-/// The edge pixels of one image.
+/// Which image edge pixels a projected LiDAR edge point may take, by the angle between the
+/// image edge there and a direction in the image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Orientation {
+    /// Within `max_rad` of `direction` (a crease, whose own direction is known).
+    Along {
+        direction: Vector2<f64>,
+        max_rad: f64,
+    },
+    /// At least `min_rad` across `direction` (a silhouette, which crosses its laser ring).
+    Across {
+        direction: Vector2<f64>,
+        min_rad: f64,
+    },
+}
+
+impl Orientation {
+    /// Whether an edge line running along `direction` is taken.
+    pub fn accepts_line(&self, direction: &Vector2<f64>) -> bool {
+        self.accepts(direction.y.atan2(direction.x).rem_euclid(PI), 0.0)
+    }
+
+    /// The angle of `direction` in `[0, pi)` and whether an edge at `angle` (also mod pi) is
+    /// taken, allowing `slack` more.
+    fn accepts(&self, angle: f64, slack: f64) -> bool {
+        let between = |d: &Vector2<f64>| {
+            let a = (d.y.atan2(d.x) - angle).rem_euclid(PI);
+            a.min(PI - a)
+        };
+        match self {
+            Orientation::Along { direction, max_rad } => between(direction) <= max_rad + slack,
+            Orientation::Across { direction, min_rad } => between(direction) >= min_rad - slack,
+        }
+    }
+}
+
+/// Orientation bins of the edge pixels, each this wide (radians).
+const BIN: f64 = PI / 12.0;
+
+/// The edge pixels of one image, with the direction of the edge at each (the principal axis
+/// of its nearest pixels; `NaN` where they do not line up), and a 2-D tree of them all and
+/// one per 15 deg of direction.
 pub struct ImageEdges {
     pixels: Vec<[f64; 2]>,
+    angles: Vec<f64>,
     tree: ImmutableKdTree<f64, 2>,
+    bins: Vec<Option<(Vec<u64>, ImmutableKdTree<f64, 2>)>>,
+    maps: EdgeDistanceMaps,
+    thresholds: [f32; 2],
 }
 
 impl ImageEdges {
@@ -65,29 +120,114 @@ impl ImageEdges {
                 ),
             ));
         }
-        let edges = imageproc::edges::canny(&grey, canny.low, canny.high);
+        if !(canny.max_edge_fraction > 0.0 && canny.max_edge_fraction <= 1.0) {
+            return Err(CoreError::invalid(
+                what,
+                format!(
+                    "the largest edge fraction must lie in (0, 1] (got {})",
+                    canny.max_edge_fraction
+                ),
+            ));
+        }
+        let (mut low, mut high) = (canny.low, canny.high);
+        let most = canny.max_edge_fraction * f64::from(w) * f64::from(h);
+        let mut edges = imageproc::edges::canny(&grey, low, high);
+        // The Sobel magnitude of 8-bit values stays under 1443 (4 sqrt(2) 255): beyond, no
+        // pixel is an edge.
+        while edges.pixels().filter(|p| p.0[0] > 0).count() as f64 > most && high < 1443.0 {
+            (low, high) = (low * 1.5, high * 1.5);
+            edges = imageproc::edges::canny(&grey, low, high);
+        }
+
         let blurred = Blurred::new(&grey);
         let pixels: Vec<[f64; 2]> = edges
             .enumerate_pixels()
             .filter(|(_, _, p)| p.0[0] > 0)
             .map(|(x, y, _)| subpixel(&blurred, x as usize, y as usize))
             .collect();
-        Self::from_pixels(pixels, what)
+        let mut found = Self::build(pixels, w as usize, h as usize, what)?;
+        found.thresholds = [low, high];
+        Ok(found)
     }
 
-    /// Edges from a list of edge pixel positions (`what` names them in errors).
+    /// Edges from a list of edge pixel positions (`what` names them in errors), in an image
+    /// just large enough to hold them.
     pub fn from_pixels(pixels: Vec<[f64; 2]>, what: &str) -> Result<Self> {
+        let extent = |k: usize| {
+            pixels
+                .iter()
+                .map(|p| p[k])
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, f64::max)
+                .ceil() as usize
+                + 1
+        };
+        let (w, h) = (extent(0), extent(1));
+        Self::build(pixels, w, h, what)
+    }
+
+    /// The edges of a `width` x `height` image whose edge pixels lie at `pixels`.
+    fn build(pixels: Vec<[f64; 2]>, width: usize, height: usize, what: &str) -> Result<Self> {
         if pixels.is_empty() {
             return Err(CoreError::invalid(what, "the image has no edges"));
         }
-        let tree = ImmutableKdTree::new_from_slice(&pixels)
-            .map_err(|e| CoreError::invalid(what, format!("edge index: {e}")))?;
-        Ok(ImageEdges { pixels, tree })
+        let index = |pts: &[[f64; 2]]| {
+            ImmutableKdTree::new_from_slice(pts)
+                .map_err(|e| CoreError::invalid(what, format!("edge index: {e}")))
+        };
+        let tree = index(&pixels)?;
+        let seven = NonZero::new(7).unwrap_or(NonZero::<usize>::MIN);
+        let angles: Vec<f64> = pixels
+            .iter()
+            .map(|p| {
+                let near = tree
+                    .query(p)
+                    .nearest_n::<SquaredEuclidean<f64>>(seven)
+                    .within(16.0)
+                    .execute();
+                let pts: Vec<Vector2<f64>> = near
+                    .iter()
+                    .map(|r| Vector2::from(pixels[r.item as usize]))
+                    .collect();
+                principal_axis(&pts).map_or(f64::NAN, |(_, d)| d.y.atan2(d.x).rem_euclid(PI))
+            })
+            .collect();
+        let mut bins = Vec::new();
+        for b in 0..12 {
+            let members: Vec<u64> = (0..pixels.len() as u64)
+                .filter(|&i| {
+                    let a = angles[i as usize];
+                    a >= b as f64 * BIN && a < (b + 1) as f64 * BIN
+                })
+                .collect();
+            let pts: Vec<[f64; 2]> = members.iter().map(|&i| pixels[i as usize]).collect();
+            bins.push(if pts.is_empty() {
+                None
+            } else {
+                Some((members, index(&pts)?))
+            });
+        }
+        let bin_of = |a: f64| (a.is_finite()).then(|| ((a / BIN) as usize).min(11));
+        let maps = EdgeDistanceMaps::new(&pixels, |i| bin_of(angles[i]), 12, width, height);
+        Ok(ImageEdges {
+            pixels,
+            angles,
+            tree,
+            bins,
+            maps,
+            thresholds: [0.0; 2],
+        })
     }
 
     /// The edge pixels.
     pub fn pixels(&self) -> &[[f64; 2]] {
         &self.pixels
+    }
+
+    /// The Canny thresholds the edges were found with, low and high (0 for edges given as
+    /// pixels).
+    pub fn thresholds(&self) -> [f32; 2] {
+        self.thresholds
     }
 
     /// Squared distance from `q` to the nearest edge pixel.
@@ -99,43 +239,102 @@ impl ImageEdges {
             .distance
     }
 
-    /// The edge line through the `k` edge pixels nearest `q`, when all lie within `radius`
-    /// pixels and spread along a line (the smaller principal spread under a quarter of the
-    /// larger one).
-    pub fn line_near(&self, q: &Point2<f64>, radius: f64, k: NonZero<usize>) -> Option<EdgeLine> {
-        let near = self
-            .tree
-            .query(&[q.x, q.y])
-            .nearest_n::<SquaredEuclidean<f64>>(k)
-            .within(radius * radius)
-            .execute();
+    /// Squared distance from the whole pixel nearest `q` to the nearest edge pixel (at its
+    /// whole pixel) in an orientation bin `o` may take: the coarse search's fast form of
+    /// [`Self::nearest_oriented_squared`] (infinite outside the image, or when no such edge
+    /// exists).
+    pub fn grid_oriented_squared(&self, q: &Point2<f64>, o: &Orientation) -> f64 {
+        self.maps
+            .squared(q.x, q.y, |b| o.accepts((b as f64 + 0.5) * BIN, BIN / 2.0))
+    }
+
+    /// Squared distance from `q` to the nearest edge pixel whose edge `o` accepts (infinite
+    /// when there is none).
+    pub fn nearest_oriented_squared(&self, q: &Point2<f64>, o: &Orientation) -> f64 {
+        self.oriented_near(q, f64::INFINITY, NonZero::<usize>::MIN, o)
+            .first()
+            .map_or(f64::INFINITY, |(d, _)| *d)
+    }
+
+    /// The `k` pixels nearest `q` within `radius` whose edges `o` accepts, nearest first, as
+    /// squared distance and index.
+    fn oriented_near(
+        &self,
+        q: &Point2<f64>,
+        radius: f64,
+        k: NonZero<usize>,
+        o: &Orientation,
+    ) -> Vec<(f64, usize)> {
+        let mut found: Vec<(f64, usize)> = Vec::new();
+        for (b, bin) in self.bins.iter().enumerate() {
+            let Some((members, tree)) = bin else {
+                continue;
+            };
+            if !o.accepts((b as f64 + 0.5) * BIN, BIN / 2.0) {
+                continue;
+            }
+            let at = [q.x, q.y];
+            let query = tree.query(&at).nearest_n::<SquaredEuclidean<f64>>(k);
+            let near = if radius.is_finite() {
+                query.within(radius * radius).execute()
+            } else {
+                query.execute()
+            };
+            found.extend(
+                near.iter()
+                    .map(|r| (r.distance, members[r.item as usize] as usize))
+                    .filter(|(_, i)| o.accepts(self.angles[*i], 0.0)),
+            );
+        }
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        found.truncate(k.get());
+        found
+    }
+
+    /// The edge line through the `k` edge pixels nearest `q` whose edges `o` accepts, when
+    /// all lie within `radius` pixels and spread along a line (the smaller principal spread
+    /// under a quarter of the larger one).
+    pub fn line_near(
+        &self,
+        q: &Point2<f64>,
+        radius: f64,
+        k: NonZero<usize>,
+        o: &Orientation,
+    ) -> Option<EdgeLine> {
+        let near = self.oriented_near(q, radius, k, o);
         if near.len() < k.get() {
             return None;
         }
-        let n = near.len() as f64;
         let pts: Vec<Vector2<f64>> = near
             .iter()
-            .map(|r| Vector2::from(self.pixels[r.item as usize]))
+            .map(|(_, i)| Vector2::from(self.pixels[*i]))
             .collect();
-        let mean = pts.iter().sum::<Vector2<f64>>() / n;
-        let cov = pts.iter().fold(Matrix2::zeros(), |a, p| {
-            let d = p - mean;
-            a + d * d.transpose()
-        }) / n;
-        let eig = cov.symmetric_eigen();
-        let (big, small) = if eig.eigenvalues[0] >= eig.eigenvalues[1] {
-            (0, 1)
-        } else {
-            (1, 0)
-        };
-        if eig.eigenvalues[small] > eig.eigenvalues[big] / 16.0 {
-            return None;
-        }
-        Some(EdgeLine {
+        principal_axis(&pts).map(|(mean, direction)| EdgeLine {
             point: Point2::from(mean),
-            direction: eig.eigenvectors.column(big).into_owned(),
+            direction,
         })
     }
+}
+
+/// The mean of `pts` and the unit direction of their principal axis, when they spread along a
+/// line (the smaller principal spread under a quarter of the larger; at least 3 points).
+fn principal_axis(pts: &[Vector2<f64>]) -> Option<(Vector2<f64>, Vector2<f64>)> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let mean = pts.iter().sum::<Vector2<f64>>() / pts.len() as f64;
+    let cov = pts.iter().fold(Matrix2::zeros(), |a, p| {
+        let d = p - mean;
+        a + d * d.transpose()
+    });
+    let eig = cov.symmetric_eigen();
+    let (big, small) = if eig.eigenvalues[0] >= eig.eigenvalues[1] {
+        (0, 1)
+    } else {
+        (1, 0)
+    };
+    (eig.eigenvalues[small] <= eig.eigenvalues[big] / 16.0 && eig.eigenvalues[big] > 0.0)
+        .then(|| (mean, eig.eigenvectors.column(big).into_owned()))
 }
 
 /// The grey image after Canny's Gaussian blur (sigma 1.4); its gradient by central
@@ -240,16 +439,38 @@ mod tests {
     fn the_sides_of_a_square_are_edge_lines() {
         let e = ImageEdges::detect(&square(), CannySettings::default(), "square").unwrap();
         let k = NonZero::new(5).unwrap();
+        let any = Orientation::Across {
+            direction: Vector2::x(),
+            min_rad: 0.0,
+        };
         // Near the middle of the left side (x = 19.5): a vertical line.
-        let l = e.line_near(&Point2::new(22.0, 30.0), 6.0, k).unwrap();
+        let l = e.line_near(&Point2::new(22.0, 30.0), 6.0, k, &any).unwrap();
         assert!(l.direction.y.abs() > 0.99, "{:?}", l.direction);
         assert!((l.point.x - 19.5).abs() <= 1.0, "{:?}", l.point);
         assert!(l.distance(&Point2::new(19.5, 0.0)).abs() <= 1.0);
         // Near the top side: horizontal.
-        let l = e.line_near(&Point2::new(40.0, 12.0), 6.0, k).unwrap();
+        let l = e.line_near(&Point2::new(40.0, 12.0), 6.0, k, &any).unwrap();
         assert!(l.direction.x.abs() > 0.99);
         // Far from every edge: nothing.
-        assert!(e.line_near(&Point2::new(40.0, 30.0), 4.0, k).is_none());
+        assert!(
+            e.line_near(&Point2::new(40.0, 30.0), 4.0, k, &any)
+                .is_none()
+        );
+        // Near the corner (19.5, 14.5), only the edge running the asked way is taken.
+        let corner = Point2::new(21.0, 16.0);
+        let vertical = Orientation::Along {
+            direction: Vector2::y(),
+            max_rad: 0.2,
+        };
+        let l = e.line_near(&corner, 8.0, k, &vertical).unwrap();
+        assert!(l.direction.y.abs() > 0.99, "{:?}", l.direction);
+        let across_rows = Orientation::Across {
+            direction: Vector2::y(),
+            min_rad: 1.2,
+        };
+        let l = e.line_near(&corner, 8.0, k, &across_rows).unwrap();
+        assert!(l.direction.x.abs() > 0.99, "{:?}", l.direction);
+        assert!(e.nearest_oriented_squared(&Point2::new(40.0, 12.0), &vertical) > 100.0);
     }
 
     #[test]

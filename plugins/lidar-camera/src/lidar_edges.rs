@@ -44,11 +44,27 @@ impl EdgeSettings {
     }
 }
 
-/// A point on a LiDAR edge and the edge's unit direction.
+/// A point on a LiDAR edge and a unit direction, whose meaning [`EdgeKind`] gives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EdgePoint {
     pub point: Point3<f64>,
     pub direction: Vector3<f64>,
+    pub kind: EdgeKind,
+}
+
+/// How an edge point was found, and so what its direction is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EdgeKind {
+    /// Where two planes meet: the direction runs along the edge.
+    Crease,
+    /// An object's outline against a further surface, found along one laser's ring
+    /// ([`crate::depth_edges`]): the direction is the ring's, pointing from the object across
+    /// its outline; the outline's own direction is unknown.
+    Silhouette,
+    /// An object's outline found between two neighbouring lasers' rings (its top or its
+    /// underside): the direction is that of growing or falling elevation, across the
+    /// outline, towards the further return.
+    SilhouetteAcrossRings,
 }
 
 /// Samples along the plane-plane edges of `points` (named `what` in errors). Fails when the
@@ -165,6 +181,7 @@ fn edge_of(a: &Plane, b: &Plane, s: &EdgeSettings) -> Vec<EdgePoint> {
         .map(|k| EdgePoint {
             point: Point3::from(origin + direction * (lo + k as f64 * s.spacing_m)),
             direction,
+            kind: EdgeKind::Crease,
         })
         .collect()
 }

@@ -1,0 +1,148 @@
+//! How far a refined extrinsic can be trusted, from the fit itself: the standard deviation of
+//! each axis from the Gauss-Newton Hessian, `C = s^2 (J^T J)^-1` with `s^2 = |r|^2 / (m - n)`
+//! the residual variance of `m` residuals and `n` parameters (the residuals of the edge
+//! points alone, without the prior that holds the fit to its start), and the axes those
+//! deviations leave unfixed.
+//!
+//! `J` is taken in a local frame of the result: rotations about the camera's own axes (x
+//! right, y down, z along the line of sight) and translations along them, so each deviation
+//! reads as "how well the edges fix this axis". Neighbouring edge points are not independent
+//! (a straight edge's points share its image line), so the deviations are lower bounds.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+/// Standard deviations of a refined extrinsic, about and along the camera's axes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// About x, y, z, degrees.
+    pub rotation_deg: [f64; 3],
+    /// Along x, y, z, metres.
+    pub translation_m: [f64; 3],
+    /// The silhouettes' outline offset, degrees of azimuth (when the scenes have
+    /// silhouettes).
+    pub outline_deg: Option<f64>,
+}
+
+/// The deviations from the Jacobian `j` (columns: rotation about x, y, z in radians,
+/// translation along x, y, z in metres, then the outline offset in radians when `outline` is
+/// true) and residuals `r` at the solution; `None` when there are no more residuals than
+/// parameters. The inverse is taken through the eigenvectors of `J^T J`: an axis that shares
+/// in a direction no residual responds to (an eigenvalue under 1e-12 of the largest) has an
+/// infinite deviation, the others the pseudo-inverse's.
+pub fn uncertainty(j: &DMatrix<f64>, r: &DVector<f64>, outline: bool) -> Option<Uncertainty> {
+    let n = if outline { 7 } else { 6 };
+    let j = j.columns(0, n);
+    let m = r.len();
+    if m <= n {
+        return None;
+    }
+    let variance = r.norm_squared() / (m - n) as f64;
+    let eig = (j.transpose() * j).symmetric_eigen();
+    let largest = eig.eigenvalues.amax();
+    let sd = |k: usize| {
+        let mut v = 0.0;
+        for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
+            let share = eig.eigenvectors[(k, i)];
+            if lambda.is_nan() || lambda <= 1e-12 * largest {
+                if share.abs() > 1e-3 {
+                    return f64::INFINITY;
+                }
+            } else {
+                v += share * share / lambda;
+            }
+        }
+        (v * variance).sqrt()
+    };
+    Some(Uncertainty {
+        rotation_deg: [sd(0).to_degrees(), sd(1).to_degrees(), sd(2).to_degrees()],
+        translation_m: [sd(3), sd(4), sd(5)],
+        outline_deg: outline.then(|| sd(6).to_degrees()),
+    })
+}
+
+/// The axes the edges leave unfixed: those whose deviation exceeds the starting extrinsic's
+/// expected error (`start_deg`, `start_m`), where the result says no more than the start did.
+/// Every axis when there is no uncertainty at all (a singular fit).
+pub fn unobservable(u: Option<&Uncertainty>, start_deg: f64, start_m: f64) -> Vec<String> {
+    let axes = ["x (right)", "y (down)", "z (line of sight)"];
+    let Some(u) = u else {
+        return ["rotation", "translation"]
+            .iter()
+            .flat_map(|what| axes.iter().map(move |a| format!("{what} about/along {a}")))
+            .collect();
+    };
+    let rotations = u
+        .rotation_deg
+        .iter()
+        .zip(axes)
+        .filter(|(sd, _)| sd.is_nan() || **sd > start_deg)
+        .map(|(sd, a)| format!("rotation about {a} (+-{sd:.2} deg)"));
+    let translations = u
+        .translation_m
+        .iter()
+        .zip(axes)
+        .filter(|(sd, _)| sd.is_nan() || **sd > start_m)
+        .map(|(sd, a)| format!("translation along {a} (+-{:.0} mm)", sd * 1e3));
+    rotations.chain(translations).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Residuals `r_i = a_i . p + noise` with known rows: the deviations are those of linear
+    /// least squares, and an axis no row touches is singular.
+    #[test]
+    fn deviations_are_those_of_linear_least_squares() {
+        let rows: Vec<[f64; 6]> = (0..40)
+            .map(|i| {
+                let t = f64::from(i);
+                [
+                    1.0,
+                    (t * 0.3).sin(),
+                    (t * 0.7).cos(),
+                    (t * 0.05).cos(),
+                    t * 0.01,
+                    2.0 + (t * 0.2).sin(),
+                ]
+            })
+            .collect();
+        let j = DMatrix::from_fn(40, 6, |i, k| rows[i][k]);
+        let r = DVector::from_fn(40, |i, _| if i % 2 == 0 { 0.01 } else { -0.01 });
+        let u = uncertainty(&j, &r, false).unwrap();
+        let c = (j.transpose() * &j).try_inverse().unwrap() * (r.norm_squared() / 34.0);
+        assert!((u.translation_m[1] - c[(4, 4)].sqrt()).abs() < 1e-12);
+        assert!((u.rotation_deg[0] - c[(0, 0)].sqrt().to_degrees()).abs() < 1e-9);
+        assert!(u.outline_deg.is_none());
+        // Column 3 a multiple of column 0: translation x and rotation x trade off exactly,
+        // so both are unfixed and the others keep finite deviations.
+        let degenerate =
+            DMatrix::from_fn(
+                40,
+                6,
+                |i, k| {
+                    if k == 3 { 0.5 * rows[i][0] } else { rows[i][k] }
+                },
+            );
+        let u = uncertainty(&degenerate, &r, false).unwrap();
+        assert!(u.rotation_deg[0].is_infinite() && u.translation_m[0].is_infinite());
+        assert!(u.rotation_deg[1].is_finite() && u.translation_m[2].is_finite());
+        assert_eq!(unobservable(Some(&u), 3.0, 0.1).len(), 2);
+        assert_eq!(unobservable(None, 3.0, 0.1).len(), 6);
+    }
+
+    #[test]
+    fn only_axes_looser_than_the_start_are_named() {
+        let u = Uncertainty {
+            rotation_deg: [0.05, 0.1, 4.0],
+            translation_m: [0.01, 0.2, f64::NAN],
+            outline_deg: None,
+        };
+        let names = unobservable(Some(&u), 3.0, 0.1);
+        assert_eq!(names.len(), 3, "{names:?}");
+        assert!(names[0].starts_with("rotation about z"));
+        assert!(names[1].starts_with("translation along y"));
+        assert!(names[2].starts_with("translation along z"));
+    }
+}
