@@ -133,9 +133,11 @@ struct Match<'a> {
     camera: &'a CameraModel,
 }
 
-/// Refines `initial` (`T_camera_lidar`) on the edges of `scenes`. Fails when too few edge
-/// points match, or when the result lies further from the start than 1.5 times the coarse
-/// search's half-widths (the edges did not hold the fit).
+/// Refines `initial` (`T_camera_lidar`) on the edges of `scenes`: the fine fit from each of
+/// the coarse search's starts, keeping the one that matches the most edge points. Fails when
+/// no start's fit holds (too few edge points match, or the result lies further from the start
+/// than 1.5 times the coarse half-width or the expected translation error: the edges did not
+/// hold the fit), with the reason of the last.
 pub fn refine(scenes: &[EdgeScene], initial: Pose, s: &RefineSettings) -> Result<Refinement> {
     if scenes.is_empty() {
         return Err(CoreError::invalid("edge refinement", "no scenes"));

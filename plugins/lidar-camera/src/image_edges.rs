@@ -1,8 +1,10 @@
 //! Edges of a camera image for the extrinsic refinement: Canny's detector (imageproc) on the
-//! grey image, each edge pixel moved to its sub-pixel position along the gradient, the edge
-//! points in a kiddo 2-D tree, and the local edge line near a query
-//! point: the principal axis of its nearest edge pixels (Yuan et al. 2021 fit a line to the
-//! k nearest Canny pixels of each projected LiDAR edge point).
+//! grey image (its thresholds raised while texture makes too much of it edges), each edge
+//! pixel moved to its sub-pixel position along the gradient and given the direction of the
+//! edge there, the edge points in kiddo 2-D trees by direction, and the local edge line near
+//! a query point running a given way: the principal axis of its nearest such edge pixels
+//! (Yuan et al. 2021 fit a line to the k nearest Canny pixels of each projected LiDAR edge
+//! point).
 
 use crate::edge_distance_maps::EdgeDistanceMaps;
 use fusemap_core::image::Image;
@@ -92,12 +94,11 @@ impl Orientation {
 const BIN: f64 = PI / 12.0;
 
 /// The edge pixels of one image, with the direction of the edge at each (the principal axis
-/// of its nearest pixels; `NaN` where they do not line up), and a 2-D tree of them all and
-/// one per 15 deg of direction.
+/// of its nearest pixels; `NaN` where they do not line up), a 2-D tree of them per 15 deg of
+/// direction, and each direction's distance map for the coarse search.
 pub struct ImageEdges {
     pixels: Vec<[f64; 2]>,
     angles: Vec<f64>,
-    tree: ImmutableKdTree<f64, 2>,
     bins: Vec<Option<(Vec<u64>, ImmutableKdTree<f64, 2>)>>,
     maps: EdgeDistanceMaps,
     thresholds: [f32; 2],
@@ -212,7 +213,6 @@ impl ImageEdges {
         Ok(ImageEdges {
             pixels,
             angles,
-            tree,
             bins,
             maps,
             thresholds: [0.0; 2],
@@ -228,15 +228,6 @@ impl ImageEdges {
     /// pixels).
     pub fn thresholds(&self) -> [f32; 2] {
         self.thresholds
-    }
-
-    /// Squared distance from `q` to the nearest edge pixel.
-    pub fn nearest_squared(&self, q: &Point2<f64>) -> f64 {
-        self.tree
-            .query(&[q.x, q.y])
-            .nearest_one::<SquaredEuclidean<f64>>()
-            .execute()
-            .distance
     }
 
     /// Squared distance from the whole pixel nearest `q` to the nearest edge pixel (at its
