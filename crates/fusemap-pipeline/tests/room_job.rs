@@ -216,8 +216,8 @@ fn room_small_model_meets_its_checks() {
 /// their own entries by both measures (measured on seeds 2 and 3: metal and cement 1.3-1.8 dB
 /// RMS from themselves against 3.1 dB and more from any other entry; glass 2.46 dB from glass
 /// against 2.55 from cement on seed 2, the closest call, and 1.53 against 3.06 on seed 3).
-/// Its multispectral calibration fails and falls back to the dataset's extrinsic with a
-/// warning.
+/// Its multispectral calibration fails its checks and falls back to the dataset's extrinsic
+/// with a warning.
 fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let data = dir.join("second");
     fusemap_sim::dataset::simulate(&room_small().join("scene.toml"), &data, Some(2), |_| {})
@@ -225,9 +225,11 @@ fn identify_in_a_second_recording(library: &Path, dir: &Path) {
     let text = format!("[identify]\nlibrary = {:?}\n", library.to_str().unwrap());
     let config = RunConfig::parse(&text, "test").unwrap();
     let m = run_room(&data, &config, &dir.join("second-out"), |_| {}).unwrap();
-    // In this recording the multispectral camera's few edges do not fix its extrinsic (the fit
-    // leaves its search region, measured 306 mm from the start); the run says so, goes on
-    // with the dataset's extrinsic and still labels 97.3 % of the points right.
+    // In this recording the multispectral camera's few edges do not fix its extrinsic: the fit
+    // ends 0.08 deg but 139 mm from the truth, its 24 check points further from their true
+    // pixels than at the start (measured 12.3 against 9.8 px RMS), which its own checks
+    // report; the run says so, goes on with the dataset's extrinsic and still labels the
+    // points right.
     println!("second recording: {:?}", m.warnings);
     assert!(
         m.warnings.len() == 1

@@ -238,6 +238,19 @@ fn camera_extrinsic(
     };
     let out = staging.path(&format!("calibration/lidar-{camera}"));
     match calibrate_lidar_camera(root, &job, &out) {
+        // A fit its own checks do not trust (an axis left unfixed, a result further from the
+        // edges or, with a truth, from the check points' pixels than the start) is not used
+        // where the dataset has an extrinsic to fall back on.
+        Ok(fit) if !fit.warnings.is_empty() && dataset.is_some() => {
+            let note = format!(
+                "{camera}: the LiDAR-camera calibration failed its checks ({}); the dataset's \
+                 extrinsic is used",
+                fit.warnings.join("; ")
+            );
+            tracing::warn!("{note}");
+            warnings.push(note);
+            Ok(dataset)
+        }
         Ok(fit) => {
             let t_camera_lidar = fit.refined.to_pose().ok_or_else(|| {
                 PipelineError::Invalid(format!("{camera}: the calibration gave no pose"))
