@@ -61,7 +61,7 @@ pub fn scan_rings(
     ring: Option<&AttributeColumn>,
     what: &str,
 ) -> Result<Vec<Vec<usize>>> {
-    let azimuth = |i: usize| points[i].y.atan2(points[i].x);
+    let azimuth_of = |i: usize| azimuth(&points[i]);
     let rings: Vec<Vec<usize>> = match ring {
         Some(column) => {
             let mut by_ring = std::collections::BTreeMap::<i64, Vec<usize>>::new();
@@ -74,20 +74,20 @@ pub fn scan_rings(
             by_ring
                 .into_values()
                 .map(|mut r| {
-                    r.sort_by(|&a, &b| azimuth(a).total_cmp(&azimuth(b)));
+                    r.sort_by(|&a, &b| azimuth_of(a).total_cmp(&azimuth_of(b)));
                     r
                 })
                 .collect()
         }
         None => {
             // The spin's sense: the sign of the typical step between consecutive returns.
-            let steps: Vec<f64> = (1..points.len())
-                .map(|i| wrap(azimuth(i) - azimuth(i - 1)))
-                .collect();
-            let sense = steps.iter().map(|s| s.signum()).sum::<f64>().signum();
+            let sense = (1..points.len())
+                .map(|i| wrap(azimuth_of(i) - azimuth_of(i - 1)).signum())
+                .sum::<f64>()
+                .signum();
             let mut rings = vec![Vec::new()];
             for i in 0..points.len() {
-                if i > 0 && sense * (azimuth(i) - azimuth(i - 1)) < -std::f64::consts::PI {
+                if i > 0 && sense * (azimuth_of(i) - azimuth_of(i - 1)) < -std::f64::consts::PI {
                     rings.push(Vec::new());
                 }
                 if let Some(r) = rings.last_mut() {
@@ -116,10 +116,30 @@ fn wrap(a: f64) -> f64 {
     a - t * ((a + std::f64::consts::PI) / t).ceil() + t
 }
 
-/// The silhouette edges of a scan whose laser rings are `rings` (from [`scan_rings`]), each
-/// both those along each ring and those between neighbouring rings; a silhouette point with
-/// fewer than two others within its neighbourhood (a lone return of a leaf, a spurious jump)
-/// is left out.
+/// The azimuth of `p` about the LiDAR's spin axis (z).
+fn azimuth(p: &Point3<f64>) -> f64 {
+    p.y.atan2(p.x)
+}
+
+/// The median of `v` (the upper one of an even count); `None` when empty.
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    let mid = v.len() / 2;
+    (!v.is_empty()).then(|| *v.select_nth_unstable_by(mid, f64::total_cmp).1)
+}
+
+/// The absolute azimuth steps between consecutive returns of `ring`.
+fn azimuth_steps<'a>(
+    points: &'a [Point3<f64>],
+    ring: &'a [usize],
+) -> impl Iterator<Item = f64> + 'a {
+    ring.windows(2)
+        .map(|w| wrap(azimuth(&points[w[1]]) - azimuth(&points[w[0]])).abs())
+}
+
+/// The silhouette edges of a scan whose laser rings are `rings` (from [`scan_rings`]): those
+/// along each ring and those between neighbouring rings; a silhouette point with fewer than
+/// two others within its neighbourhood (a lone return of a leaf, a spurious jump) is left
+/// out.
 pub fn depth_edges(
     points: &[Point3<f64>],
     rings: &[Vec<usize>],
@@ -172,16 +192,9 @@ fn ring_silhouette(
     ring: &[usize],
     s: &DepthEdgeSettings,
 ) -> Vec<EdgePoint> {
-    let azimuth = |p: &Point3<f64>| p.y.atan2(p.x);
-    let mut steps: Vec<f64> = ring
-        .windows(2)
-        .map(|w| wrap(azimuth(&points[w[1]]) - azimuth(&points[w[0]])).abs())
-        .collect();
-    if steps.is_empty() {
+    let Some(step) = median(azimuth_steps(points, ring).collect()) else {
         return Vec::new();
-    }
-    let mid = steps.len() / 2;
-    let step = *steps.select_nth_unstable_by(mid, f64::total_cmp).1;
+    };
     let near = |a: &Point3<f64>, b: &Point3<f64>| {
         wrap(azimuth(b) - azimuth(a)).abs() <= s.max_gap_steps * step
     };
@@ -217,12 +230,8 @@ fn between_rings(
     rings: &[Vec<usize>],
     s: &DepthEdgeSettings,
 ) -> Vec<EdgePoint> {
-    let azimuth = |i: usize| points[i].y.atan2(points[i].x);
+    let azimuth_of = |i: usize| azimuth(&points[i]);
     let elevation = |i: usize| points[i].z.atan2(points[i].coords.xy().norm());
-    let median = |mut v: Vec<f64>| -> Option<f64> {
-        let mid = v.len() / 2;
-        (!v.is_empty()).then(|| *v.select_nth_unstable_by(mid, f64::total_cmp).1)
-    };
     // Rings in elevation order, each with its returns sorted by azimuth (and their place in
     // the ring, for the continuity test).
     let mut by_elevation: Vec<(f64, &Vec<usize>)> = rings
@@ -237,10 +246,7 @@ fn between_rings(
         median(
             rings
                 .iter()
-                .flat_map(|r| {
-                    r.windows(2)
-                        .map(|w| wrap(azimuth(w[1]) - azimuth(w[0])).abs())
-                })
+                .flat_map(|r| azimuth_steps(points, r))
                 .collect(),
         ),
     ) else {
@@ -249,7 +255,7 @@ fn between_rings(
     let sorted: Vec<Vec<(f64, usize)>> = by_elevation
         .iter()
         .map(|(_, r)| {
-            let mut v: Vec<(f64, usize)> = (0..r.len()).map(|k| (azimuth(r[k]), k)).collect();
+            let mut v: Vec<(f64, usize)> = (0..r.len()).map(|k| (azimuth_of(r[k]), k)).collect();
             v.sort_by(|a, b| a.0.total_cmp(&b.0));
             v
         })
@@ -269,7 +275,7 @@ fn between_rings(
         for (from, to) in [(w, w + 1), (w + 1, w)] {
             let (ring, other) = (by_elevation[from].1, by_elevation[to].1);
             for (k, &i) in ring.iter().enumerate() {
-                let a = azimuth(i);
+                let a = azimuth_of(i);
                 let at = sorted[to].partition_point(|(b, _)| *b < a);
                 let nearest = [at.wrapping_sub(1), at, 0, sorted[to].len() - 1]
                     .iter()

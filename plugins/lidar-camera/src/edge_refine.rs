@@ -454,7 +454,8 @@ fn residuals(
 }
 
 /// The starting extrinsic as a weak prior: the rotation and translation away from it, in
-/// units of the coarse search's half-widths. It keeps the fit from sliding along directions
+/// units of the coarse half-width (`coarse_deg`) and the expected translation error
+/// (`coarse_m`). It keeps the fit from sliding along directions
 /// the scene's edges do not fix (a view of parallel edges alone fixes no motion along them).
 fn prior(at: &Pose, initial: &Pose, s: &RefineSettings) -> [f64; 6] {
     let r = (at.rotation * initial.rotation.inverse()).scaled_axis() / s.coarse_deg.to_radians();
