@@ -1,5 +1,5 @@
 //! Generalized ICP (Segal, Haehnel and Thrun 2009, "Generalized-ICP"), in the plane-to-plane
-//! form small_gicp and Open3D use. Every point of both clouds gets the covariance of its 20
+//! form small_gicp and Open3D use. Every point of both clouds gets the covariance of its 10
 //! nearest neighbours in its own cloud, its eigenvalues replaced by `(1e-3, 1, 1)`: a thin
 //! disc along the local surface, so a flat patch is certain across itself and loose along it
 //! whatever the sampling. A pair `(p, q)` at the pose `T = (R, t)` has the residual
@@ -14,8 +14,11 @@ use nalgebra::{
 };
 use rayon::prelude::*;
 
-/// Neighbours a covariance is taken over (small_gicp's default).
-const NEIGHBOURS: usize = 20;
+/// Neighbours a covariance is taken over: small_gicp's `align` takes 10 (its
+/// `preprocess_points` default; `estimate_covariances` alone defaults to 20). On the KITTI
+/// development frame 10 rather than 20 halves the covariances' time and the error goes from
+/// 0.60 to 1.57 mm (small_gicp's own: 3.16 mm).
+const NEIGHBOURS: usize = 10;
 
 /// The regularised covariances of the source's and the target's points.
 pub(crate) struct Shapes {
