@@ -8,12 +8,13 @@
 //! motion along a corridor's walls, which the walls cannot fix, comes from the prior (the
 //! Doppler) while the walls fix the sideways motion and the heading; Gauss-Newton on
 //! `(tx, ty, theta)`. Both repeat until the motion stops changing, the pair distance shrinking
-//! from `max_pair_m` to a third of it.
+//! from `max_pair_m` to a third of it. Each point's nearest target point is reused while it
+//! still decides ([`crate::nearest_memory`]), exactly as a full search would answer.
 
+use crate::nearest_memory::{Memory, nearest_within};
 use fusemap_core::{CoreError, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Isometry2, Point2, Vector2};
-use rayon::prelude::*;
 
 /// How ICP iterates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,18 +69,17 @@ pub fn icp(
 ) -> Result<Isometry2<f64>> {
     let tree = target_tree(source, target, 1, s)?;
     let mut t = initial;
+    let mut memory: Vec<Option<Memory<2>>> = vec![None; source.len()];
     for it in 0..s.iterations {
         let frac = it as f64 / (s.iterations.max(2) - 1) as f64;
         let max_d = s.max_pair_m * (1.0 - frac * 2.0 / 3.0);
         let pairs: Vec<(Point2<f64>, Point2<f64>)> = source
             .iter()
-            .filter_map(|p| {
-                let q = t * p;
-                let n = tree
-                    .query(&[q.x, q.y])
-                    .nearest_one::<SquaredEuclidean<f64>>()
-                    .execute();
-                (n.distance <= max_d * max_d).then(|| (*p, target[n.item as usize]))
+            .zip(&mut memory)
+            .filter_map(|(p, known)| {
+                let (i, _) =
+                    nearest_within(&tree, target.len(), |i| target[i], &(t * p), max_d, known)?;
+                Some((*p, target[i]))
             })
             .collect();
         if pairs.len() < s.min_pairs {
@@ -156,6 +156,7 @@ pub fn icp_with_prior(
         prior.pose.rotation.angle(),
     );
     let w = prior.sigma.map(|v| 1.0 / v.max(1e-9));
+    let mut memory: Vec<Option<Memory<2>>> = vec![None; source.len()];
     for it in 0..s.iterations {
         let frac = it as f64 / (s.iterations.max(2) - 1) as f64;
         let max_d = s.max_pair_m * (1.0 - frac * 2.0 / 3.0);
@@ -163,20 +164,15 @@ pub fn icp_with_prior(
         let mut h = nalgebra::Matrix3::<f64>::zeros();
         let mut g = nalgebra::Vector3::<f64>::zeros();
         let mut pairs = 0;
-        // The nearest target point of each moved source point, queried in parallel.
+        // The nearest target point of each moved source point (serially: with the answers
+        // remembered a scan's queries take less than handing them to a second core).
         let nearest: Vec<(Point2<f64>, Option<usize>)> = source
-            .par_iter()
-            .with_min_len(64)
-            .map(|p| {
+            .iter()
+            .zip(memory.iter_mut())
+            .map(|(p, known)| {
                 let q = t * p;
-                let near = tree
-                    .query(&[q.x, q.y])
-                    .nearest_one::<SquaredEuclidean<f64>>()
-                    .execute();
-                (
-                    q,
-                    (near.distance <= max_d * max_d).then_some(near.item as usize),
-                )
+                let near = nearest_within(&tree, target.len(), |i| target[i], &q, max_d, known);
+                (q, near.map(|(i, _)| i))
             })
             .collect();
         for (p, (q, near)) in source.iter().zip(nearest) {

@@ -1,12 +1,9 @@
 //! ICP in 3-D (the SE(3) mode): each source point, moved by the current estimate, pairs with
 //! its nearest target point (a kiddo 3-D tree, queried in parallel with rayon, the queries in
 //! Morton order so that neighbouring ones share cached tree nodes) within the correspondence
-//! distance. A query keeps the point's 4 nearest target points and the distance to the
-//! farthest of them: while the nearest of those 4 is nearer than that distance less how far
-//! the point has moved since, it is still the nearest of all (no other point can be nearer),
-//! and the tree is not asked again; nor is it while both that nearest and the bound lie beyond
-//! the correspondence distance (the point pairs with nothing). Once the motion settles most
-//! points skip their query, and the pairs are exactly those of a full search.
+//! distance; a query's answer is reused while it still decides ([`crate::nearest_memory`]:
+//! once the motion settles most points skip their query, and the pairs are exactly those of
+//! a full search).
 //! Point-to-point solves the rigid motion of the pairs in closed form (Kabsch, by
 //! [`crate::umeyama`] without scale), and its iterations are Anderson-accelerated
 //! ([`crate::anderson`], AA-ICP): a step that raises the truncated quadratic energy (each source
@@ -21,6 +18,7 @@
 //! less than their relative tolerances, or after `max_iterations`.
 
 use crate::anderson::Anderson;
+use crate::nearest_memory::{Memory, nearest_within};
 use fusemap_core::{CoreError, Pose, Result};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -104,63 +102,19 @@ pub fn icp_3d(
         Icp3dMethod::PointToPoint => Surface::Points,
     };
     let max_d = s.max_correspondence_m;
-    let max_sq = max_d * max_d;
-    // Each source point's CANDIDATES nearest target points and the distance to the farthest
-    // of them, as found at its last query: no other target point can be nearer than that
-    // distance less how far the point has moved since, so while the nearest of the candidates
-    // stays within that bound it is the nearest of all and the tree is not asked again (an
-    // exact shortcut, taken by most points once the motion settles).
-    let mut nearest: Vec<Option<Nearest>> = vec![None; source.len()];
-    let k = std::num::NonZero::new(CANDIDATES.min(target.len()))
-        .unwrap_or(std::num::NonZero::<usize>::MIN);
+    // Each source point's last nearest-neighbour answer, reused while it still decides
+    // ([`crate::nearest_memory`]).
+    let mut memory: Vec<Option<Memory<3>>> = vec![None; source.len()];
     let pair = |t: &Pose| -> Vec<Pair> {
         source
             .par_iter()
-            .zip(nearest.par_iter_mut())
+            .zip(memory.par_iter_mut())
             .enumerate()
             .filter_map(|(index, (p, known))| {
                 let q = t * p;
-                // `Some(Some(pair))`: the nearest is known; `Some(None)`: nothing is within the
-                // correspondence distance (the candidates are farther, and so is every other
-                // target point by the bound less the motion); `None`: ask the tree.
-                let still = known.as_ref().and_then(|n| {
-                    let (item, squared) = n.items[..n.count]
-                        .iter()
-                        .map(|&i| (i as usize, (q - target[i as usize]).norm_squared()))
-                        .min_by(|a, b| a.1.total_cmp(&b.1))?;
-                    let (nearest, others) = (squared.sqrt(), n.bound - (q - n.at).norm());
-                    if nearest <= others {
-                        Some(Some((item, squared)))
-                    } else if nearest.min(others) > max_d {
-                        Some(None)
-                    } else {
-                        None
-                    }
-                });
-                let (item, squared) = still.unwrap_or_else(|| {
-                    let found = tree
-                        .query(&[q.x, q.y, q.z])
-                        .nearest_n::<SquaredEuclidean<f64>>(k)
-                        .execute();
-                    let mut items = [0u32; CANDIDATES];
-                    for (slot, f) in items.iter_mut().zip(&found) {
-                        *slot = f.item;
-                    }
-                    // With every target point among the candidates nothing else can be nearer.
-                    let bound = if found.len() == target.len() {
-                        f64::INFINITY
-                    } else {
-                        found.last().map_or(0.0, |f| f.distance.sqrt())
-                    };
-                    *known = Some(Nearest {
-                        items,
-                        count: found.len(),
-                        bound,
-                        at: q,
-                    });
-                    Some((found[0].item as usize, found[0].distance))
-                })?;
-                (squared <= max_sq).then_some(Pair {
+                let (item, squared) =
+                    nearest_within(&tree, target.len(), |i| target[i], &q, max_d, known)?;
+                Some(Pair {
                     index,
                     source: *p,
                     target: item,
@@ -307,21 +261,6 @@ pub(crate) struct Pair {
 
 /// What errors call this registration.
 const WHAT: &str = "3-D ICP";
-
-/// Nearest target points remembered per source point: fewer make each query cheaper, more let
-/// a point skip more of them (with the accelerated steps on the Open3D benchmark's scans: 4
-/// took 0.47-0.55 s, 8 took 0.54 s, 2 and 3 were slower).
-const CANDIDATES: usize = 4;
-
-/// A source point's nearest target points at its last tree query (`count` of them, nearest
-/// first), the distance to the farthest of them then, and where the point was.
-#[derive(Debug, Clone, Copy)]
-struct Nearest {
-    items: [u32; CANDIDATES],
-    count: usize,
-    bound: f64,
-    at: Point3<f64>,
-}
 
 /// The covariance of the `k` points of `points` nearest `p` (`tree` indexes `points`).
 pub(crate) fn local_covariance(

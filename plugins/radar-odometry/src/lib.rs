@@ -22,6 +22,7 @@ pub mod icp3d_prior;
 pub mod landmark_match;
 pub mod landmarks;
 pub mod ndt;
+mod nearest_memory;
 pub mod odometry;
 mod odometry3d;
 pub mod platform;

@@ -33,6 +33,7 @@
 //! scans behind the newest.
 
 use crate::frames::{Detection, Frame};
+use crate::nearest_memory::{Memory, nearest_within};
 use crate::odometry::{FrameReport, step_seconds};
 use crate::twist::se2_exp;
 use fusemap_core::{CoreError, Result};
@@ -278,15 +279,18 @@ impl LocalMap {
         }) / near.len() as f64
     }
 
-    /// The nearest map point to `q` within `gate`, with its neighbourhood's covariance.
-    fn nearest(&self, q: Point2<f64>, gate: f64) -> Option<(Point2<f64>, Matrix2<f64>)> {
-        let n = self
-            .tree
-            .as_ref()?
-            .query(&[q.x, q.y])
-            .nearest_one::<SquaredEuclidean<f64>>()
-            .execute();
-        (n.distance <= gate * gate).then(|| self.points[n.item as usize])
+    /// The nearest map point to `q` within `gate`, with its neighbourhood's covariance
+    /// (`memory`: this point's last answer, [`crate::nearest_memory`]).
+    fn nearest(
+        &self,
+        q: Point2<f64>,
+        gate: f64,
+        memory: &mut Option<Memory<2>>,
+    ) -> Option<(Point2<f64>, Matrix2<f64>)> {
+        let tree = self.tree.as_ref()?;
+        let at = |i: usize| self.points[i].0;
+        let (i, _) = nearest_within(tree, self.points.len(), at, &q, gate, memory)?;
+        Some(self.points[i])
     }
 }
 
@@ -320,13 +324,14 @@ fn scan_to_map(
     x: Isometry2<f64>,
     map: &LocalMap,
     s: &WindowSettings,
+    memory: &mut [Option<Memory<2>>],
 ) -> (Matrix3<f64>, Vector3<f64>, usize) {
     let mut hj = Matrix3::<f64>::zeros();
     let mut gj = Vector3::<f64>::zeros();
     let mut count = 0;
-    for (p, sigma) in scan.points.iter().zip(&scan.sigma) {
+    for ((p, sigma), known) in scan.points.iter().zip(&scan.sigma).zip(memory) {
         let q = x * p;
-        let Some((m, spread)) = map.nearest(q, s.gate_m) else {
+        let Some((m, spread)) = map.nearest(q, s.gate_m, known) else {
             continue;
         };
         // Point to distribution: the residual's information is (C_m + sigma^2 I)^-1, so a
@@ -362,13 +367,19 @@ fn optimise(
 ) -> Result<Vec<usize>> {
     let n = poses.len() - base;
     let mut pairs = vec![0; n];
+    // Each window point's last nearest map point, reused while it still decides.
+    let mut memory: Vec<Vec<Option<Memory<2>>>> = scans[base..poses.len()]
+        .iter()
+        .map(|scan| vec![None; scan.points.len()])
+        .collect();
     for _ in 0..s.iterations.max(1) {
         let mut h = DMatrix::<f64>::zeros(3 * n, 3 * n);
         let mut g = DVector::<f64>::zeros(3 * n);
         // Scan-to-map factors of each window scan, the scans in parallel.
         let map_terms: Vec<(Matrix3<f64>, Vector3<f64>, usize)> = (base..poses.len())
             .into_par_iter()
-            .map(|j| scan_to_map(&scans[j], poses[j], map, s))
+            .zip(memory.par_iter_mut())
+            .map(|(j, known)| scan_to_map(&scans[j], poses[j], map, s, known))
             .collect();
         for (w, j) in (base..poses.len()).enumerate() {
             // Doppler factor into scan j (none into the very first scan).
