@@ -14,6 +14,11 @@ use nalgebra::{Isometry2, Matrix2, Matrix2x3, Matrix3, Point2, Vector2, Vector3}
 use rayon::prelude::*;
 use std::collections::HashMap;
 
+/// The cells' hash maps: foldhash with a fixed seed, several times cheaper than the standard
+/// library's SipHash on integer keys (the lookups were a tenth of NDT's time) and the same
+/// from run to run, so the distributions come out in the same order every time.
+type CellMap<V> = HashMap<(i64, i64), V, foldhash::fast::FixedState>;
+
 /// How NDT cuts and iterates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NdtSettings {
@@ -41,7 +46,7 @@ struct Distributions {
     mean: Vec<Point2<f64>>,
     /// `Sigma^-1` of each distribution.
     info: Vec<Matrix2<f64>>,
-    near: HashMap<(i64, i64), Vec<usize>>,
+    near: CellMap<Vec<usize>>,
 }
 
 /// The score of a pose, `sum exp(-m / 2)` with `m = q^T Sigma^-1 q`, the normal equations of
@@ -62,6 +67,11 @@ impl Distributions {
         )
     }
 
+    /// The lower-left corner of cell `key`.
+    fn corner_of(&self, key: (i64, i64)) -> Vector2<f64> {
+        Vector2::new(key.0 as f64, key.1 as f64) * self.cell_m
+    }
+
     /// The key of the 2 x 2 block of cells whose centres are nearest `p`: `(i, j)` is the
     /// block of cells `i, i + 1` by `j, j + 1`.
     fn corner(&self, p: &Point2<f64>) -> (i64, i64) {
@@ -76,19 +86,24 @@ impl Distributions {
             cell_m,
             mean: Vec::new(),
             info: Vec::new(),
-            near: HashMap::new(),
+            near: CellMap::default(),
         };
-        let mut cells: HashMap<(i64, i64), Vec<Point2<f64>>> = HashMap::new();
+        // Each cell's count and first and second moments, taken about the cell's corner so
+        // that kilometre coordinates do not swamp centimetre spreads.
+        let mut cells: CellMap<(usize, Vector2<f64>, Matrix2<f64>)> = CellMap::default();
         for p in target.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
-            cells.entry(d.key(p)).or_default().push(*p);
+            let key = d.key(p);
+            let q = p.coords - d.corner_of(key);
+            let (n, sum, outer) = cells.entry(key).or_default();
+            *n += 1;
+            *sum += q;
+            *outer += q * q.transpose();
         }
-        for ((cx, cy), pts) in cells.into_iter().filter(|(_, pts)| pts.len() >= 3) {
-            let n = pts.len() as f64;
-            let mu = Point2::from(pts.iter().map(|p| p.coords).sum::<Vector2<f64>>() / n);
-            let cov = pts.iter().fold(Matrix2::zeros(), |c, p| {
-                let q = p - mu;
-                c + q * q.transpose()
-            }) / (n - 1.0);
+        for ((cx, cy), (count, sum, outer)) in cells.into_iter().filter(|(_, c)| c.0 >= 3) {
+            let n = count as f64;
+            let centre = sum / n;
+            let mu = Point2::from(d.corner_of((cx, cy)) + centre);
+            let cov = (outer - centre * sum.transpose()) / (n - 1.0);
             let e = cov.symmetric_eigen();
             let top = e.eigenvalues.max().max(1e-6);
             let held = e.eigenvalues.map(|v| v.max(0.01 * top));
@@ -210,8 +225,11 @@ fn ascend(
         let Some(next) = better else { break };
         x += step;
         at = next;
-        // 10 um and 10 urad: the score's reweighted steps shrink slowly near its maximum.
-        if step.norm() < 1e-5 {
+        // 0.1 mm and 0.1 mrad (5 mm at 50 m), far under what a radar resolves: the
+        // reweighted steps shrink slowly near the maximum, and stopping at 10 um took 34
+        // evaluations a scan on the development drive against 20 (and 19.4 against 15.6 m
+        // ATE there, a sign of how flat the score is, not of better convergence).
+        if step.norm() < 1e-4 {
             break;
         }
     }
