@@ -5,7 +5,8 @@
 //! `M` rows of the `N`-point inverse DFT scaled to unit-norm columns, applied by FFT:
 //! `A x = (N / sqrt M) ifft(x)[..M]`, `A^H v = fft(pad(v)) / sqrt M`. AMP iterates
 //! `v_t = y - A x_t + b_t v_{t-1}`, `x_{t+1} = eta(x_t + A^H v_t; tau_t)` with complex soft
-//! thresholding `eta(r; tau) = r max(1 - tau / |r|, 0)`, Onsager term `b_t = ||x_t||_0 / M` and
+//! thresholding `eta(r; tau) = r max(1 - tau / |r|, 0)`, Onsager term `b_t = ||eta_t||_0 / M`
+//! (the support of the thresholded estimate, not of the damped iterate below) and
 //! the dynamic threshold `tau_t = kappa ||v_t|| / sqrt M`. Because neighbouring atoms of a
 //! finely gridded Fourier dictionary are strongly correlated, plain AMP diverges there; the
 //! estimate is damped, `x <- d x_new + (1 - d) x`, which keeps its fixed points. A fixed point
@@ -135,10 +136,13 @@ impl Amp {
                 } else {
                     Complex32::new(0.0, 0.0)
                 };
+                // The Onsager term counts the thresholded estimate's support: the damped
+                // iterate keeps a halving remnant of every entry the threshold zeroed, and
+                // counting those inflates `b` for some 150 iterations.
+                nonzero += usize::from(mag2 > tau2);
                 let new = shrunk * st.damping + *xi * (1.0 - st.damping);
                 change += (new - *xi).norm_sqr();
                 norm += new.norm_sqr();
-                nonzero += usize::from(new.norm_sqr() > 0.0);
                 *xi = new;
             }
             b = nonzero as f32 / m as f32;

@@ -201,16 +201,14 @@ fn amp_resolves_targets_the_fft_cannot() {
     assert!(by_amp >= 90 && by_fft < 10, "AMP {by_amp}, FFT {by_fft}");
 }
 
-/// AMP's fixed point solves the LASSO with epsilon = tau (1 - b): compare with clarabel on a
-/// 24-channel, 64-point problem with three targets.
-#[test]
-fn amp_agrees_with_the_interior_point_lasso() {
+/// AMP on a 24-channel, 64-point problem with three targets, and the largest difference of
+/// its estimate from clarabel's LASSO solution at `epsilon = tau (1 - s / M)`, `s` the
+/// support of the returned estimate (entries over 1e-6 of its peak: the damped remnant of an
+/// entry the threshold zeroed halves every iteration), with the LASSO solution's peak.
+fn amp_against_lasso(
+    settings: AmpSettings,
+) -> (f64, f64, fusemap_radar_imager::cs_amp::AmpSolution) {
     let (m, n) = (24, 64);
-    let settings = AmpSettings {
-        max_iterations: 2000,
-        tolerance: 1e-7,
-        ..AmpSettings::for_channels(m)
-    };
     let amp = Amp::new(m, n, settings).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(9);
     let noise = Normal::new(0.0, 0.05).unwrap();
@@ -229,8 +227,9 @@ fn amp_agrees_with_the_interior_point_lasso() {
         })
         .collect();
     let sol = amp.solve(&y);
-    assert!(sol.iterations < 2000, "AMP did not converge");
-    let eps = f64::from(sol.tau) * (1.0 - f64::from(sol.onsager));
+    let peak = sol.x.iter().map(|v| v.norm()).fold(0.0f32, f32::max);
+    let support = sol.x.iter().filter(|v| v.norm() > 1e-6 * peak).count();
+    let eps = f64::from(sol.tau) * (1.0 - support as f64 / m as f64);
     // The dense A: A[k][j] = exp(j 2 pi k j / n) / sqrt(m).
     let a: Vec<Complex64> = (0..m * n)
         .map(|i| {
@@ -253,11 +252,43 @@ fn amp_agrees_with_the_interior_point_lasso() {
         .map(|(p, q)| (Complex64::new(p.re.into(), p.im.into()) - q).norm())
         .fold(0.0, f64::max);
     println!(
-        "AMP vs clarabel: largest difference {:.2e} of the peak {scale:.3}",
-        worst
+        "AMP ({} iterations) vs clarabel: largest difference {worst:.2e} of the peak {scale:.3}",
+        sol.iterations
     );
+    (worst, scale, sol)
+}
+
+/// AMP's fixed point solves the LASSO with epsilon = tau (1 - b): run to convergence, it
+/// matches clarabel to 1e-4 of the peak (2e-7 seen: f32 arithmetic and the interior point's
+/// own tolerance).
+#[test]
+fn amp_agrees_with_the_interior_point_lasso() {
+    let settings = AmpSettings {
+        max_iterations: 2000,
+        tolerance: 1e-7,
+        ..AmpSettings::for_channels(24)
+    };
+    let (worst, scale, sol) = amp_against_lasso(settings);
+    assert!(sol.iterations < 2000, "AMP did not converge");
     assert!(
-        worst < 0.02 * scale,
+        worst < 1e-4 * scale,
         "AMP differs from clarabel by {worst} (peak {scale})"
+    );
+}
+
+/// With its default stopping rule (36 iterations here) AMP must already sit within 1e-3 of
+/// the peak of a LASSO solution: the Onsager term counts the support of the thresholded
+/// estimate, not of the damped iterate, whose zeroed entries halve every iteration and would
+/// keep counting for about 150 of them (counted so, `b` was 5 / 24 against a support of 3,
+/// and the estimate 6e-3 of the peak from the LASSO's).
+#[test]
+fn amp_at_its_default_iterations_solves_the_lasso() {
+    let settings = AmpSettings::for_channels(24);
+    let (worst, scale, sol) = amp_against_lasso(settings);
+    assert!(sol.iterations < settings.max_iterations, "AMP hit its cap");
+    assert!(
+        worst < 1e-3 * scale,
+        "AMP after {} iterations differs from clarabel by {worst} (peak {scale})",
+        sol.iterations
     );
 }
