@@ -564,6 +564,41 @@ fn calibrate_radar_map_reports_the_three_models() {
     assert_eq!(m["splits"], 100);
     assert_eq!(m["models"].as_array().unwrap().len(), 3);
     assert!(out.path().join("residuals.png").is_file());
+    // No divisions: each model fitted on all pairs only, its 4 x 4 matrix written.
+    let fitted = tempfile::tempdir().unwrap();
+    let fitted_dir = fitted.path().to_str().unwrap();
+    let o = run(&[
+        "calibrate",
+        "radar-map",
+        "--radar",
+        &radar,
+        "--truth",
+        &truth,
+        "--plane",
+        &plane,
+        "--p",
+        "0.9",
+        "--splits",
+        "0",
+        "--out",
+        fitted_dir,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fitted.path().join("metrics.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["splits"], 0);
+    assert!(m["models"].as_array().unwrap().is_empty());
+    assert_eq!(m["fitted"].as_array().unwrap().len(), 3);
+    let matrix = std::fs::read_to_string(fitted.path().join("transform_similarity.txt")).unwrap();
+    let rows: Vec<Vec<f64>> = matrix
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    assert!(rows.iter().all(|r| r.len() == 4));
+    assert_eq!(rows[3], vec![0.0, 0.0, 0.0, 1.0]);
+    assert!(!fitted.path().join("residuals.png").exists());
     let o = with(&["--model", "cubic"]);
     assert!(
         !o.status.success() && text(&o).contains("--model cubic"),

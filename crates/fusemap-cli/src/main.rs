@@ -317,8 +317,11 @@ enum CalibrateJob {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Radar-to-true-position mappings (similarity, affine, thin-plate spline) from seed 000
-    /// style point sets, evaluated over random divisions: metrics.json and charts.
+    /// Radar-to-true-position mappings (similarity, affine, thin-plate spline) between radar
+    /// estimates and true positions of the same targets: each fitted on all pairs
+    /// (transforms.json, transform_<model>.txt as a 4 x 4 matrix) and evaluated over random
+    /// divisions (metrics.json and charts). Example: `fusemap calibrate radar-map --radar
+    /// radar.csv --truth truth.csv --out out/map`.
     RadarMap {
         /// Radar estimates, CSV `id,x_m,y_m[,z_m]`.
         #[arg(long)]
@@ -333,7 +336,7 @@ enum CalibrateJob {
         /// similarity, affine, tps or all.
         #[arg(long, default_value = "all")]
         model: String,
-        /// Random 70 / 30 divisions.
+        /// Random 70 / 30 divisions (0: only fit each model on all pairs).
         #[arg(long, default_value_t = 1000)]
         splits: usize,
         /// The spline's data weight in [0, 1] (default: chosen by cross-validation).
@@ -831,6 +834,16 @@ fn run(cli: Cli) -> Result<()> {
                         m.pairs,
                         m.dims,
                         p.used
+                    );
+                }
+                for f in &m.fitted {
+                    sayln!(
+                        stdout,
+                        "{:<10} fitted on all {} pairs: RMS {:.2} mm on them (transform_{}.txt)",
+                        f.model,
+                        m.pairs,
+                        f.rms_on_fitted_pairs_m * 1e3,
+                        f.model
                     );
                 }
                 for s in &m.models {

@@ -3,13 +3,17 @@
 //! into its workspace plane, eqs 9-17), choose the spline's `p` by cross-validation and the
 //! break point of eq 30 unless one is given, evaluate the models over random divisions
 //! (Table II), and write `metrics.json` with charts: the `p` curve (Fig. 7), test-residual
-//! histograms per model (Fig. 8) and one division's spline residual vectors (Fig. 9).
+//! histograms per model (Fig. 8) and one division's spline residual vectors (Fig. 9). Each
+//! model is also fitted on all pairs and written (`transforms.json`, and
+//! `transform_<model>.txt` as a 4 x 4 matrix); with no divisions asked (`splits.count == 0`)
+//! only those fits are made.
 
 use crate::chart::{Chart, Ranges};
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::{create_dir, write_json, write_text};
 use crate::{PipelineError, Result};
 use fusemap_io::points_csv::{PointSet, read_points_csv};
 use fusemap_radar_lidar::evaluation::{ModelScore, Splits, evaluate};
+use fusemap_radar_lidar::fitted_transform::FittedTransform;
 use fusemap_radar_lidar::mapping::Model;
 use fusemap_radar_lidar::p_choice::{PChoice, PSearch, choose_p};
 use fusemap_radar_lidar::plane_projection::PlaneFrame;
@@ -66,11 +70,14 @@ pub struct RadarMapMetrics {
     pub dims: usize,
     /// True when 3-D truth was projected into its workspace plane.
     pub plane_projected: bool,
+    /// Random divisions evaluated (0: the models were only fitted on all pairs).
     pub splits: usize,
     pub train_fraction: f64,
     pub p: Option<PReport>,
-    /// Table II, metres.
+    /// Table II, metres (empty with no divisions).
     pub models: Vec<ModelScore>,
+    /// Each model fitted on all pairs, as `transforms.json` holds them.
+    pub fitted: Vec<FittedTransform>,
     pub evaluation_seconds: f64,
     /// Each chart's data ranges (x, y), by file name.
     pub charts: BTreeMap<String, Ranges>,
@@ -192,8 +199,23 @@ fn run<const D: usize>(
         Models::Tps => vec![Model::Tps(p)],
         Models::All => vec![Model::Similarity, Model::Affine, Model::Tps(p)],
     };
+    let fitted = models
+        .iter()
+        .map(|m| FittedTransform::fit(*m, &x, &y))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    for f in &fitted {
+        write_text(
+            &out.join(format!("transform_{}.txt", f.model)),
+            &f.matrix_text(),
+        )?;
+    }
+    write_json(&out.join("transforms.json"), &fitted)?;
     let start = std::time::Instant::now();
-    let scores = evaluate(&x, &y, &models, &job.splits)?;
+    let scores = if job.splits.count == 0 {
+        Vec::new()
+    } else {
+        evaluate(&x, &y, &models, &job.splits)?
+    };
     let evaluation_seconds = start.elapsed().as_secs_f64();
     for s in &scores {
         let name = format!("histogram_{}.png", s.model.name());
@@ -202,11 +224,13 @@ fn run<const D: usize>(
             histogram(&s.test_residuals, &out.join(&name))?,
         );
     }
-    let last = *models.last().unwrap_or(&Model::Affine);
-    charts.insert(
-        "residuals.png".into(),
-        residual_vectors(&x, &y, last, &job.splits, &out.join("residuals.png"))?,
-    );
+    if job.splits.count > 0 {
+        let last = *models.last().unwrap_or(&Model::Affine);
+        charts.insert(
+            "residuals.png".into(),
+            residual_vectors(&x, &y, last, &job.splits, &out.join("residuals.png"))?,
+        );
+    }
     let metrics = RadarMapMetrics {
         pairs: x.len(),
         dims: D,
@@ -215,6 +239,7 @@ fn run<const D: usize>(
         train_fraction: job.splits.train_fraction,
         p: p_report,
         models: scores,
+        fitted,
         evaluation_seconds,
         charts,
     };
@@ -356,6 +381,13 @@ mod tests {
         assert!(test[2] < 1.3 * 0.004 * 2f64.sqrt(), "{}", test[2]);
         let p = m.p.unwrap();
         assert!(p.used > 0.0 && p.used < 1.0 && p.cv_minimum.is_some());
+        // Fitted on all pairs, the two low-order models fit about as well as on 70 % of them
+        // (their training error: a few parameters against 106 pairs).
+        assert_eq!(m.fitted.len(), 3);
+        for (f, s) in m.fitted.iter().zip(&m.models).take(2) {
+            let ratio = f.rms_on_fitted_pairs_m / s.train_rmse.median;
+            assert!((0.9..1.1).contains(&ratio), "{} {ratio}", f.model);
+        }
         for f in [
             "metrics.json",
             "p_choice.png",
@@ -363,6 +395,10 @@ mod tests {
             "histogram_affine.png",
             "histogram_tps.png",
             "residuals.png",
+            "transforms.json",
+            "transform_similarity.txt",
+            "transform_affine.txt",
+            "transform_tps.txt",
         ] {
             assert!(dir.path().join(f).is_file(), "{f}");
         }

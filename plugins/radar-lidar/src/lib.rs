@@ -33,6 +33,7 @@ pub mod affine;
 pub mod association;
 pub mod cholesky;
 pub mod evaluation;
+pub mod fitted_transform;
 pub mod lidar_reflectors;
 pub mod mapping;
 pub mod p_choice;

@@ -5,7 +5,7 @@
 use crate::affine::affine;
 use crate::procrustes::{rigid, similarity};
 use crate::tps::ThinPlateSpline;
-use fusemap_core::{CoreError, Result};
+use fusemap_core::Result;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -55,15 +55,7 @@ impl Model {
             Model::Rigid => Box::new(rigid(x, y)?),
             Model::Similarity => Box::new(similarity(x, y)?),
             Model::Affine => Box::new(affine(x, y)?),
-            Model::Tps(p) => {
-                if !(0.0..=1.0).contains(&p) {
-                    return Err(CoreError::invalid(
-                        "thin-plate spline",
-                        format!("p must lie in [0, 1], got {p}"),
-                    ));
-                }
-                Box::new(ThinPlateSpline::fit(x, y, p)?)
-            }
+            Model::Tps(p) => Box::new(ThinPlateSpline::fit(x, y, p)?),
         })
     }
 }

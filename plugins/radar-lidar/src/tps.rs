@@ -106,13 +106,19 @@ fn solve_bordered(tall: DMatrix<f64>, m: usize) -> Option<(DMatrix<f64>, DMatrix
 }
 
 impl<const D: usize> ThinPlateSpline<D> {
-    /// Fits the spline taking `x` onto `y` with data weight `p` (2-D or 3-D). Fails for
-    /// fewer than `D + 1` pairs, repeated source points, points that do not span `D`
-    /// dimensions, or a singular system.
+    /// Fits the spline taking `x` onto `y` with data weight `p` (2-D or 3-D). Fails for `p`
+    /// outside `[0, 1]`, fewer than `D + 1` pairs, repeated source points, points that do not
+    /// span `D` dimensions, or a singular system.
     pub fn fit(x: &[SVector<f64, D>], y: &[SVector<f64, D>], p: f64) -> Result<Self> {
         const WHAT: &str = "thin-plate spline";
         if !(2..=3).contains(&D) {
             return Err(CoreError::invalid(WHAT, "only 2-D and 3-D splines"));
+        }
+        if !(0.0..=1.0).contains(&p) {
+            return Err(CoreError::invalid(
+                WHAT,
+                format!("p must lie in [0, 1], got {p}"),
+            ));
         }
         check_pairs(x, y, D + 1, WHAT)?;
         let n = x.len();
