@@ -182,6 +182,13 @@ impl RadarCube {
         self.layout
     }
 
+    /// True when every sample's imaginary part is zero: a real-sampled capture (the ADC's
+    /// real mode stored as complex), whose range spectrum is mirrored about its middle, so
+    /// only its first half carries ranges. A complex (IQ) capture's whole axis does.
+    pub fn is_real(&self) -> bool {
+        self.data.iter().all(|v| v.im == 0.0)
+    }
+
     /// All samples, row-major.
     pub fn data(&self) -> &[Complex32] {
         &self.data

@@ -21,7 +21,8 @@ pub struct FrameDetector {
     /// `Fft` or `Amp`; `Amp`'s settings default to [`AmpSettings::for_channels`] of the
     /// azimuth row.
     pub angle: AngleChoice,
-    /// Cells nearer than this are skipped (the TX-RX leakage and the radome).
+    /// Cells nearer than this are skipped (the TX-RX leakage and the radome), and on a
+    /// complex capture's full range axis as near its top (the same leakage below DC).
     pub min_range_m: f64,
     /// Cells beyond this are skipped (`None`: the chirp's unambiguous range).
     pub max_range_m: Option<f64>,
@@ -183,7 +184,11 @@ impl FrameDetector {
         let mut detections = Vec::new();
         for p in peaks {
             let range = p.index[1] * rd.range_per_bin;
-            if range < self.min_range_m {
+            // The leakage near zero beat frequency also shows just below the sampling rate,
+            // at the top of a complex capture's range axis (f and f - fs are one frequency):
+            // the same guard applies there.
+            let top = rd.range_bins as f64 * rd.range_per_bin;
+            if range < self.min_range_m || (rd.complex && range > top - self.min_range_m) {
                 continue;
             }
             let cell = rd.cell(

@@ -23,6 +23,9 @@ use rustfft::FftPlanner;
 #[derive(Debug, Clone, PartialEq)]
 pub struct RangeDoppler {
     pub range_bins: usize,
+    /// The bins run to the top of a complex capture's sampled band, where they meet the
+    /// frequencies just below zero.
+    pub complex: bool,
     pub doppler_bins: usize,
     pub channels: usize,
     /// Range of range bin `b` is `b * range_per_bin` metres.
@@ -54,7 +57,9 @@ impl RangeDoppler {
 }
 
 /// Range and Doppler FFTs of frame `frame` of `capture`, the TDM phase corrected; range bins
-/// beyond `max_range_m` (and the second half of an upsampled profile) are dropped.
+/// beyond `max_range_m` are dropped. A complex (IQ) capture's beat frequencies span the whole
+/// sampled band, `[0, fs)`, so its whole range axis (to `fs c / 2S`) is kept; a real-sampled
+/// one's spectrum is mirrored about its middle, so only the first half is.
 pub fn range_doppler(
     capture: &FrameCapture,
     frame: usize,
@@ -75,7 +80,9 @@ pub fn range_doppler(
     let channels = ntx * nrx;
     let rc = RangeCompressor::new(&capture.chirp, range)?;
     let range_per_bin = rc.path_per_bin() / 2.0;
-    let keep = ((max_range_m / range_per_bin).floor() as usize + 1).min(rc.bins() / 2);
+    let complex = !capture.cube.is_real();
+    let band = if complex { rc.bins() } else { rc.bins() / 2 };
+    let keep = ((max_range_m / range_per_bin).floor() as usize + 1).min(band);
     // profiles[(loop * channels + channel) * keep + bin]
     let mut profile = vec![Complex32::new(0.0, 0.0); rc.bins()];
     let mut profiles = vec![Complex32::new(0.0, 0.0); loops * channels * keep];
@@ -115,6 +122,7 @@ pub fn range_doppler(
     let lambda = capture.chirp.centre_wavelength_m();
     Ok(RangeDoppler {
         range_bins: keep,
+        complex: complex && keep == band,
         doppler_bins: loops,
         channels,
         range_per_bin,

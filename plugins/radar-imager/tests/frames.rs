@@ -94,6 +94,51 @@ fn moving_targets_are_found_in_range_velocity_and_angle() {
     }
 }
 
+/// Complex (IQ) sampling puts beat frequencies anywhere in `[0, fs)`: the corridor chirp's
+/// range axis runs to `fs c / 2S` = 25 m, and targets at 15.5 and 21.3 m, beyond its first
+/// half, are found at their range and velocity within a quarter of a bin (as the targets
+/// above). The same capture stored as real samples (imaginary parts dropped) mirrors its
+/// spectrum about 12.5 m, so only the first half of the axis is kept.
+#[test]
+fn complex_sampling_keeps_the_whole_range_axis() {
+    let chirp = corridor_chirp();
+    let array = iwr6843isk();
+    let far = [(15.5, 0.2, 0.0, 1.5), (21.3, -0.3, 0.0, -2.0)];
+    // Twenty times the near targets' strength: the echo falls as 1 / r^2, so at 15-21 m this
+    // gives them the near targets' SNR.
+    let strong: Vec<_> = targets(&far)
+        .into_iter()
+        .map(|(p, v, s)| (p, v, 20.0 * s))
+        .collect();
+    let capture = frame_capture(&chirp, &array, 16, &strong, 10.0, 4);
+    let det = FrameDetector::default();
+    let rd = det.range_doppler(&capture, 0).unwrap();
+    assert!(
+        rd.range_bins as f64 * rd.range_per_bin > 24.9,
+        "{}",
+        rd.range_bins
+    );
+    let d = det.detect(&capture, 0).unwrap().detections;
+    for &(r, _, _, v) in &far {
+        let n = nearest(&d, r, v);
+        assert!((n.range - r).abs() < 0.05, "range {n:?}");
+        assert!((n.radial_velocity - v).abs() < 0.32, "velocity {n:?}");
+    }
+    let real: Vec<num_complex::Complex32> = capture
+        .cube
+        .data()
+        .iter()
+        .map(|v| num_complex::Complex32::new(v.re, 0.0))
+        .collect();
+    let real = FrameCapture {
+        cube: fusemap_core::radar::RadarCube::new(capture.cube.layout(), real).unwrap(),
+        ..capture.clone()
+    };
+    let rd = det.range_doppler(&real, 0).unwrap();
+    let reach = rd.range_bins as f64 * rd.range_per_bin;
+    assert!((12.4..12.6).contains(&reach), "{reach}");
+}
+
 /// A target at broadside moving at 8 m/s gains 2 v T_c / lambda = 0.128 turns from one TX slot
 /// to the next, so uncorrected the three TX groups of its cell would sum to 80 % of the
 /// coherent gain. At broadside every channel has the same geometric phase, so after the TDM
