@@ -185,6 +185,7 @@ fn every_subcommand_has_help() {
         &["calibrate", "intrinsics"],
         &["calibrate", "lidar-camera"],
         &["calibrate", "radar-map"],
+        &["calibrate", "radar-board"],
         &["calibrate", "radar-lidar"],
         &["odometry"],
         &["register"],

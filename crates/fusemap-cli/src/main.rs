@@ -346,6 +346,32 @@ enum CalibrateJob {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The extrinsic of a 2-D radar (range and azimuth) to 3-D targets a LiDAR sees, from
+    /// board or reflector poses: writes transform.txt (T_radar_lidar) and metrics.json with
+    /// each axis's standard deviation and the axes the layout leaves unfixed. Example:
+    /// `fusemap calibrate radar-board --pairs boards.csv --prior z=0.25:0.01 --out out/board`.
+    RadarBoard {
+        /// Target poses, CSV `id,radar_x_m,radar_y_m,lidar_x_m,lidar_y_m,lidar_z_m`.
+        #[arg(long)]
+        pairs: PathBuf,
+        /// Starting T_radar_lidar: a 4 x 4 matrix file (as transform.txt is written); default
+        /// the identity.
+        #[arg(long)]
+        init: Option<PathBuf>,
+        /// A prior on an axis, `AXIS=VALUE:SIGMA` (x, y, z in metres; roll, pitch, yaw in
+        /// degrees), e.g. a measured mounting height `z=0.25:0.01`; repeatable.
+        #[arg(long = "prior")]
+        priors: Vec<String>,
+        /// The radar's range noise, metres (one standard deviation).
+        #[arg(long, default_value_t = 0.05)]
+        range_noise: f64,
+        /// The radar's azimuth noise, degrees.
+        #[arg(long, default_value_t = 1.0)]
+        azimuth_noise_deg: f64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// The camera's extrinsic to the LiDAR, refined on scene edges from the dataset's initial
     /// guess: writes extrinsic.toml, overlays of the scan before and after, metrics.json.
     LidarCamera {
@@ -795,6 +821,59 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Classify { job } => classify(job, cli.quiet, &mut stdout)?,
+        Command::Calibrate {
+            job:
+                CalibrateJob::RadarBoard {
+                    pairs,
+                    init,
+                    priors,
+                    range_noise,
+                    azimuth_noise_deg,
+                    out,
+                },
+        } => {
+            use fusemap_pipeline::radar_board_job::{MeasurementNoise, RadarBoardJob, radar_board};
+            let job = RadarBoardJob {
+                initial: match &init {
+                    Some(path) => fusemap_pipeline::register_job::read_transform(path)
+                        .context("calibrate radar-board --init")?,
+                    None => fusemap_core::Pose::identity(),
+                },
+                noise: MeasurementNoise {
+                    range_m: range_noise,
+                    azimuth_rad: azimuth_noise_deg.to_radians(),
+                },
+                priors: priors
+                    .iter()
+                    .map(|p| parse_prior(p))
+                    .collect::<anyhow::Result<_>>()?,
+                ..Default::default()
+            };
+            let m = radar_board(&pairs, &job, &out).context("calibrate radar-board")?;
+            if !cli.quiet {
+                let (t, r) = (m.translation_m, m.rotation_deg);
+                let (st, sr) = (m.sd.translation_m, m.sd.rotation_deg);
+                sayln!(
+                    stdout,
+                    "{} targets: x {:.3} +-{:.3}, y {:.3} +-{:.3}, z {:.3} +-{:.3} m; roll {:.2} +-{:.2}, pitch {:.2} +-{:.2}, yaw {:.2} +-{:.2} deg",
+                    m.targets,
+                    t[0],
+                    st[0],
+                    t[1],
+                    st[1],
+                    t[2],
+                    st[2],
+                    r[0],
+                    sr[0],
+                    r[1],
+                    sr[1],
+                    r[2],
+                    sr[2]
+                );
+                // The warnings went to the log already.
+                sayln!(stdout, "written to {}", out.display());
+            }
+        }
         Command::Calibrate {
             job:
                 CalibrateJob::RadarMap {
@@ -1358,4 +1437,32 @@ fn classify(job: ClassifyJob, quiet: bool, stdout: &mut impl std::io::Write) -> 
         }
     }
     Ok(())
+}
+
+/// A `--prior AXIS=VALUE:SIGMA` (x, y, z in metres; roll, pitch, yaw in degrees).
+fn parse_prior(text: &str) -> anyhow::Result<fusemap_pipeline::radar_board_job::AxisPrior> {
+    use fusemap_pipeline::radar_board_job::{Axis, AxisPrior};
+    let bad = || {
+        anyhow::anyhow!(
+            "--prior {text}: expected AXIS=VALUE:SIGMA with AXIS one of x, y, z (m), roll, pitch, yaw (deg)"
+        )
+    };
+    let (name, rest) = text.split_once('=').ok_or_else(bad)?;
+    let (value, sigma) = rest.split_once(':').ok_or_else(bad)?;
+    let axis = Axis::named(name.trim()).ok_or_else(bad)?;
+    let number = |v: &str| v.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+    let (value, sigma) = (
+        number(value).ok_or_else(bad)?,
+        number(sigma).ok_or_else(bad)?,
+    );
+    let scale = if axis.is_rotation() {
+        1f64.to_radians()
+    } else {
+        1.0
+    };
+    Ok(AxisPrior {
+        axis,
+        value: value * scale,
+        sigma: sigma * scale,
+    })
 }

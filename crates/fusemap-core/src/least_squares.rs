@@ -1,7 +1,8 @@
 //! Levenberg-Marquardt with a central-difference Jacobian, for the small nonlinear fits of
 //! the plug-ins (camera intrinsics, PnP, the LiDAR-camera edge fit, radar extrinsics): the
 //! damped normal equations `(J^T J + lambda diag(J^T J)) d = -J^T r`, `lambda` divided by 10
-//! after a step that lowers the cost and multiplied by 10 after one that does not.
+//! after a step that lowers the cost and multiplied by 10 after one that does not; and the
+//! standard deviations a fit's Jacobian gives its parameters.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -72,4 +73,54 @@ pub fn levenberg_marquardt_steps(
         }
     }
     p
+}
+
+/// The standard deviations of the first `n` parameters at a least-squares solution with
+/// Jacobian `j` and residual variance `variance`: the square roots of the diagonal of
+/// `variance (J^T J)^-1`, the inverse taken through the eigenvectors of `J^T J`, so a
+/// parameter that shares in a direction no residual responds to (an eigenvalue under 1e-12
+/// of the largest) gets an infinite deviation and the others the pseudo-inverse's.
+pub fn deviations(j: &DMatrix<f64>, variance: f64, n: usize) -> Vec<f64> {
+    let j = j.columns(0, n.min(j.ncols()));
+    let eig = (j.transpose() * j).symmetric_eigen();
+    let largest = eig.eigenvalues.amax();
+    (0..j.ncols())
+        .map(|k| {
+            let mut v = 0.0;
+            for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
+                let share = eig.eigenvectors[(k, i)];
+                if lambda.is_nan() || lambda <= 1e-12 * largest {
+                    if share.abs() > 1e-3 {
+                        return f64::INFINITY;
+                    }
+                } else {
+                    v += share * share / lambda;
+                }
+            }
+            (v * variance).sqrt()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod deviation_tests {
+    use super::*;
+
+    /// A line fit `y = a + b x` on x = 0..9 with unit variance: `var(b) = 1 / sum (x - mean)^2`;
+    /// a column no residual responds to has an infinite deviation.
+    #[test]
+    fn a_line_fits_deviations_and_an_unfixed_parameter() {
+        let j = DMatrix::from_fn(10, 3, |r, c| match c {
+            0 => 1.0,
+            1 => r as f64,
+            _ => 0.0,
+        });
+        let sd = deviations(&j, 1.0, 3);
+        let sxx: f64 = (0..10).map(|x| (x as f64 - 4.5).powi(2)).sum();
+        assert!((sd[1] - (1.0 / sxx).sqrt()).abs() < 1e-12, "{sd:?}");
+        assert!(sd[2].is_infinite());
+        let two = deviations(&j, 4.0, 2);
+        assert_eq!(two.len(), 2);
+        assert!((two[1] - 2.0 * (1.0 / sxx).sqrt()).abs() < 1e-12);
+    }
 }

@@ -18,6 +18,7 @@ pub mod lidar_camera_job;
 pub mod odometry_input;
 pub mod odometry_job;
 pub mod outputs;
+pub mod radar_board_job;
 pub mod radar_folders;
 pub mod radar_job;
 pub mod radar_lidar_job;

@@ -35,6 +35,25 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     })?)
 }
 
+/// Writes a 4 x 4 transform to `path` as Open3D and small_gicp print one: a row a line, so
+/// `numpy.loadtxt` reads it.
+pub fn write_matrix(path: &Path, m: &[[f64; 4]; 4]) -> Result<()> {
+    let rows: String = m
+        .iter()
+        .map(|row| {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.12e}")).collect();
+            cells.join(" ") + "\n"
+        })
+        .collect();
+    write_text(path, &rows)
+}
+
+/// The 4 x 4 homogeneous matrix of `pose`, row by row.
+pub fn pose_matrix(pose: &fusemap_core::Pose) -> [[f64; 4]; 4] {
+    let m = pose.to_homogeneous();
+    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+}
+
 /// Creates the output directory `out` and its parents.
 pub fn create_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|error| PipelineError::Os {

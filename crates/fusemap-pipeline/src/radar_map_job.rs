@@ -9,7 +9,7 @@
 //! only those fits are made.
 
 use crate::chart::{Chart, Ranges};
-use crate::outputs::{create_dir, write_json, write_text};
+use crate::outputs::{create_dir, write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_io::points_csv::{PointSet, read_points_csv};
 use fusemap_radar_lidar::evaluation::{ModelScore, Splits, evaluate};
@@ -204,9 +204,9 @@ fn run<const D: usize>(
         .map(|m| FittedTransform::fit(*m, &x, &y))
         .collect::<std::result::Result<Vec<_>, _>>()?;
     for f in &fitted {
-        write_text(
+        write_matrix(
             &out.join(format!("transform_{}.txt", f.model)),
-            &f.matrix_text(),
+            &f.matrix_4x4,
         )?;
     }
     write_json(&out.join("transforms.json"), &fitted)?;

@@ -12,7 +12,7 @@
 //! not a good fit.
 
 use crate::assembly::voxel_filter::voxel_filter;
-use crate::outputs::{create_dir, write_json, write_text};
+use crate::outputs::{create_dir, pose_matrix, write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_core::{Pose, Trajectory};
 use fusemap_radar_odometry::icp3d::{Icp3dMethod, Icp3dSettings, icp_3d};
@@ -154,16 +154,8 @@ pub fn run_register(
     for w in &warnings {
         tracing::warn!("register: {w}");
     }
-    let m = fit.pose.to_homogeneous();
-    let transform: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
-    let rows: String = transform
-        .iter()
-        .map(|row| {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.12e}")).collect();
-            cells.join(" ") + "\n"
-        })
-        .collect();
-    write_text(&out.join("transform.txt"), &rows)?;
+    let transform = pose_matrix(&fit.pose);
+    write_matrix(&out.join("transform.txt"), &transform)?;
     let mut tum = Trajectory::new();
     tum.push(0, fit.pose)?;
     fusemap_io::tum::write_tum(&out.join("transform.tum"), &tum)?;

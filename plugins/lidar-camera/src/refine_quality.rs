@@ -9,6 +9,7 @@
 //! reads as "how well the edges fix this axis". Neighbouring edge points are not independent
 //! (a straight edge's points share its image line), so the deviations are lower bounds.
 
+use fusemap_core::least_squares::deviations;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -27,37 +28,19 @@ pub struct Uncertainty {
 /// The deviations from the Jacobian `j` (columns: rotation about x, y, z in radians,
 /// translation along x, y, z in metres, then the outline offset in radians when `outline` is
 /// true) and residuals `r` at the solution; `None` when there are no more residuals than
-/// parameters. The inverse is taken through the eigenvectors of `J^T J`: an axis that shares
-/// in a direction no residual responds to (an eigenvalue under 1e-12 of the largest) has an
-/// infinite deviation, the others the pseudo-inverse's.
+/// parameters. The inverse is taken through the eigenvectors of `J^T J`
+/// ([`deviations`]): an axis no residual fixes has an infinite deviation.
 pub fn uncertainty(j: &DMatrix<f64>, r: &DVector<f64>, outline: bool) -> Option<Uncertainty> {
     let n = if outline { 7 } else { 6 };
-    let j = j.columns(0, n);
     let m = r.len();
     if m <= n {
         return None;
     }
-    let variance = r.norm_squared() / (m - n) as f64;
-    let eig = (j.transpose() * j).symmetric_eigen();
-    let largest = eig.eigenvalues.amax();
-    let sd = |k: usize| {
-        let mut v = 0.0;
-        for (i, &lambda) in eig.eigenvalues.iter().enumerate() {
-            let share = eig.eigenvectors[(k, i)];
-            if lambda.is_nan() || lambda <= 1e-12 * largest {
-                if share.abs() > 1e-3 {
-                    return f64::INFINITY;
-                }
-            } else {
-                v += share * share / lambda;
-            }
-        }
-        (v * variance).sqrt()
-    };
+    let sd = deviations(j, r.norm_squared() / (m - n) as f64, n);
     Some(Uncertainty {
-        rotation_deg: [sd(0).to_degrees(), sd(1).to_degrees(), sd(2).to_degrees()],
-        translation_m: [sd(3), sd(4), sd(5)],
-        outline_deg: outline.then(|| sd(6).to_degrees()),
+        rotation_deg: [sd[0].to_degrees(), sd[1].to_degrees(), sd[2].to_degrees()],
+        translation_m: [sd[3], sd[4], sd[5]],
+        outline_deg: outline.then(|| sd[6].to_degrees()),
     })
 }
 

@@ -76,17 +76,6 @@ impl FittedTransform {
             bending_rms_m: bending,
         })
     }
-
-    /// The matrix as Open3D and small_gicp print a transform: four lines of four numbers.
-    pub fn matrix_text(&self) -> String {
-        self.matrix_4x4
-            .iter()
-            .map(|row| {
-                let cells: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
-                cells.join(" ") + "\n"
-            })
-            .collect()
-    }
 }
 
 /// `[[A, t], [0, 1]]` in 4 x 4, a 2-D map in its x-y block.
@@ -139,9 +128,6 @@ mod tests {
         }
         let s = FittedTransform::fit(Model::Similarity, &x, &y).unwrap();
         assert!((s.scale.unwrap() - 1.05).abs() < 1e-9);
-        let text = s.matrix_text();
-        assert_eq!(text.lines().count(), 4);
-        assert!(text.lines().all(|l| l.split_whitespace().count() == 4));
     }
 
     /// 2-D pairs fill the x-y block; z passes through. A spline fitted on a bent map bends.

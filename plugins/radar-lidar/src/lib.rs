@@ -31,6 +31,7 @@ macro_rules! simd_dispatch {
 
 pub mod affine;
 pub mod association;
+pub mod board_extrinsic;
 pub mod cholesky;
 pub mod evaluation;
 pub mod fitted_transform;

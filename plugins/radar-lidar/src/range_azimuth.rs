@@ -28,7 +28,7 @@ pub struct RangeAzimuthFit {
 }
 
 /// The range-azimuth plane offsets of each reflector at `pose`, two per reflector.
-fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVector<f64> {
+pub(crate) fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVector<f64> {
     DVector::from_iterator(
         2 * lidar.len(),
         lidar.iter().zip(radar).flat_map(|(l, m)| {
@@ -42,19 +42,19 @@ fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVecto
     )
 }
 
-/// Fits `T_radar_lidar` from `initial`. Fails for fewer than 3 reflectors, unequal counts or
-/// non-finite values.
-pub fn range_azimuth_extrinsic(
+/// Refuses unequal counts, fewer than `at_least` targets, non-finite values and ranges that
+/// are not positive.
+pub(crate) fn check_measurements(
     lidar: &[Point3<f64>],
     radar: &[RangeAzimuth],
-    initial: Pose,
-) -> Result<RangeAzimuthFit> {
+    at_least: usize,
+) -> Result<()> {
     const WHAT: &str = "range-azimuth extrinsic";
-    if lidar.len() != radar.len() || lidar.len() < 3 {
+    if lidar.len() != radar.len() || lidar.len() < at_least {
         return Err(CoreError::invalid(
             WHAT,
             format!(
-                "{} LiDAR reflectors and {} radar measurements: equal counts of at least 3 needed",
+                "{} LiDAR targets and {} radar measurements: equal counts of at least {at_least} needed",
                 lidar.len(),
                 radar.len()
             ),
@@ -70,6 +70,17 @@ pub fn range_azimuth_extrinsic(
             "a position or measurement is not finite (or a range is not positive)",
         ));
     }
+    Ok(())
+}
+
+/// Fits `T_radar_lidar` from `initial`. Fails for fewer than 3 reflectors, unequal counts or
+/// non-finite values.
+pub fn range_azimuth_extrinsic(
+    lidar: &[Point3<f64>],
+    radar: &[RangeAzimuth],
+    initial: Pose,
+) -> Result<RangeAzimuthFit> {
+    check_measurements(lidar, radar, 3)?;
     let p = levenberg_marquardt(params_of(&initial), |p| offsets(&pose_of(p), lidar, radar));
     let pose = pose_of(&p);
     let r = offsets(&pose, lidar, radar);
