@@ -539,8 +539,7 @@ fn calibrate_radar_map_reports_the_three_models() {
         arg("camera_markers.csv"),
         arg("surface_markers.csv"),
     );
-    let out_dir = out.path().to_str().unwrap();
-    let with = |extra: &[&str]| {
+    let with = |out_dir: &Path, extra: &[&str]| {
         let base = [
             "calibrate",
             "radar-map",
@@ -549,11 +548,14 @@ fn calibrate_radar_map_reports_the_three_models() {
             "--truth",
             &truth,
             "--out",
-            out_dir,
+            out_dir.to_str().unwrap(),
         ];
         run(&[&base[..], extra].concat())
     };
-    let o = with(&["--plane", &plane, "--p", "0.9", "--splits", "100"]);
+    let o = with(
+        out.path(),
+        &["--plane", &plane, "--p", "0.9", "--splits", "100"],
+    );
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     for model in ["similarity", "affine", "tps"] {
@@ -567,23 +569,10 @@ fn calibrate_radar_map_reports_the_three_models() {
     assert!(out.path().join("residuals.png").is_file());
     // No divisions: each model fitted on all pairs only, its 4 x 4 matrix written.
     let fitted = tempfile::tempdir().unwrap();
-    let fitted_dir = fitted.path().to_str().unwrap();
-    let o = run(&[
-        "calibrate",
-        "radar-map",
-        "--radar",
-        &radar,
-        "--truth",
-        &truth,
-        "--plane",
-        &plane,
-        "--p",
-        "0.9",
-        "--splits",
-        "0",
-        "--out",
-        fitted_dir,
-    ]);
+    let o = with(
+        fitted.path(),
+        &["--plane", &plane, "--p", "0.9", "--splits", "0"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(fitted.path().join("metrics.json")).unwrap())
@@ -600,7 +589,7 @@ fn calibrate_radar_map_reports_the_three_models() {
     assert!(rows.iter().all(|r| r.len() == 4));
     assert_eq!(rows[3], vec![0.0, 0.0, 0.0, 1.0]);
     assert!(!fitted.path().join("residuals.png").exists());
-    let o = with(&["--model", "cubic"]);
+    let o = with(out.path(), &["--model", "cubic"]);
     assert!(
         !o.status.success() && text(&o).contains("--model cubic"),
         "{}",

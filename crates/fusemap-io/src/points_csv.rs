@@ -1,6 +1,7 @@
 //! Point-set CSV files as seed 000's calibration sets come: `#` comment lines, a header
 //! `id,x_m,y_m[,z_m]`, then one point a row (metres). The calibration jobs pair radar
-//! estimates with true positions by `id`.
+//! estimates with true positions by `id`. [`read_id_table`] reads any such table of an id and
+//! numbers (the board poses of `calibrate radar-board`).
 
 use crate::{IoError, Result};
 use std::path::Path;
@@ -16,8 +17,25 @@ pub struct PointSet {
 /// header, a row of the wrong width, a number that does not parse or is not finite, or a
 /// repeated id.
 pub fn read_points_csv(path: &Path) -> Result<PointSet> {
+    let (found, points) =
+        read_id_table(path, &[&["id", "x_m", "y_m"], &["id", "x_m", "y_m", "z_m"]])?;
+    Ok(PointSet {
+        dims: 2 + found,
+        points,
+    })
+}
+
+/// Rows of a table: each row's id and values.
+pub type IdRows = Vec<(String, Vec<f64>)>;
+
+/// Reads a CSV of an id and numbers a row whose header is one of `headers` (`#` comment lines
+/// and blank lines skipped): the index of the header found and each row's id and values.
+/// Fails, naming the file and the line, on a missing or unknown header, a row of the wrong
+/// width, a number that does not parse or is not finite, or a repeated id.
+pub fn read_id_table(path: &Path, headers: &[&[&str]]) -> Result<(usize, IdRows)> {
     let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
     let bad = |line: usize, what: String| IoError::format(path, format!("line {line}: {what}"));
+    let named: Vec<String> = headers.iter().map(|h| h.join(",")).collect();
     let mut rows = text
         .lines()
         .enumerate()
@@ -25,23 +43,23 @@ pub fn read_points_csv(path: &Path) -> Result<PointSet> {
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let (hl, header) = rows
         .next()
-        .ok_or_else(|| IoError::format(path, "no header (id,x_m,y_m[,z_m])"))?;
+        .ok_or_else(|| IoError::format(path, format!("no header ({})", named.join(" or "))))?;
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let dims = match cols.as_slice() {
-        ["id", "x_m", "y_m"] => 2,
-        ["id", "x_m", "y_m", "z_m"] => 3,
-        _ => {
-            return Err(bad(
+    let found = headers
+        .iter()
+        .position(|h| *h == cols.as_slice())
+        .ok_or_else(|| {
+            bad(
                 hl,
-                format!("header '{header}' is not id,x_m,y_m or id,x_m,y_m,z_m"),
-            ));
-        }
-    };
-    let mut points: Vec<(String, Vec<f64>)> = Vec::new();
+                format!("header '{header}' is not {}", named.join(" or ")),
+            )
+        })?;
+    let width = headers[found].len();
+    let mut points: IdRows = Vec::new();
     for (n, line) in rows {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != dims + 1 {
-            return Err(bad(n, format!("{} fields, {} expected", f.len(), dims + 1)));
+        if f.len() != width {
+            return Err(bad(n, format!("{} fields, {width} expected", f.len())));
         }
         let v = f[1..]
             .iter()
@@ -58,7 +76,7 @@ pub fn read_points_csv(path: &Path) -> Result<PointSet> {
         }
         points.push((f[0].to_string(), v));
     }
-    Ok(PointSet { dims, points })
+    Ok((found, points))
 }
 
 #[cfg(test)]

@@ -12,6 +12,7 @@
 use crate::outputs::{create_dir, pose_matrix, write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_core::Pose;
+use fusemap_io::points_csv::read_id_table;
 pub use fusemap_radar_lidar::board_extrinsic::{Axis, AxisPrior, MeasurementNoise};
 use fusemap_radar_lidar::board_extrinsic::{FixedBounds, board_extrinsic};
 use fusemap_radar_lidar::range_azimuth::RangeAzimuth;
@@ -150,18 +151,6 @@ pub fn radar_board(pairs: &Path, job: &RadarBoardJob, out: &Path) -> Result<Rada
 
 /// The LiDAR targets and the radar's range and azimuth of each, from the pose CSV.
 fn read_board_pairs(path: &Path) -> Result<(Vec<Point3<f64>>, Vec<RangeAzimuth>)> {
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.to_owned(),
-        error,
-    })?;
-    let bad = |line: usize, what: String| {
-        PipelineError::Invalid(format!("{}: line {line}: {what}", path.display()))
-    };
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     const HEADER: [&str; 6] = [
         "id",
         "radar_x_m",
@@ -170,38 +159,15 @@ fn read_board_pairs(path: &Path) -> Result<(Vec<Point3<f64>>, Vec<RangeAzimuth>)
         "lidar_y_m",
         "lidar_z_m",
     ];
-    let (hl, header) = rows
-        .next()
-        .ok_or_else(|| bad(0, format!("no header ({})", HEADER.join(","))))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols != HEADER {
-        return Err(bad(
-            hl,
-            format!("header '{header}' is not {}", HEADER.join(",")),
-        ));
-    }
+    let (_, rows) = read_id_table(path, &[&HEADER])?;
     let (mut lidar, mut radar) = (Vec::new(), Vec::new());
-    for (n, line) in rows {
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != HEADER.len() {
-            return Err(bad(
-                n,
-                format!("{} fields, {} expected", f.len(), HEADER.len()),
-            ));
-        }
-        let v = f[1..]
-            .iter()
-            .map(|s| s.parse::<f64>().ok().filter(|v| v.is_finite()))
-            .collect::<Option<Vec<f64>>>()
-            .ok_or_else(|| {
-                bad(
-                    n,
-                    format!("'{line}' holds a value that is not a finite number"),
-                )
-            })?;
+    for (id, v) in rows {
         let range = v[0].hypot(v[1]);
         if range == 0.0 {
-            return Err(bad(n, "the radar sees the target at its own origin".into()));
+            return Err(PipelineError::Invalid(format!(
+                "{}: target {id}: the radar sees it at its own origin",
+                path.display()
+            )));
         }
         radar.push(RangeAzimuth {
             range_m: range,
