@@ -292,8 +292,6 @@ fn axis_deviations(pose: &Pose, variance: f64, f: impl Fn(&Pose) -> DVector<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
 
     fn truth() -> Pose {
         Pose::from_parts(
@@ -321,20 +319,7 @@ mod tests {
     };
 
     fn measure(l: &[Point3<f64>], seed: u64) -> Vec<RangeAzimuth> {
-        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-        let (nr, na) = (
-            Normal::new(0.0, NOISE.range_m).unwrap(),
-            Normal::new(0.0, NOISE.azimuth_rad).unwrap(),
-        );
-        l.iter()
-            .map(|x| {
-                let p = truth() * x;
-                RangeAzimuth {
-                    range_m: p.coords.norm() + nr.sample(&mut rng),
-                    azimuth_rad: p.y.atan2(p.x) + na.sample(&mut rng),
-                }
-            })
-            .collect()
+        crate::range_azimuth::tests::measure(&truth(), l, [NOISE.range_m, NOISE.azimuth_rad], seed)
     }
 
     /// A start as a tape measure gives one: 5 cm and 2 deg off the truth. (From the identity,

@@ -91,7 +91,7 @@ pub fn range_azimuth_extrinsic(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::{Translation3, UnitQuaternion, Vector3};
     use rand::SeedableRng;
@@ -119,7 +119,13 @@ mod tests {
         )
     }
 
-    fn measure(pose: &Pose, l: &[Point3<f64>], sigma: [f64; 2], seed: u64) -> Vec<RangeAzimuth> {
+    /// Each of `l` as the radar at `pose` sees it, with `sigma` (range m, azimuth rad) of noise.
+    pub(crate) fn measure(
+        pose: &Pose,
+        l: &[Point3<f64>],
+        sigma: [f64; 2],
+        seed: u64,
+    ) -> Vec<RangeAzimuth> {
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let (nr, na) = (
             Normal::new(0.0, sigma[0]).unwrap(),
