@@ -93,12 +93,15 @@ pub fn radar_board(pairs: &Path, job: &RadarBoardJob, out: &Path) -> Result<Rada
     )
     .map_err(|e| PipelineError::Invalid(format!("{}: {e}", pairs.display())))?;
     let mut warnings = Vec::new();
-    for axis in &fit.unfixed {
-        let k = Axis::ALL.iter().position(|a| a == axis).unwrap_or(0);
+    let unfixed = Axis::ALL
+        .iter()
+        .zip(fit.targets_sd)
+        .filter(|(a, _)| fit.unfixed.contains(a));
+    for (axis, sd) in unfixed {
         let (sd, unit) = if axis.is_rotation() {
-            (fit.targets_sd[k].to_degrees(), "deg")
+            (sd.to_degrees(), "deg")
         } else {
-            (fit.targets_sd[k], "m")
+            (sd, "m")
         };
         warnings.push(if job.priors.iter().any(|p| p.axis == *axis) {
             format!(

@@ -18,7 +18,7 @@
 //! on the residuals over `s` and one residual `(a(T) - a_0) / sigma_a` per prior, whose
 //! deviations are those of that whitened system.
 
-use crate::range_azimuth::{RangeAzimuth, check_measurements};
+use crate::range_azimuth::{RangeAzimuth, check_measurements, offset_lengths};
 use fusemap_core::least_squares::{deviations, jacobian, levenberg_marquardt};
 use fusemap_core::pose_vector::{params_of, pose_of};
 use fusemap_core::{CoreError, Pose, Result};
@@ -163,15 +163,7 @@ pub fn board_extrinsic(
     bounds: FixedBounds,
 ) -> Result<BoardFit> {
     const WHAT: &str = "range-azimuth extrinsic";
-    if lidar.len() < 4 {
-        return Err(CoreError::invalid(
-            WHAT,
-            format!(
-                "{} targets: at least 4 needed to measure the noise",
-                lidar.len()
-            ),
-        ));
-    }
+    // Four targets at least: the noise needs more residuals than parameters.
     check_measurements(lidar, radar, 4)?;
     let positive = |v: f64| v > 0.0 && v.is_finite();
     if !(positive(noise.range_m) && positive(noise.azimuth_rad)) {
@@ -228,19 +220,9 @@ pub fn board_extrinsic(
         (r.iter().skip(k).step_by(2).map(|v| v * v).sum::<f64>() / lidar.len() as f64).sqrt()
             * scale
     };
-    let residuals_m = lidar
-        .iter()
-        .zip(radar)
-        .map(|(l, m)| {
-            let p = pose * l;
-            let (range, phi) = (p.coords.norm(), p.y.atan2(p.x));
-            let seen = Vector3::new(m.azimuth_rad.cos(), m.azimuth_rad.sin(), 0.0) * m.range_m;
-            (Vector3::new(phi.cos(), phi.sin(), 0.0) * range - seen).norm()
-        })
-        .collect();
     Ok(BoardFit {
+        residuals_m: offset_lengths(&pose, lidar, radar),
         pose,
-        residuals_m,
         rms_range_m: rms(0, noise.range_m),
         rms_azimuth_rad: rms(1, noise.azimuth_rad),
         variance_factor,

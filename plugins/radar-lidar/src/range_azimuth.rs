@@ -28,7 +28,7 @@ pub struct RangeAzimuthFit {
 }
 
 /// The range-azimuth plane offsets of each reflector at `pose`, two per reflector.
-pub(crate) fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVector<f64> {
+fn offsets(pose: &Pose, lidar: &[Point3<f64>], radar: &[RangeAzimuth]) -> DVector<f64> {
     DVector::from_iterator(
         2 * lidar.len(),
         lidar.iter().zip(radar).flat_map(|(l, m)| {
@@ -83,11 +83,23 @@ pub fn range_azimuth_extrinsic(
     check_measurements(lidar, radar, 3)?;
     let p = levenberg_marquardt(params_of(&initial), |p| offsets(&pose_of(p), lidar, radar));
     let pose = pose_of(&p);
-    let r = offsets(&pose, lidar, radar);
     Ok(RangeAzimuthFit {
         pose,
-        residuals_m: r.as_slice().chunks(2).map(|c| c[0].hypot(c[1])).collect(),
+        residuals_m: offset_lengths(&pose, lidar, radar),
     })
+}
+
+/// Each target's distance from its measurement in the radar's range-azimuth plane at `pose`.
+pub(crate) fn offset_lengths(
+    pose: &Pose,
+    lidar: &[Point3<f64>],
+    radar: &[RangeAzimuth],
+) -> Vec<f64> {
+    offsets(pose, lidar, radar)
+        .as_slice()
+        .chunks(2)
+        .map(|c| c[0].hypot(c[1]))
+        .collect()
 }
 
 #[cfg(test)]

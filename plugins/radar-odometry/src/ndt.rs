@@ -226,9 +226,9 @@ fn ascend(
         x += step;
         at = next;
         // 0.1 mm and 0.1 mrad (5 mm at 50 m), far under what a radar resolves: the
-        // reweighted steps shrink slowly near the maximum, and stopping at 10 um took 34
-        // evaluations a scan on the development drive against 20 (and 19.4 against 15.6 m
-        // ATE there, a sign of how flat the score is, not of better convergence).
+        // reweighted steps shrink slowly near the maximum, and stopping at 10 um took 35.0
+        // score evaluations a scan on the development drive against 26.2 (and 19.4 against
+        // 15.6 m ATE there, a sign of how flat the score is, not of better convergence).
         if step.norm() < 1e-4 {
             break;
         }
