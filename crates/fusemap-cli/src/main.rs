@@ -256,8 +256,22 @@ enum RadarJob {
     /// loops: range-Doppler FFT, CFAR, then FFT or CS-AMP angles. Writes frame_NNNN.csv,
     /// detections.mcap, range_doppler.png and metrics.json.
     Detect {
-        /// Dataset directory (all its radar_raw_* frames) or a frame capture (.json).
+        /// Dataset directory (all its radar_raw_* frames), a frame capture (.json), or with
+        /// --cfg a DCA1000 .bin or a complex .npy cube.
         input: PathBuf,
+        /// The TI mmWave SDK .cfg the raw capture was recorded with (profileCfg, chirpCfg,
+        /// frameCfg, channelCfg, adcCfg/adcbufCfg).
+        #[arg(long)]
+        cfg: Option<PathBuf>,
+        /// Board whose antenna layout to use with --cfg: iwr6843isk, iwr1443boost,
+        /// iwr1642boost or mmwcas (default: from the band and TX).
+        #[arg(long, requires = "cfg")]
+        device: Option<String>,
+        /// Axis order of a .npy cube with --cfg, outermost first, from frame, loop, chirp
+        /// (loop and TX), tx, rx, channel (TX and RX), sample; e.g. chirp,rx,sample
+        /// (OpenRadar). Default: inferred from the sizes.
+        #[arg(long, requires = "cfg")]
+        layout: Option<String>,
         /// Angle estimation: fft or cs-amp.
         #[arg(long, default_value = "fft")]
         angle: String,
@@ -764,6 +778,9 @@ fn run(cli: Cli) -> Result<()> {
             job:
                 RadarJob::Detect {
                     input,
+                    cfg,
+                    device,
+                    layout,
                     angle,
                     out,
                     params,
@@ -771,12 +788,28 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut params: toml::Table = params.parse().context("--params is not TOML")?;
             params.insert("angle".into(), angle.into());
+            let ti = cfg.map(|cfg| fusemap_pipeline::ti_frames::TiOptions {
+                cfg,
+                device,
+                layout,
+            });
             let bar = spinner(cli.quiet);
             bar.set_message("detecting");
-            let m = fusemap_pipeline::radar_job::detect_frames(&input, &params, &out)
+            let m = fusemap_pipeline::radar_job::detect_frames(&input, ti.as_ref(), &params, &out)
                 .context("radar detect")?;
             bar.finish_and_clear();
             if !cli.quiet {
+                if let Some(d) = &m.device {
+                    sayln!(
+                        stdout,
+                        "read with {} as a {d}{}",
+                        m.cfg.as_deref().unwrap_or("?"),
+                        m.axis_order
+                            .as_ref()
+                            .map(|o| format!(", axes {o}"))
+                            .unwrap_or_default()
+                    );
+                }
                 sayln!(
                     stdout,
                     "{} frames, {} detections ({} angles), {:.2} ms per frame",

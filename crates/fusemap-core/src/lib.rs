@@ -15,6 +15,7 @@ pub mod point_cloud;
 pub mod pose;
 pub mod pose_vector;
 pub mod radar;
+pub mod radar_arrays;
 pub mod registry;
 pub mod seconds;
 pub mod trajectory;

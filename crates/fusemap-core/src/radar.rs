@@ -300,6 +300,9 @@ pub struct FrameCapture {
     pub cube: RadarCube,
     /// Time of the first chirp, ns.
     pub stamp_ns: u64,
+    /// Time from one frame's start to the next, s (TI `frameCfg` periodicity); `None` when
+    /// the frames follow each other without gaps.
+    pub frame_period_s: Option<f64>,
 }
 
 impl FrameCapture {
@@ -334,7 +337,25 @@ impl FrameCapture {
                 "the cube holds no frames or no chirp loops",
             ));
         }
+        if let Some(period) = self.frame_period_s {
+            let busy = chirps as f64 * self.loop_period_s();
+            if !(period.is_finite() && period >= busy) {
+                return Err(CoreError::invalid(
+                    "frame capture",
+                    format!(
+                        "frame period {period} s is shorter than the frame's {chirps} loops ({busy} s)"
+                    ),
+                ));
+            }
+        }
         check_finite("frame capture", &[], &self.array, &self.cube)
+    }
+
+    /// Start of frame `frame` after the first chirp, seconds: `frame x` the frame period, or
+    /// `frame x loops x` the loop period when the frames follow each other without gaps.
+    pub fn frame_offset_s(&self, frame: usize) -> f64 {
+        let loops = self.cube.layout().shape()[1] as f64;
+        frame as f64 * self.frame_period_s.unwrap_or(loops * self.loop_period_s())
     }
 
     /// Time from one chirp loop to the next, `TX count x (idle + ramp end)`, seconds.

@@ -32,6 +32,10 @@ pub struct CaptureDescription {
     pub data: String,
     /// Time of the first chirp, ns; later chirps follow every `idle + ramp end` time.
     pub stamp_ns: u64,
+    /// Frame periodicity, s, for frame captures whose frames do not follow each other
+    /// without gaps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_period_s: Option<f64>,
 }
 
 /// Chirps (everything outside RX and samples), RX and samples of a layout.
@@ -121,20 +125,40 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
         ));
     }
     let raw = std::fs::read(&bin).map_err(|e| IoError::os(&bin, e))?;
-    let v = |k: usize| f32::from(i16::from_le_bytes([raw[2 * k], raw[2 * k + 1]]));
-    let mut data = Vec::with_capacity(raw.len() / 4);
-    for g in 0..raw.len() / 8 {
-        let k = 4 * g;
-        data.push(Complex32::new(v(k), v(k + 2)));
-        data.push(Complex32::new(v(k + 1), v(k + 3)));
-    }
-    let cube = RadarCube::new(desc.layout, data).map_err(|e| IoError::content(&bin, e))?;
+    let cube = RadarCube::new(desc.layout, decode_lvds(&raw, true))
+        .map_err(|e| IoError::content(&bin, e))?;
     Ok((desc, cube))
+}
+
+/// Bytes per chirp of `rx` receivers and `samples` samples: 2 bytes a real sample, 4 a complex
+/// one (seed 001 eq 5.1).
+pub fn chirp_bytes(rx: usize, samples: usize, complex: bool) -> usize {
+    rx * samples * if complex { 4 } else { 2 }
+}
+
+/// Decodes DCA1000 LVDS bytes: complex as groups `I(n) I(n+1) Q(n) Q(n+1)` of little-endian
+/// `i16`, real as one `i16` a sample (imaginary part 0). Trailing bytes short of a group are
+/// dropped; callers check the length first.
+pub fn decode_lvds(raw: &[u8], complex: bool) -> Vec<Complex32> {
+    let words: Vec<f32> = raw
+        .chunks_exact(2)
+        .map(|b| f32::from(i16::from_le_bytes([b[0], b[1]])))
+        .collect();
+    if !complex {
+        return words.iter().map(|&v| Complex32::new(v, 0.0)).collect();
+    }
+    words
+        .chunks_exact(4)
+        .flat_map(|g| [Complex32::new(g[0], g[2]), Complex32::new(g[1], g[3])])
+        .collect()
 }
 
 /// A complex `.npy` cube whose shape must be the layout's dimensions.
 fn read_npy_cube(path: &Path, layout: &CubeLayout) -> Result<RadarCube> {
-    let array = crate::npy::read_npy_complex(path)?;
+    let mut array = crate::npy::read_npy_complex(path)?;
+    if let Some(w) = crate::int16_wrap::unwrap_if_wrapped(&mut array.data) {
+        tracing::warn!("{}: {w}", path.display());
+    }
     let want = layout.shape();
     if array.shape != want {
         return Err(IoError::format(
@@ -175,6 +199,7 @@ mod tests {
             layout,
             data: "capture.bin".into(),
             stamp_ns: 0,
+            frame_period_s: None,
         }
     }
 

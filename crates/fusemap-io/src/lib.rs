@@ -5,6 +5,7 @@
 //! Every writer is atomic ([`atomic::write_atomic`]).
 
 pub mod atomic;
+pub mod axis_order;
 mod bytes_reader;
 pub mod camera_yaml;
 pub mod cloud_view;
@@ -13,6 +14,7 @@ pub mod error;
 pub mod format;
 pub mod glb;
 pub mod inspect;
+pub mod int16_wrap;
 pub mod kitti;
 pub mod labelme;
 pub mod manifest;
@@ -28,6 +30,8 @@ mod scalar;
 #[cfg(test)]
 pub(crate) mod test_map;
 pub mod text_lines;
+pub mod ti_capture;
+pub mod ti_cfg;
 pub mod tum;
 
 pub use cloud_view::CloudView;

@@ -4,6 +4,7 @@
 //! volume, pictures, points or detections, and metrics.
 
 use crate::outputs::{create_dir, write_json};
+use crate::ti_frames::{TiOptions, load_ti_frames};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
@@ -236,6 +237,7 @@ pub fn load_frames(json: &Path) -> Result<FrameCapture> {
         array: desc.array,
         cube,
         stamp_ns: desc.stamp_ns,
+        frame_period_s: desc.frame_period_s,
     };
     capture
         .validate()
@@ -255,23 +257,43 @@ pub fn detect_scans(
     let mut seconds = 0.0;
     for json in paths {
         let capture = load_frames(json)?;
-        let angles = detector.angle_estimator(&capture)?;
-        for frame in 0..capture.cube.layout().shape()[0] {
-            let start = Instant::now();
-            let rd = detector.range_doppler(&capture, frame)?;
-            let scan = detector.detect_in(&rd, &angles, &capture, frame)?;
-            seconds += start.elapsed().as_secs_f64();
-            each(scans.len(), &rd, &scan)?;
-            scans.push(scan);
-        }
+        seconds += detect_capture(&capture, detector, &mut scans, &mut each)?;
     }
     Ok((scans, seconds))
+}
+
+/// Appends the detections of every frame of `capture` to `scans` (see [`detect_scans`]);
+/// returns the detector's seconds.
+fn detect_capture(
+    capture: &FrameCapture,
+    detector: &FrameDetector,
+    scans: &mut Vec<RadarScan>,
+    each: &mut impl FnMut(usize, &RangeDoppler, &RadarScan) -> Result<()>,
+) -> Result<f64> {
+    let angles = detector.angle_estimator(capture)?;
+    let mut seconds = 0.0;
+    for frame in 0..capture.cube.layout().shape()[0] {
+        let start = Instant::now();
+        let rd = detector.range_doppler(capture, frame)?;
+        let scan = detector.detect_in(&rd, &angles, capture, frame)?;
+        seconds += start.elapsed().as_secs_f64();
+        each(scans.len(), &rd, &scan)?;
+        scans.push(scan);
+    }
+    Ok(seconds)
 }
 
 /// What `radar detect` measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct DetectMetrics {
     pub captures: Vec<String>,
+    /// The `.cfg` a raw capture was read with, the board whose layout was used and a `.npy`'s
+    /// axis order.
+    pub cfg: Option<String>,
+    pub device: Option<String>,
+    pub axis_order: Option<String>,
+    /// What reading had to judge (dropped bytes, unwrapped samples, an ambiguous order).
+    pub warnings: Vec<String>,
     pub frames: usize,
     pub detections: usize,
     pub angle: String,
@@ -280,30 +302,56 @@ pub struct DetectMetrics {
     pub outputs: Vec<String>,
 }
 
-/// Detects every frame of the captures `input` stands for (see [`frame_capture_paths`]) and
-/// writes into `out`: `frame_NNNN.csv` per frame (the dataset's detection CSV format),
-/// `detections.mcap` with all of them, `range_doppler.png` of the first frame and
-/// `metrics.json`.
-pub fn detect_frames(input: &Path, params: &toml::Table, out: &Path) -> Result<DetectMetrics> {
+/// Detects every frame of the captures `input` stands for (see [`frame_capture_paths`]; with
+/// `ti`, the one `.bin` or `.npy` read by its `.cfg`, see [`load_ti_frames`]) and writes into
+/// `out`: `frame_NNNN.csv` per frame (the dataset's detection CSV format), `detections.mcap`
+/// with all of them, `range_doppler.png` of the first frame and `metrics.json`.
+pub fn detect_frames(
+    input: &Path,
+    ti: Option<&TiOptions>,
+    params: &toml::Table,
+    out: &Path,
+) -> Result<DetectMetrics> {
     let detector = FrameDetector::from_params(params)?;
-    let paths = frame_capture_paths(input)?;
+    let raw = ti.map(|t| load_ti_frames(input, t)).transpose()?;
+    let paths = match raw {
+        Some(_) => vec![input.to_path_buf()],
+        None => frame_capture_paths(input)?,
+    };
     create_dir(out)?;
     let mut outputs = Vec::new();
-    let (scans, seconds) = detect_scans(&paths, &detector, |k, rd, scan| {
+    let write = |k: usize, rd: &RangeDoppler, scan: &RadarScan| -> Result<Vec<String>> {
+        let mut names = Vec::new();
         if k == 0 {
             let png = render(&range_doppler_map(rd), 50.0)?;
             fusemap_io::png::write_png(&out.join("range_doppler.png"), &png)?;
-            outputs.push("range_doppler.png".to_owned());
+            names.push("range_doppler.png".to_owned());
         }
         let name = format!("frame_{k:04}.csv");
         fusemap_io::radar_scans::write_scan_csv(&out.join(&name), scan)?;
-        outputs.push(name);
+        names.push(name);
+        Ok(names)
+    };
+    let mut each = |k: usize, rd: &RangeDoppler, scan: &RadarScan| {
+        outputs.extend(write(k, rd, scan)?);
         Ok(())
-    })?;
+    };
+    let (scans, seconds) = match &raw {
+        Some(t) => {
+            let mut scans = Vec::new();
+            let s = detect_capture(&t.capture, &detector, &mut scans, &mut each)?;
+            (scans, s)
+        }
+        None => detect_scans(&paths, &detector, each)?,
+    };
     fusemap_io::radar_scans::write_scans_mcap(&out.join("detections.mcap"), &scans)?;
     outputs.extend(["detections.mcap".to_owned(), "metrics.json".to_owned()]);
     let metrics = DetectMetrics {
         captures: paths.iter().map(|p| p.display().to_string()).collect(),
+        cfg: ti.map(|t| t.cfg.display().to_string()),
+        device: raw.as_ref().map(|t| t.device.clone()),
+        axis_order: raw.as_ref().and_then(|t| t.order.clone()),
+        warnings: raw.map(|t| t.warnings).unwrap_or_default(),
         frames: scans.len(),
         detections: scans.iter().map(|s| s.detections.len()).sum(),
         angle: match detector.angle {
@@ -401,7 +449,7 @@ mod tests {
     fn corridor_frames_are_detected_and_written() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/corridor-odometry");
         let dir = tempfile::tempdir().unwrap();
-        let m = detect_frames(&root, &toml::Table::new(), dir.path()).unwrap();
+        let m = detect_frames(&root, None, &toml::Table::new(), dir.path()).unwrap();
         assert_eq!(m.frames, 4);
         assert_eq!(m.captures.len(), 4);
         let scans =
@@ -421,13 +469,14 @@ mod tests {
         let rail = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/rail-iwr6843");
         let e = detect_frames(
             &rail.join("radar/scan_000.json"),
+            None,
             &toml::Table::new(),
             dir.path(),
         )
         .unwrap_err()
         .to_string();
         assert!(e.contains("scan positions"), "{e}");
-        let e = detect_frames(&rail, &toml::Table::new(), dir.path())
+        let e = detect_frames(&rail, None, &toml::Table::new(), dir.path())
             .unwrap_err()
             .to_string();
         assert!(e.contains("no raw radar frames"), "{e}");

@@ -68,6 +68,7 @@ fn write_capture(
         layout: scan.cube.layout(),
         data: format!("{name}.bin"),
         stamp_ns,
+        frame_period_s: None,
     };
     fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, &scan.cube)?;
     Ok((json, format!("radar/{name}.bin")))
@@ -523,6 +524,7 @@ fn write_odometry(
                 layout: cube.layout(),
                 data: format!("raw_{k:03}.bin"),
                 stamp_ns: *stamp,
+                frame_period_s: None,
             };
             fusemap_io::dca1000::write_dca1000(&out.join(&json), &desc, cube)?;
             manifest.files.insert(format!("radar_raw_{k:03}"), json);

@@ -162,9 +162,8 @@ impl FrameDetector {
         range_doppler(capture, frame, self.range, self.doppler_window, max)
     }
 
-    /// The detections of frame `frame`, strongest first. Frames are taken to follow each
-    /// other without gaps, so frame `f` is stamped `f x loops x loop period` after the
-    /// capture's stamp.
+    /// The detections of frame `frame`, strongest first, stamped
+    /// [`FrameCapture::frame_offset_s`] after the capture's stamp.
     pub fn detect(&self, capture: &FrameCapture, frame: usize) -> Result<RadarScan> {
         let rd = self.range_doppler(capture, frame)?;
         let angles = self.angle_estimator(capture)?;
@@ -209,8 +208,7 @@ impl FrameDetector {
                 break;
             }
         }
-        let loops = capture.cube.layout().shape()[1] as f64;
-        let offset_s = frame as f64 * loops * capture.loop_period_s();
+        let offset_s = capture.frame_offset_s(frame);
         Ok(RadarScan {
             stamp_ns: capture.stamp_ns + (offset_s * 1e9).round() as u64,
             frame_id: "radar".into(),

@@ -218,6 +218,7 @@ fn corridor_frames_match_the_simulated_scatterers() {
             array: desc.array,
             cube,
             stamp_ns: desc.stamp_ns,
+            frame_period_s: None,
         };
         let ours = det.detect(&capture, 0).unwrap().detections;
         let sim = fusemap_io::radar_scans::read_scan_csv(

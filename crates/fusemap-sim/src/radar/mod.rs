@@ -2,7 +2,7 @@
 //! pair over the exact bistatic path), SAR scans written as TI DCA1000 captures, and
 //! detection-level frames with Doppler for radar odometry.
 
-pub mod arrays;
+pub use fusemap_core::radar_arrays as arrays;
 pub mod calibration_capture;
 pub mod detections;
 pub mod sar;

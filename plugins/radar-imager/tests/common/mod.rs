@@ -252,5 +252,6 @@ pub fn frame_capture(
         array: array.clone(),
         cube: RadarCube::new(layout, data).unwrap(),
         stamp_ns: 0,
+        frame_period_s: None,
     }
 }

@@ -1,17 +1,21 @@
-//! Antenna layouts: TI's IWR6843ISK and the MMWCAS 4-chip cascade, or any list of positions.
+//! Antenna layouts of the radar boards fusemap knows: TI's IWR6843ISK, IWR1443BOOST and
+//! IWR1642BOOST evaluation modules and the MMWCAS 4-chip cascade. A capture of another board
+//! names its positions in its JSON description instead.
 //!
 //! The radar frame is x forward (boresight), y left, z up; the antennas lie in the y-z plane.
 //! TI lists positions in half wavelengths at a design frequency, azimuth increasing to one side;
 //! here azimuth index `a` maps to `y = -a d` (so a larger index is to the radar's right) and
 //! elevation index `e` to `z = e d`, `d = c / (2 f_design)`.
 
-use fusemap_core::radar::{ArrayGeometry, SPEED_OF_LIGHT};
+use crate::radar::{ArrayGeometry, SPEED_OF_LIGHT};
 use nalgebra::Point3;
 
 /// MMWCAS-RF-EVM design frequency, Hz (half wavelength 1.952 mm).
 pub const MMWCAS_DESIGN_HZ: f64 = 76.8e9;
 /// IWR6843ISK design frequency, Hz (the 60-64 GHz band's centre; half wavelength 2.42 mm).
 pub const IWR6843_DESIGN_HZ: f64 = 62e9;
+/// Design frequency of TI's 77 GHz evaluation modules (IWR1443BOOST, IWR1642BOOST), Hz.
+pub const EVM_77_DESIGN_HZ: f64 = 77e9;
 
 fn layout(tx: &[(f64, f64)], rx: &[(f64, f64)], design_hz: f64) -> ArrayGeometry {
     let d = SPEED_OF_LIGHT / (2.0 * design_hz);
@@ -50,6 +54,29 @@ pub fn iwr6843isk() -> ArrayGeometry {
     )
 }
 
+/// TI IWR1443BOOST, 3 TX x 4 RX at 77 GHz: the IWR6843ISK's layout (TX1 and TX3 two
+/// wavelengths apart in azimuth, TX2 between them and half a wavelength higher; RX half a
+/// wavelength apart), as its EVM guide and the SDK's `antGeometry` give it.
+pub fn iwr1443boost() -> ArrayGeometry {
+    let isk = iwr6843isk();
+    let scale = IWR6843_DESIGN_HZ / EVM_77_DESIGN_HZ;
+    let shrink = |p: &Point3<f64>| Point3::from(p.coords * scale);
+    ArrayGeometry {
+        tx: isk.tx.iter().map(shrink).collect(),
+        rx: isk.rx.iter().map(shrink).collect(),
+    }
+}
+
+/// TI IWR1642BOOST, 2 TX x 4 RX at 77 GHz: TX1 and TX2 two wavelengths apart, RX half a
+/// wavelength apart, all at one height (an 8-element azimuth array).
+pub fn iwr1642boost() -> ArrayGeometry {
+    layout(
+        &[(0.0, 0.0), (-4.0, 0.0)],
+        &[(0.0, 0.0), (-1.0, 0.0), (-2.0, 0.0), (-3.0, 0.0)],
+        EVM_77_DESIGN_HZ,
+    )
+}
+
 /// The IWR6843ISK with TX1 and TX3 only, as seed 001 uses it: an 8-element azimuth array.
 pub fn iwr6843isk_azimuth() -> ArrayGeometry {
     let full = iwr6843isk();
@@ -71,10 +98,22 @@ pub fn iwr6843isk_vertical() -> ArrayGeometry {
     }
 }
 
-/// A layout by name: `iwr6843isk`, `iwr6843isk-azimuth`, `iwr6843isk-vertical` or `mmwcas`.
+/// The names [`named`] knows.
+pub const NAMES: [&str; 6] = [
+    "iwr6843isk",
+    "iwr6843isk-azimuth",
+    "iwr6843isk-vertical",
+    "iwr1443boost",
+    "iwr1642boost",
+    "mmwcas",
+];
+
+/// A layout by name (one of [`NAMES`]).
 pub fn named(name: &str) -> Option<ArrayGeometry> {
     match name {
         "iwr6843isk" => Some(iwr6843isk()),
+        "iwr1443boost" => Some(iwr1443boost()),
+        "iwr1642boost" => Some(iwr1642boost()),
         "iwr6843isk-azimuth" => Some(iwr6843isk_azimuth()),
         "iwr6843isk-vertical" => Some(iwr6843isk_vertical()),
         "mmwcas" => Some(mmwcas()),
@@ -120,5 +159,16 @@ mod tests {
         assert_eq!(az, [0, -1, -2, -3, -2, -3, -4, -5, -4, -5, -6, -7]);
         assert_eq!(el, [-1, -1, -1, -1, 0, 0, 0, 0, -1, -1, -1, -1]);
         assert_eq!(iwr6843isk_azimuth().tx.len(), 2);
+        // The IWR1443BOOST has the same virtual array in half wavelengths at 77 GHz.
+        assert_eq!(
+            virtual_half_wavelengths(&iwr1443boost(), EVM_77_DESIGN_HZ),
+            v
+        );
+        let v = virtual_half_wavelengths(&iwr1642boost(), EVM_77_DESIGN_HZ);
+        assert_eq!(
+            v.iter().map(|p| p.0).collect::<Vec<_>>(),
+            [0, -1, -2, -3, -4, -5, -6, -7]
+        );
+        assert!(NAMES.iter().all(|n| named(n).is_some()));
     }
 }
