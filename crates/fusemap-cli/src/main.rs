@@ -210,12 +210,43 @@ enum EvalCommand {
     },
 }
 
+/// How to read a raw TI capture.
+#[derive(clap::Args)]
+struct TiArgs {
+    /// The TI mmWave SDK .cfg the raw capture was recorded with (profileCfg, chirpCfg,
+    /// frameCfg, channelCfg, adcCfg/adcbufCfg).
+    #[arg(long)]
+    cfg: Option<PathBuf>,
+    /// Board whose antenna layout to use with --cfg: iwr6843isk, iwr1443boost,
+    /// iwr1642boost or mmwcas (default: from the band and TX).
+    #[arg(long, requires = "cfg")]
+    device: Option<String>,
+    /// Axis order of a .npy cube with --cfg, outermost first, from frame, loop, chirp (loop
+    /// and TX), tx, rx, channel (TX and RX), sample; e.g. chirp,rx,sample (OpenRadar).
+    /// Default: inferred from the sizes.
+    #[arg(long, requires = "cfg")]
+    layout: Option<String>,
+}
+
+impl TiArgs {
+    fn options(self) -> Option<fusemap_pipeline::ti_frames::TiOptions> {
+        self.cfg.map(|cfg| fusemap_pipeline::ti_frames::TiOptions {
+            cfg,
+            device: self.device,
+            layout: self.layout,
+        })
+    }
+}
+
 #[derive(Subcommand)]
 enum RadarJob {
     /// Image a capture (a dataset directory or a capture .json naming a DCA1000 .bin or a .npy)
     /// and write volume.npy + volume.json, MIP pictures, points.ply/.pcd and metrics.json.
+    /// With --imager range-azimuth, frame captures (raw frames, or a TI .bin/.npy with --cfg)
+    /// are imaged frame by frame: range_azimuth.png, peaks.csv, points.ply and metrics.json.
     Image {
-        /// Dataset directory or capture description (.json).
+        /// Dataset directory or capture description (.json); with --cfg a DCA1000 .bin or a
+        /// complex .npy cube.
         input: PathBuf,
         /// rma, backprojection, range-azimuth or cs-amp.
         #[arg(long, default_value = "backprojection")]
@@ -223,6 +254,8 @@ enum RadarJob {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        #[command(flatten)]
+        ti: TiArgs,
         /// Grid extents in metres, radar frame: x0:x1,y0:y1,z0:z1 (default: from the capture).
         #[arg(long, requires = "voxel")]
         grid: Option<String>,
@@ -259,19 +292,8 @@ enum RadarJob {
         /// Dataset directory (all its radar_raw_* frames), a frame capture (.json), or with
         /// --cfg a DCA1000 .bin or a complex .npy cube.
         input: PathBuf,
-        /// The TI mmWave SDK .cfg the raw capture was recorded with (profileCfg, chirpCfg,
-        /// frameCfg, channelCfg, adcCfg/adcbufCfg).
-        #[arg(long)]
-        cfg: Option<PathBuf>,
-        /// Board whose antenna layout to use with --cfg: iwr6843isk, iwr1443boost,
-        /// iwr1642boost or mmwcas (default: from the band and TX).
-        #[arg(long, requires = "cfg")]
-        device: Option<String>,
-        /// Axis order of a .npy cube with --cfg, outermost first, from frame, loop, chirp
-        /// (loop and TX), tx, rx, channel (TX and RX), sample; e.g. chirp,rx,sample
-        /// (OpenRadar). Default: inferred from the sizes.
-        #[arg(long, requires = "cfg")]
-        layout: Option<String>,
+        #[command(flatten)]
+        ti: TiArgs,
         /// Angle estimation: fft or cs-amp.
         #[arg(long, default_value = "fft")]
         angle: String,
@@ -732,6 +754,7 @@ fn run(cli: Cli) -> Result<()> {
                     input,
                     imager,
                     out,
+                    ti,
                     grid,
                     voxel,
                     calibration,
@@ -743,6 +766,54 @@ fn run(cli: Cli) -> Result<()> {
                 _ => None,
             };
             let params: toml::Table = params.parse().context("--params is not TOML")?;
+            let ti = ti.options();
+            let frames = ti.is_some()
+                || fusemap_pipeline::radar_job::holds_frames(&input).context("radar image")?;
+            if frames {
+                if imager != "range-azimuth" {
+                    anyhow::bail!(
+                        "radar image: {} holds frames of chirp loops, which --imager \
+                         range-azimuth images frame by frame (or `radar detect` detects); \
+                         {imager} focuses SAR scans",
+                        input.display()
+                    );
+                }
+                if grid.is_some() || calibration.is_some() {
+                    anyhow::bail!(
+                        "radar image: --grid and --calibration apply to SAR scans, not frames"
+                    );
+                }
+                let bar = spinner(cli.quiet);
+                bar.set_message("imaging frames");
+                let m = fusemap_pipeline::radar_frames_image::image_frames(
+                    &input,
+                    ti.as_ref(),
+                    &params,
+                    &out,
+                )
+                .context("radar image")?;
+                bar.finish_and_clear();
+                if !cli.quiet {
+                    sayln!(
+                        stdout,
+                        "range-azimuth: {} frames, {} peaks, {:.2} ms per frame{}",
+                        m.frames,
+                        m.peaks,
+                        m.seconds_per_frame * 1e3,
+                        m.device
+                            .as_ref()
+                            .map(|d| format!(" ({d} layout)"))
+                            .unwrap_or_default()
+                    );
+                    sayln!(
+                        stdout,
+                        "written to {}: {}",
+                        out.display(),
+                        m.outputs.join(" ")
+                    );
+                }
+                return Ok(());
+            }
             let bar = spinner(cli.quiet);
             bar.set_message(format!("imaging with {imager}"));
             let m = fusemap_pipeline::radar_job::image(
@@ -778,9 +849,7 @@ fn run(cli: Cli) -> Result<()> {
             job:
                 RadarJob::Detect {
                     input,
-                    cfg,
-                    device,
-                    layout,
+                    ti,
                     angle,
                     out,
                     params,
@@ -788,11 +857,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut params: toml::Table = params.parse().context("--params is not TOML")?;
             params.insert("angle".into(), angle.into());
-            let ti = cfg.map(|cfg| fusemap_pipeline::ti_frames::TiOptions {
-                cfg,
-                device,
-                layout,
-            });
+            let ti = ti.options();
             let bar = spinner(cli.quiet);
             bar.set_message("detecting");
             let m = fusemap_pipeline::radar_job::detect_frames(&input, ti.as_ref(), &params, &out)

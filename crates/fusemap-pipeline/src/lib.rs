@@ -20,6 +20,7 @@ pub mod odometry_job;
 pub mod outputs;
 pub mod radar_board_job;
 pub mod radar_folders;
+pub mod radar_frames_image;
 pub mod radar_job;
 pub mod radar_lidar_job;
 pub mod radar_map_job;

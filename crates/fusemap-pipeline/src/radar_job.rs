@@ -8,12 +8,13 @@ use crate::ti_frames::{TiOptions, load_ti_frames};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
-use fusemap_core::radar::{FrameCapture, RadarScan, SarCapture};
+use fusemap_core::radar::{CubeLayout, FrameCapture, RadarScan, SarCapture};
 use fusemap_radar_imager::calibration::ChannelCalibration;
 use fusemap_radar_imager::cfar::Threshold;
 use fusemap_radar_imager::detect::detect;
 use fusemap_radar_imager::frame_detect::{AngleChoice, FrameDetector};
 use fusemap_radar_imager::mip::{Plane, heat_map, project, range_doppler_map, render};
+use fusemap_radar_imager::range_azimuth_peaks::MapDetector;
 use fusemap_radar_imager::range_doppler::RangeDoppler;
 use nalgebra::Point3;
 use serde::Serialize;
@@ -40,6 +41,21 @@ pub fn capture_path(input: &Path) -> Result<PathBuf> {
         });
     }
     Ok(input.to_path_buf())
+}
+
+/// Whether `input` holds frames of chirp loops (a dataset with raw frames and no SAR scan, or
+/// a description whose cube is [`CubeLayout::Frames`]) rather than a SAR scan.
+pub fn holds_frames(input: &Path) -> Result<bool> {
+    if input.is_dir() {
+        return Ok(capture_path(input).is_err() && frame_capture_paths(input).is_ok());
+    }
+    let text = std::fs::read_to_string(input).map_err(|e| PipelineError::Os {
+        path: input.into(),
+        error: e,
+    })?;
+    let desc: fusemap_io::dca1000::CaptureDescription = serde_json::from_str(&text)
+        .map_err(|e| PipelineError::Invalid(format!("{}: {e}", input.display())))?;
+    Ok(matches!(desc.layout, CubeLayout::Frames { .. }))
 }
 
 /// Loads the SAR capture `input` stands for (see [`capture_path`]) and checks it; returns the
@@ -128,7 +144,9 @@ pub fn image(
         },
     )?;
     outputs.extend(write_mips(out, &volume, "")?);
-    if name == "range-azimuth" {
+    let points = if name == "range-azimuth" {
+        // Seed 000 detects on the map itself: CFAR on the volume resampled from it would take
+        // a target's wide azimuth lobe for its noise.
         let ra = fusemap_radar_imager::range_azimuth::RangeAzimuth::from_params(params)?;
         let map = fusemap_radar_imager::range_azimuth::range_azimuth_map(
             &capture,
@@ -141,16 +159,31 @@ pub fn image(
             &render(&heat_map(&map), 40.0)?,
         )?;
         outputs.push("range_azimuth.png".into());
-    }
-    // The CFAR guard spans the range main lobe (c / 2B, the widest of the point response's
-    // lobes), so a target's own lobe does not raise its noise estimate.
-    let lobe = (capture.chirp.range_resolution_m() / grid.voxel).ceil() as usize;
-    let threshold = Threshold::CellAveraging {
-        guard: lobe.clamp(1, 12),
-        train: lobe.clamp(3, 12),
-        pfa: 1e-4,
+        let peaks = MapDetector::from_params(params)?.detect(&map)?;
+        let power: Vec<f32> = peaks.iter().map(|p| p.power).collect();
+        let db = power.iter().map(|p| 10.0 * p.max(1e-30).log10()).collect();
+        let z = capture.aperture.positions[0].z as f32;
+        fusemap_core::PointCloud::new(
+            peaks
+                .iter()
+                .map(|p| [p.peak.x as f32, p.peak.y as f32, z])
+                .collect(),
+            "radar",
+            0,
+        )
+        .with_column("intensity", fusemap_core::AttributeColumn::F32(power))?
+        .with_column("intensity_db", fusemap_core::AttributeColumn::F32(db))?
+    } else {
+        // The CFAR guard spans the range main lobe (c / 2B, the widest of the point
+        // response's lobes), so a target's own lobe does not raise its noise estimate.
+        let lobe = (capture.chirp.range_resolution_m() / grid.voxel).ceil() as usize;
+        let threshold = Threshold::CellAveraging {
+            guard: lobe.clamp(1, 12),
+            train: lobe.clamp(3, 12),
+            pfa: 1e-4,
+        };
+        detect(&volume, threshold, 10_000)?
     };
-    let points = detect(&volume, threshold, 10_000)?;
     let view = fusemap_io::CloudView::from(&points);
     fusemap_io::ply::write_ply(&out.join("points.ply"), &view)?;
     fusemap_io::pcd::write_pcd(

@@ -191,6 +191,8 @@ pub fn cs_map(
         sines: angle_sines(grid, snapshot.spacing, lambda),
         rows,
         values,
+        elements: m,
+        complex: snapshot.complex,
     })
 }
 

@@ -44,14 +44,18 @@ struct ElevationRow {
 }
 
 /// The azimuth row and the elevation row of an array.
-struct Rows {
-    spacing: f64,
-    azimuth: Vec<Vec<usize>>,
+pub(crate) struct Rows {
+    /// Spacing of the azimuth row's elements (monostatic midpoints), metres.
+    pub(crate) spacing: f64,
+    /// The virtual channels (TX-major index) of each azimuth element, by increasing y.
+    pub(crate) azimuth: Vec<Vec<usize>>,
     elevation: Option<ElevationRow>,
 }
 
 impl Rows {
-    fn of(array: &ArrayGeometry, lambda: f64) -> Result<Self> {
+    /// The row of most distinct uniformly spaced elements along y is the azimuth row; the
+    /// fullest row within a quarter wavelength above or below it is the elevation row.
+    pub(crate) fn of(array: &ArrayGeometry, lambda: f64) -> Result<Self> {
         let virt = array.virtual_channels();
         let tol = lambda / 20.0;
         let mut rows: Vec<(f64, Vec<usize>)> = Vec::new();

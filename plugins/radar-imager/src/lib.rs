@@ -31,6 +31,7 @@ pub mod monostatic;
 mod params;
 pub mod range;
 pub mod range_azimuth;
+pub mod range_azimuth_peaks;
 pub mod range_doppler;
 pub mod rma;
 mod stolt;

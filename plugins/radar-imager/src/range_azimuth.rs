@@ -2,18 +2,19 @@
 //! the virtual uniform linear array zero-padded (8 -> 64 bins), intensity `F = |X|^2`, and the
 //! peak refined on the bicubic interpolation of `F` (eqs 6-7), mapped to Cartesian (eq 8).
 //!
-//! The virtual array must be uniform along y (midpoint spacing `d`). A monostatic element at
+//! The azimuth row of the virtual array must be uniform along y (midpoint spacing `d`). A monostatic element at
 //! `y` sees a target at azimuth `theta` (positive towards +y) with phase `-2 k y sin(theta)`, so
 //! azimuth bin `q` (signed, of `Q`) is `sin(theta) = -q lambda / (2 d Q)`.
 
 use crate::bicubic::refine_peak;
-use crate::monostatic::regular_axis;
+use crate::frame_angle::Rows;
 use crate::params::window;
 use crate::range::{RangeCompressor, RangeOptions};
 use crate::window::Window;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
-use fusemap_core::radar::SarCapture;
+use fusemap_core::radar::{ArrayGeometry, ChirpConfig, FrameCapture, SarCapture};
 use fusemap_core::{CoreError, Result};
+use nalgebra::Point3;
 use num_complex::Complex32;
 use rustfft::FftPlanner;
 
@@ -22,61 +23,71 @@ use rustfft::FftPlanner;
 pub struct LinearSnapshot {
     /// Element spacing (monostatic midpoints), metres.
     pub spacing: f64,
-    /// Phase centre of the array (mean of the midpoints, at the scan position), x and y.
+    /// Phase centre of the array (mean of the row's midpoints, at the scan position), x and y.
     pub centre: [f64; 2],
     pub elements: Vec<Vec<Complex32>>,
+    /// Complex (IQ) samples, whose whole range spectrum carries ranges; a real capture's is
+    /// mirrored about its middle.
+    pub complex: bool,
 }
 
-/// The snapshot at scan position `position`: virtual channels sorted by y, coincident ones
-/// averaged. Fails when the midpoints are not a uniform line along y.
+/// The snapshot at scan position `position`: see [`linear_snapshot_of`].
 pub fn linear_snapshot(capture: &SarCapture, position: usize) -> Result<LinearSnapshot> {
     capture.validate()?;
-    let a = &capture.array;
-    let virt = a.virtual_channels();
-    let tol = capture.chirp.centre_wavelength_m() / 20.0;
-    let ys: Vec<f64> = virt.iter().map(|v| v.y).collect();
-    let (y0, d, n) = regular_axis(&ys, tol)
-        .filter(|&(_, _, n)| n > 1)
-        .ok_or_else(|| {
-            CoreError::invalid(
-                "radar array",
-                "the virtual channels do not form a uniform line along y",
-            )
-        })?;
-    let z0 = virt[0].z;
-    if virt.iter().any(|v| (v.z - z0).abs() > tol) {
-        return Err(CoreError::invalid(
-            "radar array",
-            "the virtual channels are not at one height; use an azimuth-only array",
-        ));
-    }
-    let ns = capture.chirp.samples;
-    let n_virt = virt.len() as f64;
-    let mut elements = vec![vec![Complex32::new(0.0, 0.0); ns]; n];
-    let mut count = vec![0u32; n];
     let pos = position.min(capture.aperture.positions.len() - 1);
-    for (t, _) in a.tx.iter().enumerate() {
-        for (r, _) in a.rx.iter().enumerate() {
-            let e = ((virt[t * a.rx.len() + r].y - y0) / d).round() as usize;
-            if let Some(s) = capture.cube.scan_samples(pos, t, r) {
-                elements[e].iter_mut().zip(s).for_each(|(o, v)| *o += v);
-                count[e] += 1;
-            }
+    linear_snapshot_of(
+        &capture.array,
+        &capture.chirp,
+        capture.aperture.positions[pos],
+        !capture.cube.is_real(),
+        |t, r| capture.cube.scan_samples(pos, t, r),
+    )
+}
+
+/// The azimuth row of `array` (its row of most uniformly spaced elements along y; other
+/// rows, such as the IWR6843ISK's raised TX2 pairs, are left out) with the radar at `origin`:
+/// channels sorted by y, coincident ones averaged; `samples(tx, rx)` gives a pair's fast-time
+/// samples. Fails when no row forms a uniform line along y or a pair has no samples.
+pub fn linear_snapshot_of<'a>(
+    array: &ArrayGeometry,
+    chirp: &ChirpConfig,
+    origin: Point3<f64>,
+    complex: bool,
+    samples: impl Fn(usize, usize) -> Option<&'a [Complex32]>,
+) -> Result<LinearSnapshot> {
+    let virt = array.virtual_channels();
+    let rows = Rows::of(array, chirp.centre_wavelength_m())?;
+    let nrx = array.rx.len();
+    let ns = chirp.samples;
+    let mut elements = Vec::with_capacity(rows.azimuth.len());
+    let mut centre = [0.0, 0.0];
+    let mut used = 0.0;
+    for members in &rows.azimuth {
+        let mut e = vec![Complex32::new(0.0, 0.0); ns];
+        let mut count = 0u32;
+        for &c in members {
+            let (t, r) = (c / nrx, c % nrx);
+            let s = samples(t, r).ok_or_else(|| {
+                CoreError::invalid(
+                    "radar cube",
+                    format!("no samples for TX {t}, RX {r} in this snapshot"),
+                )
+            })?;
+            e.iter_mut().zip(s).for_each(|(o, v)| *o += v);
+            count += 1;
+            centre = [centre[0] + virt[c].x, centre[1] + virt[c].y];
+            used += 1.0;
         }
-    }
-    for (e, c) in elements.iter_mut().zip(&count) {
-        if *c > 1 {
-            e.iter_mut().for_each(|v| *v /= *c as f32);
+        if count > 1 {
+            e.iter_mut().for_each(|v| *v /= count as f32);
         }
+        elements.push(e);
     }
-    let p = capture.aperture.positions[pos];
-    let centre = virt.iter().fold([p.x, p.y], |c, v| {
-        [c[0] + v.x / n_virt, c[1] + v.y / n_virt]
-    });
     Ok(LinearSnapshot {
-        spacing: d,
-        centre,
+        spacing: rows.spacing,
+        centre: [origin.x + centre[0] / used, origin.y + centre[1] / used],
         elements,
+        complex,
     })
 }
 
@@ -91,6 +102,10 @@ pub struct RangeAngleMap {
     pub sines: Vec<f64>,
     pub rows: usize,
     pub values: Vec<f32>,
+    /// Elements of the array the map was formed from.
+    pub elements: usize,
+    /// Formed from complex (IQ) samples: the rows span the whole range axis.
+    pub complex: bool,
 }
 
 /// A located peak.
@@ -104,7 +119,8 @@ pub struct Peak {
 }
 
 impl RangeAngleMap {
-    fn peak_at(&self, r: f64, c: f64) -> Peak {
+    /// The peak at fractional row `r` and column `c`.
+    pub fn peak_at(&self, r: f64, c: f64) -> Peak {
         let step = self.sines[1] - self.sines[0];
         let s = (self.sines[0] + c * step).clamp(-1.0, 1.0);
         let range = r * self.range_per_bin;
@@ -181,15 +197,21 @@ impl RangeAngleMap {
     }
 }
 
-/// Range profiles of every element (positive half of the range FFT): `[element][bin]`.
+/// Range profiles of every element: `[element][bin]`, the whole range FFT of a complex
+/// snapshot, its positive half for a real one.
 pub fn range_profiles(snapshot: &LinearSnapshot, rc: &RangeCompressor) -> Vec<Vec<Complex32>> {
+    let keep = if snapshot.complex {
+        rc.bins()
+    } else {
+        rc.bins() / 2
+    };
     snapshot
         .elements
         .iter()
         .map(|e| {
             let mut p = vec![Complex32::new(0.0, 0.0); rc.bins()];
             rc.compress(e, &mut p);
-            p.truncate(rc.bins() / 2);
+            p.truncate(keep);
             p
         })
         .collect()
@@ -204,7 +226,7 @@ pub fn angle_sines(q: usize, d: f64, lambda: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The 2D FFT map of one snapshot with `angle_bins` azimuth bins (seed 000: 64).
+/// The 2D FFT map of scan position `position` with `angle_bins` azimuth bins (seed 000: 64).
 pub fn range_azimuth_map(
     capture: &SarCapture,
     position: usize,
@@ -212,16 +234,84 @@ pub fn range_azimuth_map(
     window: Window,
 ) -> Result<RangeAngleMap> {
     let snap = linear_snapshot(capture, position)?;
-    let q = angle_bins.max(snap.elements.len()).next_power_of_two();
-    let rc = RangeCompressor::new(
-        &capture.chirp,
+    let rc = compressor(&capture.chirp, window)?;
+    Ok(snapshot_map(
+        &snap,
+        &rc,
+        angle_bins,
+        capture.chirp.centre_wavelength_m(),
+    ))
+}
+
+/// The map of frame `frame` of a frame capture: the intensity of each chirp loop's map
+/// averaged over the frame's loops (non-coherent integration: a static scene's map, with the
+/// noise's spread down by the square root of the loop count). Targets moving fast enough to
+/// turn the phase between TX slots are smeared in angle, as TDM-MIMO without Doppler
+/// compensation smears them.
+pub fn frame_range_azimuth_map(
+    capture: &FrameCapture,
+    frame: usize,
+    angle_bins: usize,
+    window: Window,
+) -> Result<RangeAngleMap> {
+    capture.validate()?;
+    let shape = capture.cube.layout().shape();
+    if frame >= shape[0] {
+        return Err(CoreError::invalid(
+            "frame capture",
+            format!("frame {frame} asked of {} frames", shape[0]),
+        ));
+    }
+    let loops = shape[1];
+    let rc = compressor(&capture.chirp, window)?;
+    let lambda = capture.chirp.centre_wavelength_m();
+    let complex = !capture.cube.is_real();
+    let mut sum: Option<RangeAngleMap> = None;
+    for l in 0..loops {
+        let snap = linear_snapshot_of(
+            &capture.array,
+            &capture.chirp,
+            Point3::origin(),
+            complex,
+            |t, r| capture.cube.frame_samples(frame, l, t, r),
+        )?;
+        let map = snapshot_map(&snap, &rc, angle_bins, lambda);
+        match &mut sum {
+            None => sum = Some(map),
+            Some(s) => s
+                .values
+                .iter_mut()
+                .zip(&map.values)
+                .for_each(|(a, b)| *a += b),
+        }
+    }
+    let mut map = sum.ok_or_else(|| CoreError::invalid("frame capture", "no chirp loops"))?;
+    map.values.iter_mut().for_each(|v| *v /= loops as f32);
+    Ok(map)
+}
+
+/// The range compressor of the range-azimuth maps: one FFT of the chirp's length, DC removed.
+fn compressor(chirp: &ChirpConfig, window: Window) -> Result<RangeCompressor> {
+    RangeCompressor::new(
+        chirp,
         RangeOptions {
             window,
             upsample: 1,
             remove_dc: true,
         },
-    )?;
-    let profiles = range_profiles(&snap, &rc);
+    )
+}
+
+/// Range FFT of every element, then the azimuth FFT (zero-padded to `angle_bins`, a power of
+/// two at least the element count) of every range bin; intensity `|X|^2`.
+fn snapshot_map(
+    snap: &LinearSnapshot,
+    rc: &RangeCompressor,
+    angle_bins: usize,
+    lambda: f64,
+) -> RangeAngleMap {
+    let q = angle_bins.max(snap.elements.len()).next_power_of_two();
+    let profiles = range_profiles(snap, rc);
     let rows = profiles[0].len();
     let fft = FftPlanner::new().plan_fft_forward(q);
     let mut values = vec![0f32; rows * q];
@@ -238,13 +328,15 @@ pub fn range_azimuth_map(
             values[b * q + i] = line[f.rem_euclid(q as isize) as usize].norm_sqr();
         }
     }
-    Ok(RangeAngleMap {
+    RangeAngleMap {
         centre: snap.centre,
         range_per_bin: rc.path_per_bin() / 2.0,
-        sines: angle_sines(q, snap.spacing, capture.chirp.centre_wavelength_m()),
+        sines: angle_sines(q, snap.spacing, lambda),
         rows,
         values,
-    })
+        elements: snap.elements.len(),
+        complex: snap.complex,
+    }
 }
 
 /// The `range-azimuth` imager: the map of scan position 0 written onto the grid.

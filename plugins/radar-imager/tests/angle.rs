@@ -292,3 +292,87 @@ fn amp_at_its_default_iterations_solves_the_lasso() {
         sol.iterations
     );
 }
+
+/// Targets `(range m, azimuth rad)` in the x-y plane of the array.
+const MAP_TARGETS: [(f64, f64); 3] = [(0.9, -0.45), (1.6, 0.1), (2.7, 0.5)];
+
+/// The detected peak nearest each target must be within half a range bin (`c / 2B`) and half
+/// an azimuth bin (`lambda / (64 d)` in sine for the element spacing `d`) of it; the targets'
+/// azimuth sidelobes are not reported.
+fn check_map_peaks(
+    peaks: &[fusemap_radar_imager::range_azimuth_peaks::MapPeak],
+    chirp: &fusemap_core::radar::ChirpConfig,
+) {
+    let rx = iwr6843isk_azimuth().rx;
+    let bin = chirp.range_resolution_m();
+    let sine_bin = chirp.centre_wavelength_m() / (64.0 * (rx[1] - rx[0]).norm());
+    for &(r, az) in &MAP_TARGETS {
+        let p = peaks
+            .iter()
+            .map(|m| m.peak)
+            .min_by(|a, b| {
+                let e = |p: &fusemap_radar_imager::range_azimuth::Peak| {
+                    (p.range - r).abs() + (p.azimuth - az).abs()
+                };
+                e(a).total_cmp(&e(b))
+            })
+            .unwrap();
+        assert!((p.range - r).abs() < bin / 2.0, "range {r}: {p:?}");
+        assert!(
+            (p.azimuth.sin() - az.sin()).abs() < sine_bin / 2.0,
+            "azimuth {az}: {p:?}"
+        );
+    }
+    // Noise false alarms: at most the CFAR rate times the map's cells, plus 3.
+    let cells = 1e-4 * (chirp.samples * 64) as f64;
+    assert!(
+        peaks.len() as f64 <= MAP_TARGETS.len() as f64 + cells + 3.0,
+        "{} peaks",
+        peaks.len()
+    );
+}
+
+/// A single scan position (the rail at rest) is enough for seed 000's detection: the map's
+/// CFAR finds every target.
+#[test]
+fn a_one_position_scan_gives_its_targets() {
+    use fusemap_radar_imager::range_azimuth_peaks::MapDetector;
+    let chirp = seed001_chirp();
+    let array = iwr6843isk_azimuth();
+    let one = Aperture {
+        positions: vec![Point3::origin()],
+    };
+    let scene: Vec<(Point3<f64>, f64)> = MAP_TARGETS
+        .iter()
+        .map(|&(r, az)| (Point3::new(r * az.cos(), r * az.sin(), -0.0012), 1000.0))
+        .collect();
+    let cap = capture(&chirp, &array, &one, &scene, &no_errors(&array), 1.0, 5);
+    let map = range_azimuth_map(&cap, 0, 64, Window::Hann).unwrap();
+    let peaks = MapDetector::default().detect(&map).unwrap();
+    check_map_peaks(&peaks, &chirp);
+}
+
+/// A frame capture of the full IWR6843ISK (TX2's raised pairs are left out of the azimuth row):
+/// each loop's map averaged over the frame, then the same detection.
+#[test]
+fn a_frame_capture_gives_its_targets_on_the_azimuth_row() {
+    use fusemap_radar_imager::range_azimuth::frame_range_azimuth_map;
+    use fusemap_radar_imager::range_azimuth_peaks::MapDetector;
+    let chirp = seed001_chirp();
+    let array = fusemap_sim::radar::arrays::iwr6843isk();
+    let scene: Vec<_> = MAP_TARGETS
+        .iter()
+        .map(|&(r, az)| {
+            (
+                Point3::new(r * az.cos(), r * az.sin(), 0.0),
+                nalgebra::Vector3::zeros(),
+                1000.0,
+            )
+        })
+        .collect();
+    let cap = frame_capture(&chirp, &array, 8, &scene, 3.0, 6);
+    let map = frame_range_azimuth_map(&cap, 0, 64, Window::Hann).unwrap();
+    let peaks = MapDetector::default().detect(&map).unwrap();
+    check_map_peaks(&peaks, &chirp);
+    assert!(frame_range_azimuth_map(&cap, 1, 64, Window::Hann).is_err());
+}

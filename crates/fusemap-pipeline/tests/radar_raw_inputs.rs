@@ -1,6 +1,7 @@
-//! `radar detect` on captures as TI users record them: a `.cfg` beside an OpenRadar-layout
-//! `.npy` cube (loops x virtual channels x samples, int16 stored as uint16) and a DCA1000
-//! `.bin`, with targets in the far half of the complex range axis.
+//! `radar detect` and `radar image --imager range-azimuth` on captures as TI users record
+//! them: a `.cfg` beside an OpenRadar-layout `.npy` cube (loops x virtual channels x samples,
+//! int16 stored as uint16) and a DCA1000 `.bin`, with targets in the far half of the complex
+//! range axis; and a SAR capture of one scan position.
 
 use fusemap_core::radar::{ChirpConfig, Detection};
 use fusemap_core::radar_arrays::iwr1642boost;
@@ -46,9 +47,15 @@ fn chirp() -> ChirpConfig {
 /// Targets (range m, azimuth deg, radial velocity m/s), two beyond 6.25 m.
 const TARGETS: [(f64, f64, f64); 3] = [(3.1, -20.0, 1.2), (8.3, 10.0, -2.5), (10.7, 25.0, 3.7)];
 
-/// One frame, `[loop][tx][rx][sample]`, quantised to int16 as the ADC gives it: chirp `(l, t)`
-/// sees each target where it is `(2 l + t)(idle + ramp end)` after the first chirp.
+/// One frame of [`TARGETS`], `[loop][tx][rx][sample]`: see [`frame_of`].
 fn frame() -> Vec<Complex32> {
+    frame_of(&TARGETS)
+}
+
+/// One frame of targets `(range, azimuth deg, radial velocity)`, `[loop][tx][rx][sample]`,
+/// quantised to int16 as the ADC gives it: chirp `(l, t)` sees each target where it is
+/// `(2 l + t)(idle + ramp end)` after the first chirp.
+fn frame_of(targets: &[(f64, f64, f64)]) -> Vec<Complex32> {
     let array = iwr1642boost();
     let c = chirp();
     let period = c.idle_time_s + c.ramp_end_time_s;
@@ -56,7 +63,7 @@ fn frame() -> Vec<Complex32> {
     for l in 0..LOOPS {
         for (t, tx) in array.tx.iter().enumerate() {
             let time = (2 * l + t) as f64 * period;
-            let echoes: Vec<Echo> = TARGETS
+            let echoes: Vec<Echo> = targets
                 .iter()
                 .map(|&(r, az, v)| {
                     let u = Vector3::new(az.to_radians().cos(), az.to_radians().sin(), 0.0);
@@ -206,4 +213,114 @@ fn a_dca1000_bin_with_its_cfg_gives_frames_at_the_cfg_period() {
     .to_string();
     assert!(e.contains("less than one frame"), "{e}");
     assert!(Path::new(&out.join("metrics.json")).exists());
+}
+
+/// Static targets imaged frame by frame (seed 000's map and peaks on every frame): each
+/// within half a range bin and half an azimuth bin (2 / 64 in sine) of its place, none of
+/// them missing in any frame.
+#[test]
+fn range_azimuth_images_every_frame_of_a_ti_capture() {
+    let still: Vec<(f64, f64, f64)> = TARGETS.iter().map(|&(r, az, _)| (r, az, 0.0)).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("profile.cfg");
+    std::fs::write(&cfg, CFG).unwrap();
+    let one = frame_of(&still);
+    let two: Vec<Complex32> = one.iter().chain(&one).copied().collect();
+    let npy = dir.path().join("frames.npy");
+    fusemap_io::npy::write_npy_complex(&npy, &[2, LOOPS, 2, 4, 128], &two).unwrap();
+    let options = TiOptions {
+        cfg,
+        ..TiOptions::default()
+    };
+    let out = dir.path().join("out");
+    let m = fusemap_pipeline::radar_frames_image::image_frames(
+        &npy,
+        Some(&options),
+        &toml::Table::new(),
+        &out,
+    )
+    .unwrap();
+    assert_eq!(m.frames, 2);
+    let text = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
+    let c = chirp();
+    let rx = iwr1642boost().rx;
+    let sine_bin = c.centre_wavelength_m() / ((rx[1] - rx[0]).norm() * 64.0);
+    let range_bin = c.max_range_m() / c.samples as f64;
+    for frame in 0..2 {
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .filter(|v: &Vec<f64>| v[0] == frame as f64)
+            .collect();
+        for &(r, az, _) in &still {
+            let near = rows
+                .iter()
+                .min_by(|a, b| (a[2] - r).abs().total_cmp(&(b[2] - r).abs()))
+                .unwrap();
+            assert!((near[2] - r).abs() < range_bin / 2.0, "{r}: {near:?}");
+            let ds = near[3].to_radians().sin() - az.to_radians().sin();
+            assert!(ds.abs() < sine_bin / 2.0, "{az}: {near:?}");
+        }
+        // The second frame is stamped one frame period (100 ms) after the first.
+        if frame == 1 {
+            assert_eq!(rows[0][1], 1e8);
+        }
+    }
+    let cloud = fusemap_io::ply::read_ply(&out.join("points.ply")).unwrap();
+    assert_eq!(cloud.len(), m.peaks);
+}
+
+/// A SAR capture of one scan position (a rail at rest) gives its targets as points: seed
+/// 000's detection on the map, not CFAR on the volume resampled from it.
+#[test]
+fn a_one_position_scan_images_to_its_targets() {
+    use fusemap_core::radar::{Aperture, CubeLayout, RadarCube};
+    let still: Vec<(f64, f64, f64)> = TARGETS.iter().map(|&(r, az, _)| (r, az, 0.0)).collect();
+    let data: Vec<Complex32> = frame_of(&still)[..2 * 4 * 128].to_vec();
+    let layout = CubeLayout::Scan {
+        positions: 1,
+        tx: 2,
+        rx: 4,
+        samples: 128,
+    };
+    let cube = RadarCube::new(layout, data).unwrap();
+    let desc = fusemap_io::dca1000::CaptureDescription {
+        device: "iwr1642boost".into(),
+        chirp: chirp(),
+        array: iwr1642boost(),
+        aperture: Aperture {
+            positions: vec![Point3::origin()],
+        },
+        layout,
+        data: "scan.bin".into(),
+        stamp_ns: 0,
+        frame_period_s: None,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("scan.json");
+    fusemap_io::dca1000::write_dca1000(&json, &desc, &cube).unwrap();
+    assert!(!fusemap_pipeline::radar_job::holds_frames(&json).unwrap());
+    let out = dir.path().join("out");
+    let m = fusemap_pipeline::radar_job::image(
+        &json,
+        "range-azimuth",
+        &toml::Table::new(),
+        None,
+        None,
+        &out,
+    )
+    .unwrap();
+    assert!(m.points >= TARGETS.len(), "{} points", m.points);
+    let cloud = fusemap_io::ply::read_ply(&out.join("points.ply")).unwrap();
+    for &(r, az, _) in &still {
+        let (x, y) = (r * az.to_radians().cos(), r * az.to_radians().sin());
+        let d = cloud
+            .positions()
+            .iter()
+            .map(|p| (p[0] as f64 - x).hypot(p[1] as f64 - y))
+            .fold(f64::MAX, f64::min);
+        // Half a range bin (4.9 cm) and half an azimuth bin at 10.7 m (8.4 cm) combined.
+        assert!(d < 0.1, "{r} m, {az} deg: nearest point {d} m away");
+    }
 }
