@@ -409,10 +409,15 @@ enum CalibrateJob {
         out: PathBuf,
     },
     /// The camera's extrinsic to the LiDAR, refined on scene edges from the dataset's initial
-    /// guess: writes extrinsic.toml, overlays of the scan before and after, metrics.json.
+    /// guess (or from the DLT of --pairs): writes extrinsic.toml, overlays of the scan before
+    /// and after, metrics.json.
     LidarCamera {
         /// Dataset directory (captures with a lidar scan and a camera image).
         dataset: PathBuf,
+        /// LiDAR-pixel pairs picked in both (CSV id,x_m,y_m,z_m,u_px,v_px; LiDAR frame, at
+        /// least 6, not coplanar): their DLT starts the edge refinement (seed 002 section 5.1).
+        #[arg(long)]
+        pairs: Option<PathBuf>,
         /// The camera sensor's name (an RGB camera, or a multispectral one, whose edges are
         /// found in its pseudo-panchromatic image).
         #[arg(long, default_value = "rgb")]
@@ -1235,6 +1240,7 @@ fn run(cli: Cli) -> Result<()> {
             job:
                 CalibrateJob::LidarCamera {
                     dataset,
+                    pairs,
                     camera,
                     voxel,
                     out,
@@ -1244,6 +1250,7 @@ fn run(cli: Cli) -> Result<()> {
             bar.set_message("matching LiDAR and image edges");
             let mut job = fusemap_pipeline::lidar_camera_job::LidarCameraJob {
                 camera,
+                pairs,
                 ..Default::default()
             };
             job.edges.planes.voxel_m = voxel;
@@ -1252,6 +1259,19 @@ fn run(cli: Cli) -> Result<()> {
                     .context("calibrate lidar-camera")?;
             bar.finish_and_clear();
             if !cli.quiet {
+                if let Some(d) = &m.dlt_start {
+                    sayln!(
+                        stdout,
+                        "DLT start from {} pairs: {:.2} px RMS, focal {:.0} x {:.0} px (camera \
+                         {:.0} x {:.0})",
+                        d.pairs,
+                        d.rms_px,
+                        d.focal_px[0],
+                        d.focal_px[1],
+                        d.camera_focal_px[0],
+                        d.camera_focal_px[1]
+                    );
+                }
                 let last = m.stages.last();
                 sayln!(
                     stdout,

@@ -1,5 +1,6 @@
 //! The extrinsic job behind `fusemap calibrate lidar-camera`: from the dataset's initial guess
-//! of the RGB camera's pose, refine `T_camera_lidar` on the edges of every capture that has
+//! of the RGB camera's pose, or from the DLT of LiDAR-pixel pairs when they are given (seed
+//! 002's chain: DLT, then edges), refine `T_camera_lidar` on the edges of every capture that has
 //! both a LiDAR scan and an RGB image (seed 002 section 5.1, after Yuan et al. 2021), and write
 //! the extrinsic, the per-radius report, how far the result can be trusted (standard
 //! deviations, unfixed axes, whether it moved away from the edges), overlays of the projected
@@ -19,6 +20,7 @@ use fusemap_core::{Pose, PoseRecord};
 use fusemap_io::manifest::{CaptureEntry, DatasetManifest, SensorEntry};
 use fusemap_lidar_camera::Pair;
 use fusemap_lidar_camera::depth_edges::{DepthEdgeSettings, depth_edges, scan_rings};
+use fusemap_lidar_camera::dlt_start::dlt_start;
 use fusemap_lidar_camera::edge_refine::{EdgeScene, RefineSettings, Stage, refine, visible_edges};
 use fusemap_lidar_camera::image_edges::{CannySettings, ImageEdges};
 use fusemap_lidar_camera::lidar_edges::{EdgeKind, EdgePoint, EdgeSettings, lidar_edges};
@@ -38,7 +40,29 @@ pub struct LidarCameraJob {
     pub silhouettes: Option<DepthEdgeSettings>,
     pub canny: CannySettings,
     pub refine: RefineSettings,
+    /// LiDAR-pixel pairs (CSV `id,x_m,y_m,z_m,u_px,v_px`: a LiDAR-frame point and the pixel
+    /// it is seen at) whose DLT starts the refinement instead of the dataset's guess.
+    pub pairs: Option<std::path::PathBuf>,
 }
+
+/// The DLT start as the metrics give it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DltSummary {
+    pub pairs: usize,
+    /// The DLT's focal lengths against the camera model's, pixels.
+    pub focal_px: [f64; 2],
+    pub camera_focal_px: [f64; 2],
+    /// The pairs reprojected through the camera model at the DLT's pose, RMS pixels.
+    pub rms_px: f64,
+}
+
+/// The DLT's focal lengths may differ from the calibrated ones by this fraction before the
+/// pairs are called into question.
+const FOCAL_TOLERANCE: f64 = 0.1;
+
+/// Pairs picked by hand land within a few pixels of their points; a DLT start whose pairs
+/// reproject further than this (RMS pixels) through the camera is built on mismatched pairs.
+const MAX_PAIR_RMS_PX: f64 = 10.0;
 
 impl Default for LidarCameraJob {
     fn default() -> Self {
@@ -50,6 +74,7 @@ impl Default for LidarCameraJob {
             silhouettes: Some(DepthEdgeSettings::default()),
             canny: CannySettings::default(),
             refine: RefineSettings::default(),
+            pairs: None,
         }
     }
 }
@@ -71,6 +96,8 @@ pub struct SceneSummary {
 pub struct LidarCameraMetrics {
     pub scenes: Vec<SceneSummary>,
     pub stages: Vec<Stage>,
+    /// The DLT the refinement started from, when pairs were given.
+    pub dlt_start: Option<DltSummary>,
     pub initial: PoseRecord,
     pub refined: PoseRecord,
     /// Standard deviations of the result from the fit's Hessian (lower bounds: neighbouring
@@ -140,7 +167,53 @@ pub fn calibrate_lidar_camera(
         cam.initial_guess.or(cam.extrinsic),
         "the camera's initial guess",
     )?;
-    let initial = t_head_camera.inverse() * t_head_lidar;
+    let mut warnings = Vec::new();
+    let (initial, dlt_summary) = match &job.pairs {
+        None => (t_head_camera.inverse() * t_head_lidar, None),
+        Some(path) => {
+            let (_, rows) = fusemap_io::points_csv::read_id_table(
+                path,
+                &[&["id", "x_m", "y_m", "z_m", "u_px", "v_px"]],
+            )?;
+            let pairs: Vec<Pair> = rows
+                .iter()
+                .map(|(_, v)| Pair {
+                    point: Point3::new(v[0], v[1], v[2]),
+                    pixel: nalgebra::Point2::new(v[3], v[4]),
+                })
+                .collect();
+            let d = dlt_start(&camera, &pairs)
+                .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))?;
+            if d.reprojection.rms.is_nan() || d.reprojection.rms > MAX_PAIR_RMS_PX {
+                return Err(PipelineError::Invalid(format!(
+                    "{}: the DLT's pose reprojects the {} pairs {:.1} px RMS through the \
+                     camera (at most {MAX_PAIR_RMS_PX} px for a usable start): are the points \
+                     and pixels matched?",
+                    path.display(),
+                    d.pairs,
+                    d.reprojection.rms
+                )));
+            }
+            if d.focal_disagreement() > FOCAL_TOLERANCE {
+                warnings.push(format!(
+                    "the DLT of {} puts the focal length at {:.0} x {:.0} px against the \
+                     camera's {:.0} x {:.0}: the pairs may be mismatched, and the start with them",
+                    path.display(),
+                    d.focal_px[0],
+                    d.focal_px[1],
+                    d.camera_focal_px[0],
+                    d.camera_focal_px[1]
+                ));
+            }
+            let summary = DltSummary {
+                pairs: d.pairs,
+                focal_px: d.focal_px,
+                camera_focal_px: d.camera_focal_px,
+                rms_px: d.reprojection.rms,
+            };
+            (d.pose, Some(summary))
+        }
+    };
     let start = std::time::Instant::now();
     let captures = load_captures(root, &m, cam, job, &camera, &initial)?;
     let scenes: Vec<EdgeScene> = captures
@@ -175,11 +248,11 @@ pub fn calibrate_lidar_camera(
             .map(|(c, cam)| reprojection(c, |x| cam.project(&(p * x))))
     };
     let (check_initial, check_refined) = (check(&initial), check(&r.pose));
-    let mut warnings: Vec<String> = r
-        .unobservable
-        .iter()
-        .map(|axis| format!("the edges do not fix the {axis} better than the start was known"))
-        .collect();
+    warnings.extend(
+        r.unobservable
+            .iter()
+            .map(|axis| format!("the edges do not fix the {axis} better than the start was known")),
+    );
     if r.moved_away {
         warnings.push(format!(
             "the result puts the LiDAR edges further from the image's edges than the start did \
@@ -215,6 +288,7 @@ pub fn calibrate_lidar_camera(
             })
             .collect(),
         stages: r.stages.clone(),
+        dlt_start: dlt_summary,
         initial: PoseRecord::from(&initial),
         refined: PoseRecord::from(&r.pose),
         uncertainty: r.uncertainty,

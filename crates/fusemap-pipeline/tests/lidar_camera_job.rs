@@ -108,3 +108,98 @@ fn each_capture_is_fitted_with_its_own_camera() {
         "{e}"
     );
 }
+
+/// Seed 002's chain, DLT then edges: with the camera's guess 8 deg and 30 cm off (outside the
+/// edge search's reach), the edges alone do not find the mount (the fit leaves its search
+/// region and says so); 16 LiDAR-pixel pairs (scan
+/// points seen by the camera at the true mount, pixels with 0.5 px noise) give a DLT start
+/// within 1 deg (16 pairs at 0.5 px on a 640 px image fix the pose to a fraction of a degree)
+/// from which the edges bring the rotation within 0.4 deg, as from the dataset's own guess.
+/// Pixels shuffled among the pairs are mismatched: the start is refused, naming the file.
+#[test]
+fn a_dlt_of_picked_pairs_starts_the_edges() {
+    use fusemap_core::{Pose, PoseRecord};
+    use nalgebra::{UnitQuaternion, Vector3};
+    use rand::{Rng, SeedableRng};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/room-small");
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path();
+    let mut m = fusemap_io::manifest::read_manifest(&root.join("dataset.toml")).unwrap();
+    let truth = |key: &str| fusemap_pipeline::truth::truth_extrinsic(&root, &m, key).unwrap();
+    let t_camera_lidar = truth("T_head_camera").inverse() * truth("T_head_lidar");
+    for f in m.all_files() {
+        std::fs::create_dir_all(copy.join(f).parent().unwrap()).unwrap();
+        std::fs::copy(root.join(f), copy.join(f)).unwrap();
+    }
+    let rgb = m.sensors.iter_mut().find(|s| s.name == "rgb").unwrap();
+    let guess = rgb.initial_guess.unwrap().to_pose().unwrap();
+    let kick = Pose::from_parts(
+        nalgebra::Translation3::new(0.3, 0.0, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 8f64.to_radians()),
+    );
+    rgb.initial_guess = Some(PoseRecord::from(&(guess * kick)));
+    fusemap_io::manifest::write_manifest(&copy.join("dataset.toml"), &m).unwrap();
+
+    let camera =
+        fusemap_io::camera_yaml::read_camera_yaml(&root.join("rgb/intrinsics.yaml")).unwrap();
+    let scan = fusemap_io::pcd::read_pcd(&root.join("lidar/scan_000.pcd")).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let mut rows = Vec::new();
+    while rows.len() < 16 {
+        let p = scan.positions()[rng.gen_range(0..scan.len())];
+        let x = nalgebra::Point3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        if let Some(px) = camera.project(&(t_camera_lidar * x))
+            && camera.contains(&px)
+        {
+            let noise = |r: &mut rand::rngs::StdRng| r.gen_range(-0.87..0.87); // sd 0.5 px
+            rows.push((x, px.x + noise(&mut rng), px.y + noise(&mut rng)));
+        }
+    }
+    let write_pairs = |name: &str, rows: &[(nalgebra::Point3<f64>, f64, f64)]| {
+        let mut text = String::from("id,x_m,y_m,z_m,u_px,v_px\n");
+        for (k, (x, u, v)) in rows.iter().enumerate() {
+            text += &format!("p{k},{},{},{},{u},{v}\n", x.x, x.y, x.z);
+        }
+        std::fs::write(copy.join(name), text).unwrap();
+        copy.join(name)
+    };
+    let pairs = write_pairs("pairs.csv", &rows);
+
+    // From the kicked guess the edge fit leaves its search region and says so, or ends off.
+    match calibrate_lidar_camera(copy, &LidarCameraJob::default(), &copy.join("a")) {
+        Err(e) => assert!(e.to_string().contains("search region"), "{e}"),
+        Ok(r) => assert!(r.refined_error.unwrap().rotation_deg > 1.0),
+    }
+    let job = LidarCameraJob {
+        pairs: Some(pairs),
+        ..LidarCameraJob::default()
+    };
+    let chained = calibrate_lidar_camera(copy, &job, &copy.join("b")).unwrap();
+    let (start, end) = (
+        chained.initial_error.unwrap(),
+        chained.refined_error.unwrap(),
+    );
+    let dlt = chained.dlt_start.as_ref().unwrap();
+    println!("DLT {dlt:?}: {start:?} -> {end:?}");
+    assert!(start.rotation_deg < 1.0, "{start:?}");
+    assert!(end.rotation_deg < 0.4, "{end:?}");
+    assert!(chained.warnings.iter().all(|w| !w.contains("focal")));
+
+    let mut shuffled = rows.clone();
+    for k in 0..shuffled.len() {
+        let j = (k * 7 + 3) % shuffled.len();
+        let (u, v) = (shuffled[j].1, shuffled[j].2);
+        shuffled[j].1 = shuffled[k].1;
+        shuffled[j].2 = shuffled[k].2;
+        shuffled[k].1 = u;
+        shuffled[k].2 = v;
+    }
+    let bad = LidarCameraJob {
+        pairs: Some(write_pairs("shuffled.csv", &shuffled)),
+        ..LidarCameraJob::default()
+    };
+    let e = calibrate_lidar_camera(copy, &bad, &copy.join("c"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("shuffled.csv") && e.contains("matched"), "{e}");
+}

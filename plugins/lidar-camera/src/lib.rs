@@ -1,7 +1,8 @@
 //! fusemap's LiDAR-camera registration (seed 002 section 5.1): camera intrinsics from views of
 //! a chessboard's corners ([`intrinsics`], Zhang's method); a first extrinsic from
 //! LiDAR-pixel pairs by the normalised direct linear transform with RQ decomposition
-//! ([`dlt`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
+//! ([`dlt`]; with the camera's distortion removed and checked against its focal length as the
+//! edge refinement's start, [`dlt_start`]), or by PnP when the intrinsics are known, inside RANSAC ([`pnp`]), and the
 //! per-point reprojection report of the paper's Tables 1-2 ([`report`]); the refinement on
 //! edges after Yuan et al. 2021: planes in voxels ([`voxel_planes`]), their intersections as
 //! LiDAR edges ([`lidar_edges`]), a spinning LiDAR's silhouettes from range jumps along and
@@ -14,6 +15,7 @@ pub mod chessboard;
 pub mod colourise;
 pub mod depth_edges;
 pub mod dlt;
+pub mod dlt_start;
 pub mod edge_distance_maps;
 pub mod edge_refine;
 pub mod image_edges;

@@ -5,17 +5,28 @@
 //! the matched phase `exp(-j 2 pi (f0 tau + S tau t_c - S tau^2 / 2))` removed and, optionally,
 //! the spreading loss undone by the weight `|p - TX| |RX - p|`:
 //! `I(p) = sum_c w_c(p) X_c(R_c(p) / dR) exp(-j phi(R_c(p)))`.
-//! Works for any aperture, irregular ones included. An optional taper across the aperture
-//! (`aperture_window`, [`crate::aperture_taper`]) weights each contribution `w_c` by its
-//! virtual element's place in the aperture to lower the image's sidelobes. Voxel columns
-//! along x run in parallel (rayon); for each channel, a first pass computes paths, bins and
-//! phases for the whole column in a form the compiler vectorises, a second gathers and
-//! accumulates.
+//! Works for any aperture, irregular ones included. The weight `w_c` gathers:
+//! - the equalisation of overlapping virtual channels (`equalise_channels`, on by default,
+//!   [`crate::channel_equalisation`]): `1 / W` for the `W` pairs sharing a virtual place;
+//! - an optional taper across the aperture (`aperture_window`, [`crate::aperture_taper`]) by
+//!   the virtual element's place in it, to lower the image's sidelobes;
+//! - the spreading loss undone, `R_tx R_rx` (`compensate_spreading`);
+//! - the element pattern undone (`element_pattern = q`, 0 by default: isotropic elements):
+//!   each patch's one-way amplitude gain is modelled `cos(theta)^q`, `theta` the angle between
+//!   boresight (+x) and the voxel, so `w_c` is divided by `(cos theta_tx cos theta_rx)^q`,
+//!   `cos theta = (p - A).x / |p - A|`, with the boost held to 20 dB (`cos` products below
+//!   `10^(-1/q)` count as that) so that voxels far off boresight or behind the array do not
+//!   amplify noise without bound.
+//!
+//! Voxel columns along x run in parallel (rayon); for each channel, a first pass computes
+//! paths, bins and phases for the whole column in a form the compiler vectorises, a second
+//! gathers and accumulates.
 
 use crate::aperture_taper::aperture_weights;
+use crate::channel_equalisation::equalisation_weights;
 use crate::cpu::Build;
 use crate::fastmath::sincos_turns;
-use crate::params::{flag, window};
+use crate::params::{flag, number, window};
 use crate::range::{RangeCompressor, RangeOptions, sample_at};
 use crate::window::Window;
 use fusemap_core::plugin::{RadarImager, RadarVolume, VoxelGrid};
@@ -33,6 +44,11 @@ pub struct BackProjection {
     pub compensate_spreading: bool,
     /// Taper across the aperture (none: every contribution weighs 1).
     pub aperture_window: Window,
+    /// Divide each pair by the number of pairs at its virtual place (seed 002 section 4.1).
+    pub equalise_channels: bool,
+    /// Exponent `q` of the element pattern `cos(theta)^q` to undo (0: isotropic, nothing
+    /// undone).
+    pub element_pattern: f64,
 }
 
 impl Default for BackProjection {
@@ -41,13 +57,19 @@ impl Default for BackProjection {
             range: RangeOptions::default(),
             compensate_spreading: true,
             aperture_window: Window::None,
+            equalise_channels: true,
+            element_pattern: 0.0,
         }
     }
 }
 
+/// The most the element-pattern compensation multiplies a contribution by (20 dB).
+const MAX_PATTERN_GAIN: f64 = 10.0;
+
 impl BackProjection {
-    /// Parameters: the [`RangeOptions`] keys, `compensate_spreading` (bool) and
-    /// `aperture_window` (`none`, `hann` or `taylor`).
+    /// Parameters: the [`RangeOptions`] keys, `compensate_spreading` (bool),
+    /// `aperture_window` (`none`, `hann` or `taylor`), `equalise_channels` (bool) and
+    /// `element_pattern` (the exponent `q`, 0 to 8).
     pub fn from_params(t: &toml::Table) -> Result<Self> {
         let mut b = BackProjection {
             range: RangeOptions::from_params(t)?,
@@ -55,6 +77,16 @@ impl BackProjection {
         };
         b.compensate_spreading = flag(t, "compensate_spreading")?.unwrap_or(b.compensate_spreading);
         b.aperture_window = window(t, "aperture_window")?.unwrap_or(b.aperture_window);
+        b.equalise_channels = flag(t, "equalise_channels")?.unwrap_or(b.equalise_channels);
+        if let Some(q) = number(t, "element_pattern").transpose()? {
+            if !(0.0..=8.0).contains(&q) {
+                return Err(CoreError::invalid(
+                    "element_pattern",
+                    format!("{q}: the exponent of cos(theta)^q must be in 0..=8"),
+                ));
+            }
+            b.element_pattern = q;
+        }
         Ok(b)
     }
 }
@@ -66,8 +98,14 @@ struct Channel {
     profile: Vec<Complex32>,
 }
 
-/// Every (position, TX-RX pair) with its range profile, weighted by the aperture taper.
-fn channels(capture: &SarCapture, rc: &RangeCompressor, window: Window) -> Vec<Channel> {
+/// Every (position, TX-RX pair) with its range profile, weighted by the aperture taper and,
+/// with `equalise`, the equalisation of overlapping virtual places.
+fn channels(
+    capture: &SarCapture,
+    rc: &RangeCompressor,
+    window: Window,
+    equalise: bool,
+) -> Vec<Channel> {
     let a = &capture.array;
     let pairs = || {
         capture
@@ -86,7 +124,14 @@ fn channels(capture: &SarCapture, rc: &RangeCompressor, window: Window) -> Vec<C
     let elements: Vec<Point3<f64>> = pairs()
         .map(|(.., tx, rx)| nalgebra::center(&tx, &rx))
         .collect();
-    let weights = aperture_weights(&elements, window);
+    let mut weights = aperture_weights(&elements, window);
+    if equalise {
+        // Places closer than a fiftieth of a wavelength are one place.
+        let tol = capture.chirp.centre_wavelength_m() / 50.0;
+        for (w, e) in weights.iter_mut().zip(equalisation_weights(&elements, tol)) {
+            *w *= e;
+        }
+    }
     pairs()
         .zip(weights)
         .map(|((k, t, r, tx, rx), w)| {
@@ -107,14 +152,17 @@ fn channels(capture: &SarCapture, rc: &RangeCompressor, window: Window) -> Vec<C
         .collect()
 }
 
-/// The per-path constants: bins per metre of path, the matched phase `pa R - pb R^2` (turns)
-/// and whether the spreading `R_tx R_rx` is undone (1) or not (0).
+/// The per-path constants: bins per metre of path, the matched phase `pa R - pb R^2` (turns),
+/// whether the spreading `R_tx R_rx` is undone (1) or not (0), and the element pattern's
+/// exponent `q` with the smallest cosine product it compensates.
 #[derive(Debug, Clone, Copy)]
 struct Focus {
     bins_per_metre: f32,
     pa: f32,
     pb: f32,
     spread: f32,
+    pattern: f32,
+    min_cos: f32,
 }
 
 /// Per-thread buffers: the task's voxel centres, and each voxel's profile bin and matched
@@ -154,6 +202,8 @@ impl Scratch {
 /// fused multiply-adds, and the second pass in intrinsics); AVX-512 (the first pass sixteen
 /// lanes wide, the second pass in AVX-512 intrinsics).
 impl Build {
+    /// The pattern-free first pass stays as lean as before; the pattern's power is its own
+    /// instance.
     fn accumulate(
         self,
         chans: &[Channel],
@@ -161,13 +211,29 @@ impl Build {
         scratch: &mut Scratch,
         out: &mut [Complex32],
     ) {
+        if focus.pattern == 0.0 {
+            self.accumulate_with::<false>(chans, focus, scratch, out)
+        } else {
+            self.accumulate_with::<true>(chans, focus, scratch, out)
+        }
+    }
+
+    fn accumulate_with<const PATTERN: bool>(
+        self,
+        chans: &[Channel],
+        focus: Focus,
+        scratch: &mut Scratch,
+        out: &mut [Complex32],
+    ) {
         match self {
-            Build::Portable => accumulate(chans, focus, scratch, out, add_samples_portable),
+            Build::Portable => {
+                accumulate::<PATTERN>(chans, focus, scratch, out, add_samples_portable)
+            }
             // SAFETY: `detect` found these features on this CPU.
             #[cfg(target_arch = "x86_64")]
-            Build::Avx2 => unsafe { accumulate_avx2(chans, focus, scratch, out) },
+            Build::Avx2 => unsafe { accumulate_avx2::<PATTERN>(chans, focus, scratch, out) },
             #[cfg(target_arch = "x86_64")]
-            Build::Avx512 => unsafe { accumulate_avx512(chans, focus, scratch, out) },
+            Build::Avx512 => unsafe { accumulate_avx512::<PATTERN>(chans, focus, scratch, out) },
         }
     }
 }
@@ -175,20 +241,25 @@ impl Build {
 /// [`accumulate`] compiled for AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn accumulate_avx2(chans: &[Channel], focus: Focus, scratch: &mut Scratch, out: &mut [Complex32]) {
-    accumulate(chans, focus, scratch, out, add_samples_avx2)
-}
-
-/// [`accumulate`] compiled for AVX-512F (the first pass sixteen lanes wide), AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-fn accumulate_avx512(
+fn accumulate_avx2<const PATTERN: bool>(
     chans: &[Channel],
     focus: Focus,
     scratch: &mut Scratch,
     out: &mut [Complex32],
 ) {
-    accumulate(chans, focus, scratch, out, add_samples_avx512)
+    accumulate::<PATTERN>(chans, focus, scratch, out, add_samples_avx2)
+}
+
+/// [`accumulate`] compiled for AVX-512F (the first pass sixteen lanes wide), AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn accumulate_avx512<const PATTERN: bool>(
+    chans: &[Channel],
+    focus: Focus,
+    scratch: &mut Scratch,
+    out: &mut [Complex32],
+) {
+    accumulate::<PATTERN>(chans, focus, scratch, out, add_samples_avx512)
 }
 
 /// The second pass in AVX-512 intrinsics.
@@ -222,9 +293,10 @@ fn add_samples_avx2(
 /// The second pass: `out[v] += sample_at(profile, bin[v]) * (wr[v] + j wi[v])`.
 type AddSamples = fn(&[Complex32], &[f32], &[f32], &[f32], &mut [Complex32]);
 
-/// Adds every channel's matched, interpolated profile sample to the task's voxels.
+/// Adds every channel's matched, interpolated profile sample to the task's voxels; with
+/// `PATTERN`, each divided by the element pattern's two-way gain.
 #[inline(always)]
-fn accumulate(
+fn accumulate<const PATTERN: bool>(
     chans: &[Channel],
     focus: Focus,
     scratch: &mut Scratch,
@@ -259,7 +331,11 @@ fn accumulate(
             let path = rt + rr;
             *b = path * focus.bins_per_metre;
             let (s, cs) = sincos_turns(-(focus.pa * path - focus.pb * path * path));
-            let w = 1.0 + focus.spread * (rt * rr - 1.0);
+            let mut w = 1.0 + focus.spread * (rt * rr - 1.0);
+            if PATTERN {
+                let cos = ((ax * bx) / (rt * rr)).max(focus.min_cos);
+                w *= cos.powf(-focus.pattern);
+            }
             *r = cs * w;
             *i = s * w;
         }
@@ -287,7 +363,7 @@ impl BackProjection {
     fn prepare(&self, capture: &SarCapture) -> Result<(Vec<Channel>, Focus)> {
         capture.validate()?;
         let rc = RangeCompressor::new(&capture.chirp, self.range)?;
-        let chans = channels(capture, &rc, self.aperture_window);
+        let chans = channels(capture, &rc, self.aperture_window, self.equalise_channels);
         let chirp = capture.chirp;
         let tc =
             chirp.adc_start_time_s + (chirp.samples as f64 - 1.0) / (2.0 * chirp.sample_rate_hz);
@@ -299,6 +375,8 @@ impl BackProjection {
             pa: ((chirp.start_frequency_hz + chirp.slope_hz_per_s * tc) / c) as f32,
             pb: (0.5 * chirp.slope_hz_per_s / (c * c)) as f32,
             spread: f32::from(u8::from(self.compensate_spreading)),
+            pattern: self.element_pattern as f32,
+            min_cos: MAX_PATTERN_GAIN.powf(-1.0 / self.element_pattern.max(1e-9)) as f32,
         };
         Ok((chans, focus))
     }
@@ -365,7 +443,8 @@ mod tests {
     use super::*;
 
     /// Every build this CPU runs sums what the portable one sums, on 203 voxels (not a whole
-    /// number of vectors), some of whose paths fall outside the profiles.
+    /// number of vectors), some of whose paths fall outside the profiles, with and without the
+    /// element pattern.
     #[test]
     fn every_build_sums_as_the_portable_one() {
         let chans: Vec<Channel> = (0..6)
@@ -384,9 +463,16 @@ mod tests {
             pa: 201.3,
             pb: 0.4,
             spread: 1.0,
+            pattern: 0.0,
+            min_cos: 0.0,
         };
         let n = 203;
-        let image = |build: Build| {
+        let patterned = Focus {
+            pattern: 1.5,
+            min_cos: 0.1f32.powf(1.0 / 1.5),
+            ..focus
+        };
+        let image = |build: Build, focus: Focus| {
             let mut scratch = Scratch::new(n);
             for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
                 // Paths from 0.4 m to 1.9 m: bins 80 to 380, past the profiles for the last voxels.
@@ -396,27 +482,29 @@ mod tests {
             build.accumulate(&chans, focus, &mut scratch, &mut out);
             out
         };
-        let want = image(Build::Portable);
-        assert!(
-            want.iter().any(|v| *v == Complex32::new(0.5, -0.5)),
-            "some voxels see nothing"
-        );
-        let mut builds = vec![Build::detect()];
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            builds.push(Build::Avx2);
-        }
-        for build in builds {
-            let got = image(build);
-            for (v, (g, w)) in got.iter().zip(&want).enumerate() {
-                // FMA rounds once where the portable build rounds twice; the phase polynomial
-                // is good to 4e-6 either way: relative 1e-4 of a sum of 6 unit-size terms.
-                assert!(
-                    (g - w).norm() < 1e-4 * (1.0 + w.norm()),
-                    "{build:?} voxel {v}: {g} vs {w}"
-                );
+        for focus in [focus, patterned] {
+            let want = image(Build::Portable, focus);
+            assert!(
+                want.iter().any(|v| *v == Complex32::new(0.5, -0.5)),
+                "some voxels see nothing"
+            );
+            let mut builds = vec![Build::detect()];
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                builds.push(Build::Avx2);
             }
-            println!("{build:?} agrees");
+            for &build in &builds {
+                let got = image(build, focus);
+                for (v, (g, w)) in got.iter().zip(&want).enumerate() {
+                    // FMA rounds once where the portable build rounds twice; the phase polynomial
+                    // is good to 4e-6 either way: relative 1e-4 of a sum of 6 unit-size terms.
+                    assert!(
+                        (g - w).norm() < 1e-4 * (1.0 + w.norm()),
+                        "{build:?} voxel {v}: {g} vs {w}"
+                    );
+                }
+                println!("{build:?} agrees");
+            }
         }
     }
 }

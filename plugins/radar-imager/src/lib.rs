@@ -15,6 +15,7 @@ mod backprojection_x86;
 pub mod bicubic;
 pub mod calibration;
 pub mod cfar;
+pub mod channel_equalisation;
 mod cpu;
 pub mod cs_amp;
 pub mod detect;

@@ -230,7 +230,7 @@ fn rma_and_backprojection_agree_on_a_uniform_aperture() {
     let bp = BackProjection {
         range,
         compensate_spreading: false,
-        aperture_window: Window::None,
+        ..Default::default()
     }
     .image(&cap, &grid)
     .unwrap();

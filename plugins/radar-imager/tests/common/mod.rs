@@ -32,16 +32,28 @@ pub fn capture(
     noise_sd: f64,
     seed: u64,
 ) -> SarCapture {
+    patterned_capture(chirp, array, aperture, targets, errors, noise_sd, seed, 0.0)
+}
+
+/// [`capture`] with elements whose one-way amplitude gain is `cos(theta)^q`, `theta` between
+/// boresight (+x) and the target: each echo of a pair weighs `cos(theta_tx)^q cos(theta_rx)^q`.
+#[allow(clippy::too_many_arguments)]
+pub fn patterned_capture(
+    chirp: &ChirpConfig,
+    array: &ArrayGeometry,
+    aperture: &Aperture,
+    targets: &[(Point3<f64>, f64)],
+    errors: &ChannelErrors,
+    noise_sd: f64,
+    seed: u64,
+    q: f64,
+) -> SarCapture {
     let (nt, nr, ns) = (array.tx.len(), array.rx.len(), chirp.samples);
     let mut data = vec![Complex32::new(0.0, 0.0); aperture.positions.len() * nt * nr * ns];
-    let echoes: Vec<Echo> = targets
-        .iter()
-        .map(|&(position, strength)| Echo {
-            position,
-            strength,
-            phase: 0.0,
-        })
-        .collect();
+    let gain = |from: &Point3<f64>, to: &Point3<f64>| {
+        let d = to - from;
+        (d.x / d.norm()).max(0.0).powf(q)
+    };
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     for (k, p) in aperture.positions.iter().enumerate() {
         for t in 0..nt {
@@ -49,10 +61,19 @@ pub fn capture(
                 let ch = t * nr + r;
                 let start = ((k * nt + t) * nr + r) * ns;
                 let out = &mut data[start..start + ns];
+                let (tx, rx) = (p + array.tx[t].coords, p + array.rx[r].coords);
+                let echoes: Vec<Echo> = targets
+                    .iter()
+                    .map(|&(position, strength)| Echo {
+                        position,
+                        strength: strength * gain(&tx, &position) * gain(&rx, &position),
+                        phase: 0.0,
+                    })
+                    .collect();
                 add_pair(
                     chirp,
-                    &(p + array.tx[t].coords),
-                    &(p + array.rx[r].coords),
+                    &tx,
+                    &rx,
                     &echoes,
                     errors.gain[ch],
                     errors.phase[ch],
