@@ -309,6 +309,59 @@ fn radar_detect_writes_frames_and_refuses_a_scan_capture() {
         "{}",
         text(&o)
     );
+    // The same raw frames imaged by seed 000's range-azimuth pipeline, frame by frame; a SAR
+    // imager refuses them, and --device needs --cfg.
+    let ra = out.path().join("ra");
+    let o = run(&[
+        "radar",
+        "image",
+        corridor.to_str().unwrap(),
+        "--imager",
+        "range-azimuth",
+        "--out",
+        ra.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("4 frames"),
+        "{}",
+        text(&o)
+    );
+    for f in [
+        "peaks.csv",
+        "points.ply",
+        "range_azimuth.png",
+        "metrics.json",
+    ] {
+        assert!(ra.join(f).is_file(), "{f} missing");
+    }
+    let o = run(&[
+        "radar",
+        "image",
+        corridor.to_str().unwrap(),
+        "--imager",
+        "rma",
+        "--out",
+        ra.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("range-azimuth"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "radar",
+        "detect",
+        corridor.to_str().unwrap(),
+        "--device",
+        "iwr1642boost",
+        "--out",
+        "x",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("--cfg"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]
