@@ -17,6 +17,7 @@ pub mod pose_vector;
 pub mod radar;
 pub mod radar_arrays;
 pub mod registry;
+pub mod regular_file;
 pub mod seconds;
 pub mod trajectory;
 pub mod visibility;

@@ -54,7 +54,7 @@ fn integer(text: &str, key: &str, path: &Path) -> Result<u32> {
 /// Reads intrinsics from OpenCV YAML. Missing distortion terms are zero (4- and 5-term
 /// lists are accepted, as are 8-term rational lists, whose extra terms are refused if non-zero).
 pub fn read_camera_yaml(path: &Path) -> Result<CameraModel> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let k = matrix(&text, "camera_matrix", path)?;
     let [fx, _, cx, _, fy, cy, ..] = k[..] else {
         return Err(IoError::format(

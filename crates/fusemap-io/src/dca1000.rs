@@ -83,7 +83,7 @@ pub fn write_dca1000(json: &Path, desc: &CaptureDescription, cube: &RadarCube) -
 
 /// Reads a capture from its JSON description (and the `.bin` it names).
 pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
-    let text = std::fs::read_to_string(json).map_err(|e| IoError::os(json, e))?;
+    let text = crate::input_file::read_text(json)?;
     let desc: CaptureDescription =
         serde_json::from_str(&text).map_err(|e| IoError::format(json, e.to_string()))?;
     desc.chirp
@@ -124,7 +124,7 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
             ),
         ));
     }
-    let raw = std::fs::read(&bin).map_err(|e| IoError::os(&bin, e))?;
+    let raw = crate::input_file::read_bytes(&bin)?;
     let cube = RadarCube::new(desc.layout, decode_lvds(&raw, true))
         .map_err(|e| IoError::content(&bin, e))?;
     Ok((desc, cube))

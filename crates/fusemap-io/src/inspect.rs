@@ -74,7 +74,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         out.triangles = map.mesh.as_ref().map_or(0, |m| m.triangles.len());
     }
     if format == MapFormat::Mcap {
-        let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+        let data = crate::input_file::read_bytes(path)?;
         let summary = mcap::read::Summary::read(&data)
             .map_err(|e| IoError::format(path, format!("reading the summary: {e}")))?
             .ok_or_else(|| IoError::format(path, "no summary section"))?;

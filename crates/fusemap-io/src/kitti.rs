@@ -14,7 +14,7 @@ use std::path::Path;
 
 /// Reads a velodyne scan: positions and a `reflectance` column, in frame `velodyne`.
 pub fn read_velodyne(path: &Path) -> Result<PointCloud> {
-    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let bytes = crate::input_file::read_bytes(path)?;
     if bytes.len() % 16 != 0 {
         return Err(IoError::format(
             path,
@@ -111,7 +111,7 @@ impl KittiCalib {
 /// Parses an object-benchmark calibration file (`P2`, `R0_rect` and `Tr_velo_to_cam` are
 /// required).
 pub fn read_calib(path: &Path) -> Result<KittiCalib> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let get = |key: &str, n: usize| keyed_values(&text, path, key, n);
     checked(
         KittiCalib {
@@ -126,8 +126,8 @@ pub fn read_calib(path: &Path) -> Result<KittiCalib> {
 /// Parses a raw recording's calibration: `calib_cam_to_cam.txt` (`P_rect_02`, `R_rect_00`)
 /// and `calib_velo_to_cam.txt` (`R`, `T`), into the object benchmark's terms.
 pub fn read_raw_calib(cam_to_cam: &Path, velo_to_cam: &Path) -> Result<KittiCalib> {
-    let cam = std::fs::read_to_string(cam_to_cam).map_err(|e| IoError::os(cam_to_cam, e))?;
-    let velo = std::fs::read_to_string(velo_to_cam).map_err(|e| IoError::os(velo_to_cam, e))?;
+    let cam = crate::input_file::read_text(cam_to_cam)?;
+    let velo = crate::input_file::read_text(velo_to_cam)?;
     let r = keyed_values(&velo, velo_to_cam, "R", 9)?;
     let t = keyed_values(&velo, velo_to_cam, "T", 3)?;
     let mut tr = Matrix3x4::zeros();
@@ -181,7 +181,7 @@ fn checked(calib: KittiCalib, path: &Path) -> Result<KittiCalib> {
 /// Reads a KITTI odometry pose file. Line `k` gets the stamp `k` seconds (the format has
 /// none), so two such files pair pose by pose.
 pub fn read_kitti_poses(path: &Path) -> Result<Trajectory> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let mut samples = Vec::new();
     for (n, at, line) in crate::text_lines::numbered_lines(&text) {
         if line.trim().is_empty() {

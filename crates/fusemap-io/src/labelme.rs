@@ -49,7 +49,7 @@ pub fn write_labelme(path: &Path, a: &Annotation) -> Result<()> {
 
 /// Reads a LabelMe JSON file; shapes need at least three points (two for a rectangle).
 pub fn read_labelme(path: &Path) -> Result<Annotation> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let a: Annotation = serde_json::from_str(&text)
         .map_err(|e| IoError::format(path, format!("LabelMe JSON: {e}")))?;
     for (i, s) in a.shapes.iter().enumerate() {

@@ -13,6 +13,7 @@ pub mod dca1000;
 pub mod error;
 pub mod format;
 pub mod glb;
+pub mod input_file;
 pub mod inspect;
 pub mod int16_wrap;
 pub mod kitti;

@@ -105,7 +105,7 @@ impl DatasetManifest {
 /// Reads `dataset.toml` (or a manifest at any path) and checks that every file it names exists
 /// beside it.
 pub fn read_manifest(path: &Path) -> Result<DatasetManifest> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let m: DatasetManifest =
         toml::from_str(&text).map_err(|e| IoError::format(path, e.to_string()))?;
     let dir = path.parent().unwrap_or(Path::new("."));

@@ -80,7 +80,7 @@ fn dict_value<'a>(dict: &'a str, key: &str) -> Option<&'a str> {
 
 /// Reads a complex array: `<c8` or `<c16` (narrowed to complex64), C order.
 pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
-    let raw = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let raw = crate::input_file::read_bytes(path)?;
     let bad = |m: String| IoError::format(path, m);
     if raw.len() < 10 || &raw[..6] != MAGIC {
         return Err(bad("not a .npy file (no \\x93NUMPY magic)".into()));

@@ -118,7 +118,7 @@ struct Field {
 
 /// Reads a PCD file into a cloud (see the module notes for colour and multi-count fields).
 pub fn read_pcd(path: &Path) -> Result<PointCloud> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     parse_pcd(&data, path)
 }
 
@@ -197,11 +197,26 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                 })
         })
         .collect::<Result<Vec<_>>>()?;
-    let n = match (points, width, height) {
-        (Some(p), _, _) => p,
-        (None, Some(w), Some(h)) => w
-            .checked_mul(h)
-            .ok_or_else(|| IoError::format(path, "WIDTH x HEIGHT overflows"))?,
+    let organised = match (width, height) {
+        (Some(w), Some(h)) => Some(
+            w.checked_mul(h)
+                .ok_or_else(|| IoError::format(path, "WIDTH x HEIGHT overflows"))?,
+        ),
+        _ => None,
+    };
+    let n = match (points, organised) {
+        (Some(p), Some(wh)) if p != wh => {
+            return Err(IoError::format(
+                path,
+                format!(
+                    "POINTS {p} disagrees with WIDTH x HEIGHT = {} x {} = {wh}",
+                    width.unwrap_or(0),
+                    height.unwrap_or(0)
+                ),
+            ));
+        }
+        (Some(p), _) => p,
+        (None, Some(wh)) => wh,
         _ => {
             return Err(IoError::format(
                 path,
@@ -230,12 +245,26 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
         ));
     }
     let stride: usize = fields.iter().map(|f| f.scalar.size() * f.count).sum();
-    // Every value takes at least one byte of the body in any encoding (LZF expands at most
-    // ~90-fold), so more points than that are a lie of the header; check before allocating.
+    // What the body can hold bounds the points before anything is allocated: a binary body is
+    // exactly `n x stride` bytes; an ASCII value takes at least a character and a separator; a
+    // compressed one at least a byte for every ~90 (LZF's largest expansion).
     let body = data.len() - pos;
-    if n.checked_mul(values)
-        .is_none_or(|v| v > body.saturating_mul(100))
-    {
+    let bound = match encoding.as_str() {
+        "binary" => body / stride.max(1),
+        "ascii" => body.div_ceil(2) / values.max(1),
+        _ => body.saturating_mul(100) / values.max(1),
+    };
+    if encoding == "binary" && n.checked_mul(stride) != Some(body) {
+        return Err(IoError::at(
+            path,
+            pos as u64,
+            format!(
+                "{n} points of {stride} bytes need a {}-byte binary body, the file has {body} bytes after its header",
+                n.saturating_mul(stride)
+            ),
+        ));
+    }
+    if n > bound {
         return Err(IoError::at(
             path,
             pos as u64,
@@ -348,6 +377,15 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                     }
                 }
                 positions.push(p);
+            }
+            if let Some(extra) = lines.next() {
+                return Err(IoError::format(
+                    path,
+                    format!(
+                        "ASCII data goes on after the {n} points POINTS declares: '{}'",
+                        extra.chars().take(40).collect::<String>()
+                    ),
+                ));
             }
         }
         other => {
@@ -566,7 +604,8 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("after 1 of 2"), "{e}");
+        // Two points cannot fit in six bytes of ASCII: refused before reading.
+        assert!(e.contains("cannot hold them"), "{e}");
         let huge_count = b"FIELDS x y z d\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 4000000000\nPOINTS 0\nDATA binary\n";
         let e = parse_pcd(huge_count, p).unwrap_err().to_string();
         assert!(e.contains("values per point"), "{e}");
@@ -575,5 +614,39 @@ mod tests {
         let e = parse_pcd(ascii_lie, p).unwrap_err().to_string();
         assert!(e.contains("cannot hold them"), "{e}");
         assert!(parse_pcd(b"\x00\x01garbage", p).is_err());
+    }
+
+    /// Header counts must agree with the data: more ASCII rows than POINTS, WIDTH x HEIGHT
+    /// against POINTS, and an ASCII body under a binary header are errors naming both.
+    #[test]
+    fn header_counts_that_disagree_with_the_data_are_errors() {
+        let p = Path::new("lie.pcd");
+        let head = |points: usize, data: &str| {
+            format!("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS {points}\nDATA {data}\n")
+        };
+        let rows: String = (0..300).map(|i| format!("{i} 0 1\n")).collect();
+        let e = parse_pcd(format!("{}{rows}", head(100, "ascii")).as_bytes(), p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("lie.pcd") && e.contains("after the 100 points"),
+            "{e}"
+        );
+        assert_eq!(
+            parse_pcd(format!("{}{rows}", head(300, "ascii")).as_bytes(), p)
+                .unwrap()
+                .len(),
+            300
+        );
+        let organised = format!("WIDTH 7\nHEIGHT 3\n{}{rows}", head(300, "ascii"));
+        let e = parse_pcd(organised.as_bytes(), p).unwrap_err().to_string();
+        assert!(e.contains("POINTS 300") && e.contains("7 x 3 = 21"), "{e}");
+        let e = parse_pcd(format!("{}{rows}", head(300, "binary")).as_bytes(), p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("3600-byte binary body") && e.contains(&format!("{} bytes", rows.len())),
+            "{e}"
+        );
     }
 }

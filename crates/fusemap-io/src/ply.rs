@@ -226,7 +226,7 @@ fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
 /// Reads the `vertex` element of a PLY file into a cloud: `x y z` become positions (as f32),
 /// every other scalar property a column of its type.
 pub fn read_ply(path: &Path) -> Result<PointCloud> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     parse_ply(&data, path)
 }
 
@@ -305,6 +305,10 @@ pub fn parse_ply(data: &[u8], path: &Path) -> Result<PointCloud> {
         })?;
         positions.push(pos);
     }
+    for e in &h.elements[vi + 1..] {
+        rows.skip_element(e)?;
+    }
+    rows.check_end(h.elements.iter().map(|e| e.count).sum())?;
     let mut cloud = PointCloud::new(positions, h.frame_id, h.stamp_ns);
     for (prop, bld) in vertex
         .properties
@@ -347,6 +351,33 @@ impl<'a> Rows<'a> {
                     Ok(())
                 }
             }
+        }
+    }
+
+    /// Fails when data goes on after the `rows` the header's elements declare: the counts
+    /// would be lying about the file.
+    fn check_end(&mut self, rows: usize) -> Result<()> {
+        match self {
+            Rows::Binary { r, .. } if r.remaining() > 0 => Err(IoError::at(
+                r_path(r),
+                r.pos() as u64,
+                format!(
+                    "{} bytes go on after the {rows} rows the header declares",
+                    r.remaining()
+                ),
+            )),
+            Rows::Ascii(a) => match a.next_line() {
+                Ok((at, line)) => Err(IoError::at(
+                    a.path,
+                    at as u64,
+                    format!(
+                        "rows go on after the {rows} the header declares: '{}'",
+                        line.chars().take(40).collect::<String>()
+                    ),
+                )),
+                Err(_) => Ok(()),
+            },
+            Rows::Binary { .. } => Ok(()),
         }
     }
 
@@ -557,6 +588,33 @@ mod tests {
         truncated.truncate(truncated.len() - 3);
         let e = parse_ply(&truncated, p).unwrap_err().to_string();
         assert!(e.contains("bytes"), "{e}");
+    }
+
+    /// More data than the header declares is an error naming both: 50 ASCII rows under
+    /// `element vertex 10`, and bytes after a binary body.
+    #[test]
+    fn data_beyond_the_declared_rows_is_an_error() {
+        let p = Path::new("lie.ply");
+        let rows: String = (0..50).map(|i| format!("{i} 0 1\n")).collect();
+        let head = |n: usize| {
+            format!(
+                "ply\nformat ascii 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+            )
+        };
+        let e = parse_ply(format!("{}{rows}", head(10)).as_bytes(), p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lie.ply") && e.contains("after the 10"), "{e}");
+        assert_eq!(
+            parse_ply(format!("{}{rows}", head(50)).as_bytes(), p)
+                .unwrap()
+                .len(),
+            50
+        );
+        let mut long = cloud_bytes();
+        long.extend_from_slice(&[0; 12]);
+        let e = parse_ply(&long, p).unwrap_err().to_string();
+        assert!(e.contains("12 bytes go on"), "{e}");
     }
 
     fn cloud_bytes() -> Vec<u8> {

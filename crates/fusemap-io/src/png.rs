@@ -49,7 +49,7 @@ pub fn write_png(path: &Path, img: &Image) -> Result<()> {
 /// Reads a PNG as u8 grey/RGB or u16 grey (RGBA and grey-alpha lose their alpha; 16-bit colour
 /// is reduced to 8 bits per channel).
 pub fn read_png(path: &Path) -> Result<Image> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     let img = image::load_from_memory_with_format(&data, ImageFormat::Png)
         .map_err(|e| IoError::format(path, format!("decoding PNG: {e}")))?;
     let (w, h) = (img.width() as usize, img.height() as usize);

@@ -33,7 +33,7 @@ pub type IdRows = Vec<(String, Vec<f64>)>;
 /// Fails, naming the file and the line, on a missing or unknown header, a row of the wrong
 /// width, a number that does not parse or is not finite, or a repeated id.
 pub fn read_id_table(path: &Path, headers: &[&[&str]]) -> Result<(usize, IdRows)> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let bad = |line: usize, what: String| IoError::format(path, format!("line {line}: {what}"));
     let named: Vec<String> = headers.iter().map(|h| h.join(",")).collect();
     let mut rows = text

@@ -35,7 +35,7 @@ pub fn write_scan_csv(path: &Path, scan: &RadarScan) -> Result<()> {
 
 /// Reads a frame written by [`write_scan_csv`] (or any CSV with that header).
 pub fn read_scan_csv(path: &Path) -> Result<RadarScan> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let mut scan = RadarScan {
         stamp_ns: 0,
         frame_id: "radar".into(),
@@ -306,7 +306,7 @@ impl Packed {
 /// range, azimuth and elevation. Several point-cloud topics without `/radar/points` are an
 /// error naming them.
 pub fn read_scans_mcap(path: &Path) -> Result<Vec<RadarScan>> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     if !data.starts_with(mcap::MAGIC) {
         return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
     }

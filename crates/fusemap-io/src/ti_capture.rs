@@ -110,7 +110,7 @@ fn read_bin(path: &Path, cfg: &TiConfig, dims: &FrameDims) -> Result<Read> {
             ),
         ));
     }
-    let raw = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let raw = crate::input_file::read_bytes(path)?;
     let frame_bytes = dims.loops * dims.tx * chirp_bytes(dims.rx, dims.samples, cfg.complex);
     let frames = raw.len() / frame_bytes;
     if frames == 0 {

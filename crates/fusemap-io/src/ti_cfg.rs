@@ -56,7 +56,7 @@ struct ChirpDef {
 
 /// Reads a TI `.cfg`; errors name the file and line.
 pub fn read_ti_cfg(path: &Path) -> Result<TiConfig> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     parse_ti_cfg(path, &text)
 }
 

@@ -16,7 +16,7 @@ pub fn read_tum(path: &Path) -> Result<Trajectory> {
 /// Reads a TUM file's poses as they are, repeated stamps included (as evo reads a reference
 /// trajectory); stamps must not decrease.
 pub fn read_tum_samples(path: &Path) -> Result<Vec<TrajectorySample>> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input_file::read_text(path)?;
     let mut samples = Vec::new();
     for (n, at, line) in crate::text_lines::numbered_lines(&text) {
         let line = line.trim();

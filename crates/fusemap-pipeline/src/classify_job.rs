@@ -99,10 +99,7 @@ impl Materials {
                 ))
             })?;
         let path = root.join(rel);
-        let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Os {
-            path: path.clone(),
-            error: e,
-        })?;
+        let text = fusemap_io::input_file::read_text(&path)?;
         let mut out = Vec::new();
         for (k, line) in text
             .lines()
@@ -335,10 +332,7 @@ pub fn train(root: &Path, index: usize, params: &toml::Table, out: &Path) -> Res
 
 /// Reads a model file.
 pub fn read_model(path: &Path) -> Result<MaterialModel> {
-    let text = std::fs::read_to_string(path).map_err(|e| PipelineError::Os {
-        path: path.into(),
-        error: e,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     Ok(MaterialModel::from_json(
         &text,
         &path.display().to_string(),
@@ -439,10 +433,7 @@ pub fn predict(
 /// Returns the number of rows and, where classes were given, the fraction predicted right.
 pub fn predict_spectra(model: &Path, csv: &Path, out: &Path) -> Result<(usize, Option<f64>)> {
     let model = read_model(model)?;
-    let text = std::fs::read_to_string(csv).map_err(|e| PipelineError::Os {
-        path: csv.into(),
-        error: e,
-    })?;
+    let text = fusemap_io::input_file::read_text(csv)?;
     let spectra = fusemap_multispectral::training::from_csv(&text, &csv.display().to_string())?;
     if spectra.bands != model.band_centres_nm.len() {
         return Err(PipelineError::Invalid(format!(

@@ -58,10 +58,7 @@ pub fn read_trajectory(path: &Path) -> Result<Vec<TrajectorySample>> {
     if path.extension().is_some_and(|x| x == "csv") {
         return crate::truth_csv::read_truth_csv(path);
     }
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.into(),
-        error,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     let first = text
         .lines()
         .map(str::trim)

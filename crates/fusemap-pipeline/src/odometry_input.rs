@@ -200,10 +200,7 @@ fn dataset_truth(input: &Path) -> Result<Option<PathBuf>> {
 
 fn load_rig(path: &Path, options: &ReadOptions) -> Result<(Vec<Frame>, Truth)> {
     let what = path.display();
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.into(),
-        error,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     let rig: Rig = toml::from_str(&text)
         .map_err(|e| PipelineError::Invalid(format!("{what}: {}", e.message())))?;
     if let Some(w) = rig.window_ms

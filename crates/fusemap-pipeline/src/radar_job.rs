@@ -49,10 +49,7 @@ pub fn holds_frames(input: &Path) -> Result<bool> {
     if input.is_dir() {
         return Ok(capture_path(input).is_err() && frame_capture_paths(input).is_ok());
     }
-    let text = std::fs::read_to_string(input).map_err(|e| PipelineError::Os {
-        path: input.into(),
-        error: e,
-    })?;
+    let text = fusemap_io::input_file::read_text(input)?;
     let desc: fusemap_io::dca1000::CaptureDescription = serde_json::from_str(&text)
         .map_err(|e| PipelineError::Invalid(format!("{}: {e}", input.display())))?;
     Ok(matches!(desc.layout, CubeLayout::Frames { .. }))
@@ -106,10 +103,7 @@ pub fn image(
 ) -> Result<ImageMetrics> {
     let (json, mut capture) = load_capture(input)?;
     if let Some(cal) = calibration {
-        let text = std::fs::read_to_string(cal).map_err(|e| PipelineError::Os {
-            path: cal.into(),
-            error: e,
-        })?;
+        let text = fusemap_io::input_file::read_text(cal)?;
         let c: ChannelCalibration = serde_json::from_str(&text)
             .map_err(|e| PipelineError::Invalid(format!("{}: {e}", cal.display())))?;
         capture = c.apply(&capture)?;

@@ -251,10 +251,7 @@ fn calibrate(
     capture: SarCapture,
 ) -> Result<(SarCapture, String)> {
     let cal = if let Some(path) = &job.calibration {
-        let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-            path: path.clone(),
-            error,
-        })?;
+        let text = fusemap_io::input_file::read_text(path)?;
         let cal: ChannelCalibration = serde_json::from_str(&text)
             .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))?;
         Some((cal, path.display().to_string()))
@@ -282,10 +279,7 @@ fn calibrate(
 
 /// The `apex_m` of a calibration reflector file.
 fn read_reflector(path: &Path) -> Result<Point3<f64>> {
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.into(),
-        error,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     #[derive(serde::Deserialize)]
     struct File {
         apex_m: [f64; 3],

@@ -68,10 +68,7 @@ pub struct RegisterMetrics {
 /// writes). Refuses another shape, a last row other than `0 0 0 1`, or a rotation part that
 /// is not a rotation (to 1e-6).
 pub fn read_transform(path: &Path) -> Result<Pose> {
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.to_owned(),
-        error,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     let bad = |problem: String| PipelineError::Invalid(format!("{}: {problem}", path.display()));
     let values: Vec<f64> = text
         .split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']')

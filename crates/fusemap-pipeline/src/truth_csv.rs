@@ -21,10 +21,7 @@ pub struct Rows {
 /// Reads `path` as a table: the first non-empty line not starting with `#` is the header;
 /// every row must have the header's width.
 pub fn read_truth_rows(path: &Path) -> Result<Rows> {
-    let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-        path: path.into(),
-        error,
-    })?;
+    let text = fusemap_io::input_file::read_text(path)?;
     let mut header: Option<Vec<String>> = None;
     let (mut cells, mut lines) = (Vec::new(), Vec::new());
     for (n, line) in text.lines().enumerate() {

@@ -33,6 +33,9 @@ pub fn register(registry: &mut Registry) {
                     "parameter model = \"FILE.json\" is required",
                 )
             })?;
+            fusemap_core::regular_file::check_regular(std::path::Path::new(path)).map_err(|e| {
+                fusemap_core::CoreError::invalid("random-forest", format!("{path}: {e}"))
+            })?;
             let text = std::fs::read_to_string(path).map_err(|e| {
                 fusemap_core::CoreError::invalid("random-forest", format!("{path}: {e}"))
             })?;

@@ -173,7 +173,7 @@ fn unsentinel(v: Vec<f32>) -> Vec<f32> {
 /// Reads a `.glb` written by [`super::write_glb`]. Files from other tools are refused with an
 /// error (they lack fusemap's metadata and point attributes).
 pub fn read_glb(path: &Path) -> Result<LabelledMap> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     if data.len() < 12 || &data[..4] != super::GLB_MAGIC {
         return Err(IoError::at(
             path,

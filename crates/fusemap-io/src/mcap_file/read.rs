@@ -164,7 +164,7 @@ fn push_mesh(mesh: &mut Mesh, update: &SceneUpdate) -> std::result::Result<(), S
 
 /// Reads a map written by [`super::write_mcap`].
 pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
-    let data = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let data = crate::input_file::read_bytes(path)?;
     if !data.starts_with(mcap::MAGIC) {
         return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
     }

@@ -237,10 +237,7 @@ impl RunConfig {
 
     /// Reads the configuration file at `path`.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-            path: path.into(),
-            error,
-        })?;
+        let text = fusemap_io::input_file::read_text(path)?;
         Self::parse(&text, &path.display().to_string())
     }
 

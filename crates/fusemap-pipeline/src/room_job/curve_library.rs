@@ -79,10 +79,7 @@ impl LibraryCurve {
 impl CurveLibrary {
     /// Reads a library file.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|error| PipelineError::Os {
-            path: path.into(),
-            error,
-        })?;
+        let text = fusemap_io::input_file::read_text(path)?;
         let lib: CurveLibrary = serde_json::from_str(&text)
             .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))?;
         for c in &lib.curves {
