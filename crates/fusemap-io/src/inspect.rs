@@ -75,6 +75,7 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
     }
     if format == MapFormat::Mcap {
         let data = crate::input_file::read_bytes(path)?;
+        crate::mcap_file::records::check_summary(&data, path)?;
         let summary = mcap::read::Summary::read(&data)
             .map_err(|e| IoError::format(path, format!("reading the summary: {e}")))?
             .ok_or_else(|| IoError::format(path, "no summary section"))?;

@@ -173,4 +173,33 @@ mod tests {
             }
         }
     }
+
+    /// A summary channel whose topic claims 4 GiB is refused before the `mcap` crate sizes a
+    /// string by it (it used to abort the process for want of memory).
+    #[test]
+    fn a_summary_length_past_its_record_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("map.mcap");
+        write_mcap(&f, &test_map(30), None).unwrap();
+        let mut data = std::fs::read(&f).unwrap();
+        let n = data.len();
+        let footer = n - 8 - 29;
+        let start = u64::from_le_bytes(data[footer + 9..footer + 17].try_into().unwrap()) as usize;
+        // The first channel record of the summary: opcode, length, id, schema id, topic.
+        let mut at = start;
+        while data[at] != 0x04 {
+            let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().unwrap()) as usize;
+            at += 9 + len;
+        }
+        data[at + 13..at + 17].copy_from_slice(&u32::MAX.to_le_bytes());
+        let bad = dir.path().join("topic.mcap");
+        std::fs::write(&bad, &data).unwrap();
+        let e = read_mcap(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("topic.mcap") && e.contains("summary") && e.contains("longer than"),
+            "{e}"
+        );
+        let e = crate::inspect::inspect(&bad).unwrap_err().to_string();
+        assert!(e.contains("topic.mcap"), "{e}");
+    }
 }

@@ -169,6 +169,7 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
     }
     let bad = |what: String| IoError::format(path, what);
+    super::records::check_summary(&data, path)?;
     let summary = mcap::read::Summary::read(&data)
         .map_err(|e| bad(format!("reading the summary: {e}")))?
         .ok_or_else(|| bad("no summary section (file truncated or not finished)".into()))?;

@@ -5,7 +5,8 @@
 //! abort the process. fusemap reads its maps through this walker instead: every length is
 //! checked against the bytes that hold it, a chunk's uncompressed size is bounded by what its
 //! compressed bytes could produce, and the chunk CRC is verified before any record in it is used.
-//! (The `mcap` crate still reads the summary section, where it bounds lengths itself.)
+//! The `mcap` crate still parses the summary section, but it sizes strings and maps there
+//! from their declared lengths too, so [`check_summary`] walks it first with the same checks.
 
 use crate::{IoError, Result};
 use std::collections::HashMap;
@@ -17,6 +18,9 @@ const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
 const OP_CHUNK: u8 = 0x06;
 const OP_DATA_END: u8 = 0x0F;
+const OP_METADATA_INDEX: u8 = 0x0D;
+/// Opcode, length, summary start, summary offset start, CRC.
+const FOOTER_LEN: usize = 1 + 8 + 8 + 8 + 4;
 
 /// Largest expansion of a zstd stream: a 3-byte block header can stand for a whole 128 KiB
 /// block, so no chunk can decompress to more than about 44,000 times its stored size.
@@ -44,8 +48,12 @@ impl<'a> Cursor<'a> {
         Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
     }
     fn string(&mut self) -> Option<&'a str> {
+        std::str::from_utf8(self.bytes()?).ok()
+    }
+    /// A `u32`-length-prefixed byte field (a schema's data, a map's entries).
+    fn bytes(&mut self) -> Option<&'a [u8]> {
         let n = self.u32()? as usize;
-        std::str::from_utf8(self.take(n)?).ok()
+        self.take(n)
     }
     /// Next record `(opcode, body)`, `None` at the end, `Err` when the length overruns.
     fn record(&mut self) -> std::result::Result<Option<(u8, &'a [u8])>, String> {
@@ -63,6 +71,62 @@ impl<'a> Cursor<'a> {
             })?;
         Ok(Some((op, body)))
     }
+}
+
+/// Checks that every length inside the summary section's schema, channel and metadata-index
+/// records fits its record, before the `mcap` crate allocates by them. A file without a
+/// footer or summary passes (the crate reports that itself).
+pub(crate) fn check_summary(data: &[u8], path: &Path) -> Result<()> {
+    let n = data.len();
+    let Some(footer) = n
+        .checked_sub(mcap::MAGIC.len() + FOOTER_LEN)
+        .and_then(|at| data.get(at..n - mcap::MAGIC.len()).map(|f| (at, f)))
+    else {
+        return Ok(());
+    };
+    let (footer_at, f) = footer;
+    let start = u64::from_le_bytes(f[9..17].try_into().unwrap_or([0; 8]));
+    if f[0] != OP_FOOTER || start == 0 {
+        return Ok(());
+    }
+    let section = usize::try_from(start)
+        .ok()
+        .filter(|&s| s <= footer_at)
+        .and_then(|s| data.get(s..footer_at))
+        .ok_or_else(|| {
+            IoError::at(
+                path,
+                footer_at as u64,
+                format!("the footer puts the summary at byte {start}, past the footer"),
+            )
+        })?;
+    let mut c = Cursor { b: section, at: 0 };
+    loop {
+        let at = start + c.at as u64;
+        let bad = |p: String| IoError::at(path, at, format!("summary: {p}"));
+        let Some((op, body)) = c.record().map_err(bad)? else {
+            break;
+        };
+        let mut r = Cursor { b: body, at: 0 };
+        let fits = match op {
+            OP_SCHEMA => r.u16().and(r.string()).and(r.string()).and(r.bytes()),
+            OP_CHANNEL => r
+                .u16()
+                .and(r.u16())
+                .and(r.string())
+                .and(r.string())
+                .and(r.bytes()),
+            OP_METADATA_INDEX => r.u64().and(r.u64()).and(r.string()).map(str::as_bytes),
+            _ => Some(&[][..]),
+        };
+        if fits.is_none() {
+            return Err(bad(format!(
+                "record of opcode {op:#04x} declares a string or map longer than its {} bytes",
+                body.len()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// What a message's channel says of it.
