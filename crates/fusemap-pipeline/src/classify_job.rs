@@ -4,7 +4,7 @@
 //! LabelMe polygons, classify and regularise a capture, carry the labels onto the LiDAR points
 //! of the same station, and report precision and recall against the ground-truth mask.
 
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::write_json;
 use crate::{PipelineError, Result};
 use fusemap_core::image::{Image, PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
@@ -363,7 +363,8 @@ pub fn classify_capture(
     Ok((labels, regions.len()))
 }
 
-/// Classifies and regularises a cube, and writes `labels.png`, `composite.png` into `out`.
+/// Classifies and regularises a cube, and writes `labels.png`, `composite.png` into `out`
+/// (an existing directory).
 fn classify_into(
     model: &MaterialModel,
     capture: &Capture,
@@ -374,7 +375,6 @@ fn classify_into(
     let start = std::time::Instant::now();
     let (labels, regions) = classify_capture(model, capture, settings)?;
     let classify_seconds = start.elapsed().as_secs_f64();
-    create_dir(out)?;
     fusemap_io::png::write_png(
         &out.join("labels.png"),
         &label_picture(&labels, &|id| materials.colour(id))?,
@@ -423,8 +423,11 @@ pub fn predict(
     let (m, capture) = load_capture(root, index, settings.demosaic)?;
     let materials = Materials::read(root, &m)?;
     model.check_materials(&|name| materials.id(name))?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let (_, metrics) = classify_into(&model, &capture, &materials, &settings, out)?;
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 
@@ -550,6 +553,8 @@ pub fn eval(
     let model = train_model(root, &[train_capture], &settings)?;
     let (m, capture) = load_capture(root, test_capture, settings.demosaic)?;
     let materials = Materials::read(root, &m)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let (labels, predict) = classify_into(&model, &capture, &materials, &settings, out)?;
     let mask_key = format!("material_mask_{:03}", capture.station);
     let mask_img = image(root, m.truth.get(&mask_key), &mask_key)?;
@@ -607,6 +612,7 @@ pub fn eval(
         predict,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

@@ -18,7 +18,7 @@
 //! their own model file (`rgb_intrinsics`); frames whose LiDAR-camera calibrations differ
 //! (drives of different days) are refused together, since one dataset has one rig.
 
-use crate::room_job::staging::Staging;
+use crate::staging::Staging;
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
 use fusemap_core::{Pose, PoseRecord};

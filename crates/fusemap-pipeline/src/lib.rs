@@ -27,6 +27,7 @@ pub mod radar_map_job;
 pub mod register_job;
 pub mod room_job;
 pub mod sample_room;
+pub mod staging;
 pub mod ti_frames;
 pub mod truth;
 pub mod truth_csv;

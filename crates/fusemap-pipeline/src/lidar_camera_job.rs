@@ -11,7 +11,7 @@
 //! column) gives silhouettes as well as creases.
 
 use crate::classify_job::panchromatic_image;
-use crate::outputs::{create_dir, write_json, write_toml};
+use crate::outputs::{write_json, write_toml};
 use crate::truth::{PoseError, truth_extrinsic};
 use crate::{PipelineError, Result};
 use fusemap_core::camera::CameraModel;
@@ -226,7 +226,8 @@ pub fn calibrate_lidar_camera(
         .collect();
     let r = refine(&scenes, initial, &job.refine)?;
     let seconds = start.elapsed().as_secs_f64();
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     for c in &captures {
         for (name, p) in [("before", &initial), ("after", &r.pose)] {
             let img = overlay(&c.image, &c.cloud, &c.edges, p, &c.camera);
@@ -302,6 +303,7 @@ pub fn calibrate_lidar_camera(
         seconds,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

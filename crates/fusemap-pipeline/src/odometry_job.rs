@@ -10,7 +10,7 @@
 
 use crate::eval_job::{EvalJob, Metric, evaluate_trajectories};
 use crate::odometry_input::{ReadOptions, load_frames};
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::write_json;
 use crate::{PipelineError, Result};
 use fusemap_core::labelled_map::{LabelledMap, MapMetadata, MapPoint, MapPoints};
 use fusemap_core::{FrameTransform, Pose, Trajectory, TrajectorySample};
@@ -192,7 +192,8 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
     let marks: usize = reports.iter().map(|r| r.landmarks.len()).sum();
     let mut sigmas: Vec<f64> = reports.iter().filter_map(|r| r.doppler_sigma_mps).collect();
     sigmas.sort_by(f64::total_cmp);
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let tum = out.join("trajectory.tum");
     fusemap_io::tum::write_tum(&tum, &trajectory)?;
     let map = radar_map(&frames, &reports, &trajectory)?;
@@ -249,6 +250,7 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
     metrics.outputs.push("report.md".into());
     write_json(&out.join("metrics.json"), &metrics)?;
     write_report(&out.join("report.md"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

@@ -9,7 +9,7 @@
 //! frame) and `metrics.json` (the pose, its deviations with and without the priors, the axes
 //! the targets leave unfixed, the residuals and the warnings).
 
-use crate::outputs::{create_dir, pose_matrix, write_json, write_matrix};
+use crate::outputs::{pose_matrix, write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_core::Pose;
 use fusemap_io::points_csv::read_id_table;
@@ -128,7 +128,8 @@ pub fn radar_board(pairs: &Path, job: &RadarBoardJob, out: &Path) -> Result<Rada
     for w in &warnings {
         tracing::warn!("calibrate radar-board: {w}");
     }
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let transform = pose_matrix(&fit.pose);
     write_matrix(&out.join("transform.txt"), &transform)?;
     let (roll, pitch, yaw) = fit.pose.rotation.euler_angles();
@@ -149,6 +150,7 @@ pub fn radar_board(pairs: &Path, job: &RadarBoardJob, out: &Path) -> Result<Rada
         warnings,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

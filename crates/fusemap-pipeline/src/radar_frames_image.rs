@@ -4,7 +4,7 @@
 //! capture's JSON, or a TI `.bin`/`.npy` with its `.cfg`.
 
 use crate::Result;
-use crate::outputs::{create_dir, write_json, write_text};
+use crate::outputs::{write_json, write_text};
 use crate::radar_job::{frame_capture_paths, load_frames};
 use crate::ti_frames::{TiOptions, load_ti_frames};
 use fusemap_core::AttributeColumn;
@@ -60,7 +60,8 @@ pub fn image_frames(
         Some(_) => vec![input.to_path_buf()],
         None => frame_capture_paths(input)?,
     };
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
     let mut found: Vec<FramePeak> = Vec::new();
     let mut per_frame = Vec::new();
@@ -112,6 +113,7 @@ pub fn image_frames(
         outputs,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

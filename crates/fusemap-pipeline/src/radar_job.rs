@@ -3,7 +3,7 @@
 //! `.bin` or `.npy`), run an imager from the registry or the frame detector, and write the
 //! volume, pictures, points or detections, and metrics.
 
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::write_json;
 use crate::ti_frames::{TiOptions, load_ti_frames};
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
@@ -112,7 +112,8 @@ pub fn image(
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(name, params)?;
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let start = Instant::now();
     let volume = imager.image(&capture, &grid)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -211,6 +212,7 @@ pub fn image(
         outputs,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 
@@ -345,7 +347,8 @@ pub fn detect_frames(
         Some(_) => vec![input.to_path_buf()],
         None => frame_capture_paths(input)?,
     };
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
     let write = |k: usize, rd: &RangeDoppler, scan: &RadarScan| -> Result<Vec<String>> {
         let mut names = Vec::new();
@@ -389,6 +392,7 @@ pub fn detect_frames(
         outputs,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 
@@ -470,6 +474,49 @@ mod tests {
         )
         .unwrap();
         assert!(load_capture(&bad.path().join("empty.json")).is_err());
+    }
+
+    /// A cube with a finite but enormous sample (3e38) images to non-finite values and fails;
+    /// the output directory keeps what it held and gains nothing, not even the volume.
+    #[test]
+    fn a_failed_image_leaves_the_output_directory_as_it_was() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/rail-iwr6843");
+        let dir = tempfile::tempdir().unwrap();
+        let (mut desc, cube) =
+            fusemap_io::dca1000::read_dca1000(&root.join("radar/scan_000.json")).unwrap();
+        let mut data = cube.data().to_vec();
+        data[5].re = 3e38;
+        desc.data = "cube.npy".into();
+        let json = dir.path().join("huge.json");
+        std::fs::write(&json, serde_json::to_string(&desc).unwrap()).unwrap();
+        fusemap_io::npy::write_npy_complex(
+            &dir.path().join("cube.npy"),
+            &desc.layout.shape(),
+            &data,
+        )
+        .unwrap();
+        let out = dir.path().join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("mine.txt"), b"kept").unwrap();
+        let grid = VoxelGrid {
+            origin: Point3::new(0.7, -0.05, -0.0012),
+            voxel: 0.008,
+            dims: [40, 50, 1],
+        };
+        let e = image(
+            &json,
+            "backprojection",
+            &toml::Table::new(),
+            Some(grid),
+            None,
+            &out,
+        );
+        assert!(e.is_err());
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, ["mine.txt"]);
     }
 
     #[test]

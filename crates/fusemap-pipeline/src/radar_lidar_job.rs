@@ -7,7 +7,7 @@
 //! the coarse image's projections and `metrics.json` (with the errors against the truth when
 //! the dataset has it).
 
-use crate::outputs::{create_dir, write_json, write_toml};
+use crate::outputs::{write_json, write_toml};
 use crate::radar_job::{load_capture, write_mips};
 use crate::truth::{PoseError, truth_extrinsic};
 use crate::{PipelineError, Result};
@@ -194,7 +194,8 @@ pub fn calibrate_radar_lidar(
         })
         .collect::<Vec<_>>();
     let truth_pose = truth_extrinsic(root, &m, "T_lidar_radar");
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     write_mips(out, &volume, "radar_")?;
     write_pairs(&out.join("reflectors.csv"), &pairs)?;
     write_extrinsic(&out.join("extrinsic.toml"), &m, &transform)?;
@@ -218,6 +219,7 @@ pub fn calibrate_radar_lidar(
         seconds: start.elapsed().as_secs_f64(),
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

@@ -9,7 +9,7 @@
 //! only those fits are made.
 
 use crate::chart::{Chart, Ranges};
-use crate::outputs::{create_dir, write_json, write_matrix};
+use crate::outputs::{write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_io::points_csv::{PointSet, read_points_csv};
 use fusemap_radar_lidar::evaluation::{ModelScore, Splits, evaluate};
@@ -167,7 +167,8 @@ fn run<const D: usize>(
     job: &RadarMapJob,
     out: &Path,
 ) -> Result<RadarMapMetrics> {
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let mut charts = BTreeMap::new();
     let wants_tps = matches!(job.models, Models::Tps | Models::All);
     let mut p_report = None;
@@ -244,6 +245,7 @@ fn run<const D: usize>(
         charts,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

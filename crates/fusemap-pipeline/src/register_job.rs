@@ -12,7 +12,7 @@
 //! not a good fit.
 
 use crate::assembly::voxel_filter::voxel_filter;
-use crate::outputs::{create_dir, pose_matrix, write_json, write_matrix};
+use crate::outputs::{pose_matrix, write_json, write_matrix};
 use crate::{PipelineError, Result};
 use fusemap_core::{Pose, Trajectory};
 use fusemap_radar_odometry::icp3d::{Icp3dMethod, Icp3dSettings, icp_3d};
@@ -115,7 +115,8 @@ pub fn run_register(
     }
     let src = cloud_points(source, job.voxel_m)?;
     let dst = cloud_points(target, job.voxel_m)?;
-    create_dir(out)?;
+    let staging = crate::staging::Staging::new(out)?;
+    let out = &staging.dir().to_path_buf();
     let settings = Icp3dSettings {
         method: job.method,
         max_correspondence_m: job.max_correspondence_m,
@@ -174,6 +175,7 @@ pub fn run_register(
         warnings,
     };
     write_json(&out.join("metrics.json"), &metrics)?;
+    staging.commit()?;
     Ok(metrics)
 }
 

@@ -1,6 +1,7 @@
-//! All-or-nothing outputs: a run writes into a hidden staging folder inside its output
-//! directory and moves the files into place only once every stage has succeeded. A run that
-//! fails (a corrupt input, a stage that cannot fit) leaves the directory as it was.
+//! All-or-nothing outputs: a job writes into a hidden staging folder inside its output
+//! directory and moves the files into place only once everything has succeeded. A job that
+//! fails (a corrupt input, a stage that cannot fit, a volume with non-finite samples) leaves
+//! the directory as it was. Every job with an output directory stages through this.
 
 use crate::{PipelineError, Result};
 use std::path::{Path, PathBuf};
@@ -33,6 +34,11 @@ impl Staging {
             dir,
             committed: false,
         })
+    }
+
+    /// The staging folder: the job writes its outputs here under their final names.
+    pub fn dir(&self) -> &Path {
+        &self.dir
     }
 
     /// Where the output `name` (a file or folder relative to the output directory) is staged.
