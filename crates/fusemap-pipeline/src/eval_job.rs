@@ -5,7 +5,7 @@
 //! trajectories and a plot of the error over time when an output directory is given.
 
 use crate::chart::{Chart, Ranges};
-use crate::outputs::{create_dir, write_json};
+use crate::outputs::write_json;
 use crate::{PipelineError, Result};
 use fusemap_core::TrajectorySample;
 use fusemap_radar_odometry::trajectory_error::{
@@ -104,6 +104,12 @@ pub fn evaluate_trajectories(
             (t, Some(r), times)
         }
     };
+    if let Some(k) = translation.iter().position(|e| !e.is_finite()) {
+        return Err(PipelineError::Invalid(format!(
+            "{estimate} against {reference}: the error of pair {k} is not finite (a coordinate \
+             too large to square, metres): no statistics can be given"
+        )));
+    }
     let mut metrics = EvalMetrics {
         metric: job.metric,
         estimate,
@@ -116,7 +122,8 @@ pub fn evaluate_trajectories(
         charts: None,
     };
     if let Some(out) = out {
-        create_dir(out)?;
+        let staging = crate::staging::Staging::new(out)?;
+        let out = &staging.dir().to_path_buf();
         let moved = aligned(&a, job.alignment)?;
         let xy = |p: &fusemap_core::Pose| (p.translation.x, p.translation.y);
         let truth: Vec<(f64, f64)> = a.reference.iter().map(xy).collect();
@@ -131,6 +138,7 @@ pub fn evaluate_trajectories(
         let over_time = plot_series(&series, &out.join("error.png"))?;
         metrics.charts = Some([top, over_time]);
         write_json(&out.join("metrics.json"), &metrics)?;
+        staging.commit()?;
     }
     Ok(metrics)
 }
@@ -175,4 +183,40 @@ fn plot_series(series: &[(f64, f64)], path: &Path) -> Result<Ranges> {
     let ranges = chart.ranges();
     chart.write(path)?;
     Ok(ranges)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pose at 1e308 m gives an error that overflows: without alignment the evaluation is
+    /// refused, naming both files, before its output directory is made (it used to print an
+    /// RMSE of inf and succeed).
+    #[test]
+    fn overflowing_errors_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, big: bool| {
+            let text: String = (0..20)
+                .map(|i| {
+                    let x = if big && i == 7 { 1e308 } else { i as f64 * 0.5 };
+                    format!("{i} {x} {} 0 0 0 0 1\n", i as f64 * 0.1)
+                })
+                .collect();
+            let p = dir.path().join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let (a, b) = (write("ref.txt", false), write("est.txt", true));
+        let job = EvalJob {
+            metric: Metric::Ate,
+            alignment: Alignment::None,
+            max_diff_ns: 10_000_000,
+        };
+        let out = dir.path().join("out");
+        let e = evaluate(&b, &a, &job, Some(&out)).unwrap_err().to_string();
+        assert!(e.contains("est.txt") && e.contains("not finite"), "{e}");
+        assert!(!out.exists());
+        let fine = evaluate(&a, &a, &job, None).unwrap();
+        assert_eq!(fine.translation_m.rmse, 0.0);
+    }
 }
