@@ -230,9 +230,24 @@ impl Default for RadarConfig {
 }
 
 impl RunConfig {
-    /// Parses a configuration; `source` names it in errors.
+    /// Parses a configuration and checks its numbers ([`RunConfig::check_numbers`]); `source`
+    /// names it in errors.
     pub fn parse(text: &str, source: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| PipelineError::Invalid(format!("{source}: {e}")))
+        let c: RunConfig =
+            toml::from_str(text).map_err(|e| PipelineError::Invalid(format!("{source}: {e}")))?;
+        c.check_numbers()
+            .map_err(|e| PipelineError::Invalid(format!("{source}: {e}")))?;
+        Ok(c)
+    }
+
+    /// Every number of the stages' own settings is a size, a count, an angle or a ratio:
+    /// finite, not negative, and above zero except the thresholds that may be off at 0
+    /// ([`MAY_BE_ZERO`]); angles (`_deg`) at most 360. The plug-ins' `params` tables are
+    /// checked by the plug-ins. A value out of range is an error naming its key, never
+    /// clamped.
+    pub fn check_numbers(&self) -> std::result::Result<(), String> {
+        let value = toml::Value::try_from(self).map_err(|e| e.to_string())?;
+        check_table(&value, "")
     }
 
     /// Reads the configuration file at `path`.
@@ -247,9 +262,83 @@ impl RunConfig {
     }
 }
 
+/// Settings for which 0 means "no threshold".
+const MAY_BE_ZERO: [&str; 3] = ["min_fitness", "min_improvement", "curve_guard_m"];
+
+fn check_table(v: &toml::Value, at: &str) -> std::result::Result<(), String> {
+    let unit = |key: &str| match key.rsplit('_').next() {
+        Some("m") => " m",
+        Some("deg") => " deg",
+        Some("db") => " dB",
+        _ => "",
+    };
+    match v {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                if k == "params" {
+                    continue;
+                }
+                let path = if at.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{at}.{k}")
+                };
+                check_table(v, &path)?;
+            }
+            Ok(())
+        }
+        toml::Value::Float(x) => {
+            let key = at.rsplit('.').next().unwrap_or(at);
+            let u = unit(key);
+            if !x.is_finite() {
+                Err(format!("{at} = {x}: must be a finite number{u}"))
+            } else if *x < 0.0 || (*x == 0.0 && !MAY_BE_ZERO.contains(&key)) {
+                Err(format!(
+                    "{at} = {x}{u}: must be {}",
+                    if MAY_BE_ZERO.contains(&key) {
+                        ">= 0"
+                    } else {
+                        "> 0"
+                    }
+                ))
+            } else if key.ends_with("_deg") && *x > 360.0 {
+                Err(format!("{at} = {x} deg: an angle of at most 360 deg"))
+            } else {
+                Ok(())
+            }
+        }
+        _ => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// NaN, infinities, negative and zero sizes are refused with their key and unit.
+    #[test]
+    fn numbers_out_of_range_are_named() {
+        for (text, want) in [
+            (
+                "[radar]\nfov_deg = -1.0\n",
+                "radar.fov_deg = -1 deg: must be > 0",
+            ),
+            (
+                "[radar]\nvoxel_m = nan\n",
+                "radar.voxel_m = NaN: must be a finite number m",
+            ),
+            ("[radar]\nmax_range_m = inf\n", "radar.max_range_m = inf"),
+            (
+                "[voxel_filter]\nvoxel_m = 0.0\n",
+                "voxel_filter.voxel_m = 0 m: must be > 0",
+            ),
+            ("[radar]\ncurve_bin_deg = 400.0\n", "at most 360"),
+        ] {
+            let e = RunConfig::parse(text, "p.toml").unwrap_err().to_string();
+            assert!(e.contains("p.toml") && e.contains(want), "{text}: {e}");
+        }
+        assert!(RunConfig::parse("[radar]\ncurve_guard_m = 0.0\n", "p.toml").is_ok());
+    }
 
     #[test]
     fn empty_is_default_and_printing_round_trips() {

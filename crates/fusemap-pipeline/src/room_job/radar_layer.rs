@@ -113,6 +113,13 @@ fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Opti
         let (a, b) = (lo - pad, hi + pad);
         let dims = [0, 1, 2].map(|k| ((b[k] - a[k]) / voxel).ceil() as usize + 1);
         if dims.iter().product::<usize>() <= MAX_GRID_VOXELS {
+            if voxel > cfg.voxel_m {
+                tracing::warn!(
+                    "radar: voxel_m = {} m raised to {voxel:.4} m to keep the grid within \
+                     {MAX_GRID_VOXELS} voxels",
+                    cfg.voxel_m
+                );
+            }
             return Some(VoxelGrid {
                 origin: a.into(),
                 voxel,
