@@ -156,4 +156,66 @@ mod tests {
             assert!(e.contains("bad.glb"), "case {i}: {e}");
         }
     }
+
+    /// Edits a glb's JSON chunk and rebuilds the container around it.
+    fn edit_json(glb: &[u8], edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+        let mut doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+        edit(&mut doc);
+        let mut json = serde_json::to_vec(&doc).unwrap();
+        while json.len() % 4 != 0 {
+            json.push(b' ');
+        }
+        let bin = &glb[20 + json_len..];
+        let mut out = glb[..8].to_vec();
+        out.extend_from_slice(&((12 + 8 + json.len() + bin.len()) as u32).to_le_bytes());
+        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"JSON");
+        out.extend_from_slice(&json);
+        out.extend_from_slice(bin);
+        out
+    }
+
+    /// A map whose point mesh was renamed is not an empty map, and an accessor pointed at
+    /// another attribute's buffer view does not give that attribute's values.
+    #[test]
+    fn a_missing_point_mesh_or_an_aliased_view_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("map.glb");
+        write_glb(&f, &test_map(50)).unwrap();
+        let good = std::fs::read(&f).unwrap();
+        let bad = dir.path().join("bad.glb");
+        let renamed = edit_json(&good, |doc| {
+            for m in doc["meshes"].as_array_mut().unwrap() {
+                if m["name"] == "points" {
+                    m["name"] = "pointz".into();
+                }
+            }
+        });
+        std::fs::write(&bad, renamed).unwrap();
+        let e = read_glb(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("bad.glb") && e.contains("no 'points' mesh"),
+            "{e}"
+        );
+        let aliased = edit_json(&good, |doc| {
+            let m = doc["meshes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .position(|m| m["name"] == "points")
+                .unwrap();
+            let attrs = doc["meshes"][m]["primitives"][0]["attributes"].clone();
+            let conf = attrs["_CONFIDENCE"].as_u64().unwrap() as usize;
+            let inten = attrs["_INTENSITY"].as_u64().unwrap() as usize;
+            let view = doc["accessors"][conf]["bufferView"].clone();
+            doc["accessors"][inten]["bufferView"] = view;
+        });
+        std::fs::write(&bad, aliased).unwrap();
+        let e = read_glb(&bad).unwrap_err().to_string();
+        assert!(e.contains("same buffer view"), "{e}");
+        // The edit itself keeps a readable file.
+        std::fs::write(&bad, edit_json(&good, |_| {})).unwrap();
+        assert_eq!(read_glb(&bad).unwrap().points.len(), 50);
+    }
 }

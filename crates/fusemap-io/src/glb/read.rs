@@ -133,6 +133,34 @@ impl Doc<'_> {
             .map(|(_, a)| *a)
     }
 
+    /// Fails when two attributes of `p` read one buffer view: fusemap gives every attribute
+    /// its own, so a shared view means an accessor was pointed at another's data.
+    fn distinct_views(&self, p: &json::mesh::Primitive, what: &str) -> Result<()> {
+        let mut seen: Vec<(usize, String)> = Vec::new();
+        for (semantic, index) in &p.attributes {
+            let view = self
+                .root
+                .accessors
+                .get(index.value())
+                .and_then(|a| a.buffer_view)
+                .map(|v| v.value());
+            let name = match semantic {
+                Checked::Valid(s) => format!("{s:?}"),
+                Checked::Invalid => "an invalid attribute".into(),
+            };
+            if let Some(v) = view {
+                if let Some((_, other)) = seen.iter().find(|(w, _)| *w == v) {
+                    return Err(IoError::format(
+                        self.path,
+                        format!("{what}: {name} and {other} read the same buffer view {v}"),
+                    ));
+                }
+                seen.push((v, name));
+            }
+        }
+        Ok(())
+    }
+
     /// The components of a required attribute of primitive `p` (see [`Doc::read`]).
     fn attr<T: Component>(
         &self,
@@ -214,9 +242,21 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
                 .map_err(|e| IoError::format(path, format!("fusemap metadata: {e}")))
         })?;
     let source = path.display().to_string();
+    // Maps written since the counts were recorded say how many points and triangles they hold.
+    let declared = |key: &str| record[EXTRAS_KEY].get(key).and_then(|v| v.as_u64());
     let points = match doc.mesh("points") {
+        None if declared("points").is_some_and(|n| n > 0) => {
+            return Err(IoError::format(
+                path,
+                format!(
+                    "the metadata declares {} points but there is no 'points' mesh",
+                    declared("points").unwrap_or(0)
+                ),
+            ));
+        }
         None => MapPoints::default(),
         Some(p) => {
+            doc.distinct_views(p, "points")?;
             let positions = vec3(doc.attr(p, Semantic::Positions, 3, "points")?);
             let rgba: Vec<u8> = doc.attr(p, Semantic::Colors(0), 4, "points")?;
             let extra = |name: &str| Semantic::Extras(name.to_owned());
@@ -246,6 +286,7 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
     let mesh = match doc.mesh("mesh") {
         None => None,
         Some(p) => {
+            doc.distinct_views(p, "mesh")?;
             let vertices = vec3(doc.attr(p, Semantic::Positions, 3, "mesh")?);
             let material: Vec<u16> = doc.attr(p, Semantic::Extras("MATERIAL".into()), 1, "mesh")?;
             let idx = p
@@ -265,6 +306,18 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
             })
         }
     };
+    let found = [
+        ("points", points.len()),
+        ("triangles", mesh.as_ref().map_or(0, |m| m.triangles.len())),
+    ];
+    for (key, n) in found {
+        if let Some(d) = declared(key).filter(|&d| d != n as u64) {
+            return Err(IoError::format(
+                path,
+                format!("the metadata declares {d} {key}, the file holds {n}"),
+            ));
+        }
+    }
     let map = LabelledMap {
         points,
         mesh,

@@ -368,6 +368,8 @@ pub fn write_glb(path: &Path, map: &LabelledMap) -> Result<()> {
         EXTRAS_KEY: {
             "version": env!("CARGO_PKG_VERSION"),
             "nan_sentinel": NAN_SENTINEL,
+            "points": map.points.len(),
+            "triangles": map.mesh.as_ref().map_or(0, |m| m.triangles.len()),
             "meta": map.meta,
         }
     });
