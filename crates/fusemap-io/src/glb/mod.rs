@@ -163,7 +163,7 @@ mod tests {
         let mut doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
         edit(&mut doc);
         let mut json = serde_json::to_vec(&doc).unwrap();
-        while json.len() % 4 != 0 {
+        while !json.len().is_multiple_of(4) {
             json.push(b' ');
         }
         let bin = &glb[20 + json_len..];
