@@ -13,6 +13,7 @@ pub mod classify_job;
 pub mod demo;
 pub mod error;
 pub mod eval_job;
+pub mod frame_input;
 pub mod kitti_import;
 pub mod lidar_camera_job;
 pub mod odometry_input;

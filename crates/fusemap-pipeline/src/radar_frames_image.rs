@@ -4,9 +4,9 @@
 //! capture's JSON, or a TI `.bin`/`.npy` with its `.cfg`.
 
 use crate::Result;
+use crate::frame_input::FrameInput;
 use crate::outputs::{write_json, write_text};
-use crate::radar_job::{frame_capture_paths, load_frames};
-use crate::ti_frames::{TiOptions, load_ti_frames};
+use crate::ti_frames::TiOptions;
 use fusemap_core::AttributeColumn;
 use fusemap_core::PointCloud;
 use fusemap_core::radar::FrameCapture;
@@ -55,11 +55,7 @@ pub fn image_frames(
 ) -> Result<FrameImageMetrics> {
     let ra = RangeAzimuth::from_params(params)?;
     let detector = MapDetector::from_params(params)?;
-    let raw = ti.map(|t| load_ti_frames(input, t)).transpose()?;
-    let paths = match raw {
-        Some(_) => vec![input.to_path_buf()],
-        None => frame_capture_paths(input)?,
-    };
+    let input = FrameInput::open(input, ti)?;
     let staging = crate::staging::Staging::new(out)?;
     let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
@@ -88,28 +84,21 @@ pub fn image_frames(
         }
         Ok(())
     };
-    match &raw {
-        Some(t) => each(&t.capture)?,
-        None => {
-            for json in &paths {
-                each(&load_frames(json)?)?;
-            }
-        }
-    }
+    input.for_each(&mut each)?;
     write_peaks_csv(&out.join("peaks.csv"), &found)?;
     write_points(&out.join("points.ply"), &found)?;
     outputs.extend(["peaks.csv", "points.ply", "metrics.json"].map(String::from));
     let frames = per_frame.len();
     let metrics = FrameImageMetrics {
         imager: "range-azimuth".into(),
-        captures: paths.iter().map(|p| p.display().to_string()).collect(),
+        captures: input.names(),
         cfg: ti.map(|t| t.cfg.display().to_string()),
-        device: raw.as_ref().map(|t| t.device.clone()),
+        device: input.raw.as_ref().map(|t| t.device.clone()),
         frames,
         peaks: found.len(),
         peaks_per_frame: per_frame,
         seconds_per_frame: seconds / frames.max(1) as f64,
-        warnings: raw.map(|t| t.warnings).unwrap_or_default(),
+        warnings: input.raw.map(|t| t.warnings).unwrap_or_default(),
         outputs,
     };
     write_json(&out.join("metrics.json"), &metrics)?;

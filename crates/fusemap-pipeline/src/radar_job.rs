@@ -3,8 +3,9 @@
 //! `.bin` or `.npy`), run an imager from the registry or the frame detector, and write the
 //! volume, pictures, points or detections, and metrics.
 
+use crate::frame_input::FrameInput;
 use crate::outputs::write_json;
-use crate::ti_frames::{TiOptions, load_ti_frames};
+use crate::ti_frames::TiOptions;
 use crate::{PipelineError, Result};
 use fusemap_core::Registry;
 use fusemap_core::plugin::{RadarImagerRole, RadarVolume, VoxelGrid};
@@ -342,11 +343,7 @@ pub fn detect_frames(
     out: &Path,
 ) -> Result<DetectMetrics> {
     let detector = FrameDetector::from_params(params)?;
-    let raw = ti.map(|t| load_ti_frames(input, t)).transpose()?;
-    let paths = match raw {
-        Some(_) => vec![input.to_path_buf()],
-        None => frame_capture_paths(input)?,
-    };
+    let frames = FrameInput::open(input, ti)?;
     let staging = crate::staging::Staging::new(out)?;
     let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
@@ -366,22 +363,19 @@ pub fn detect_frames(
         outputs.extend(write(k, rd, scan)?);
         Ok(())
     };
-    let (scans, seconds) = match &raw {
-        Some(t) => {
-            let mut scans = Vec::new();
-            let s = detect_capture(&t.capture, &detector, &mut scans, &mut each)?;
-            (scans, s)
-        }
-        None => detect_scans(&paths, &detector, each)?,
-    };
+    let (mut scans, mut seconds) = (Vec::new(), 0.0);
+    frames.for_each(|capture| {
+        seconds += detect_capture(capture, &detector, &mut scans, &mut each)?;
+        Ok(())
+    })?;
     fusemap_io::radar_scans::write_scans_mcap(&out.join("detections.mcap"), &scans)?;
     outputs.extend(["detections.mcap".to_owned(), "metrics.json".to_owned()]);
     let metrics = DetectMetrics {
-        captures: paths.iter().map(|p| p.display().to_string()).collect(),
+        captures: frames.names(),
         cfg: ti.map(|t| t.cfg.display().to_string()),
-        device: raw.as_ref().map(|t| t.device.clone()),
-        axis_order: raw.as_ref().and_then(|t| t.order.clone()),
-        warnings: raw.map(|t| t.warnings).unwrap_or_default(),
+        device: frames.raw.as_ref().map(|t| t.device.clone()),
+        axis_order: frames.raw.as_ref().and_then(|t| t.order.clone()),
+        warnings: frames.raw.map(|t| t.warnings).unwrap_or_default(),
         frames: scans.len(),
         detections: scans.iter().map(|s| s.detections.len()).sum(),
         angle: match detector.angle {
