@@ -358,6 +358,11 @@ impl FrameCapture {
         frame as f64 * self.frame_period_s.unwrap_or(loops * self.loop_period_s())
     }
 
+    /// Time stamp of frame `frame`: the capture's stamp plus [`Self::frame_offset_s`], ns.
+    pub fn frame_stamp_ns(&self, frame: usize) -> u64 {
+        self.stamp_ns + (self.frame_offset_s(frame) * 1e9).round() as u64
+    }
+
     /// Time from one chirp loop to the next, `TX count x (idle + ramp end)`, seconds.
     pub fn loop_period_s(&self) -> f64 {
         self.array.tx.len() as f64 * (self.chirp.idle_time_s + self.chirp.ramp_end_time_s)

@@ -11,7 +11,7 @@ use fusemap_core::AttributeColumn;
 use fusemap_core::PointCloud;
 use fusemap_core::radar::FrameCapture;
 use fusemap_radar_imager::mip::{heat_map, render};
-use fusemap_radar_imager::range_azimuth::{RangeAzimuth, frame_range_azimuth_map};
+use fusemap_radar_imager::range_azimuth::{FrameMaps, RangeAzimuth};
 use fusemap_radar_imager::range_azimuth_peaks::{MapDetector, MapPeak};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -63,9 +63,10 @@ pub fn image_frames(
     let mut per_frame = Vec::new();
     let mut seconds = 0.0;
     let mut each = |capture: &FrameCapture| -> Result<()> {
+        let maps = FrameMaps::new(capture, ra.angle_bins, ra.window)?;
         for f in 0..capture.cube.layout().shape()[0] {
             let start = Instant::now();
-            let map = frame_range_azimuth_map(capture, f, ra.angle_bins, ra.window)?;
+            let map = maps.map(f)?;
             let peaks = detector.detect(&map)?;
             seconds += start.elapsed().as_secs_f64();
             if per_frame.is_empty() {
@@ -73,7 +74,7 @@ pub fn image_frames(
                 fusemap_io::png::write_png(&out.join("range_azimuth.png"), &png)?;
                 outputs.push("range_azimuth.png".to_owned());
             }
-            let stamp_ns = capture.stamp_ns + (capture.frame_offset_s(f) * 1e9).round() as u64;
+            let stamp_ns = capture.frame_stamp_ns(f);
             per_frame.push(peaks.len());
             let frame = per_frame.len() - 1;
             found.extend(peaks.into_iter().map(|peak| FramePeak {
@@ -119,7 +120,7 @@ fn write_peaks_csv(path: &Path, peaks: &[FramePeak]) -> Result<()> {
             m.azimuth.to_degrees(),
             m.x,
             m.y,
-            10.0 * p.peak.power.max(1e-30).log10()
+            p.peak.intensity_db()
         );
     }
     write_text(path, &text)
@@ -130,10 +131,7 @@ fn write_points(path: &Path, peaks: &[FramePeak]) -> Result<()> {
         .iter()
         .map(|p| [p.peak.peak.x as f32, p.peak.peak.y as f32, 0.0])
         .collect();
-    let db = peaks
-        .iter()
-        .map(|p| 10.0 * p.peak.power.max(1e-30).log10())
-        .collect();
+    let db = peaks.iter().map(|p| p.peak.intensity_db()).collect();
     let frame = peaks.iter().map(|p| p.frame as u32).collect();
     let cloud = PointCloud::new(positions, "radar", 0)
         .with_column("intensity_db", AttributeColumn::F32(db))?

@@ -157,7 +157,7 @@ pub fn image(
         outputs.push("range_azimuth.png".into());
         let peaks = MapDetector::from_params(params)?.detect(&map)?;
         let power: Vec<f32> = peaks.iter().map(|p| p.power).collect();
-        let db = power.iter().map(|p| 10.0 * p.max(1e-30).log10()).collect();
+        let db = peaks.iter().map(|p| p.intensity_db()).collect();
         let z = capture.aperture.positions[0].z as f32;
         fusemap_core::PointCloud::new(
             peaks
@@ -347,20 +347,15 @@ pub fn detect_frames(
     let staging = crate::staging::Staging::new(out)?;
     let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
-    let write = |k: usize, rd: &RangeDoppler, scan: &RadarScan| -> Result<Vec<String>> {
-        let mut names = Vec::new();
+    let mut each = |k: usize, rd: &RangeDoppler, scan: &RadarScan| -> Result<()> {
         if k == 0 {
             let png = render(&range_doppler_map(rd), 50.0)?;
             fusemap_io::png::write_png(&out.join("range_doppler.png"), &png)?;
-            names.push("range_doppler.png".to_owned());
+            outputs.push("range_doppler.png".to_owned());
         }
         let name = format!("frame_{k:04}.csv");
         fusemap_io::radar_scans::write_scan_csv(&out.join(&name), scan)?;
-        names.push(name);
-        Ok(names)
-    };
-    let mut each = |k: usize, rd: &RangeDoppler, scan: &RadarScan| {
-        outputs.extend(write(k, rd, scan)?);
+        outputs.push(name);
         Ok(())
     };
     let (mut scans, mut seconds) = (Vec::new(), 0.0);

@@ -163,7 +163,7 @@ impl FrameDetector {
     }
 
     /// The detections of frame `frame`, strongest first, stamped
-    /// [`FrameCapture::frame_offset_s`] after the capture's stamp.
+    /// [`FrameCapture::frame_stamp_ns`].
     pub fn detect(&self, capture: &FrameCapture, frame: usize) -> Result<RadarScan> {
         let rd = self.range_doppler(capture, frame)?;
         let angles = self.angle_estimator(capture)?;
@@ -208,9 +208,8 @@ impl FrameDetector {
                 break;
             }
         }
-        let offset_s = capture.frame_offset_s(frame);
         Ok(RadarScan {
-            stamp_ns: capture.stamp_ns + (offset_s * 1e9).round() as u64,
+            stamp_ns: capture.frame_stamp_ns(frame),
             frame_id: "radar".into(),
             detections,
         })

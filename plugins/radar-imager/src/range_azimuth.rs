@@ -16,7 +16,8 @@ use fusemap_core::radar::{ArrayGeometry, ChirpConfig, FrameCapture, SarCapture};
 use fusemap_core::{CoreError, Result};
 use nalgebra::Point3;
 use num_complex::Complex32;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
 
 /// Channels of one snapshot ordered along a uniform linear array: `[element][sample]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,40 +56,63 @@ pub fn linear_snapshot_of<'a>(
     complex: bool,
     samples: impl Fn(usize, usize) -> Option<&'a [Complex32]>,
 ) -> Result<LinearSnapshot> {
-    let virt = array.virtual_channels();
-    let rows = Rows::of(array, chirp.centre_wavelength_m())?;
-    let nrx = array.rx.len();
-    let ns = chirp.samples;
-    let mut elements = Vec::with_capacity(rows.azimuth.len());
-    let mut centre = [0.0, 0.0];
-    let mut used = 0.0;
-    for members in &rows.azimuth {
-        let mut e = vec![Complex32::new(0.0, 0.0); ns];
-        let mut count = 0u32;
-        for &c in members {
-            let (t, r) = (c / nrx, c % nrx);
-            let s = samples(t, r).ok_or_else(|| {
-                CoreError::invalid(
-                    "radar cube",
-                    format!("no samples for TX {t}, RX {r} in this snapshot"),
-                )
-            })?;
-            e.iter_mut().zip(s).for_each(|(o, v)| *o += v);
-            count += 1;
-            centre = [centre[0] + virt[c].x, centre[1] + virt[c].y];
-            used += 1.0;
-        }
-        if count > 1 {
-            e.iter_mut().for_each(|v| *v /= count as f32);
-        }
-        elements.push(e);
+    AzimuthRow::of(array, chirp)?.snapshot(origin, complex, samples)
+}
+
+/// The azimuth row of an array, found once for every snapshot taken with it.
+struct AzimuthRow {
+    rows: Rows,
+    virt: Vec<Point3<f64>>,
+    rx: usize,
+    samples: usize,
+}
+
+impl AzimuthRow {
+    fn of(array: &ArrayGeometry, chirp: &ChirpConfig) -> Result<Self> {
+        Ok(AzimuthRow {
+            rows: Rows::of(array, chirp.centre_wavelength_m())?,
+            virt: array.virtual_channels(),
+            rx: array.rx.len(),
+            samples: chirp.samples,
+        })
     }
-    Ok(LinearSnapshot {
-        spacing: rows.spacing,
-        centre: [origin.x + centre[0] / used, origin.y + centre[1] / used],
-        elements,
-        complex,
-    })
+
+    /// See [`linear_snapshot_of`].
+    fn snapshot<'a>(
+        &self,
+        origin: Point3<f64>,
+        complex: bool,
+        samples: impl Fn(usize, usize) -> Option<&'a [Complex32]>,
+    ) -> Result<LinearSnapshot> {
+        let mut elements = Vec::with_capacity(self.rows.azimuth.len());
+        let mut centre = [0.0, 0.0];
+        let mut used = 0.0;
+        for members in &self.rows.azimuth {
+            let mut e = vec![Complex32::new(0.0, 0.0); self.samples];
+            for &c in members {
+                let (t, r) = (c / self.rx, c % self.rx);
+                let s = samples(t, r).ok_or_else(|| {
+                    CoreError::invalid(
+                        "radar cube",
+                        format!("no samples for TX {t}, RX {r} in this snapshot"),
+                    )
+                })?;
+                e.iter_mut().zip(s).for_each(|(o, v)| *o += v);
+                centre = [centre[0] + self.virt[c].x, centre[1] + self.virt[c].y];
+                used += 1.0;
+            }
+            if members.len() > 1 {
+                e.iter_mut().for_each(|v| *v /= members.len() as f32);
+            }
+            elements.push(e);
+        }
+        Ok(LinearSnapshot {
+            spacing: self.rows.spacing,
+            centre: [origin.x + centre[0] / used, origin.y + centre[1] / used],
+            elements,
+            complex,
+        })
+    }
 }
 
 /// A range-angle intensity map: `values[range bin][angle bin]`.
@@ -235,59 +259,88 @@ pub fn range_azimuth_map(
 ) -> Result<RangeAngleMap> {
     let snap = linear_snapshot(capture, position)?;
     let rc = compressor(&capture.chirp, window)?;
+    let fft = angle_fft(angle_bins, snap.elements.len());
     Ok(snapshot_map(
         &snap,
         &rc,
-        angle_bins,
+        fft.as_ref(),
         capture.chirp.centre_wavelength_m(),
     ))
 }
 
-/// The map of frame `frame` of a frame capture: the intensity of each chirp loop's map
-/// averaged over the frame's loops (non-coherent integration: a static scene's map, with the
-/// noise's spread down by the square root of the loop count). Targets moving fast enough to
-/// turn the phase between TX slots are smeared in angle, as TDM-MIMO without Doppler
-/// compensation smears them.
+/// The map of frame `frame` of a frame capture: see [`FrameMaps::map`].
 pub fn frame_range_azimuth_map(
     capture: &FrameCapture,
     frame: usize,
     angle_bins: usize,
     window: Window,
 ) -> Result<RangeAngleMap> {
-    capture.validate()?;
-    let shape = capture.cube.layout().shape();
-    if frame >= shape[0] {
-        return Err(CoreError::invalid(
-            "frame capture",
-            format!("frame {frame} asked of {} frames", shape[0]),
-        ));
+    FrameMaps::new(capture, angle_bins, window)?.map(frame)
+}
+
+/// Range-azimuth maps of a frame capture's frames, set up once: the capture checked, its
+/// azimuth row found, the range compressor and the azimuth FFT planned.
+pub struct FrameMaps<'a> {
+    capture: &'a FrameCapture,
+    row: AzimuthRow,
+    rc: RangeCompressor,
+    fft: Arc<dyn Fft<f32>>,
+    complex: bool,
+}
+
+impl<'a> FrameMaps<'a> {
+    /// Checks `capture` and prepares maps of `angle_bins` azimuth bins under `window`.
+    pub fn new(capture: &'a FrameCapture, angle_bins: usize, window: Window) -> Result<Self> {
+        capture.validate()?;
+        let row = AzimuthRow::of(&capture.array, &capture.chirp)?;
+        let fft = angle_fft(angle_bins, row.rows.azimuth.len());
+        Ok(FrameMaps {
+            capture,
+            rc: compressor(&capture.chirp, window)?,
+            fft,
+            complex: !capture.cube.is_real(),
+            row,
+        })
     }
-    let loops = shape[1];
-    let rc = compressor(&capture.chirp, window)?;
-    let lambda = capture.chirp.centre_wavelength_m();
-    let complex = !capture.cube.is_real();
-    let mut sum: Option<RangeAngleMap> = None;
-    for l in 0..loops {
-        let snap = linear_snapshot_of(
-            &capture.array,
-            &capture.chirp,
-            Point3::origin(),
-            complex,
-            |t, r| capture.cube.frame_samples(frame, l, t, r),
-        )?;
-        let map = snapshot_map(&snap, &rc, angle_bins, lambda);
-        match &mut sum {
-            None => sum = Some(map),
-            Some(s) => s
-                .values
-                .iter_mut()
-                .zip(&map.values)
-                .for_each(|(a, b)| *a += b),
+
+    /// The intensity of each chirp loop's map averaged over frame `frame`'s loops
+    /// (non-coherent integration: a static scene's map, with the noise's spread down by the
+    /// square root of the loop count). Targets moving fast enough to turn the phase between
+    /// TX slots are smeared in angle, as TDM-MIMO without Doppler compensation smears them.
+    pub fn map(&self, frame: usize) -> Result<RangeAngleMap> {
+        let shape = self.capture.cube.layout().shape();
+        if frame >= shape[0] {
+            return Err(CoreError::invalid(
+                "frame capture",
+                format!("frame {frame} asked of {} frames", shape[0]),
+            ));
         }
+        let loops = shape[1];
+        let lambda = self.capture.chirp.centre_wavelength_m();
+        let mut sum: Option<RangeAngleMap> = None;
+        for l in 0..loops {
+            let snap = self.row.snapshot(Point3::origin(), self.complex, |t, r| {
+                self.capture.cube.frame_samples(frame, l, t, r)
+            })?;
+            let map = snapshot_map(&snap, &self.rc, self.fft.as_ref(), lambda);
+            match &mut sum {
+                None => sum = Some(map),
+                Some(s) => s
+                    .values
+                    .iter_mut()
+                    .zip(&map.values)
+                    .for_each(|(a, b)| *a += b),
+            }
+        }
+        let mut map = sum.ok_or_else(|| CoreError::invalid("frame capture", "no chirp loops"))?;
+        map.values.iter_mut().for_each(|v| *v /= loops as f32);
+        Ok(map)
     }
-    let mut map = sum.ok_or_else(|| CoreError::invalid("frame capture", "no chirp loops"))?;
-    map.values.iter_mut().for_each(|v| *v /= loops as f32);
-    Ok(map)
+}
+
+/// The azimuth FFT: `angle_bins` zero-padded up to a power of two at least the element count.
+fn angle_fft(angle_bins: usize, elements: usize) -> Arc<dyn Fft<f32>> {
+    FftPlanner::new().plan_fft_forward(angle_bins.max(elements).next_power_of_two())
 }
 
 /// The range compressor of the range-azimuth maps: one FFT of the chirp's length, DC removed.
@@ -302,18 +355,17 @@ fn compressor(chirp: &ChirpConfig, window: Window) -> Result<RangeCompressor> {
     )
 }
 
-/// Range FFT of every element, then the azimuth FFT (zero-padded to `angle_bins`, a power of
-/// two at least the element count) of every range bin; intensity `|X|^2`.
+/// Range FFT of every element, then the zero-padded azimuth FFT `fft` ([`angle_fft`]) of
+/// every range bin; intensity `|X|^2`.
 fn snapshot_map(
     snap: &LinearSnapshot,
     rc: &RangeCompressor,
-    angle_bins: usize,
+    fft: &dyn Fft<f32>,
     lambda: f64,
 ) -> RangeAngleMap {
-    let q = angle_bins.max(snap.elements.len()).next_power_of_two();
+    let q = fft.len();
     let profiles = range_profiles(snap, rc);
     let rows = profiles[0].len();
-    let fft = FftPlanner::new().plan_fft_forward(q);
     let mut values = vec![0f32; rows * q];
     let mut line = vec![Complex32::new(0.0, 0.0); q];
     for b in 0..rows {

@@ -27,6 +27,13 @@ pub struct MapPeak {
     pub power: f32,
 }
 
+impl MapPeak {
+    /// `10 log10` of the intensity (floored at -300 dB).
+    pub fn intensity_db(&self) -> f32 {
+        10.0 * self.power.max(1e-30).log10()
+    }
+}
+
 /// How targets are taken from a map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapDetector {
