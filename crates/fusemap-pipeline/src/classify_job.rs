@@ -250,13 +250,37 @@ pub fn panchromatic_image(root: &Path, m: &DatasetManifest, c: &CaptureEntry) ->
 }
 
 /// The LabelMe polygons of a capture as (label, vertices); rectangles become four corners.
-fn polygons(root: &Path, capture: &Capture) -> Result<Vec<(String, Vec<[f64; 2]>)>> {
-    let rel = capture
-        .files
-        .get("labelme")
-        .ok_or_else(|| PipelineError::Invalid("the capture has no LabelMe file".into()))?;
-    let a = fusemap_io::labelme::read_labelme(&root.join(rel))?;
-    Ok(a.shapes
+/// The spectra inside the LabelMe polygons of `capture` (rectangles as four corners), whose
+/// labels must be names of the dataset's `materials`; an error names the LabelMe file.
+fn polygon_spectra(
+    root: &Path,
+    index: usize,
+    capture: &Capture,
+    materials: &Materials,
+) -> Result<LabelledSpectra> {
+    let rel = capture.files.get("labelme").ok_or_else(|| {
+        PipelineError::Invalid(format!(
+            "{}: capture {index} has no LabelMe file",
+            root.display()
+        ))
+    })?;
+    let path = root.join(rel);
+    let a = fusemap_io::labelme::read_labelme(&path)?;
+    if let Some((k, s)) = a
+        .shapes
+        .iter()
+        .enumerate()
+        .find(|(_, s)| materials.id(&s.label).is_none())
+    {
+        let known: Vec<String> = materials.classes().into_iter().map(|c| c.name).collect();
+        return Err(PipelineError::Invalid(format!(
+            "{}: shape {k} is labelled {:?}, which is none of the dataset's materials {known:?}",
+            path.display(),
+            s.label
+        )));
+    }
+    let shapes: Vec<_> = a
+        .shapes
         .into_iter()
         .map(|s| {
             let pts = if s.shape_type == "rectangle" && s.points.len() == 2 {
@@ -267,7 +291,9 @@ fn polygons(root: &Path, capture: &Capture) -> Result<Vec<(String, Vec<[f64; 2]>
             };
             (s.label, pts)
         })
-        .collect())
+        .collect();
+    from_polygons(&capture.cube, &shapes)
+        .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))
 }
 
 /// Trains a model on the LabelMe polygons of the given captures, balanced across classes.
@@ -281,7 +307,8 @@ pub fn train_model(
     let mut materials = None;
     for &index in captures {
         let (m, capture) = load_capture(root, index, settings.demosaic)?;
-        let found = from_polygons(&capture.cube, &polygons(root, &capture)?)?;
+        let table = Materials::read(root, &m)?;
+        let found = polygon_spectra(root, index, &capture, &table)?;
         match &mut samples {
             Some(all) if all.bands != found.bands => {
                 return Err(PipelineError::Invalid(format!(
@@ -298,7 +325,7 @@ pub fn train_model(
             None => samples = Some(found),
         }
         bands_nm = capture.cube.band_centres_nm().to_vec();
-        materials = Some(Materials::read(root, &m)?);
+        materials = Some(table);
     }
     let (Some(samples), Some(materials)) = (samples.filter(|s| !s.is_empty()), materials) else {
         return Err(PipelineError::Invalid(format!(
@@ -419,11 +446,23 @@ pub fn predict(
     out: &Path,
 ) -> Result<PredictMetrics> {
     let settings = ClassifySettings::from_params(params)?;
-    let model = read_model(model)?;
+    let model_path = model;
+    let model = read_model(model_path)?;
     let (m, capture) = load_capture(root, index, settings.demosaic)?;
     let materials = Materials::read(root, &m)?;
-    model.check_materials(&|name| materials.id(name))?;
-    let staging = crate::staging::Staging::new(out)?;
+    let in_model = |e: String| PipelineError::Invalid(format!("{}: {e}", model_path.display()));
+    model
+        .check_materials(&|name| materials.id(name))
+        .map_err(|e| in_model(e.to_string()))?;
+    let bands = capture.cube.band_centres_nm().len();
+    if bands != model.band_centres_nm.len() {
+        return Err(in_model(format!(
+            "trained on {} bands, capture {index} of {} has {bands}",
+            model.band_centres_nm.len(),
+            root.display()
+        )));
+    }
+    let staging = crate::staging::Staging::new(out, "classify predict")?;
     let out = &staging.dir().to_path_buf();
     let (_, metrics) = classify_into(&model, &capture, &materials, &settings, out)?;
     write_json(&out.join("metrics.json"), &metrics)?;
@@ -553,7 +592,7 @@ pub fn eval(
     let model = train_model(root, &[train_capture], &settings)?;
     let (m, capture) = load_capture(root, test_capture, settings.demosaic)?;
     let materials = Materials::read(root, &m)?;
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "classify eval")?;
     let out = &staging.dir().to_path_buf();
     let (labels, predict) = classify_into(&model, &capture, &materials, &settings, out)?;
     let mask_key = format!("material_mask_{:03}", capture.station);

@@ -93,13 +93,19 @@ pub fn evaluate_trajectories(
     job: &EvalJob,
     out: Option<&Path>,
 ) -> Result<EvalMetrics> {
-    let a = associate(gt, est, job.max_diff_ns, 3)
-        .map_err(|e| PipelineError::Invalid(format!("{estimate} against {reference}: {e}")))?;
-    let (_, scale) = umeyama(&a, job.alignment)?;
+    let named = |e: fusemap_core::CoreError| {
+        PipelineError::Invalid(format!("{estimate} against {reference}: {e}"))
+    };
+    let a = associate(gt, est, job.max_diff_ns, 3).map_err(named)?;
+    let (_, scale) = umeyama(&a, job.alignment).map_err(named)?;
     let (translation, rotation, times) = match job.metric {
-        Metric::Ate => (ape(&a, job.alignment)?, None, a.stamps_ns.clone()),
+        Metric::Ate => (
+            ape(&a, job.alignment).map_err(named)?,
+            None,
+            a.stamps_ns.clone(),
+        ),
         Metric::Rpe { delta } => {
-            let (t, r) = rpe(&a, job.alignment, delta)?;
+            let (t, r) = rpe(&a, job.alignment, delta).map_err(named)?;
             let times = a.stamps_ns.iter().step_by(delta).skip(1).copied().collect();
             (t, Some(r), times)
         }
@@ -122,7 +128,13 @@ pub fn evaluate_trajectories(
         charts: None,
     };
     if let Some(out) = out {
-        let staging = crate::staging::Staging::new(out)?;
+        let staging = crate::staging::Staging::new(
+            out,
+            match job.metric {
+                Metric::Ate => "eval ate",
+                Metric::Rpe { .. } => "eval rpe",
+            },
+        )?;
         let out = &staging.dir().to_path_buf();
         let moved = aligned(&a, job.alignment)?;
         let xy = |p: &fusemap_core::Pose| (p.translation.x, p.translation.y);
@@ -218,5 +230,12 @@ mod tests {
         assert!(!out.exists());
         let fine = evaluate(&a, &a, &job, None).unwrap();
         assert_eq!(fine.translation_m.rmse, 0.0);
+        // RPE over more poses than the files pair: the error names both files.
+        let rpe = EvalJob {
+            metric: Metric::Rpe { delta: 50 },
+            ..job
+        };
+        let e = evaluate(&a, &a, &rpe, None).unwrap_err().to_string();
+        assert!(e.contains("ref.txt against") && e.contains("RPE"), "{e}");
     }
 }

@@ -98,7 +98,7 @@ pub fn import_kitti(dir: &Path, job: &KittiImport, out: &Path) -> Result<ImportS
             ));
         }
     }
-    let staging = Staging::new(out)?;
+    let staging = Staging::new(out, "import kitti")?;
     for sub in ["lidar", "rgb", "truth"] {
         crate::outputs::create_dir(&staging.path(sub))?;
     }

@@ -226,7 +226,7 @@ pub fn calibrate_lidar_camera(
         .collect();
     let r = refine(&scenes, initial, &job.refine)?;
     let seconds = start.elapsed().as_secs_f64();
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "calibrate lidar-camera")?;
     let out = &staging.dir().to_path_buf();
     for c in &captures {
         for (name, p) in [("before", &initial), ("after", &r.pose)] {

@@ -192,7 +192,7 @@ pub fn run_odometry(input: &Path, job: &OdometryJob, out: &Path) -> Result<Odome
     let marks: usize = reports.iter().map(|r| r.landmarks.len()).sum();
     let mut sigmas: Vec<f64> = reports.iter().filter_map(|r| r.doppler_sigma_mps).collect();
     sigmas.sort_by(f64::total_cmp);
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "odometry")?;
     let out = &staging.dir().to_path_buf();
     let tum = out.join("trajectory.tum");
     fusemap_io::tum::write_tum(&tum, &trajectory)?;

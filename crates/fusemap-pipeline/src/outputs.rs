@@ -54,8 +54,16 @@ pub fn pose_matrix(pose: &fusemap_core::Pose) -> [[f64; 4]; 4] {
     std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
 }
 
-/// Creates the output directory `out` and its parents.
+/// Creates the output directory `out` and its parents; `out` (or a parent) being a file is an
+/// error that says so.
 pub fn create_dir(out: &Path) -> Result<()> {
+    if let Some(file) = out.ancestors().find(|a| a.is_file()) {
+        return Err(PipelineError::Invalid(format!(
+            "{}: {} is a file, and an output directory is needed there",
+            out.display(),
+            file.display()
+        )));
+    }
     std::fs::create_dir_all(out).map_err(|error| PipelineError::Os {
         path: out.into(),
         error,

@@ -128,7 +128,7 @@ pub fn radar_board(pairs: &Path, job: &RadarBoardJob, out: &Path) -> Result<Rada
     for w in &warnings {
         tracing::warn!("calibrate radar-board: {w}");
     }
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "calibrate radar-board")?;
     let out = &staging.dir().to_path_buf();
     let transform = pose_matrix(&fit.pose);
     write_matrix(&out.join("transform.txt"), &transform)?;

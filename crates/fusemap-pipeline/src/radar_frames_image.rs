@@ -56,7 +56,7 @@ pub fn image_frames(
     let ra = RangeAzimuth::from_params(params)?;
     let detector = MapDetector::from_params(params)?;
     let input = FrameInput::open(input, ti)?;
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "radar image")?;
     let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
     let mut found: Vec<FramePeak> = Vec::new();

@@ -113,7 +113,7 @@ pub fn image(
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(name, params)?;
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "radar image")?;
     let out = &staging.dir().to_path_buf();
     let start = Instant::now();
     let volume = imager.image(&capture, &grid)?;
@@ -344,7 +344,7 @@ pub fn detect_frames(
 ) -> Result<DetectMetrics> {
     let detector = FrameDetector::from_params(params)?;
     let frames = FrameInput::open(input, ti)?;
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "radar detect")?;
     let out = &staging.dir().to_path_buf();
     let mut outputs = Vec::new();
     let mut each = |k: usize, rd: &RangeDoppler, scan: &RadarScan| -> Result<()> {

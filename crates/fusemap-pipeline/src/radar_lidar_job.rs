@@ -194,7 +194,7 @@ pub fn calibrate_radar_lidar(
         })
         .collect::<Vec<_>>();
     let truth_pose = truth_extrinsic(root, &m, "T_lidar_radar");
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "calibrate radar-lidar")?;
     let out = &staging.dir().to_path_buf();
     write_mips(out, &volume, "radar_")?;
     write_pairs(&out.join("reflectors.csv"), &pairs)?;

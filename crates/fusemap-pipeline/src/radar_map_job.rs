@@ -167,7 +167,7 @@ fn run<const D: usize>(
     job: &RadarMapJob,
     out: &Path,
 ) -> Result<RadarMapMetrics> {
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "calibrate radar-map")?;
     let out = &staging.dir().to_path_buf();
     let mut charts = BTreeMap::new();
     let wants_tps = matches!(job.models, Models::Tps | Models::All);

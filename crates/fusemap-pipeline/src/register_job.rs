@@ -115,7 +115,7 @@ pub fn run_register(
     }
     let src = cloud_points(source, job.voxel_m)?;
     let dst = cloud_points(target, job.voxel_m)?;
-    let staging = crate::staging::Staging::new(out)?;
+    let staging = crate::staging::Staging::new(out, "register")?;
     let out = &staging.dir().to_path_buf();
     let settings = Icp3dSettings {
         method: job.method,

@@ -286,7 +286,7 @@ fn a_corrupt_scan_aborts_and_leaves_no_outputs() {
 }
 
 /// Without the RGB camera the colour stage is skipped with a reason, and the map is still
-/// made.
+/// made; a radar voxel raised to bound the grid is a warning of the run.
 #[test]
 fn a_missing_camera_skips_its_stage() {
     let dir = tempfile::tempdir().unwrap();
@@ -298,7 +298,12 @@ fn a_missing_camera_skips_its_stage() {
         c.files.remove("rgb");
     }
     write_manifest(&data.join("dataset.toml"), &manifest).unwrap();
-    let config = RunConfig::parse("[colour]\nextrinsic = \"dataset\"\n", "test").unwrap();
+    // A radar voxel too fine for the grid bound is raised, and the run's warnings say so.
+    let config = RunConfig::parse(
+        "[colour]\nextrinsic = \"dataset\"\n[radar]\nvoxel_m = 0.002\n",
+        "test",
+    )
+    .unwrap();
     let out = dir.path().join("out");
     let mut skipped = Vec::new();
     let m = run_room(&data, &config, &out, |e| {
@@ -311,6 +316,13 @@ fn a_missing_camera_skips_its_stage() {
     assert!(m.skipped[0].contains("rgb"), "{:?}", m.skipped);
     assert!(m.colour.is_none() && m.materials.is_some());
     assert!(out.join("map.glb").is_file());
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("radar.voxel_m = 0.002 m raised")),
+        "{:?}",
+        m.warnings
+    );
 }
 
 /// Scans that hold no points are an error naming the dataset, not an empty map.

@@ -276,7 +276,7 @@ pub fn run_room(
     mut progress: impl FnMut(Event),
 ) -> Result<RoomMetrics> {
     let started = Instant::now();
-    let staging = Staging::new(out)?;
+    let staging = Staging::new(out, "run")?;
     let mut stages = Stages {
         progress: &mut progress,
         times: Vec::new(),
@@ -483,7 +483,10 @@ pub fn run_room(
         }
     };
     let (radar, samples, radar_returns) = match radar {
-        Some(layer) => (Some(layer.stats), layer.samples, layer.returns),
+        Some(layer) => {
+            warnings.extend(layer.stats.warnings.iter().cloned());
+            (Some(layer.stats), layer.samples, layer.returns)
+        }
         None => (None, Vec::new(), Vec::new()),
     };
     let curves = if samples.is_empty() {

@@ -63,6 +63,8 @@ pub struct RadarStats {
     pub points_with_return: usize,
     /// The scans' maximum-intensity projections, PNG files in the plots folder.
     pub mips: Vec<String>,
+    /// What the layer changed from the configuration (a voxel raised to bound the grid).
+    pub warnings: Vec<String>,
 }
 
 /// An imaged scan: its grid and pose, each voxel's linear power, and the aperture centre (map
@@ -113,13 +115,6 @@ fn grid_over(points: &[[f32; 3]], t_radar_map: &Pose, cfg: &RadarConfig) -> Opti
         let (a, b) = (lo - pad, hi + pad);
         let dims = [0, 1, 2].map(|k| ((b[k] - a[k]) / voxel).ceil() as usize + 1);
         if dims.iter().product::<usize>() <= MAX_GRID_VOXELS {
-            if voxel > cfg.voxel_m {
-                tracing::warn!(
-                    "radar: voxel_m = {} m raised to {voxel:.4} m to keep the grid within \
-                     {MAX_GRID_VOXELS} voxels",
-                    cfg.voxel_m
-                );
-            }
             return Some(VoxelGrid {
                 origin: a.into(),
                 voxel,
@@ -198,6 +193,7 @@ pub fn attach_radar(
 ) -> Result<RadarLayer> {
     crate::outputs::create_dir(plots)?;
     let mut mips = Vec::new();
+    let mut warnings = Vec::new();
     let mut registry = Registry::new();
     fusemap_radar_imager::register(&mut registry);
     let imager = registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?;
@@ -221,6 +217,17 @@ pub fn attach_radar(
                 );
                 continue;
             };
+            if grid.voxel > cfg.voxel_m {
+                let note = format!(
+                    "{}: radar.voxel_m = {} m raised to {:.4} m to keep the grid within \
+                     {MAX_GRID_VOXELS} voxels",
+                    json.display(),
+                    cfg.voxel_m,
+                    grid.voxel
+                );
+                tracing::warn!("{note}");
+                warnings.push(note);
+            }
             let near = voxels_near(
                 points.positions(),
                 &t_radar_map,
@@ -272,6 +279,7 @@ pub fn attach_radar(
         return Ok(RadarLayer {
             stats: RadarStats {
                 mips,
+                warnings,
                 ..RadarStats::default()
             },
             samples: Vec::new(),
@@ -296,6 +304,7 @@ pub fn attach_radar(
     let mut returns = Vec::new();
     let mut stats = RadarStats {
         mips,
+        warnings,
         ..RadarStats::default()
     };
     for scan in &mut imaged {
