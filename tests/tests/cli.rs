@@ -397,6 +397,60 @@ fn classify_trains_predicts_and_evaluates_room_small() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(pred.join("labels.png").is_file() && pred.join("metrics.json").is_file());
+    // A model whose class is not in the dataset's material table is refused by its file name.
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    m["classes"][0]["name"] = "unobtainium".into();
+    let other = out.path().join("other-model.json");
+    std::fs::write(&other, m.to_string()).unwrap();
+    let o = run(&[
+        "classify",
+        "predict",
+        other.to_str().unwrap(),
+        room.to_str().unwrap(),
+        "--out",
+        pred.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success()
+            && text(&o).contains("other-model.json")
+            && text(&o).contains("unobtainium"),
+        "{}",
+        text(&o)
+    );
+    // LabelMe shapes that cannot train are refused naming the LabelMe file and the shape: a
+    // vertex outside the image, a label that is none of the dataset's materials.
+    let copy = out.path().join("room-copy");
+    let copied = std::process::Command::new("cp")
+        .args(["-R", room.to_str().unwrap(), copy.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(copied.success());
+    let labels = copy.join("multispectral/labels_000.json");
+    let original: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&labels).unwrap()).unwrap();
+    let mut outside = original.clone();
+    outside["shapes"][0]["points"][1] = serde_json::json!([5000.0, 0.0]);
+    let mut unknown = original;
+    unknown["shapes"][1]["label"] = "unobtainium".into();
+    for (a, says) in [
+        (outside, "shape 0"),
+        (unknown, "shape 1 is labelled \"unobtainium\""),
+    ] {
+        std::fs::write(&labels, a.to_string()).unwrap();
+        let o = run(&[
+            "classify",
+            "train",
+            copy.to_str().unwrap(),
+            "--out",
+            out.path().join("bad.json").to_str().unwrap(),
+        ]);
+        assert!(
+            !o.status.success() && text(&o).contains("labels_000.json") && text(&o).contains(says),
+            "{}",
+            text(&o)
+        );
+    }
     let eval = out.path().join("eval");
     let o = run(&[
         "classify",

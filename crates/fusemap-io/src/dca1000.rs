@@ -101,6 +101,12 @@ pub fn read_dca1000(json: &Path) -> Result<(CaptureDescription, RadarCube)> {
         ));
     }
     let bin = json.parent().unwrap_or(Path::new(".")).join(&desc.data);
+    if let Err(e) = std::fs::metadata(&bin) {
+        return Err(IoError::format(
+            json,
+            format!("its data file {} cannot be read: {e}", bin.display()),
+        ));
+    }
     if desc.data.ends_with(".npy") {
         let cube = read_npy_cube(&bin, &desc.layout)?;
         return Ok((desc, cube));
@@ -244,6 +250,17 @@ mod tests {
         std::fs::write(dir.path().join("capture.bin"), &bin[..bin.len() - 8]).unwrap();
         let e = read_dca1000(&json).unwrap_err().to_string();
         assert!(e.contains("capture.bin") && e.contains("eq 5.1"), "{e}");
+        // A description naming a missing data file is refused naming the description (found
+        // by the DCA1000 JSON fuzz target).
+        let mut lost = desc(layout);
+        lost.data = "elsewhere.bin".into();
+        let lost_json = dir.path().join("lost.json");
+        std::fs::write(&lost_json, serde_json::to_string(&lost).unwrap()).unwrap();
+        let e = read_dca1000(&lost_json).unwrap_err().to_string();
+        assert!(
+            e.contains("lost.json") && e.contains("elsewhere.bin"),
+            "{e}"
+        );
         // The same cube as a NumPy array reads back equal; a mis-shaped one is refused.
         let mut d = desc(layout);
         d.data = "cube.npy".into();

@@ -37,6 +37,17 @@ impl IoError {
         }
     }
 
+    /// A format error at byte `offset` of the text file `file` whose bytes are `text`: the
+    /// message also gives the line and column.
+    pub fn at_text(file: &Path, text: &[u8], offset: usize, problem: impl AsRef<str>) -> Self {
+        let (line, column) = fusemap_core::regular_file::line_column(text, offset);
+        IoError::at(
+            file,
+            offset as u64,
+            format!("line {line}, column {column}: {}", problem.as_ref()),
+        )
+    }
+
     /// A format error not tied to one offset.
     pub fn format(file: &Path, problem: impl Into<String>) -> Self {
         IoError::Format {

@@ -15,10 +15,10 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|e| IoError::os(path, e))
 }
 
-/// The text of the regular file at `path` (UTF-8).
+/// The text of the regular file at `path` (UTF-8); bytes that are not UTF-8 are an error at
+/// their offset, line and column.
 pub fn read_text(path: &Path) -> Result<String> {
-    check_regular(path)?;
-    std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))
+    fusemap_core::regular_file::utf8(read_bytes(path)?).map_err(|e| IoError::format(path, e))
 }
 
 #[cfg(test)]
@@ -54,5 +54,11 @@ mod tests {
         let f = dir.path().join("a.txt");
         std::fs::write(&f, "x").unwrap();
         assert_eq!(read_text(&f).unwrap(), "x");
+        std::fs::write(&f, b"x y\nz \xff").unwrap();
+        let e = read_text(&f).unwrap_err().to_string();
+        assert!(
+            e.contains("a.txt: at byte 6: line 2, column 3: not UTF-8"),
+            "{e}"
+        );
     }
 }

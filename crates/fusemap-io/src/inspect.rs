@@ -75,9 +75,9 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
     }
     if format == MapFormat::Mcap {
         let data = crate::input_file::read_bytes(path)?;
-        crate::mcap_file::records::check_summary(&data, path)?;
+        let summary_at = crate::mcap_file::records::check_summary(&data, path)?;
         let summary = mcap::read::Summary::read(&data)
-            .map_err(|e| IoError::format(path, format!("reading the summary: {e}")))?
+            .map_err(|e| IoError::at(path, summary_at, format!("reading the summary: {e}")))?
             .ok_or_else(|| IoError::format(path, "no summary section"))?;
         let counts = summary
             .stats

@@ -100,10 +100,9 @@ impl KittiCalib {
         tr.fixed_view_mut::<3, 4>(0, 0)
             .copy_from(&self.tr_velo_to_cam);
         let m = offset * r0 * tr;
-        let rot = Rotation3::from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned());
         Ok(Pose::from_parts(
             Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
-            UnitQuaternion::from_rotation_matrix(&rot),
+            nearest_rotation(&m.fixed_view::<3, 3>(0, 0).into_owned()),
         ))
     }
 }
@@ -146,10 +145,10 @@ pub fn read_raw_calib(cam_to_cam: &Path, velo_to_cam: &Path) -> Result<KittiCali
 
 /// The `n` numbers of the `key: values` line of `text` (read from `path`).
 fn keyed_values(text: &str, path: &Path, key: &str, n: usize) -> Result<Vec<f64>> {
-    let line = text
-        .lines()
-        .find(|l| l.split_once(':').is_some_and(|(k, _)| k.trim() == key))
+    let (number, at, line) = crate::text_lines::numbered_lines(text)
+        .find(|(_, _, l)| l.split_once(':').is_some_and(|(k, _)| k.trim() == key))
         .ok_or_else(|| IoError::format(path, format!("no {key} line")))?;
+    let bad = |what: String| IoError::at(path, at, format!("line {}: {key}: {what}", number + 1));
     let values: Vec<f64> = line
         .split_once(':')
         .map(|(_, v)| v)
@@ -157,15 +156,12 @@ fn keyed_values(text: &str, path: &Path, key: &str, n: usize) -> Result<Vec<f64>
         .split_whitespace()
         .map(|v| v.parse::<f64>())
         .collect::<std::result::Result<_, _>>()
-        .map_err(|e| IoError::format(path, format!("{key}: {e}")))?;
+        .map_err(|e| bad(e.to_string()))?;
     if values.len() != n || values.iter().any(|v| !v.is_finite()) {
-        return Err(IoError::format(
-            path,
-            format!(
-                "{key} has {} values, {n} finite ones expected",
-                values.len()
-            ),
-        ));
+        return Err(bad(format!(
+            "{} values, {n} finite ones expected",
+            values.len()
+        )));
     }
     Ok(values)
 }
@@ -175,7 +171,33 @@ fn checked(calib: KittiCalib, path: &Path) -> Result<KittiCalib> {
     if calib.camera_matrix().try_inverse().is_none() {
         return Err(IoError::format(path, "P2's camera matrix is singular"));
     }
+    let tr = calib.tr_velo_to_cam.fixed_view::<3, 3>(0, 0).into_owned();
+    for (name, r) in [
+        ("R0_rect", calib.r0_rect),
+        ("Tr_velo_to_cam's 3 x 3 part", tr),
+    ] {
+        if !is_rotation(&r) {
+            return Err(IoError::format(path, format!("{name} is not a rotation")));
+        }
+    }
     Ok(calib)
+}
+
+/// Whether `r` is a rotation to the precision KITTI's files print (`R R^T` within 1e-4 of the
+/// identity, determinant positive).
+fn is_rotation(r: &Matrix3<f64>) -> bool {
+    ((r * r.transpose()) - Matrix3::identity()).amax() <= 1e-4 && r.determinant() > 0.0
+}
+
+/// The rotation nearest `m` (at most 100 iterations: `m` is already a rotation to 1e-4, or
+/// nearly, where this is called).
+fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_eps(
+        m,
+        1e-12,
+        100,
+        Rotation3::identity(),
+    ))
 }
 
 /// Reads a KITTI odometry pose file. Line `k` gets the stamp `k` seconds (the format has
@@ -200,10 +222,10 @@ pub fn read_kitti_poses(path: &Path) -> Result<Trajectory> {
         }
         let m = Matrix3x4::from_row_slice(&v);
         let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-        if ((r * r.transpose()) - Matrix3::identity()).amax() > 1e-4 || r.determinant() < 0.0 {
+        if !is_rotation(&r) {
             return Err(bad("the 3 x 3 part is not a rotation".into()));
         }
-        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&r));
+        let rotation = nearest_rotation(&r);
         samples.push(TrajectorySample {
             stamp_ns: samples.len() as u64 * 1_000_000_000,
             pose: Pose::from_parts(Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), rotation),
@@ -261,20 +283,26 @@ mod tests {
             (ours / ours.z - devkit / devkit.z).norm() < 1e-9,
             "{ours} {devkit}"
         );
-        std::fs::write(
-            &calib,
+        let refused = |text: &str| {
+            std::fs::write(&calib, text).unwrap();
+            read_calib(&calib).unwrap_err().to_string()
+        };
+        let e = refused(
             "P2: 0 0 0 0 0 0 0 0 0 0 0 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n\
              Tr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
-        )
-        .unwrap();
-        let e = read_calib(&calib).unwrap_err().to_string();
+        );
         assert!(e.contains("000000.txt") && e.contains("singular"), "{e}");
-        std::fs::write(&calib, "P2: 1 2 3\n").unwrap();
+        // An R0_rect that is no rotation (found by the CLI fuzz campaign: nalgebra's unbounded
+        // nearest-rotation iteration hung on it) is refused by name.
+        let e = refused(
+            "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nR0_rect: 1 4294967295 0 0 1 0 0 0 1\n\
+             Tr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
+        );
+        assert!(e.contains("R0_rect is not a rotation"), "{e}");
+        let e = refused("P0: 1\nP2: 1 2 3\n");
         assert!(
-            read_calib(&calib)
-                .unwrap_err()
-                .to_string()
-                .contains("P2 has 3 values")
+            e.contains("at byte 6: line 2: P2: 3 values, 12 finite ones expected"),
+            "{e}"
         );
     }
 

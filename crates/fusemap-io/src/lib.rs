@@ -28,8 +28,7 @@ mod pointcloud2;
 pub mod points_csv;
 pub mod radar_scans;
 mod scalar;
-#[cfg(test)]
-pub(crate) mod test_map;
+pub mod test_map;
 pub mod text_lines;
 pub mod ti_capture;
 pub mod ti_cfg;

@@ -81,17 +81,29 @@ fn dict_value<'a>(dict: &'a str, key: &str) -> Option<&'a str> {
 /// Reads a complex array: `<c8` or `<c16` (narrowed to complex64), C order.
 pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
     let raw = crate::input_file::read_bytes(path)?;
-    let bad = |m: String| IoError::format(path, m);
     if raw.len() < 10 || &raw[..6] != MAGIC {
-        return Err(bad("not a .npy file (no \\x93NUMPY magic)".into()));
+        return Err(IoError::at(
+            path,
+            0,
+            "not a .npy file (no \\x93NUMPY magic)",
+        ));
     }
+    // Everything else is about the header dictionary, which starts at byte 10 or 12.
+    let header_at = if raw[6] == 1 { 10 } else { 12 };
+    let bad = |m: String| IoError::at(path, header_at, m);
     let (len, start) = match raw[6] {
         1 => (u16::from_le_bytes([raw[8], raw[9]]) as usize, 10),
         2 | 3 if raw.len() >= 12 => (
             u32::from_le_bytes([raw[8], raw[9], raw[10], raw[11]]) as usize,
             12,
         ),
-        v => return Err(bad(format!("unsupported .npy version {v}"))),
+        v => {
+            return Err(IoError::at(
+                path,
+                6,
+                format!("unsupported .npy version {v}"),
+            ));
+        }
     };
     let dict = raw
         .get(start..start + len)
@@ -151,6 +163,16 @@ pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
             })
             .collect()
     };
+    if let Some(i) = data.iter().position(|c| !c.is_finite()) {
+        return Err(IoError::at(
+            path,
+            (start + len + i * width) as u64,
+            format!(
+                "sample {i} is {}: a radar cube holds finite samples",
+                data[i]
+            ),
+        ));
+    }
     Ok(ComplexArray { shape, data })
 }
 
@@ -180,7 +202,14 @@ mod tests {
         let e = read_npy_complex(&p).unwrap_err().to_string();
         assert!(e.contains("<f4"), "{e}");
         std::fs::write(&p, b"garbage").unwrap();
-        assert!(read_npy_complex(&p).is_err());
+        let e = read_npy_complex(&p).unwrap_err().to_string();
+        assert!(e.contains("at byte 0") && e.contains("magic"), "{e}");
+        // A NaN sample is refused at its byte offset.
+        let mut nan = data.clone();
+        nan[5].im = f32::NAN;
+        write_npy_complex(&p, &[2, 3, 4], &nan).unwrap();
+        let e = read_npy_complex(&p).unwrap_err().to_string();
+        assert!(e.contains(&format!("at byte {}", 10 + hlen + 5 * 8)), "{e}");
         assert!(write_npy_complex(&p, &[4], &data[..1]).is_err());
     }
 }

@@ -129,6 +129,8 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
     let mut points: Option<usize> = None;
     let (mut width, mut height) = (None, None);
     let (mut frame_id, mut stamp_ns) = ("lidar".to_owned(), 0u64);
+    // Where each header keyword's line starts, for errors about what the lines say together.
+    let mut key_at: std::collections::HashMap<&str, u64> = std::collections::HashMap::new();
     let encoding = loop {
         let rest = &data[pos..];
         let len = rest
@@ -137,10 +139,20 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             .ok_or_else(|| IoError::at(path, pos as u64, "header ends without a DATA line"))?;
         let at = pos as u64;
         let line = std::str::from_utf8(&rest[..len])
-            .map_err(|_| IoError::at(path, at, "header line is not text"))?
-            .trim();
+            .map_err(|_| IoError::at(path, at, "header line is not text"))?;
+        if let Some((i, c)) = crate::text_lines::control_character(line) {
+            return Err(IoError::at(
+                path,
+                at + i as u64,
+                format!("header holds the control character {c:?}"),
+            ));
+        }
+        let line = line.trim();
         pos += len + 1;
         let words: Vec<&str> = line.split_whitespace().collect();
+        if let Some(key) = words.first() {
+            key_at.entry(*key).or_insert(at);
+        }
         let bad = |what: &str| IoError::at(path, at, format!("{what}: '{line}'"));
         let number = |w: &str| w.parse::<usize>().map_err(|_| bad("bad number"));
         match words.split_first() {
@@ -169,15 +181,23 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             }
         }
     };
+    let line_of = |key: &str| key_at.get(key).copied().unwrap_or(0);
     let counts = counts.unwrap_or_else(|| vec![1; names.len()]);
     if names.is_empty()
         || sizes.len() != names.len()
         || types.len() != names.len()
         || counts.len() != names.len()
     {
-        return Err(IoError::format(
+        return Err(IoError::at(
             path,
-            "FIELDS, SIZE, TYPE and COUNT must list the same number of fields",
+            line_of("FIELDS"),
+            format!(
+                "FIELDS lists {}, SIZE {}, TYPE {} and COUNT {} fields: they must agree",
+                names.len(),
+                sizes.len(),
+                types.len(),
+                counts.len()
+            ),
         ));
     }
     let fields = names
@@ -193,21 +213,26 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                     count: c,
                 })
                 .ok_or_else(|| {
-                    IoError::format(path, format!("field '{n}': unsupported TYPE {t} SIZE {s}"))
+                    IoError::at(
+                        path,
+                        line_of("TYPE"),
+                        format!("field '{n}': unsupported TYPE {t} SIZE {s}"),
+                    )
                 })
         })
         .collect::<Result<Vec<_>>>()?;
     let organised = match (width, height) {
         (Some(w), Some(h)) => Some(
             w.checked_mul(h)
-                .ok_or_else(|| IoError::format(path, "WIDTH x HEIGHT overflows"))?,
+                .ok_or_else(|| IoError::at(path, line_of("HEIGHT"), "WIDTH x HEIGHT overflows"))?,
         ),
         _ => None,
     };
     let n = match (points, organised) {
         (Some(p), Some(wh)) if p != wh => {
-            return Err(IoError::format(
+            return Err(IoError::at(
                 path,
+                line_of("POINTS"),
                 format!(
                     "POINTS {p} disagrees with WIDTH x HEIGHT = {} x {} = {wh}",
                     width.unwrap_or(0),
@@ -218,8 +243,9 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
         (Some(p), _) => p,
         (None, Some(wh)) => wh,
         _ => {
-            return Err(IoError::format(
+            return Err(IoError::at(
                 path,
+                line_of("DATA"),
                 "header gives neither POINTS nor WIDTH and HEIGHT",
             ));
         }
@@ -232,13 +258,18 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             }
             off += f.scalar.size() * f.count;
         }
-        Err(IoError::format(path, format!("no '{name}' field")))
+        Err(IoError::at(
+            path,
+            line_of("FIELDS"),
+            format!("no '{name}' field"),
+        ))
     };
     let xyz = [axis("x")?, axis("y")?, axis("z")?];
     let values: usize = fields.iter().map(|f| f.count).sum();
     if values > MAX_VALUES_PER_POINT || fields.iter().any(|f| f.count == 0) {
-        return Err(IoError::format(
+        return Err(IoError::at(
             path,
+            line_of("COUNT"),
             format!(
                 "COUNT gives {values} values per point (1 to {MAX_VALUES_PER_POINT} per field list, none 0)"
             ),
@@ -337,10 +368,17 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                     "ASCII data is not text",
                 )
             })?;
+            // Byte offset in the file of a line or token of the body.
+            let offset = |t: &str| pos + (t.as_ptr() as usize - text.as_ptr() as usize);
             let mut lines = text.lines().filter(|l| !l.trim().is_empty());
             for i in 0..n {
                 let line = lines.next().ok_or_else(|| {
-                    IoError::format(path, format!("ASCII data ends after {i} of {n} points"))
+                    IoError::at_text(
+                        path,
+                        data,
+                        data.len(),
+                        format!("ASCII data ends after {i} of {n} points"),
+                    )
                 })?;
                 let mut tokens = line.split_whitespace();
                 let mut p = [0f32; 3];
@@ -350,11 +388,18 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                     let slots = if axis.is_some() { 1 } else { builders[k].len() };
                     for c in 0..slots {
                         let t = tokens.next().ok_or_else(|| {
-                            IoError::format(path, format!("point {i}: too few values"))
+                            IoError::at_text(
+                                path,
+                                data,
+                                offset(line) + line.len(),
+                                format!("point {i}: too few values"),
+                            )
                         })?;
                         let bad = || {
-                            IoError::format(
+                            IoError::at_text(
                                 path,
+                                data,
+                                offset(t),
                                 format!("point {i}: '{t}' is not a valid {}", f.name),
                             )
                         };
@@ -379,8 +424,10 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
                 positions.push(p);
             }
             if let Some(extra) = lines.next() {
-                return Err(IoError::format(
+                return Err(IoError::at_text(
                     path,
+                    data,
+                    offset(extra),
                     format!(
                         "ASCII data goes on after the {n} points POINTS declares: '{}'",
                         extra.chars().take(40).collect::<String>()
@@ -389,8 +436,9 @@ pub fn parse_pcd(data: &[u8], path: &Path) -> Result<PointCloud> {
             }
         }
         other => {
-            return Err(IoError::format(
+            return Err(IoError::at(
                 path,
+                line_of("DATA"),
                 format!("unknown DATA encoding '{other}'"),
             ));
         }
@@ -614,6 +662,14 @@ mod tests {
         let e = parse_pcd(ascii_lie, p).unwrap_err().to_string();
         assert!(e.contains("cannot hold them"), "{e}");
         assert!(parse_pcd(b"\x00\x01garbage", p).is_err());
+        // A bad ASCII value is refused at its line and column.
+        let bad_value =
+            b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n4 five 6\n";
+        let e = parse_pcd(bad_value, p).unwrap_err().to_string();
+        assert!(
+            e.contains("at byte 63: line 7, column 3: point 1: 'five'"),
+            "{e}"
+        );
     }
 
     /// Header counts must agree with the data: more ASCII rows than POINTS, WIDTH x HEIGHT

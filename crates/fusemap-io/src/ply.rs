@@ -156,6 +156,13 @@ fn parse_header(data: &[u8], path: &Path) -> Result<Header> {
     }
     let text = std::str::from_utf8(&data[..end])
         .map_err(|e| IoError::at(path, e.valid_up_to() as u64, "header is not text"))?;
+    if let Some((at, c)) = crate::text_lines::control_character(text) {
+        return Err(IoError::at(
+            path,
+            at as u64,
+            format!("header holds the control character {c:?}"),
+        ));
+    }
     let mut h = Header {
         encoding: Encoding::Ascii,
         elements: Vec::new(),
@@ -580,6 +587,18 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("unknown property type"), "{e}");
+        // A NUL inside a property name (found by the PLY fuzz target: the renamed column was
+        // dropped and the file read as other data) is damage, at its byte offset.
+        let e = parse_ply(
+            b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float \0x\nend_header\n",
+            p,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("control character") && e.contains("byte 53"),
+            "{e}"
+        );
         let e = parse_ply(b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n1 2\n", p)
             .unwrap_err()
             .to_string();

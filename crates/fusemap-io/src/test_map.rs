@@ -1,4 +1,4 @@
-//! A small map touching every feature of the schema, for the codec tests.
+//! A small map touching every feature of the schema, for the codec tests and the fuzz seeds.
 
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{

@@ -14,9 +14,23 @@ pub fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, u64, &str)> {
         .map(|(n, (at, line))| (n, at, line))
 }
 
+/// The byte offset and value of the first control character in `text` other than tab, CR
+/// and LF: PLY and PCD headers are printable text, and a NUL or escape inside a property name
+/// is damage, not a name.
+pub fn control_character(text: &str) -> Option<(usize, char)> {
+    text.char_indices()
+        .find(|(_, c)| c.is_control() && !matches!(c, '\t' | '\r' | '\n'))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn control_characters_are_found_where_they_are() {
+        assert_eq!(control_character("ply\nformat a\tb\r\n"), None);
+        assert_eq!(control_character("x\ny\u{0}z"), Some((3, '\u{0}')));
+    }
 
     #[test]
     fn lines_carry_their_offsets() {

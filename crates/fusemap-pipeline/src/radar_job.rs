@@ -454,7 +454,10 @@ mod tests {
         let e = load_capture(&bad.path().join("npy.json"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("sample 5") && e.contains("not finite"), "{e}");
+        assert!(
+            e.contains("cube.npy") && e.contains("sample 5") && e.contains("finite samples"),
+            "{e}"
+        );
         // An empty aperture.
         d.aperture.positions.clear();
         std::fs::write(

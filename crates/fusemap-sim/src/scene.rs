@@ -411,11 +411,10 @@ impl StationDef {
 impl Scene {
     /// Reads and checks a scene file.
     pub fn load(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|error| SimError::Os {
-            path: path.to_owned(),
-            error,
-        })?;
-        Scene::parse(&text, &path.display().to_string())
+        let file = path.display().to_string();
+        let text =
+            fusemap_core::regular_file::read_text(path).map_err(|e| SimError::scene(&file, e))?;
+        Scene::parse(&text, &file)
     }
 
     /// Parses and checks scene text; `file` names it in errors.

@@ -33,12 +33,10 @@ pub fn register(registry: &mut Registry) {
                     "parameter model = \"FILE.json\" is required",
                 )
             })?;
-            fusemap_core::regular_file::check_regular(std::path::Path::new(path)).map_err(|e| {
-                fusemap_core::CoreError::invalid("random-forest", format!("{path}: {e}"))
-            })?;
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                fusemap_core::CoreError::invalid("random-forest", format!("{path}: {e}"))
-            })?;
+            let text =
+                fusemap_core::regular_file::read_text(std::path::Path::new(path)).map_err(|e| {
+                    fusemap_core::CoreError::invalid("random-forest", format!("{path}: {e}"))
+                })?;
             Ok(Box::new(model::MaterialModel::from_json(&text, path)?))
         }),
     );

@@ -46,6 +46,22 @@ pub fn dbscan<const D: usize>(
             format!("point {i} has a non-finite coordinate"),
         ));
     }
+    // Cells are i64 keys offset by up to 2; coordinates beyond 2^52 cells from the origin
+    // would saturate the keys and merge far-apart points into one cell.
+    let reach = s.eps / (D as f64).sqrt() * 2f64.powi(52);
+    if let Some(i) = points
+        .iter()
+        .position(|p| p.iter().any(|v| v.abs() >= reach))
+    {
+        return Err(CoreError::invalid(
+            "DBSCAN",
+            format!(
+                "point {i} at {:?} lies beyond the grid's reach ({reach:.3e} in each \
+                 coordinate, 2^52 cells of eps {})",
+                points[i], s.eps
+            ),
+        ));
+    }
     let grid = Grid::new(points, s.eps);
     let eps2 = s.eps * s.eps;
     let near = |a: usize, b: usize| dist2(&points[a], &points[b]) <= eps2;
@@ -337,5 +353,9 @@ mod tests {
         assert!(dbscan(&pts[..1], &settings(0.0, 2)).is_err());
         assert!(dbscan(&pts[..1], &settings(0.1, 0)).is_err());
         assert!(dbscan::<2>(&[], &settings(0.1, 2)).unwrap().is_empty());
+        // A detection at 1e308 m (found by the CSV-frames fuzz target) once overflowed the
+        // cell keys; it is refused, naming the point.
+        let e = dbscan(&[[0.0, 0.0], [1e308, 0.0]], &settings(0.1, 2)).unwrap_err();
+        assert!(e.to_string().contains("point 1"), "{e}");
     }
 }

@@ -232,9 +232,8 @@ struct Row {
 /// The comment stamp (`# stamp_ns N`), layout and rows of a CSV file.
 fn read_rows(path: &Path, c: &Columns) -> Result<(Option<u64>, Layout, Vec<Row>)> {
     let what = path.display().to_string();
-    fusemap_core::regular_file::check_regular(path).map_err(|e| CoreError::invalid(&what, e))?;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CoreError::invalid(&what, format!("cannot read: {e}")))?;
+    let text =
+        fusemap_core::regular_file::read_text(path).map_err(|e| CoreError::invalid(&what, e))?;
     let mut comment_stamp = None;
     let mut layout = None;
     let mut rows = Vec::new();

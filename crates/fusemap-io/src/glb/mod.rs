@@ -18,6 +18,7 @@
 //! glTF forbids NaN in accessors, so NaN intensity ("no radar return") and NaN incidence are
 //! written as [`NAN_SENTINEL`] and read back as NaN; both quantities are never negative.
 
+mod container;
 mod read;
 mod write;
 

@@ -209,6 +209,7 @@ pub fn read_glb(path: &Path) -> Result<LabelledMap> {
             "not a binary glTF file (no 'glTF' magic)",
         ));
     }
+    super::container::check(&data, path)?;
     // The gltf crate's validation pass indexes accessors without bounds checks and panics on
     // a dangling index, so it is skipped: every index this reader follows is checked by `Doc`.
     let gltf = gltf::Gltf::from_slice_without_validation(&data)

@@ -162,6 +162,14 @@ mod tests {
                 .unwrap_or_default();
             assert!(e.contains("bad.mcap"), "case {i}: {e}");
         }
+        // A cut end is refused where the end magic should be.
+        std::fs::write(&bad, &good[..good.len() - 3]).unwrap();
+        let e = read_mcap(&bad).unwrap_err().to_string();
+        let magic_at = good.len() - 3 - 8;
+        assert!(
+            e.contains(&format!("at byte {magic_at}")) && e.contains("end magic"),
+            "{e}"
+        );
         // A flipped byte anywhere must give an error or a valid map, never a panic.
         for k in 0..64 {
             let mut flipped = good.clone();

@@ -169,9 +169,9 @@ pub fn read_mcap(path: &Path) -> Result<LabelledMap> {
         return Err(IoError::at(path, 0, "not an MCAP file (bad magic)"));
     }
     let bad = |what: String| IoError::format(path, what);
-    super::records::check_summary(&data, path)?;
+    let summary_at = super::records::check_summary(&data, path)?;
     let summary = mcap::read::Summary::read(&data)
-        .map_err(|e| bad(format!("reading the summary: {e}")))?
+        .map_err(|e| IoError::at(path, summary_at, format!("reading the summary: {e}")))?
         .ok_or_else(|| bad("no summary section (file truncated or not finished)".into()))?;
     let index = summary
         .metadata_indexes

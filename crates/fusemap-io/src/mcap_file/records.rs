@@ -73,21 +73,44 @@ impl<'a> Cursor<'a> {
     }
 }
 
-/// Checks that every length inside the summary section's schema, channel and metadata-index
-/// records fits its record, before the `mcap` crate allocates by them. A file without a
-/// footer or summary passes (the crate reports that itself).
-pub(crate) fn check_summary(data: &[u8], path: &Path) -> Result<()> {
+/// Checks that the file ends in a footer and the end magic, that the footer points at a
+/// summary section, and that every length inside the summary's schema, channel and
+/// metadata-index records fits its record, before the `mcap` crate allocates by them. Returns
+/// the summary's offset. fusemap reads MCAP by its summary, so a file without one (truncated,
+/// or never finished by its writer) is refused here, at the offset where the end was expected.
+pub(crate) fn check_summary(data: &[u8], path: &Path) -> Result<u64> {
     let n = data.len();
-    let Some(footer) = n
-        .checked_sub(mcap::MAGIC.len() + FOOTER_LEN)
-        .and_then(|at| data.get(at..n - mcap::MAGIC.len()).map(|f| (at, f)))
-    else {
-        return Ok(());
-    };
-    let (footer_at, f) = footer;
+    let magic = mcap::MAGIC.len();
+    if n < 2 * magic + FOOTER_LEN {
+        return Err(IoError::at(
+            path,
+            n as u64,
+            format!("{n} bytes: too short for an MCAP file with a footer"),
+        ));
+    }
+    if !data.ends_with(mcap::MAGIC) {
+        return Err(IoError::at(
+            path,
+            (n - magic) as u64,
+            "no MCAP end magic (the file is truncated, or its writer never finished it)",
+        ));
+    }
+    let footer_at = n - magic - FOOTER_LEN;
+    let f = &data[footer_at..n - magic];
+    if f[0] != OP_FOOTER {
+        return Err(IoError::at(
+            path,
+            footer_at as u64,
+            format!("opcode {:#04x} where the footer record should be", f[0]),
+        ));
+    }
     let start = u64::from_le_bytes(f[9..17].try_into().unwrap_or([0; 8]));
-    if f[0] != OP_FOOTER || start == 0 {
-        return Ok(());
+    if start == 0 {
+        return Err(IoError::at(
+            path,
+            footer_at as u64 + 9,
+            "the footer points at no summary section (fusemap reads MCAP by its summary)",
+        ));
     }
     let section = usize::try_from(start)
         .ok()
@@ -126,7 +149,7 @@ pub(crate) fn check_summary(data: &[u8], path: &Path) -> Result<()> {
             )));
         }
     }
-    Ok(())
+    Ok(start)
 }
 
 /// What a message's channel says of it.
