@@ -13,6 +13,12 @@ use std::path::Path;
 
 const MAGIC: &[u8] = b"\x93NUMPY";
 
+/// The largest sample magnitude a radar cube may hold. An int16 ADC gives at most 32,768 and a
+/// cube in volts far less; at 1e12 the f32 power of a range-Doppler or range-azimuth FFT
+/// (`|sum of N samples|^2`, at most `N^2 1e24`) stays finite for FFTs of up to 1.8e7 samples,
+/// where a sample of 3e38, finite itself, overflows it.
+pub const MAX_SAMPLE: f32 = 1e12;
+
 /// An array read from a `.npy` file: its shape (C order) and complex values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComplexArray {
@@ -163,12 +169,13 @@ pub fn read_npy_complex(path: &Path) -> Result<ComplexArray> {
             })
             .collect()
     };
-    if let Some(i) = data.iter().position(|c| !c.is_finite()) {
+    let sane = |v: f32| v.abs() <= MAX_SAMPLE;
+    if let Some(i) = data.iter().position(|c| !(sane(c.re) && sane(c.im))) {
         return Err(IoError::at(
             path,
             (start + len + i * width) as u64,
             format!(
-                "sample {i} is {}: a radar cube holds finite samples",
+                "sample {i} is {}: a radar cube holds finite samples of at most {MAX_SAMPLE:e}",
                 data[i]
             ),
         ));
@@ -210,6 +217,12 @@ mod tests {
         write_npy_complex(&p, &[2, 3, 4], &nan).unwrap();
         let e = read_npy_complex(&p).unwrap_err().to_string();
         assert!(e.contains(&format!("at byte {}", 10 + hlen + 5 * 8)), "{e}");
+        // So is a finite sample too large for the FFTs' f32 power (found by the CLI fuzz
+        // campaign: "power array: holds non-finite values", naming no file).
+        nan[5].im = 3e38;
+        write_npy_complex(&p, &[2, 3, 4], &nan).unwrap();
+        let e = read_npy_complex(&p).unwrap_err().to_string();
+        assert!(e.contains("sample 5") && e.contains("at most 1e12"), "{e}");
         assert!(write_npy_complex(&p, &[4], &data[..1]).is_err());
     }
 }

@@ -287,7 +287,8 @@ pub fn detect_scans(
     let mut seconds = 0.0;
     for json in paths {
         let capture = load_frames(json)?;
-        seconds += detect_capture(&capture, detector, &mut scans, &mut each)?;
+        seconds += detect_capture(&capture, detector, &mut scans, &mut each)
+            .map_err(|e| crate::frame_input::in_capture(json, e))?;
     }
     Ok((scans, seconds))
 }
@@ -468,8 +469,8 @@ mod tests {
         assert!(load_capture(&bad.path().join("empty.json")).is_err());
     }
 
-    /// A cube with a finite but enormous sample (3e38) images to non-finite values and fails;
-    /// the output directory keeps what it held and gains nothing, not even the volume.
+    /// A cube with a finite but enormous sample (3e38, which would image to non-finite values)
+    /// fails; the output directory keeps what it held and gains nothing, not even the volume.
     #[test]
     fn a_failed_image_leaves_the_output_directory_as_it_was() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/rail-iwr6843");
@@ -503,7 +504,8 @@ mod tests {
             None,
             &out,
         );
-        assert!(e.is_err());
+        let e = e.unwrap_err().to_string();
+        assert!(e.contains("cube.npy") && e.contains("sample 5"), "{e}");
         let left: Vec<_> = std::fs::read_dir(&out)
             .unwrap()
             .map(|e| e.unwrap().file_name())
