@@ -137,3 +137,24 @@ fn non_finite_number(debug: &str) -> Option<String> {
         .find(|w| *w == "NaN" || *w == "inf")
         .map(|w| format!("a value {w} in {}", &debug[..debug.len().min(200)]))
 }
+
+/// One libFuzzer case: `bytes` read by the target called `name`, panicking (which libFuzzer
+/// records as a crash, with the input saved under `fuzz/artifacts/`) where a property fails.
+/// Bytes from libFuzzer are not known to be moves of the seed, so the length property is not
+/// checked here; the proptest harness checks it.
+pub fn fuzz_one(name: &str, bytes: &[u8]) {
+    let target = target(name).unwrap_or_else(|| panic!("no fuzz target called {name}"));
+    if let Err(problem) = target.check(bytes, false) {
+        panic!("{problem}");
+    }
+}
+
+/// Writes every target's seed to `corpus/<name>/seed`, the starting corpus of `cargo fuzz`.
+pub fn write_corpus(corpus: &Path) -> std::io::Result<()> {
+    for t in targets() {
+        let dir = corpus.join(t.name);
+        std::fs::create_dir_all(&dir)?;
+        std::fs::write(dir.join("seed"), t.seed())?;
+    }
+    Ok(())
+}

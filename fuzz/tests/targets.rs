@@ -105,3 +105,23 @@ fn every_seed_reads() {
         );
     }
 }
+
+/// The `cargo fuzz` side: the corpus starts from every seed, and a libFuzzer case that keeps
+/// the properties (a seed, or bytes that are no file of the format) returns.
+#[test]
+fn libfuzzer_entry_and_corpus() {
+    let dir = tempfile::tempdir().unwrap();
+    fusemap_fuzz::write_corpus(dir.path()).unwrap();
+    for t in fusemap_fuzz::targets() {
+        let seed = std::fs::read(dir.path().join(t.name).join("seed")).unwrap();
+        assert_eq!(seed, t.seed(), "{}", t.name);
+        fusemap_fuzz::fuzz_one(t.name, &seed);
+        fusemap_fuzz::fuzz_one(t.name, b"\x00\xffnot a file of any format\n");
+    }
+}
+
+#[test]
+#[should_panic(expected = "no fuzz target called nothing")]
+fn an_unknown_libfuzzer_target_is_named() {
+    fusemap_fuzz::fuzz_one("nothing", b"");
+}
