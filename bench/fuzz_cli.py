@@ -303,6 +303,14 @@ def run_case(c: Campaign, p: Parser, data: bytes, k: int):
     return rc, err, seconds, out
 
 
+def executable(path: str) -> Path:
+    """The fusemap binary at `path`, made absolute (the cases run in their own folders)."""
+    b = Path(path).resolve()
+    if not b.is_file():
+        sys.exit(f"{path}: no fusemap binary there (cargo build --release -p fusemap-cli)")
+    return b
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", default=str(ROOT / "target/release/fusemap"))
@@ -315,7 +323,7 @@ def main() -> int:
                     help="print this many refusals without a position per parser")
     a = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="fusemap-fuzz-cli-"))
-    c = Campaign(Path(a.bin), work)
+    c = Campaign(executable(a.bin), work)
     failures = []
     rows = []
     try:

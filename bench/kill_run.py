@@ -82,13 +82,21 @@ def which_set(bin_: Path, out: Path, sets: dict, varies: set) -> str | None:
     return None
 
 
+def executable(path: str) -> Path:
+    """The fusemap binary at `path`, made absolute (the cases run in their own folders)."""
+    b = Path(path).resolve()
+    if not b.is_file():
+        sys.exit(f"{path}: no fusemap binary there (cargo build --release -p fusemap-cli)")
+    return b
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", default=str(ROOT / "target" / "release" / "fusemap"))
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--seed", type=int, default=28)
     a = ap.parse_args()
-    bin_ = Path(a.bin)
+    bin_ = executable(a.bin)
     rng = random.Random(a.seed)
     work = Path(tempfile.mkdtemp(prefix="fusemap-kill-"))
     try:
