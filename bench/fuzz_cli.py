@@ -38,6 +38,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from fusemap_bin import DEFAULT, executable
+
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "datasets"
 TIMEOUT_S = 30
@@ -303,17 +305,9 @@ def run_case(c: Campaign, p: Parser, data: bytes, k: int):
     return rc, err, seconds, out
 
 
-def executable(path: str) -> Path:
-    """The fusemap binary at `path`, made absolute (the cases run in their own folders)."""
-    b = Path(path).resolve()
-    if not b.is_file():
-        sys.exit(f"{path}: no fusemap binary there (cargo build --release -p fusemap-cli)")
-    return b
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--bin", default=str(ROOT / "target/release/fusemap"))
+    ap.add_argument("--bin", default=DEFAULT)
     ap.add_argument("--cases", type=int, default=300)
     ap.add_argument("--seed", type=int, default=28)
     ap.add_argument("--only", default="")

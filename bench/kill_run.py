@@ -31,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from fusemap_bin import DEFAULT, executable
+
 ROOT = Path(__file__).resolve().parent.parent
 DATASET = ROOT / "datasets" / "room-small"
 NEW_CONFIG = '[colour]\nextrinsic = "dataset"\n\n[materials]\nextrinsic = "dataset"\n'
@@ -82,17 +84,9 @@ def which_set(bin_: Path, out: Path, sets: dict, varies: set) -> str | None:
     return None
 
 
-def executable(path: str) -> Path:
-    """The fusemap binary at `path`, made absolute (the cases run in their own folders)."""
-    b = Path(path).resolve()
-    if not b.is_file():
-        sys.exit(f"{path}: no fusemap binary there (cargo build --release -p fusemap-cli)")
-    return b
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--bin", default=str(ROOT / "target" / "release" / "fusemap"))
+    ap.add_argument("--bin", default=DEFAULT)
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--seed", type=int, default=28)
     a = ap.parse_args()
