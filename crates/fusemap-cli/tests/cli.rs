@@ -2,32 +2,20 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::OnceLock;
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
+        .ancestors()
+        .nth(2)
         .unwrap()
         .to_owned()
 }
 
-/// The `fusemap` binary, built once per test run with the same cargo that runs the tests.
+/// The `fusemap` binary cargo built for this test run, with the same features as the tests
+/// (building it here with `cargo build -p fusemap-cli` would resolve features for that one
+/// package and compile most of the workspace a second time).
 fn fusemap() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let status = Command::new(env!("CARGO"))
-            .args(["build", "--quiet", "-p", "fusemap-cli", "--bin", "fusemap"])
-            .current_dir(workspace())
-            .status()
-            .expect("cargo runs");
-        assert!(status.success(), "building fusemap failed");
-        // target/<profile>/deps/<this test> -> target/debug/fusemap
-        let exe = std::env::current_exe().unwrap();
-        let target = exe.ancestors().nth(3).unwrap();
-        target
-            .join("debug")
-            .join(format!("fusemap{}", std::env::consts::EXE_SUFFIX))
-    })
+    Path::new(env!("CARGO_BIN_EXE_fusemap"))
 }
 
 fn run(args: &[&str]) -> Output {
