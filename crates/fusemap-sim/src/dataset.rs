@@ -105,6 +105,18 @@ pub fn simulate(
     seed: Option<u64>,
     mut progress: impl FnMut(&str),
 ) -> Result<Summary> {
+    simulate_reporting_to(scene_path, out, seed, &mut progress)
+}
+
+/// [`simulate`] with its callback behind a pointer, so that the simulator is compiled once,
+/// here, rather than once per caller's closure in the caller's crate (where a debug build
+/// would cast every ray unoptimised).
+fn simulate_reporting_to(
+    scene_path: &Path,
+    out: &Path,
+    seed: Option<u64>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Summary> {
     let scene = Scene::load(scene_path)?;
     let seed = seed.unwrap_or(scene.seed);
     let os = |path: &Path| {

@@ -160,8 +160,8 @@ pub struct RoomMetrics {
 const LIDAR_SENSOR: u8 = 1;
 
 /// Times stages and reports them.
-struct Stages<'f, F: FnMut(Event)> {
-    progress: &'f mut F,
+struct Stages<'f> {
+    progress: &'f mut dyn FnMut(Event),
     times: Vec<StageTime>,
     skipped: Vec<String>,
     provenance: Vec<Provenance>,
@@ -174,7 +174,7 @@ fn unix_ns() -> u64 {
         .map_or(0, |d| d.as_nanos() as u64)
 }
 
-impl<F: FnMut(Event)> Stages<'_, F> {
+impl Stages<'_> {
     fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
         let index = STAGES
             .iter()
@@ -275,10 +275,22 @@ pub fn run_room(
     out: &Path,
     mut progress: impl FnMut(Event),
 ) -> Result<RoomMetrics> {
+    run_room_reporting_to(root, config, out, &mut progress)
+}
+
+/// [`run_room`] with its callback behind a pointer, so that the job is compiled once, here,
+/// rather than once per caller's closure in the caller's crate (where a debug build would
+/// run the whole job unoptimised).
+fn run_room_reporting_to(
+    root: &Path,
+    config: &RunConfig,
+    out: &Path,
+    progress: &mut dyn FnMut(Event),
+) -> Result<RoomMetrics> {
     let started = Instant::now();
     let staging = Staging::new(out, "run")?;
     let mut stages = Stages {
-        progress: &mut progress,
+        progress,
         times: Vec::new(),
         skipped: Vec::new(),
         provenance: Vec::new(),
