@@ -779,6 +779,10 @@ mod tests {
         assert_eq!(desc.aperture.positions.len(), 200);
     }
 
+    /// Every committed dataset matches its checksums, and the ones that simulate in a second
+    /// or two regenerate byte for byte here. room-small, chessboard and cascade-stage take
+    /// half a minute each in a test build; `.ci/run` regenerates all six with the release
+    /// binary (`fusemap simulate`) and compares the checksums.
     #[test]
     fn committed_datasets_are_intact_and_reproducible() {
         let dir = tempfile::tempdir().unwrap();
@@ -795,6 +799,9 @@ mod tests {
                 verify_checksums(&committed).unwrap().is_empty(),
                 "{name} differs from its checksums"
             );
+            if !["workbench", "rail-iwr6843", "corridor-odometry"].contains(&name) {
+                continue;
+            }
             let fresh = dir.path().join(name);
             simulate(&committed.join("scene.toml"), &fresh, None, |_| {}).unwrap();
             let sums = |d: &Path| std::fs::read_to_string(d.join("checksums.sha256")).unwrap();
