@@ -78,36 +78,54 @@ pub fn add_pair(
     out: &mut [Complex32],
 ) {
     let n = out.len().min(chirp.samples);
-    let mut acc = vec![Complex64::new(0.0, 0.0); n];
-    let mut tone = |tau: f64, amp: f64, ph: f64| {
+    // Each tone as its first sample and its per-sample step.
+    let tone = |tau: f64, amp: f64, ph: f64| {
         let t0 = chirp.adc_start_time_s;
         // Cycles, reduced before turning into radians to keep f64 precision.
         let cycles = chirp.start_frequency_hz * tau + chirp.slope_hz_per_s * tau * t0
             - 0.5 * chirp.slope_hz_per_s * tau * tau;
-        let mut z = Complex64::from_polar(amp, ph + std::f64::consts::TAU * cycles.rem_euclid(1.0));
+        let z = Complex64::from_polar(amp, ph + std::f64::consts::TAU * cycles.rem_euclid(1.0));
         let w = Complex64::from_polar(
             1.0,
             std::f64::consts::TAU * chirp.slope_hz_per_s * tau / chirp.sample_rate_hz,
         );
+        (z, w)
+    };
+    let mut tones: Vec<(Complex64, Complex64)> = echoes
+        .iter()
+        .filter_map(|e| {
+            let (r1, r2) = ((e.position - tx).norm(), (rx - e.position).norm());
+            if r1 < 1e-6 || r2 < 1e-6 {
+                return None;
+            }
+            let tau = (r1 + r2 + 2.0 * range_offset) / SPEED_OF_LIGHT;
+            Some(tone(tau, gain * e.strength / (r1 * r2), phase + e.phase))
+        })
+        .collect();
+    if leakage > 0.0 {
+        let tau = ((tx - rx).norm() + 2.0 * range_offset) / SPEED_OF_LIGHT;
+        tones.push(tone(tau, leakage, phase));
+    }
+    let mut acc = vec![Complex64::new(0.0, 0.0); n];
+    // Four tones per pass: their recurrences are independent, so they overlap in the CPU where
+    // one alone waits on each multiply. Each sample still receives the tones in echo order,
+    // so the sums, and the datasets, are the same to the bit as one tone per pass.
+    let mut quads = tones.chunks_exact(4);
+    for quad in &mut quads {
+        let mut z: [Complex64; 4] = std::array::from_fn(|j| quad[j].0);
+        let w: [Complex64; 4] = std::array::from_fn(|j| quad[j].1);
+        for a in acc.iter_mut() {
+            for j in 0..4 {
+                *a += z[j];
+                z[j] *= w[j];
+            }
+        }
+    }
+    for &(mut z, w) in quads.remainder() {
         for a in acc.iter_mut() {
             *a += z;
             z *= w;
         }
-    };
-    for e in echoes {
-        let (r1, r2) = ((e.position - tx).norm(), (rx - e.position).norm());
-        if r1 < 1e-6 || r2 < 1e-6 {
-            continue;
-        }
-        let tau = (r1 + r2 + 2.0 * range_offset) / SPEED_OF_LIGHT;
-        tone(tau, gain * e.strength / (r1 * r2), phase + e.phase);
-    }
-    if leakage > 0.0 {
-        tone(
-            ((tx - rx).norm() + 2.0 * range_offset) / SPEED_OF_LIGHT,
-            leakage,
-            phase,
-        );
     }
     for (o, a) in out.iter_mut().zip(acc) {
         *o += Complex32::new(a.re as f32, a.im as f32);
