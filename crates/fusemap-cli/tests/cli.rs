@@ -988,3 +988,115 @@ fn run_prints_its_configuration_and_refuses_unknown_keys() {
     );
     assert!(!out.join("map.glb").exists());
 }
+
+/// `register` through the CLI: a room-small scan against itself moved by (3, -2, 1) cm. Both
+/// clouds hold the same points, so point-to-plane ICP has an exact answer, T_target_source =
+/// the inverse motion; the 2 cm range noise is in both alike and cancels. What is left is
+/// the solver's stopping tolerance, well under the 1 mm asked here.
+#[test]
+fn register_recovers_a_known_motion_between_two_scans() {
+    let dir = tempfile::tempdir().unwrap();
+    let scan = workspace().join("datasets/room-small/lidar/scan_000.pcd");
+    let cloud = fusemap_io::pcd::read_pcd(&scan).unwrap();
+    let shift = [0.03f32, -0.02, 0.01];
+    let moved: Vec<[f32; 3]> = cloud
+        .positions()
+        .iter()
+        .map(|p| [0, 1, 2].map(|a| p[a] + shift[a]))
+        .collect();
+    let source = dir.path().join("moved.pcd");
+    fusemap_io::pcd::write_pcd(
+        &source,
+        &fusemap_io::CloudView::from(&fusemap_core::PointCloud::new(moved, "lidar", 0)),
+        fusemap_io::pcd::PcdEncoding::Binary,
+    )
+    .unwrap();
+    let out = dir.path().join("reg");
+    let o = run(&[
+        "register",
+        source.to_str().unwrap(),
+        scan.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(out.join("transform.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    for a in 0..3 {
+        let t = rows[a][3];
+        assert!((t + f64::from(shift[a])).abs() < 1e-3, "{rows:?}");
+        for b in 0..3 {
+            let want = if a == b { 1.0 } else { 0.0 };
+            assert!((rows[a][b] - want).abs() < 1e-4, "{rows:?}");
+        }
+    }
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+    assert!(metrics["fitness"].as_f64().unwrap() > 0.99, "{metrics}");
+}
+
+/// `calibrate radar-board` through the CLI on noiseless board poses: 29 boards 2-9 m out over
+/// +-55 degrees at heights within +-0.9 m, so every axis is fixed, and the radar's x, y are
+/// exact projections of the true `T_radar_lidar`. The fit must give it back to the solver's
+/// tolerance (1 mm and 0.01 degree asked), with no warning.
+#[test]
+fn calibrate_radar_board_recovers_a_noiseless_extrinsic() {
+    use nalgebra::{Point3, Translation3, UnitQuaternion};
+    let dir = tempfile::tempdir().unwrap();
+    let rotation = UnitQuaternion::from_euler_angles(-0.015, 0.025, -0.08);
+    let truth = fusemap_core::Pose::from_parts(Translation3::new(0.15, 0.05, -0.2), rotation);
+    let mut csv = String::from("id,radar_x_m,radar_y_m,lidar_x_m,lidar_y_m,lidar_z_m\n");
+    for i in 0..29 {
+        let t = f64::from(i);
+        let (r, az) = (2.0 + 0.25 * t, (-55.0 + 3.9 * t).to_radians());
+        let l = Point3::new(r * az.cos(), r * az.sin(), 0.9 * (2.3 * t).sin());
+        let p = truth * l;
+        let (range, azimuth) = (p.coords.norm(), p.y.atan2(p.x));
+        csv += &format!(
+            "{i},{},{},{},{},{}\n",
+            range * azimuth.cos(),
+            range * azimuth.sin(),
+            l.x,
+            l.y,
+            l.z
+        );
+    }
+    let pairs = dir.path().join("boards.csv");
+    std::fs::write(&pairs, csv).unwrap();
+    let out = dir.path().join("board");
+    let o = run(&[
+        "calibrate",
+        "radar-board",
+        "--pairs",
+        pairs.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(out.join("transform.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let want = truth.to_homogeneous();
+    for a in 0..3 {
+        assert!((rows[a][3] - want[(a, 3)]).abs() < 1e-3, "{rows:?}");
+        for b in 0..3 {
+            assert!(
+                (rows[a][b] - want[(a, b)]).abs() < 0.01f64.to_radians(),
+                "{rows:?}"
+            );
+        }
+    }
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(
+        metrics["warnings"].as_array().map(Vec::len),
+        Some(0),
+        "{metrics}"
+    );
+}
