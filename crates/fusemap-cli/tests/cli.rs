@@ -989,6 +989,15 @@ fn run_prints_its_configuration_and_refuses_unknown_keys() {
     assert!(!out.join("map.glb").exists());
 }
 
+/// A 4 x 4 matrix as `register` and `calibrate radar-board` write it, one row a line.
+fn read_matrix(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
 /// `register` through the CLI: a room-small scan against itself moved by (3, -2, 1) cm. Both
 /// clouds hold the same points, so point-to-plane ICP has an exact answer, T_target_source =
 /// the inverse motion; the 2 cm range noise is in both alike and cancels. What is left is
@@ -1020,11 +1029,7 @@ fn register_recovers_a_known_motion_between_two_scans() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(out.join("transform.txt"))
-        .unwrap()
-        .lines()
-        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = read_matrix(&out.join("transform.txt"));
     assert_eq!(rows.len(), 4, "{rows:?}");
     for a in 0..3 {
         let t = rows[a][3];
@@ -1077,11 +1082,7 @@ fn calibrate_radar_board_recovers_a_noiseless_extrinsic() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(out.join("transform.txt"))
-        .unwrap()
-        .lines()
-        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = read_matrix(&out.join("transform.txt"));
     let want = truth.to_homogeneous();
     for a in 0..3 {
         assert!((rows[a][3] - want[(a, 3)]).abs() < 1e-3, "{rows:?}");
