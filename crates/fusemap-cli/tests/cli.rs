@@ -1000,8 +1000,9 @@ fn read_matrix(path: &Path) -> Vec<Vec<f64>> {
 
 /// `register` through the CLI: a room-small scan against itself moved by (3, -2, 1) cm. Both
 /// clouds hold the same points, so point-to-plane ICP has an exact answer, T_target_source =
-/// the inverse motion; the 2 cm range noise is in both alike and cancels. What is left is
-/// the solver's stopping tolerance, well under the 1 mm asked here.
+/// the inverse motion; the 2 cm range noise is in both alike and cancels. What is left is the
+/// f32 rounding of the moved positions (half an ulp at 4 m is 2.4e-7 m) and the solver's
+/// stopping point: 3e-8 m and 1.3e-9 rad measured, held here to 1e-5 m and 1e-6 rad.
 #[test]
 fn register_recovers_a_known_motion_between_two_scans() {
     let dir = tempfile::tempdir().unwrap();
@@ -1033,10 +1034,10 @@ fn register_recovers_a_known_motion_between_two_scans() {
     assert_eq!(rows.len(), 4, "{rows:?}");
     for a in 0..3 {
         let t = rows[a][3];
-        assert!((t + f64::from(shift[a])).abs() < 1e-3, "{rows:?}");
+        assert!((t + f64::from(shift[a])).abs() < 1e-5, "{rows:?}");
         for b in 0..3 {
             let want = if a == b { 1.0 } else { 0.0 };
-            assert!((rows[a][b] - want).abs() < 1e-4, "{rows:?}");
+            assert!((rows[a][b] - want).abs() < 1e-6, "{rows:?}");
         }
     }
     let metrics: serde_json::Value =
@@ -1046,8 +1047,10 @@ fn register_recovers_a_known_motion_between_two_scans() {
 
 /// `calibrate radar-board` through the CLI on noiseless board poses: 29 boards 2-9 m out over
 /// +-55 degrees at heights within +-0.9 m, so every axis is fixed, and the radar's x, y are
-/// exact projections of the true `T_radar_lidar`. The fit must give it back to the solver's
-/// tolerance (1 mm and 0.01 degree asked), with no warning.
+/// exact projections of the true `T_radar_lidar` (written as shortest round-trip decimals, so
+/// exact in f64). The fit must give it back to the solver's tolerance, with no warning: the
+/// matrix agrees to 12 digits measured, held here to 1e-6 (metres, and radians for the
+/// rotation's entries).
 #[test]
 fn calibrate_radar_board_recovers_a_noiseless_extrinsic() {
     use nalgebra::{Point3, Translation3, UnitQuaternion};
@@ -1085,12 +1088,8 @@ fn calibrate_radar_board_recovers_a_noiseless_extrinsic() {
     let rows = read_matrix(&out.join("transform.txt"));
     let want = truth.to_homogeneous();
     for a in 0..3 {
-        assert!((rows[a][3] - want[(a, 3)]).abs() < 1e-3, "{rows:?}");
-        for b in 0..3 {
-            assert!(
-                (rows[a][b] - want[(a, b)]).abs() < 0.01f64.to_radians(),
-                "{rows:?}"
-            );
+        for b in 0..4 {
+            assert!((rows[a][b] - want[(a, b)]).abs() < 1e-6, "{rows:?}");
         }
     }
     let metrics: serde_json::Value =
