@@ -286,7 +286,9 @@ fn a_corrupt_scan_aborts_and_leaves_no_outputs() {
 }
 
 /// Without the RGB camera the colour stage is skipped with a reason, and the map is still
-/// made; a radar voxel raised to bound the grid is a warning of the run.
+/// made; a radar voxel raised to bound the grid is a warning of the run. The range-azimuth
+/// imager (an FFT per scan, a seventh of back projection's time on the raised 4 M-voxel
+/// grids) images the radar here, so the room job runs with a second imager too.
 #[test]
 fn a_missing_camera_skips_its_stage() {
     let dir = tempfile::tempdir().unwrap();
@@ -300,7 +302,7 @@ fn a_missing_camera_skips_its_stage() {
     write_manifest(&data.join("dataset.toml"), &manifest).unwrap();
     // A radar voxel too fine for the grid bound is raised, and the run's warnings say so.
     let config = RunConfig::parse(
-        "[colour]\nextrinsic = \"dataset\"\n[radar]\nvoxel_m = 0.002\n",
+        "[colour]\nextrinsic = \"dataset\"\n[radar]\nvoxel_m = 0.002\nimager = \"range-azimuth\"\n",
         "test",
     )
     .unwrap();
@@ -315,6 +317,11 @@ fn a_missing_camera_skips_its_stage() {
     assert_eq!(skipped, ["colour"]);
     assert!(m.skipped[0].contains("rgb"), "{:?}", m.skipped);
     assert!(m.colour.is_none() && m.materials.is_some());
+    let radar = m.radar.as_ref().expect("the radar layer ran");
+    assert!(
+        radar.scans.len() == 6 && radar.points_with_return > m.points.after_outlier_removal / 2,
+        "{radar:?}"
+    );
     assert!(out.join("map.glb").is_file());
     assert!(
         m.warnings

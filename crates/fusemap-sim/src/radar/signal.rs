@@ -84,7 +84,7 @@ pub fn add_pair(
         // Cycles, reduced before turning into radians to keep f64 precision.
         let cycles = chirp.start_frequency_hz * tau + chirp.slope_hz_per_s * tau * t0
             - 0.5 * chirp.slope_hz_per_s * tau * tau;
-        let z = Complex64::from_polar(amp, ph + std::f64::consts::TAU * cycles.rem_euclid(1.0));
+        let z = Complex64::from_polar(amp, ph + std::f64::consts::TAU * fraction(cycles));
         let w = Complex64::from_polar(
             1.0,
             std::f64::consts::TAU * chirp.slope_hz_per_s * tau / chirp.sample_rate_hz,
@@ -132,6 +132,14 @@ pub fn add_pair(
     }
 }
 
+/// `x.rem_euclid(1.0)` without the software `fmod` it calls (an eighth of a simulation's time):
+/// `x - trunc(x)` is exact in floating point and, signed as `x` (as `fmod` signs a zero), is
+/// `fmod(x, 1)` to the bit.
+fn fraction(x: f64) -> f64 {
+    let r = (x - x.trunc()).copysign(x);
+    if r < 0.0 { r + 1.0 } else { r }
+}
+
 /// Adds complex Gaussian noise of total standard deviation `sd` to every sample.
 pub fn add_noise(out: &mut [Complex32], sd: f64, rng: &mut impl Rng) {
     let n = crate::noise::gaussian(sd / std::f64::consts::SQRT_2);
@@ -166,6 +174,25 @@ mod tests {
 
     fn chirp() -> ChirpConfig {
         seed001_chirp()
+    }
+
+    /// The fraction is `rem_euclid(1.0)` to the bit (the committed datasets depend on it): on
+    /// values of every magnitude an echo's cycle count takes (1e-3 to 1e12), both signs,
+    /// whole numbers and signed zeros.
+    #[test]
+    fn the_fraction_is_rem_euclid_to_the_bit() {
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut values = vec![0.0, -0.0, 1.0, -1.0, -3.0, 2.5, -2.5, 1e-300, -1e-300];
+        for _ in 0..200_000 {
+            let magnitude = 10f64.powf(rng.gen_range(-3.0..12.0));
+            let sign = if rng.gen_bool(0.5) { -1.0 } else { 1.0 };
+            values.push(sign * magnitude * rng.gen_range(1.0..10.0));
+            values.push((sign * magnitude).round());
+        }
+        for x in values {
+            assert_eq!(fraction(x).to_bits(), x.rem_euclid(1.0).to_bits(), "{x:e}");
+        }
     }
 
     #[test]
