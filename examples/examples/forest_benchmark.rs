@@ -2,7 +2,9 @@
 //! scores a test CSV, and classifies a cube of `width x height` pixels tiled from the test
 //! samples. Prints one JSON line of timings and accuracy.
 //!
-//!     forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT
+//!     forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT [SEED]
+//!
+//! `MAX_DEPTH` 0 grows the trees without a depth limit; `SEED` (default 1) seeds the forest.
 
 use anyhow::{Context, Result};
 use fusemap_multispectral::forest::{Forest, ForestSettings, Samples};
@@ -12,8 +14,8 @@ use std::time::Instant;
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();
     anyhow::ensure!(
-        args.len() == 7,
-        "usage: forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT"
+        args.len() == 7 || args.len() == 8,
+        "usage: forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT [SEED]"
     );
     let read = |p: &str| -> Result<_> {
         Ok(from_csv(
@@ -33,7 +35,8 @@ fn main() -> Result<()> {
     let labels: Vec<u16> = train.labels.iter().map(index).collect();
     let settings = ForestSettings {
         trees: num(3)?,
-        max_depth: num(4)?,
+        max_depth: Some(num(4)?).filter(|&d| d > 0),
+        seed: if args.len() == 8 { num(7)? as u64 } else { 1 },
         ..ForestSettings::default()
     };
     let start = Instant::now();

@@ -463,9 +463,13 @@ enum ClassifyJob {
         /// Output model (.json).
         #[arg(long)]
         out: PathBuf,
-        /// Settings as TOML: trees, max_depth, seed, demosaic ("ppid" or "bilinear").
+        /// Settings as TOML: trees, max_depth (or "none"), min_samples_split, min_samples_leaf,
+        /// max_features, bootstrap, class_weight ("balanced"), thresholds ("midway"), seed, demosaic.
         #[arg(long, default_value = "")]
         params: String,
+        /// Also write the training spectra (class, then one reflectance per band) to this CSV.
+        #[arg(long)]
+        samples_out: Option<PathBuf>,
     },
     /// Label a capture (labels.png, composite.png, metrics.json), or the rows of a spectra CSV.
     Predict {
@@ -1457,11 +1461,18 @@ fn classify(job: ClassifyJob, quiet: bool, stdout: &mut impl std::io::Write) -> 
             capture,
             out,
             params,
+            samples_out,
         } => {
             let bar = spinner(quiet);
             bar.set_message("training");
-            let m =
-                cj::train(&dataset, capture, &table(&params)?, &out).context("classify train")?;
+            let m = cj::train(
+                &dataset,
+                capture,
+                &table(&params)?,
+                &out,
+                samples_out.as_deref(),
+            )
+            .context("classify train")?;
             bar.finish_and_clear();
             if !quiet {
                 sayln!(

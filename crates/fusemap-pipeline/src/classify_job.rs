@@ -13,7 +13,7 @@ use fusemap_core::{AttributeColumn, MapPoints, Pose};
 use fusemap_io::atomic::{os_err, write_atomic};
 use fusemap_io::manifest::{CaptureEntry, DatasetManifest, read_manifest};
 use fusemap_multispectral::demosaic::{Method, demosaic, pseudo_panchromatic};
-use fusemap_multispectral::forest::ForestSettings;
+use fusemap_multispectral::forest::{ClassWeight, ForestSettings, Thresholds};
 use fusemap_multispectral::model::{MaterialClass, MaterialModel};
 use fusemap_multispectral::mosaic::Mosaic;
 use fusemap_multispectral::projection::{LabelStats, MAX_INCIDENCE_DEG, label_points};
@@ -27,9 +27,13 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-/// The job's settings (`--params` TOML): `trees` (100), `max_depth` (12), `seed` (1),
-/// `demosaic` (`ppid` or `bilinear`), `radius` (2: a 5 x 5 majority window) and `min_area`
-/// (16 pixels) of the regularisation, `held_out` (0.2 of the training pixels).
+/// The job's settings (`--params` TOML): the forest's `trees` (100), `max_depth` (12, or
+/// `"none"` for no limit), `min_samples_split` (2), `min_samples_leaf` (1), `max_features` (0:
+/// `sqrt` of the bands), `bootstrap` (true), `class_weight` (`"none"`, `"balanced"` or
+/// `"balanced_subsample"`) and `seed` (1), as scikit-learn names them, and `thresholds`
+/// (`"left_value"`, or scikit-learn's `"midway"`); `demosaic` (`ppid` or
+/// `bilinear`), `radius` (2: a 5 x 5 majority window) and `min_area` (16 pixels) of the
+/// regularisation, `held_out` (0.2 of the training pixels).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClassifySettings {
     pub forest: ForestSettings,
@@ -54,11 +58,46 @@ impl ClassifySettings {
                     }),
             }
         };
+        let max_depth = match t.get("max_depth") {
+            Some(toml::Value::String(s)) if s == "none" => None,
+            Some(toml::Value::Integer(d)) if *d >= 1 => Some(*d as usize),
+            None => Some(12),
+            Some(v) => {
+                return Err(PipelineError::Invalid(format!(
+                    "max_depth = {v}: a depth of at least 1, or \"none\" for no limit"
+                )));
+            }
+        };
+        let class_weight = named(
+            t,
+            "class_weight",
+            ClassWeight::None,
+            ClassWeight::parse,
+            "\"none\", \"balanced\" or \"balanced_subsample\"",
+        )?;
+        let bootstrap = match t.get("bootstrap") {
+            None => true,
+            Some(v) => v
+                .as_bool()
+                .ok_or_else(|| PipelineError::Invalid(format!("bootstrap = {v}: true or false")))?,
+        };
+        let thresholds = named(
+            t,
+            "thresholds",
+            Thresholds::LeftValue,
+            Thresholds::parse,
+            "\"left_value\" or \"midway\" (scikit-learn's)",
+        )?;
         let forest = ForestSettings {
             trees: int("trees", 100)?,
-            max_depth: int("max_depth", 12)?,
+            max_depth,
+            min_samples_split: int("min_samples_split", 2)?,
+            min_samples_leaf: int("min_samples_leaf", 1)?,
+            mtry: int("max_features", 0)?,
+            bootstrap,
+            class_weight,
+            thresholds,
             seed: int("seed", 1)? as u64,
-            ..ForestSettings::default()
         };
         let demosaic = match t.get("demosaic").map(|v| v.as_str().unwrap_or("?")) {
             None => Method::Ppid,
@@ -79,6 +118,24 @@ impl ClassifySettings {
                     .ok_or_else(|| PipelineError::Invalid("held_out must be in [0, 0.9)".into()))?,
             },
         })
+    }
+}
+
+/// The setting `key` of `t`, a name `parse` knows (`options` lists them for the error), or
+/// `default` when absent.
+fn named<T>(
+    t: &toml::Table,
+    key: &str,
+    default: T,
+    parse: fn(&str) -> Option<T>,
+    options: &str,
+) -> Result<T> {
+    match t.get(key) {
+        None => Ok(default),
+        Some(v) => v
+            .as_str()
+            .and_then(parse)
+            .ok_or_else(|| PipelineError::Invalid(format!("{key} = {v}: use {options}"))),
     }
 }
 
@@ -296,12 +353,37 @@ fn polygon_spectra(
         .map_err(|e| PipelineError::Invalid(format!("{}: {e}", path.display())))
 }
 
+/// The training set of the given captures: the reflectance spectra inside their LabelMe
+/// polygons, balanced across classes, with the cube's band centres and the classes the
+/// polygons name (in the material table's order).
+pub struct TrainingSet {
+    pub spectra: LabelledSpectra,
+    pub bands_nm: Vec<f64>,
+    pub classes: Vec<MaterialClass>,
+}
+
 /// Trains a model on the LabelMe polygons of the given captures, balanced across classes.
 pub fn train_model(
     root: &Path,
     captures: &[usize],
     settings: &ClassifySettings,
 ) -> Result<MaterialModel> {
+    let set = training_set(root, captures, settings)?;
+    Ok(MaterialModel::train(
+        &set.spectra,
+        &set.bands_nm,
+        &set.classes,
+        settings.forest,
+        settings.held_out,
+    )?)
+}
+
+/// Collects the [`TrainingSet`] of the given captures.
+pub fn training_set(
+    root: &Path,
+    captures: &[usize],
+    settings: &ClassifySettings,
+) -> Result<TrainingSet> {
     let mut samples: Option<LabelledSpectra> = None;
     let mut bands_nm = Vec::new();
     let mut materials = None;
@@ -340,19 +422,36 @@ pub fn train_model(
         .into_iter()
         .filter(|c| balanced.labels.contains(&c.name))
         .collect();
-    Ok(MaterialModel::train(
-        &balanced,
-        &bands_nm,
-        &classes,
-        settings.forest,
-        settings.held_out,
-    )?)
+    Ok(TrainingSet {
+        spectra: balanced,
+        bands_nm,
+        classes,
+    })
 }
 
-/// `classify train`: writes the model as JSON.
-pub fn train(root: &Path, index: usize, params: &toml::Table, out: &Path) -> Result<MaterialModel> {
+/// `classify train`: writes the model as JSON and, when `samples_out` names a file, the
+/// training spectra as CSV (for another classifier, or `classify predict --spectra`).
+pub fn train(
+    root: &Path,
+    index: usize,
+    params: &toml::Table,
+    out: &Path,
+    samples_out: Option<&Path>,
+) -> Result<MaterialModel> {
     let settings = ClassifySettings::from_params(params)?;
-    let model = train_model(root, &[index], &settings)?;
+    let set = training_set(root, &[index], &settings)?;
+    let model = MaterialModel::train(
+        &set.spectra,
+        &set.bands_nm,
+        &set.classes,
+        settings.forest,
+        settings.held_out,
+    )?;
+    if let Some(path) = samples_out {
+        let names: Vec<String> = set.bands_nm.iter().map(|nm| format!("{nm}nm")).collect();
+        let csv = fusemap_multispectral::training::to_csv(&set.spectra, &names);
+        write_atomic(path, |w| w.write_all(csv.as_bytes()).map_err(os_err(path)))?;
+    }
     write_json(out, &model)?;
     Ok(model)
 }
@@ -852,13 +951,39 @@ mod tests {
         let root = room_small();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("model.json");
-        let params: toml::Table = "trees = 20".parse().unwrap();
-        let model = train(&root, 0, &params, &path).unwrap();
+        let params: toml::Table =
+            "trees = 20\nmax_depth = \"none\"\nclass_weight = \"balanced\"\nmin_samples_leaf = 2"
+                .parse()
+                .unwrap();
+        let samples = dir.path().join("samples.csv");
+        let model = train(&root, 0, &params, &path, Some(&samples)).unwrap();
         assert_eq!(read_model(&path).unwrap(), model);
+        let settings = model.forest.settings;
+        assert!(settings.max_depth.is_none() && settings.min_samples_leaf == 2);
+        assert_eq!(settings.class_weight, ClassWeight::Balanced);
         // A fifth of the 1,728 balanced LabelMe pixels is held out and scored.
         let s = &model.summary;
         assert!(s.held_out > 300 && s.held_out + s.samples == 1728, "{s:?}");
         assert!(s.held_out_accuracy > 0.99 && s.oob_accuracy > 0.99, "{s:?}");
+        // The training spectra as CSV: every balanced pixel, one column per band centre.
+        let text = std::fs::read_to_string(&samples).unwrap();
+        assert!(text.starts_with("class,") && text.lines().next().unwrap().ends_with("nm"));
+        let spectra = fusemap_multispectral::training::from_csv(&text, "samples.csv").unwrap();
+        assert_eq!(
+            (spectra.len(), spectra.bands),
+            (1728, model.band_centres_nm.len())
+        );
+        for bad in [
+            "max_depth = 0",
+            "class_weight = \"heavy\"",
+            "bootstrap = 1",
+            "thresholds = \"low\"",
+        ] {
+            let e = ClassifySettings::from_params(&bad.parse().unwrap())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(bad.split(' ').next().unwrap()), "{bad}: {e}");
+        }
         // Through the registry, as any material.classifier.
         let mut registry = fusemap_core::Registry::new();
         fusemap_multispectral::register(&mut registry);

@@ -1,44 +1,127 @@
-//! A random forest of classification trees (Breiman 2001): each tree grows on a bootstrap
-//! sample, choosing at every node the split that most lowers the Gini impurity
-//! `G = 1 - sum_c p_c^2` among `mtry` features drawn at random (default `sqrt(F)`); the forest
-//! predicts by majority vote and reports the fraction of trees that voted for the winner as the
-//! confidence. Samples a tree did not draw (out of bag, about 37 %) estimate the accuracy
-//! without a held-out set.
+//! A random forest of classification trees (Breiman 2001), as scikit-learn's
+//! `RandomForestClassifier` builds it: each tree grows on a bootstrap sample by exact CART
+//! ([`crate::tree_growth`]), choosing at every node the split that most lowers the Gini
+//! impurity among `mtry` features drawn at random (default `sqrt(F)`), down to pure leaves
+//! unless a depth limit or `min_samples_leaf` / `min_samples_split` stop it. The forest predicts
+//! the class of highest mean leaf probability over its trees (scikit-learn's `predict`, the
+//! mean of `predict_proba`), and reports that mean as the confidence. Samples a tree did not
+//! draw (out of bag, about 37 %) estimate the accuracy without a held-out set. Class weights
+//! (`balanced`, `balanced_subsample`) weigh each sample by `n / (C n_c)`, over the whole set
+//! or each tree's bootstrap sample.
 //!
-//! Splits are searched on histograms (as LightGBM and scikit-learn's histogram trees do):
-//! every feature is cut once at up to 255 quantiles of the training data, a node counts its
-//! samples per (bin, class) in one pass, and the best threshold is found by a prefix sum over
-//! the bins. That makes a node `O(n mtry)` instead of the `O(n mtry log n)` of sorting, with
-//! thresholds at the quantiles. Training runs trees in parallel (rayon), prediction runs blocks
-//! of pixels in parallel; everything random is drawn from per-tree generators seeded from the
-//! forest's seed, so a model is reproducible.
+//! Training runs trees in parallel (rayon), prediction runs blocks of pixels in parallel;
+//! everything random is drawn from per-tree generators seeded from the forest's seed, so a
+//! model is reproducible.
+//!
+//! Where it differs from scikit-learn: its own random streams (so the trees differ, not their
+//! distribution); thresholds at the larger value sent left by default ([`Thresholds`];
+//! `Midway` is scikit-learn's, in f32 rather than f64); and no `max_samples`,
+//! `min_weight_fraction_leaf`, `max_leaf_nodes` or `min_impurity_decrease`.
 
-use crate::bin_codes::BinCoder;
+use crate::forest_walk::{Packed, pack, proba_sums};
+use crate::tree_growth::{GrownTree, Limits, SortedColumns, grow};
 use fusemap_core::{CoreError, Result};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Training settings.
+/// How samples are weighted by class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClassWeight {
+    /// Every sample weighs one.
+    #[default]
+    None,
+    /// Class `c` weighs `n / (C n_c)` over the training set (rare classes count more).
+    Balanced,
+    /// As `Balanced`, over each tree's bootstrap sample.
+    BalancedSubsample,
+}
+
+impl ClassWeight {
+    /// The scikit-learn name: `none`, `balanced` or `balanced_subsample`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "none" => Some(ClassWeight::None),
+            "balanced" => Some(ClassWeight::Balanced),
+            "balanced_subsample" => Some(ClassWeight::BalancedSubsample),
+            _ => None,
+        }
+    }
+}
+
+/// Where a split's threshold sits in the gap between the largest value sent left, `a`, and
+/// the smallest sent right, `b` (the training samples split the same either way; values
+/// between them, unseen in training, differ).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Thresholds {
+    /// At `a`, so the gap goes right, to the side of the larger values: what histogram-based
+    /// trees (LightGBM, XGBoost's `hist`) do with a bin's upper edge. For reflectance, whose
+    /// errors under a new illuminant or shading are mostly losses of brightness, a darkened
+    /// sample of the brighter class stays in it: under the simulator's 5500 K illuminant the
+    /// cement of room-small is darker than under the 3000 K it trains on, and midway
+    /// thresholds label 68-100 % of it cement depending on the seed, `a` 100 %.
+    #[default]
+    LeftValue,
+    /// Midway, `(a + b) / 2`, as scikit-learn's trees: the most margin on either side.
+    Midway,
+}
+
+impl Thresholds {
+    /// `left_value` or `midway`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "left_value" => Some(Thresholds::LeftValue),
+            "midway" => Some(Thresholds::Midway),
+            _ => None,
+        }
+    }
+}
+
+/// Training settings; the defaults are scikit-learn's but for `max_depth`, 12 here (the model
+/// behind the material classifier's figures: its leaves are a fifth of an unbounded tree's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ForestSettings {
     pub trees: usize,
-    /// Deepest node (root = 0).
-    pub max_depth: usize,
-    /// Nodes with fewer (bootstrap-weighted) samples become leaves.
+    /// Deepest node (root = 0); `None`: no limit.
+    pub max_depth: Option<usize>,
+    /// Nodes with fewer (distinct, in-bag) samples become leaves.
     pub min_samples_split: usize,
+    /// Each side of a split keeps at least this many samples.
+    #[serde(default = "one")]
+    pub min_samples_leaf: usize,
     /// Features tried per split; 0 = `round(sqrt(F))`.
     pub mtry: usize,
+    /// Each tree on a bootstrap sample (`false`: on every sample, no out-of-bag estimate).
+    #[serde(default = "yes")]
+    pub bootstrap: bool,
+    #[serde(default)]
+    pub class_weight: ClassWeight,
+    #[serde(default)]
+    pub thresholds: Thresholds,
     pub seed: u64,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for ForestSettings {
     fn default() -> Self {
         ForestSettings {
             trees: 100,
-            max_depth: 12,
+            max_depth: Some(12),
             min_samples_split: 2,
+            min_samples_leaf: 1,
             mtry: 0,
+            bootstrap: true,
+            class_weight: ClassWeight::None,
+            thresholds: Thresholds::LeftValue,
             seed: 1,
         }
     }
@@ -46,7 +129,7 @@ impl Default for ForestSettings {
 
 /// A node of a tree, in a flat array: a split (`feature < u16::MAX`) sends `x[feature] <=
 /// threshold` to `left`, else to `right`, which is always `left + 1`; a leaf holds its
-/// majority class.
+/// majority class, and its `left` is its row in the tree's leaf probabilities.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Node {
     pub feature: u16,
@@ -56,7 +139,7 @@ pub struct Node {
     pub right: u32,
 }
 
-const LEAF: u16 = u16::MAX;
+pub(crate) const LEAF: u16 = u16::MAX;
 
 /// A trained forest over `features`-long samples and `classes` classes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,10 +148,12 @@ pub struct Forest {
     pub classes: usize,
     pub settings: ForestSettings,
     pub trees: Vec<Vec<Node>>,
+    /// Each tree's leaf class distributions, `classes` values per leaf (by the leaf's row).
+    /// Empty for a model written before they were kept: each leaf then votes for its class.
+    #[serde(default)]
+    pub leaf_proba: Vec<Vec<f32>>,
     /// Out-of-bag accuracy (NaN when every sample was in every bag).
     pub oob_accuracy: f64,
-    /// The quantile cuts of each feature the thresholds were chosen from.
-    pub cuts: Vec<Vec<f32>>,
 }
 
 /// Samples as rows of `features` values and their class indices.
@@ -95,6 +180,12 @@ impl Samples<'_> {
         if self.labels.is_empty() {
             return Err(CoreError::invalid("training samples", "no samples"));
         }
+        if self.labels.len() >= u32::MAX as usize {
+            return Err(CoreError::invalid(
+                "training samples",
+                format!("{} samples: at most 2^32 - 2", self.labels.len()),
+            ));
+        }
         if let Some(i) = self.values.iter().position(|v| !v.is_finite()) {
             return Err(CoreError::invalid(
                 "training samples",
@@ -114,67 +205,41 @@ impl Samples<'_> {
     }
 }
 
-/// Per-feature quantile cuts: bin `b` holds values in `(cuts[b - 1], cuts[b]]`.
-struct Bins {
-    cuts: Vec<Vec<f32>>,
-    /// `[sample][feature]` bin indices.
-    codes: Vec<u8>,
-}
-
-impl Bins {
-    fn new(s: &Samples) -> Self {
-        let (n, f) = (s.len(), s.features);
-        let cuts: Vec<Vec<f32>> = (0..f)
-            .into_par_iter()
-            .map(|j| {
-                let mut col: Vec<f32> = (0..n).map(|i| s.values[i * f + j]).collect();
-                col.sort_by(f32::total_cmp);
-                col.dedup();
-                if col.len() <= 256 {
-                    // Every distinct value its own bin: thresholds midway between values.
-                    col.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
-                } else {
-                    let mut c: Vec<f32> =
-                        (1..256).map(|q| col[q * (col.len() - 1) / 256]).collect();
-                    c.dedup();
-                    c
-                }
-            })
-            .collect();
-        let coders: Vec<BinCoder> = cuts.iter().map(|c| BinCoder::new(c)).collect();
-        let mut codes = vec![0u8; n * f];
-        codes.par_chunks_mut(f).enumerate().for_each(|(i, row)| {
-            for (j, c) in row.iter_mut().enumerate() {
-                *c = coders[j].code(s.values[i * f + j]);
-            }
-        });
-        Bins { cuts, codes }
+/// `n / (C n_c)` for each class of `labels` weighted by `counts` (a class absent weighs 0).
+fn balanced_weights(labels: &[u16], counts: impl Iterator<Item = u32>, classes: usize) -> Vec<f64> {
+    let mut per_class = vec![0f64; classes];
+    for (&l, n) in labels.iter().zip(counts) {
+        per_class[l as usize] += f64::from(n);
     }
+    let total: f64 = per_class.iter().sum();
+    let present = per_class.iter().filter(|&&n| n > 0.0).count().max(1) as f64;
+    per_class
+        .iter()
+        .map(|&n| if n > 0.0 { total / (present * n) } else { 0.0 })
+        .collect()
 }
 
 impl Forest {
     /// Trains on `samples` (class indices `0..C`).
     pub fn train(samples: &Samples, settings: ForestSettings) -> Result<Self> {
         let classes = samples.check()?;
+        let bad = |what: String| Err(CoreError::invalid("random forest", what));
         if settings.trees == 0 {
-            return Err(CoreError::invalid("random forest", "0 trees asked for"));
+            return bad("0 trees asked for".into());
         }
-        if settings.max_depth > 15 {
-            return Err(CoreError::invalid(
-                "random forest",
-                format!(
-                    "max_depth {}: at most 15 (2^16 nodes a tree)",
-                    settings.max_depth
-                ),
+        if settings.max_depth == Some(0) {
+            return bad("max_depth 0: at least 1, or no limit".into());
+        }
+        if settings.min_samples_split < 2 || settings.min_samples_leaf < 1 {
+            return bad(format!(
+                "min_samples_split {} and min_samples_leaf {}: at least 2 and 1",
+                settings.min_samples_split, settings.min_samples_leaf
             ));
         }
         if samples.features > 255 {
-            return Err(CoreError::invalid(
-                "random forest",
-                format!(
-                    "{} features: at most 255 (reduce a hyperspectral cube's bands first)",
-                    samples.features
-                ),
+            return bad(format!(
+                "{} features: at most 255 (reduce a hyperspectral cube's bands first)",
+                samples.features
             ));
         }
         let f = samples.features;
@@ -183,47 +248,78 @@ impl Forest {
         } else {
             settings.mtry.min(f)
         };
-        let bins = Bins::new(samples);
+        let limits = Limits {
+            max_depth: settings.max_depth,
+            min_samples_split: settings.min_samples_split,
+            min_samples_leaf: settings.min_samples_leaf,
+            mtry,
+            thresholds: settings.thresholds,
+        };
+        let sorted = SortedColumns::new(samples);
         let n = samples.len();
-        let grown: Vec<(Vec<Node>, Vec<u32>)> = (0..settings.trees)
+        let overall = balanced_weights(samples.labels, std::iter::repeat(1), classes);
+        let grown: Vec<(GrownTree, Vec<u32>)> = (0..settings.trees)
             .into_par_iter()
             .map(|t| {
                 let mut rng = rand::rngs::StdRng::seed_from_u64(
                     settings.seed ^ (t as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
                 );
-                let mut weight = vec![0u32; n];
-                for _ in 0..n {
-                    weight[rng.gen_range(0..n)] += 1;
+                let mut drawn = vec![u32::from(!settings.bootstrap); n];
+                if settings.bootstrap {
+                    for _ in 0..n {
+                        drawn[rng.gen_range(0..n)] += 1;
+                    }
                 }
-                let tree = grow(samples, &bins, &weight, classes, mtry, &settings, &mut rng);
-                (tree, weight)
+                let class_weight = match settings.class_weight {
+                    ClassWeight::None => vec![1.0; classes],
+                    ClassWeight::Balanced => overall.clone(),
+                    ClassWeight::BalancedSubsample => {
+                        balanced_weights(samples.labels, drawn.iter().copied(), classes)
+                    }
+                };
+                let weight: Vec<f32> = drawn
+                    .iter()
+                    .zip(samples.labels)
+                    .map(|(&d, &l)| (f64::from(d) * class_weight[l as usize]) as f32)
+                    .collect();
+                let tree = grow(&sorted, samples.labels, &weight, classes, &limits, &mut rng);
+                (tree, drawn)
             })
             .collect();
         let mut forest = Forest {
             features: f,
             classes,
             settings,
-            trees: grown.iter().map(|(t, _)| t.clone()).collect(),
+            trees: Vec::with_capacity(grown.len()),
+            leaf_proba: Vec::with_capacity(grown.len()),
             oob_accuracy: f64::NAN,
-            cuts: bins.cuts.clone(),
         };
-        // Out-of-bag votes: each sample by the trees that did not draw it.
+        let drawn: Vec<Vec<u32>> = grown
+            .into_iter()
+            .map(|(tree, drawn)| {
+                forest.trees.push(tree.nodes);
+                forest.leaf_proba.push(tree.proba);
+                drawn
+            })
+            .collect();
+        // Out-of-bag probabilities: each sample by the trees that did not draw it.
         let (right, counted) = (0..n)
             .into_par_iter()
             .map(|i| {
                 let x = &samples.values[i * f..(i + 1) * f];
-                let mut votes = vec![0u32; classes];
-                for ((tree, weight), _) in grown.iter().zip(&forest.trees) {
-                    if weight[i] == 0 {
-                        votes[leaf_class(tree, x) as usize] += 1;
+                let mut sums = vec![0f32; classes];
+                let mut trees = 0;
+                for (t, drawn) in drawn.iter().enumerate() {
+                    if drawn[i] == 0 {
+                        forest.add_leaf_proba(t, x, &mut sums);
+                        trees += 1;
                     }
                 }
-                let total: u32 = votes.iter().sum();
-                if total == 0 {
+                if trees == 0 {
                     return (0usize, 0usize);
                 }
                 (
-                    usize::from(argmax(&votes) == samples.labels[i] as usize),
+                    usize::from(argmax(&sums) == samples.labels[i] as usize),
                     1usize,
                 )
             })
@@ -234,37 +330,28 @@ impl Forest {
         Ok(forest)
     }
 
-    /// Checks a forest read from a file (`source` names it in errors): the cuts of each
-    /// feature ascending and at most 255, every tree a binary tree laid out as training lays
-    /// it out (a split's children at `left` and `left + 1`, after it, each node the child of
-    /// one split), at most 2^16 nodes, features and classes in range, thresholds finite.
+    /// Checks a forest read from a file (`source` names it in errors): every tree a binary
+    /// tree laid out as training lays it out (a split's children at `left` and `left + 1`,
+    /// after it, each node the child of one split), features and classes in range, thresholds
+    /// finite; where leaf probabilities are kept, one row of `classes` finite, non-negative
+    /// values per leaf, each leaf's row its own (rows below the number of leaves, since the
+    /// table's length is checked against it).
     pub fn check(&self, source: &str) -> Result<()> {
         let bad = |what: String| Err(CoreError::invalid(source, what));
-        if self.cuts.len() != self.features {
+        if !self.leaf_proba.is_empty() && self.leaf_proba.len() != self.trees.len() {
             return bad(format!(
-                "{} cut lists for {} features",
-                self.cuts.len(),
-                self.features
+                "{} leaf probability tables for {} trees",
+                self.leaf_proba.len(),
+                self.trees.len()
             ));
         }
-        for (j, c) in self.cuts.iter().enumerate() {
-            if c.len() > 255
-                || c.windows(2).any(|w| w[0] >= w[1])
-                || c.iter().any(|v| !v.is_finite())
-            {
-                return bad(format!(
-                    "the cuts of feature {j} are not at most 255 ascending finite values"
-                ));
-            }
-        }
         for (t, tree) in self.trees.iter().enumerate() {
-            if tree.is_empty() || tree.len() > 1 << 16 {
-                return bad(format!(
-                    "tree {t} has {} nodes (1 to 65536 allowed)",
-                    tree.len()
-                ));
+            if tree.is_empty() || tree.len() > u32::MAX as usize {
+                return bad(format!("tree {t} has {} nodes", tree.len()));
             }
             let mut parents = vec![0u32; tree.len()];
+            let mut leaves = 0usize;
+            let mut rows = vec![false; tree.len()];
             for (i, n) in tree.iter().enumerate() {
                 if n.class as usize >= self.classes.max(1) {
                     return bad(format!(
@@ -273,6 +360,17 @@ impl Forest {
                     ));
                 }
                 if n.feature == LEAF {
+                    let row = rows.get_mut(n.left as usize);
+                    if !self.leaf_proba.is_empty() && row.as_deref() != Some(&false) {
+                        return bad(format!(
+                            "tree {t} node {i}: leaf row {} is another leaf's or out of range",
+                            n.left
+                        ));
+                    }
+                    if let Some(row) = row {
+                        *row = true;
+                    }
+                    leaves += 1;
                     continue;
                 }
                 let l = n.left as usize;
@@ -295,67 +393,100 @@ impl Forest {
                     parents[i]
                 ));
             }
+            if let Some(p) = self.leaf_proba.get(t) {
+                if rows[..leaves].iter().any(|used| !used) {
+                    return bad(format!("tree {t}: its leaf rows are not 0 to {leaves}"));
+                }
+                if p.len() != leaves * self.classes || p.iter().any(|v| !v.is_finite() || *v < 0.0)
+                {
+                    return bad(format!(
+                        "tree {t}: {} leaf probabilities for {leaves} leaves of {} classes, or not \
+                         all finite and non-negative",
+                        p.len(),
+                        self.classes
+                    ));
+                }
+            }
         }
         Ok(())
     }
 
-    /// The class and vote fraction of one sample.
+    /// The class and mean leaf probability of one sample.
     pub fn predict(&self, x: &[f32]) -> (u16, f32) {
-        let mut votes = vec![0u32; self.classes];
-        self.vote(x, &mut votes)
+        let mut sums = vec![0f32; self.classes.max(1)];
+        for t in 0..self.trees.len() {
+            self.add_leaf_proba(t, x, &mut sums);
+        }
+        let best = argmax(&sums);
+        (best as u16, sums[best] / self.trees.len().max(1) as f32)
     }
 
-    fn vote(&self, x: &[f32], votes: &mut [u32]) -> (u16, f32) {
-        votes.fill(0);
-        for tree in &self.trees {
-            votes[leaf_class(tree, x) as usize] += 1;
+    /// Adds tree `t`'s leaf distribution for `x` to `sums` (its class alone for a model without
+    /// leaf probabilities). A malformed tree (a cycle, a child out of range) ends the walk at
+    /// the node where it breaks.
+    fn add_leaf_proba(&self, t: usize, x: &[f32], sums: &mut [f32]) {
+        let tree = &self.trees[t];
+        let mut i = 0usize;
+        let mut steps = 0;
+        let leaf = loop {
+            let Some(n) = tree.get(i) else { break None };
+            if n.feature == LEAF {
+                break Some(n);
+            }
+            let next = n.left as usize
+                + usize::from(x.get(n.feature as usize).is_some_and(|v| *v > n.threshold));
+            steps += 1;
+            if next <= i || steps > tree.len() {
+                break Some(n);
+            }
+            i = next;
+        };
+        let Some(leaf) = leaf else { return };
+        let c = sums.len();
+        let row = leaf.left as usize * c;
+        match self.leaf_proba.get(t).and_then(|p| p.get(row..row + c)) {
+            Some(p) if leaf.feature == LEAF => sums.iter_mut().zip(p).for_each(|(s, p)| *s += p),
+            _ => sums[(leaf.class as usize).min(c - 1)] += 1.0,
         }
-        let best = argmax(votes);
-        (
-            best as u16,
-            votes[best] as f32 / self.trees.len().max(1) as f32,
-        )
     }
 
     /// Classes and confidences of rows of `features` values, in parallel. Rows holding a
     /// non-finite value get class `None`. Rows go in blocks, each block through one tree after
-    /// another, so a tree's nodes stay in cache while the block's rows walk it; the walk runs in
-    /// the widest vector build this CPU has ([`crate::forest_walk_x86`]).
+    /// another, so a tree's nodes stay in cache while the block's rows walk it
+    /// ([`crate::forest_walk`]).
     pub fn predict_rows(&self, values: &[f32]) -> Vec<Option<(u16, f32)>> {
-        const BLOCK: usize = 512;
+        const BLOCK: usize = 1024;
         let f = self.features.max(1);
         let c = self.classes.max(1);
         let trees = self.trees.len().max(1) as f32;
-        let compact: Option<Vec<Compact>> = self
+        let empty = Vec::new();
+        let packed: Option<Vec<Packed>> = self
             .trees
             .iter()
-            .map(|t| compact(t, &self.cuts, f, c))
+            .enumerate()
+            .map(|(t, tree)| pack(tree, self.leaf_proba.get(t).unwrap_or(&empty), f, c))
             .collect();
-        let Some(compact) = compact else {
-            // A tree too big for 4-byte nodes (a model from elsewhere): the plain walk.
+        let Some(packed) = packed.filter(|_| self.features >= 1) else {
+            // A tree too big for 24-bit indices (a model from elsewhere): the plain walk.
             return values
                 .par_chunks(f)
                 .map(|x| x.iter().all(|v| v.is_finite()).then(|| self.predict(x)))
                 .collect();
         };
-        let coders: Vec<BinCoder> = (0..f)
-            .map(|j| BinCoder::new(self.cuts.get(j).map_or(&[][..], Vec::as_slice)))
-            .collect();
-        let walk = Walk::detect(f);
         let mut out = vec![None; values.len() / f];
         out.par_chunks_mut(BLOCK)
             .zip(values.par_chunks(f * BLOCK))
             .for_each(|(out, block)| {
-                // Bin codes: the number of a feature's cuts below the value.
-                let votes = walk.votes(&compact, bin_codes(&coders, block), out.len(), f, c);
+                let block = &block[..out.len() * f];
+                let sums = proba_sums(&packed, block, f, c);
                 for ((o, x), v) in out
                     .iter_mut()
                     .zip(block.chunks_exact(f))
-                    .zip(votes.chunks_exact(c))
+                    .zip(sums.chunks_exact(c))
                 {
                     if x.iter().all(|v| v.is_finite()) {
                         let best = argmax(v);
-                        *o = Some((best as u16, v[best] as f32 / trees));
+                        *o = Some((best as u16, v[best] / trees));
                     }
                 }
             });
@@ -363,105 +494,8 @@ impl Forest {
     }
 }
 
-/// The rows of `block` as bin codes, one byte per feature (`coders` has one coder a feature),
-/// with room for three bytes more.
-fn bin_codes(coders: &[BinCoder], block: &[f32]) -> Vec<u8> {
-    let mut codes: Vec<u8> = Vec::with_capacity(block.len() + 3);
-    for x in block.chunks_exact(coders.len()) {
-        codes.extend(x.iter().zip(coders).map(|(v, coder)| coder.code(*v)));
-    }
-    codes
-}
-
-/// The builds of the prediction walk.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Walk {
-    Portable,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    #[cfg(target_arch = "x86_64")]
-    Vbmi,
-}
-
-impl Walk {
-    /// The widest build this CPU runs for `f` features.
-    fn detect(f: usize) -> Walk {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if f <= 16
-                && std::is_x86_feature_detected!("avx512f")
-                && std::is_x86_feature_detected!("avx512bw")
-                && std::is_x86_feature_detected!("avx512vbmi")
-            {
-                return Walk::Vbmi;
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                return Walk::Avx2;
-            }
-        }
-        let _ = f;
-        Walk::Portable
-    }
-
-    /// Every tree's votes for `rows` rows of `f` bin codes each, `[row][class]`.
-    fn votes(
-        self,
-        trees: &[Compact],
-        mut codes: Vec<u8>,
-        rows: usize,
-        f: usize,
-        c: usize,
-    ) -> Vec<u32> {
-        match self {
-            Walk::Portable => block_votes(trees, &codes, f, c),
-            #[cfg(target_arch = "x86_64")]
-            Walk::Avx2 => {
-                codes.extend_from_slice(&[0; 3]);
-                // SAFETY: `detect` found AVX2; the codes carry the padding the gathers read
-                // and `compact` keeps node indices and features inside the tree.
-                unsafe { crate::forest_walk_x86::votes_avx2(trees, &codes, rows, f, c) }
-            }
-            #[cfg(target_arch = "x86_64")]
-            Walk::Vbmi => {
-                let mut slots = vec![0u8; rows.div_ceil(64) * 64 * 16];
-                for (slot, row) in slots.chunks_exact_mut(16).zip(codes.chunks_exact(f)) {
-                    slot[..f].copy_from_slice(row);
-                }
-                // SAFETY: `detect` found AVX-512F, BW and VBMI and `f <= 16`; the slots are
-                // padded to whole groups; `compact` keeps node indices and features inside
-                // the tree and pads it to 32 nodes.
-                unsafe { crate::forest_walk_x86::votes_vbmi(trees, &slots, rows, c) }
-            }
-        }
-    }
-}
-
-/// Every tree's votes for the rows of `block` (`f` bin codes each), `[row][class]`.
-fn block_votes(trees: &[Compact], block: &[u8], f: usize, c: usize) -> Vec<u32> {
-    let rows = block.len() / f;
-    let mut votes = vec![0u32; rows * c];
-    for tree in trees {
-        let mut groups = block.chunks_exact(f * LANES);
-        for (g, group) in groups.by_ref().enumerate() {
-            for (k, class) in leaf_classes(tree, group, f).into_iter().enumerate() {
-                votes[(g * LANES + k) * c + class as usize] += 1;
-            }
-        }
-        let done = rows - groups.remainder().len() / f;
-        if !groups.remainder().is_empty() {
-            // The last rows, padded to a whole group; the padding's classes are not counted.
-            let mut padded = groups.remainder().to_vec();
-            padded.resize(f * LANES, 0);
-            let classes = leaf_classes(tree, &padded, f);
-            for (r, class) in classes.iter().take(rows - done).enumerate() {
-                votes[(done + r) * c + *class as usize] += 1;
-            }
-        }
-    }
-    votes
-}
-
-fn argmax(v: &[u32]) -> usize {
+/// The index of the largest value (the first of equals).
+pub(crate) fn argmax<T: PartialOrd + Copy>(v: &[T]) -> usize {
     let mut best = 0;
     for (i, &c) in v.iter().enumerate() {
         if c > v[best] {
@@ -469,221 +503,6 @@ fn argmax(v: &[u32]) -> usize {
         }
     }
     best
-}
-
-/// Rows walked through a tree together: their descents are independent, so the processor
-/// overlaps the node loads (a tree of depth 12 does not fit in L1, and one row's walk is a
-/// chain of dependent loads).
-const LANES: usize = 8;
-
-/// A tree packed for prediction into 4-byte nodes, `left << 16 | bin << 8 | feature`, compared
-/// on the rows' bin codes (one byte per feature, from the forest's quantile cuts), so a
-/// depth-12 tree fits in L1 and a row's values in a few bytes. A leaf points at itself with bin
-/// 255 (no code exceeds it), so every row takes exactly `depth` steps with no test for leaves,
-/// and the steps of the rows of a group run side by side without branches; the leaf's class is
-/// looked up at the end. Nodes are numbered breadth first (a node's children stay adjacent),
-/// so the top five levels are the first 32 nodes, and the array has at least 32.
-pub(crate) struct Compact {
-    pub(crate) nodes: Vec<u32>,
-    pub(crate) class: Vec<u16>,
-    pub(crate) depth: usize,
-}
-
-/// Packs `tree` for `f` features and `c` classes; `None` when it has more nodes than 16-bit
-/// indices reach. Whatever the tree holds, every index and feature of the result lies inside
-/// it (a split whose children are missing, already used or out of range, or whose feature is,
-/// becomes a leaf), which the vector walks rely on.
-fn compact(tree: &[Node], cuts: &[Vec<f32>], f: usize, c: usize) -> Option<Compact> {
-    if tree.len() > 1 << 16 {
-        return None;
-    }
-    let mut order = vec![0usize];
-    let mut id = vec![u32::MAX; tree.len().max(1)];
-    id[0] = 0;
-    let mut depth = vec![0usize];
-    let mut nodes = Vec::with_capacity(tree.len().max(32));
-    let mut class = Vec::with_capacity(tree.len().max(32));
-    let mut head = 0;
-    while head < order.len() {
-        let (i, me) = (order[head], head as u32);
-        head += 1;
-        let Some(n) = tree.get(i) else {
-            nodes.push((me << 16) | (255 << 8));
-            class.push(0);
-            continue;
-        };
-        let l = n.left as usize;
-        let split = n.feature != LEAF
-            && (n.feature as usize) < f
-            && l + 1 < tree.len()
-            && id[l] == u32::MAX
-            && id[l + 1] == u32::MAX;
-        if split {
-            // The threshold is one of the feature's cuts: its bin.
-            let bin = cuts
-                .get(n.feature as usize)
-                .map_or(0, |c| c.partition_point(|&t| t < n.threshold).min(255))
-                as u32;
-            let left = order.len() as u32;
-            for child in [l, l + 1] {
-                id[child] = order.len() as u32;
-                order.push(child);
-                depth.push(depth[head - 1] + 1);
-            }
-            nodes.push((left << 16) | (bin << 8) | u32::from(n.feature));
-        } else {
-            nodes.push((me << 16) | (255 << 8));
-        }
-        class.push(n.class.min(c.saturating_sub(1) as u16));
-    }
-    let depth = depth.into_iter().max().unwrap_or(0);
-    // Padding up to 32 nodes: leaves pointing at themselves, never reached.
-    while nodes.len() < 32 {
-        nodes.push(((nodes.len() as u32) << 16) | (255 << 8));
-        class.push(0);
-    }
-    Some(Compact {
-        nodes,
-        class,
-        depth,
-    })
-}
-
-/// The leaf classes of `LANES` rows (`group` holds their bin codes, `f` each).
-#[inline(always)]
-fn leaf_classes(tree: &Compact, group: &[u8], f: usize) -> [u16; LANES] {
-    let mut at = [0usize; LANES];
-    for _ in 0..tree.depth {
-        for (k, i) in at.iter_mut().enumerate() {
-            let packed = tree.nodes[*i];
-            let code = group[k * f + (packed & 0xFF) as usize];
-            let right = u32::from(code) > (packed >> 8) & 0xFF;
-            *i = (packed >> 16) as usize + usize::from(right);
-        }
-    }
-    at.map(|i| tree.class[i])
-}
-
-#[inline]
-fn leaf_class(tree: &[Node], x: &[f32]) -> u16 {
-    let mut i = 0usize;
-    loop {
-        let n = &tree[i];
-        if n.feature == LEAF {
-            return n.class;
-        }
-        // Children are adjacent (right = left + 1): a branch-free step.
-        i = n.left as usize + usize::from(x[n.feature as usize] > n.threshold);
-    }
-}
-
-/// Grows one tree on the bootstrap weights, depth first.
-fn grow(
-    s: &Samples,
-    bins: &Bins,
-    weight: &[u32],
-    classes: usize,
-    mtry: usize,
-    settings: &ForestSettings,
-    rng: &mut impl Rng,
-) -> Vec<Node> {
-    let f = s.features;
-    let mut idx: Vec<u32> = (0..s.len() as u32)
-        .filter(|&i| weight[i as usize] > 0)
-        .collect();
-    let mut nodes: Vec<Node> = Vec::new();
-    // (node index, start, end, depth) of nodes still to split.
-    let mut stack = vec![(0usize, 0usize, idx.len(), 0usize)];
-    nodes.push(leaf(0));
-    let mut hist = vec![0u32; 256 * classes];
-    let mut feats: Vec<usize> = (0..f).collect();
-    while let Some((node, lo, hi, depth)) = stack.pop() {
-        let mut counts = vec![0u32; classes];
-        for &i in &idx[lo..hi] {
-            counts[s.labels[i as usize] as usize] += weight[i as usize];
-        }
-        let total: u32 = counts.iter().sum();
-        nodes[node] = leaf(argmax(&counts) as u16);
-        let pure = counts.iter().filter(|&&c| c > 0).count() <= 1;
-        if pure || depth >= settings.max_depth || (total as usize) < settings.min_samples_split {
-            continue;
-        }
-        let parent = gini_sum(&counts, total);
-        let mut best: Option<(f64, usize, usize)> = None; // (impurity, feature, bin)
-        // Partial Fisher-Yates: the first mtry of a fresh shuffle.
-        for k in 0..mtry {
-            let j = rng.gen_range(k..f);
-            feats.swap(k, j);
-        }
-        for &j in &feats[..mtry] {
-            let nb = bins.cuts[j].len() + 1;
-            hist[..nb * classes].fill(0);
-            for &i in &idx[lo..hi] {
-                let b = bins.codes[i as usize * f + j] as usize;
-                hist[b * classes + s.labels[i as usize] as usize] += weight[i as usize];
-            }
-            let mut left = vec![0u32; classes];
-            let mut n_left = 0u32;
-            for b in 0..nb - 1 {
-                for c in 0..classes {
-                    left[c] += hist[b * classes + c];
-                    n_left += hist[b * classes + c];
-                }
-                if n_left == 0 || n_left == total {
-                    continue;
-                }
-                let right: Vec<u32> = counts.iter().zip(&left).map(|(t, l)| t - l).collect();
-                let imp = gini_sum(&left, n_left) + gini_sum(&right, total - n_left);
-                if best.is_none_or(|(bi, _, _)| imp < bi - 1e-12) {
-                    best = Some((imp, j, b));
-                }
-            }
-        }
-        let Some((imp, j, b)) = best else { continue };
-        if imp >= parent - 1e-12 {
-            continue;
-        }
-        // Partition idx[lo..hi] by bin <= b.
-        let mut mid = lo;
-        for k in lo..hi {
-            if (bins.codes[idx[k] as usize * f + j] as usize) <= b {
-                idx.swap(k, mid);
-                mid += 1;
-            }
-        }
-        let (l, r) = (nodes.len(), nodes.len() + 1);
-        nodes.push(leaf(0));
-        nodes.push(leaf(0));
-        nodes[node] = Node {
-            feature: j as u16,
-            class: nodes[node].class,
-            threshold: bins.cuts[j][b],
-            left: l as u32,
-            right: r as u32,
-        };
-        stack.push((r, mid, hi, depth + 1));
-        stack.push((l, lo, mid, depth + 1));
-    }
-    nodes
-}
-
-fn leaf(class: u16) -> Node {
-    Node {
-        feature: LEAF,
-        class,
-        threshold: 0.0,
-        left: 0,
-        right: 0,
-    }
-}
-
-/// `n G = n - sum_c n_c^2 / n`: the weighted Gini impurity of a node with these counts.
-fn gini_sum(counts: &[u32], n: u32) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    let n = f64::from(n);
-    n - counts.iter().map(|&c| f64::from(c).powi(2)).sum::<f64>() / n
 }
 
 #[cfg(test)]
@@ -748,13 +567,13 @@ mod tests {
         assert!(f.predict_rows(&[f32::NAN, 0.0, 0.0, 0.0])[0].is_none());
     }
 
-    /// Every build of the vector walk this CPU runs (and the portable one) gives the votes of
-    /// the plain walk on the f32 values, for 4 features and for 20 (past the 16 of the VBMI
-    /// build), on 700 rows (not a whole number of any build's groups).
+    /// The packed, blocked walk sums the leaf probabilities of the plain walk, for 4 features
+    /// and for 20, on 700 rows (not a whole number of its groups), for a depth-limited forest
+    /// and an unbounded one.
     #[test]
-    fn every_build_of_the_walk_votes_as_the_plain_walk() {
+    fn the_packed_walk_sums_as_the_plain_walk() {
         let (x4, y) = blobs(1500, 3);
-        for f in [4usize, 20] {
+        for (f, max_depth) in [(4usize, Some(12)), (20, None)] {
             // Features past the fourth: copies of the noise feature, shifted.
             let x: Vec<f32> = x4
                 .chunks_exact(4)
@@ -769,33 +588,106 @@ mod tests {
                 &s,
                 ForestSettings {
                     trees: 8,
+                    max_depth,
                     ..Default::default()
                 },
             )
             .unwrap();
             let rows = &x[..700 * f];
-            let mut plain = vec![0u32; 700 * 3];
+            let mut plain = vec![0f32; 700 * 3];
             for (r, row) in rows.chunks_exact(f).enumerate() {
-                for tree in &forest.trees {
-                    plain[r * 3 + leaf_class(tree, row) as usize] += 1;
+                for t in 0..forest.trees.len() {
+                    forest.add_leaf_proba(t, row, &mut plain[r * 3..r * 3 + 3]);
                 }
             }
-            let compact: Vec<Compact> = forest
-                .trees
-                .iter()
-                .map(|t| compact(t, &forest.cuts, f, 3).unwrap())
+            let packed: Vec<Packed> = (0..forest.trees.len())
+                .map(|t| pack(&forest.trees[t], &forest.leaf_proba[t], f, 3).unwrap())
                 .collect();
-            let coders: Vec<BinCoder> = forest.cuts.iter().map(|c| BinCoder::new(c)).collect();
-            let mut builds = vec![Walk::Portable, Walk::detect(f)];
-            #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") {
-                builds.push(Walk::Avx2);
-            }
-            for walk in builds {
-                let votes = walk.votes(&compact, bin_codes(&coders, rows), 700, f, 3);
-                assert!(votes == plain, "{walk:?} with {f} features");
-                println!("{walk:?} with {f} features agrees");
-            }
+            // The same leaves, summed in the same order: equal to the bit.
+            assert!(proba_sums(&packed, rows, f, 3) == plain, "{f} features");
+        }
+    }
+
+    /// The small hard task of `datasets/fixtures/forest-overlap` (six overlapping classes of
+    /// three clusters each, 3 % of labels flipped; 2,000 training and 4,000 test samples),
+    /// against scikit-learn's accuracy on the same samples for ten seeds (its `sklearn.json`,
+    /// written by `bench/forest_vs_sklearn.py --fixture`), at depth 12 and unbounded. The two
+    /// forests draw different random streams, so their mean accuracies differ by chance by
+    /// about `sqrt(sd_a^2 + sd_b^2) / sqrt(10)` (the seed spreads, measured here 0.3-0.5 pp
+    /// each). With scikit-learn's midway thresholds the gap may be three of those standard
+    /// errors; with the default thresholds at the left value the issue's 0.5 pp more
+    /// (measured 0.3-0.4 pp below scikit-learn here: on a task without a shift between training
+    /// and use, midway thresholds keep the most margin).
+    #[test]
+    fn as_accurate_as_scikit_learn_on_a_hard_task() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../datasets/fixtures/forest-overlap");
+        let read = |name: &str| {
+            let p = dir.join(name);
+            crate::training::from_csv(&std::fs::read_to_string(&p).unwrap(), name).unwrap()
+        };
+        let (train, test) = (read("train.csv"), read("test.csv"));
+        let class = |l: &String| l.trim_start_matches('m').parse::<u16>().unwrap();
+        let labels: Vec<u16> = train.labels.iter().map(class).collect();
+        let truth: Vec<u16> = test.labels.iter().map(class).collect();
+        let reference: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("sklearn.json")).unwrap())
+                .unwrap();
+        let stats = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+            (m, var.sqrt())
+        };
+        for (key, max_depth, thresholds, allowed) in [
+            ("12", Some(12), Thresholds::Midway, 0.0),
+            ("none", None, Thresholds::Midway, 0.0),
+            ("12", Some(12), Thresholds::LeftValue, 0.005),
+            ("none", None, Thresholds::LeftValue, 0.005),
+        ] {
+            let theirs: Vec<f64> = reference["accuracy"][key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let ours: Vec<f64> = (1..=theirs.len() as u64)
+                .map(|seed| {
+                    let forest = Forest::train(
+                        &Samples {
+                            features: train.bands,
+                            values: &train.values,
+                            labels: &labels,
+                        },
+                        ForestSettings {
+                            max_depth,
+                            thresholds,
+                            seed,
+                            ..Default::default()
+                        },
+                    )
+                    .unwrap();
+                    let right = forest
+                        .predict_rows(&test.values)
+                        .iter()
+                        .zip(&truth)
+                        .filter(|(p, t)| p.map(|p| p.0) == Some(**t))
+                        .count();
+                    right as f64 / truth.len() as f64
+                })
+                .collect();
+            let ((a, sa), (b, sb)) = (stats(&ours), stats(&theirs));
+            let error = (sa.powi(2) + sb.powi(2)).sqrt() / (ours.len() as f64).sqrt();
+            println!(
+                "depth {key}, {thresholds:?}: fusemap {:.2} +- {:.2} %, scikit-learn {:.2} +- {:.2} %",
+                a * 100.0,
+                sa * 100.0,
+                b * 100.0,
+                sb * 100.0
+            );
+            assert!(
+                (a - b).abs() < allowed + 3.0 * error,
+                "depth {key}, {thresholds:?}: {a} against {b} (standard error {error})"
+            );
         }
     }
 
@@ -864,20 +756,29 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("sample 1"), "{e}");
-        let deep = ForestSettings {
-            max_depth: 16,
-            ..ForestSettings::default()
-        };
         let ok = Samples {
             features: 1,
             values: &[0.0, 1.0],
             labels: &[0, 1],
         };
-        assert!(
-            Forest::train(&ok, deep)
-                .unwrap_err()
-                .to_string()
-                .contains("at most 15")
-        );
+        for (settings, says) in [
+            (
+                ForestSettings {
+                    max_depth: Some(0),
+                    ..ForestSettings::default()
+                },
+                "max_depth 0",
+            ),
+            (
+                ForestSettings {
+                    min_samples_leaf: 0,
+                    ..ForestSettings::default()
+                },
+                "min_samples_leaf 0",
+            ),
+        ] {
+            let e = Forest::train(&ok, settings).unwrap_err().to_string();
+            assert!(e.contains(says), "{e}");
+        }
     }
 }

@@ -1,15 +1,13 @@
 //! fusemap's multispectral material classifier (role `material.classifier`) and the processing
 //! around it (seed 002 section 4.2): reflectance calibration of a snapshot mosaic
 //! ([`reflectance`]), demosaicking ([`demosaic`]), training samples from LabelMe polygons,
-//! masks or CSV spectra ([`training`]), a random forest ([`forest`]), material regions
+//! masks or CSV spectra ([`training`]), a random forest ([`forest`], grown by exact CART), material regions
 //! ([`regions`]), labels carried onto the map's points ([`projection`]) and reports
 //! ([`report`]).
 
-mod bin_codes;
 pub mod demosaic;
 pub mod forest;
-#[cfg(target_arch = "x86_64")]
-mod forest_walk_x86;
+mod forest_walk;
 pub mod model;
 pub mod mosaic;
 pub mod projection;
@@ -17,6 +15,7 @@ pub mod reflectance;
 pub mod regions;
 pub mod report;
 pub mod training;
+mod tree_growth;
 
 use fusemap_core::Registry;
 use fusemap_core::plugin::MaterialClassifierRole;

@@ -192,6 +192,31 @@ pub fn from_mask(
     Ok(out)
 }
 
+/// The spectra as CSV text that [`from_csv`] reads back to the bit: a header `class` then one
+/// column per band (`band_names`, or `b1..bB` where they are not as many as the bands), then
+/// `class,r1,...,rB` rows, each value in its shortest exact decimal form.
+pub fn to_csv(spectra: &LabelledSpectra, band_names: &[String]) -> String {
+    let mut text = String::from("class");
+    for b in 0..spectra.bands {
+        match band_names
+            .get(b)
+            .filter(|_| band_names.len() == spectra.bands)
+        {
+            Some(name) => text.push_str(&format!(",{name}")),
+            None => text.push_str(&format!(",b{}", b + 1)),
+        }
+    }
+    text.push('\n');
+    for i in 0..spectra.len() {
+        text.push_str(&spectra.labels[i]);
+        for v in spectra.spectrum(i) {
+            text.push_str(&format!(",{v}"));
+        }
+        text.push('\n');
+    }
+    text
+}
+
 /// Spectra from CSV text: a header line, then `class,r1,...,rB` rows. `source` names the file
 /// in errors.
 pub fn from_csv(text: &str, source: &str) -> Result<LabelledSpectra> {
