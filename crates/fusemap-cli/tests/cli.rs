@@ -33,6 +33,16 @@ fn text(o: &Output) -> String {
     )
 }
 
+/// Runs `fusemap args`, which must fail with a message holding every one of `says`.
+fn refuses(args: &[&str], says: &[&str]) {
+    let o = run(args);
+    let t = text(&o);
+    assert!(
+        !o.status.success() && says.iter().all(|s| t.contains(s)),
+        "{args:?}: {t}"
+    );
+}
+
 #[test]
 fn demo_writes_the_four_files_and_their_counts_agree() {
     let dir = tempfile::tempdir().unwrap();
@@ -144,15 +154,13 @@ fn a_failed_convert_leaves_the_existing_output_untouched() {
     assert_eq!(std::fs::read(&out).unwrap(), b"previous result");
     assert!(text(&o).contains("nan-position.ply"), "{}", text(&o));
     let sample = workspace().join("datasets/sample-room/sample-room.glb");
-    let o = run(&[
-        "convert",
-        sample.to_str().unwrap(),
-        dir.path().join("x.las").to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("x.las"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "convert",
+            sample.to_str().unwrap(),
+            dir.path().join("x.las").to_str().unwrap(),
+        ],
+        &["x.las"],
     );
 }
 
@@ -216,16 +224,14 @@ fn simulate_writes_a_dataset_the_loaders_read_and_refuses_bad_scenes() {
     );
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\nmaterials = []\n[room]\nsize = [1.0, 1.0, 1.0]\nfloor = \"lava\"\nceiling = \"lava\"\nwalls = \"lava\"\n").unwrap();
-    let o = run(&[
-        "simulate",
-        bad.to_str().unwrap(),
-        "--out",
-        dir.path().join("x").to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("bad.toml") && text(&o).contains("lava"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "simulate",
+            bad.to_str().unwrap(),
+            "--out",
+            dir.path().join("x").to_str().unwrap(),
+        ],
+        &["bad.toml", "lava"],
     );
 }
 
@@ -283,19 +289,17 @@ fn radar_detect_writes_frames_and_refuses_a_scan_capture() {
         "{}",
         text(&o)
     );
-    let o = run(&[
-        "radar",
-        "detect",
-        corridor.to_str().unwrap(),
-        "--angle",
-        "music",
-        "--out",
-        "x",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("music"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "radar",
+            "detect",
+            corridor.to_str().unwrap(),
+            "--angle",
+            "music",
+            "--out",
+            "x",
+        ],
+        &["music"],
     );
     // The same raw frames imaged by seed 000's range-azimuth pipeline, frame by frame; a SAR
     // imager refuses them, and --device needs --cfg.
@@ -322,33 +326,29 @@ fn radar_detect_writes_frames_and_refuses_a_scan_capture() {
     ] {
         assert!(ra.join(f).is_file(), "{f} missing");
     }
-    let o = run(&[
-        "radar",
-        "image",
-        corridor.to_str().unwrap(),
-        "--imager",
-        "rma",
-        "--out",
-        ra.to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("range-azimuth"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "radar",
+            "image",
+            corridor.to_str().unwrap(),
+            "--imager",
+            "rma",
+            "--out",
+            ra.to_str().unwrap(),
+        ],
+        &["range-azimuth"],
     );
-    let o = run(&[
-        "radar",
-        "detect",
-        corridor.to_str().unwrap(),
-        "--device",
-        "iwr1642boost",
-        "--out",
-        "x",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("--cfg"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "radar",
+            "detect",
+            corridor.to_str().unwrap(),
+            "--device",
+            "iwr1642boost",
+            "--out",
+            "x",
+        ],
+        &["--cfg"],
     );
 }
 
@@ -426,17 +426,15 @@ fn classify_trains_predicts_and_evaluates_room_small() {
         (unknown, "shape 1 is labelled \"unobtainium\""),
     ] {
         std::fs::write(&labels, a.to_string()).unwrap();
-        let o = run(&[
-            "classify",
-            "train",
-            copy.to_str().unwrap(),
-            "--out",
-            out.path().join("bad.json").to_str().unwrap(),
-        ]);
-        assert!(
-            !o.status.success() && text(&o).contains("labels_000.json") && text(&o).contains(says),
-            "{}",
-            text(&o)
+        refuses(
+            &[
+                "classify",
+                "train",
+                copy.to_str().unwrap(),
+                "--out",
+                out.path().join("bad.json").to_str().unwrap(),
+            ],
+            &["labels_000.json", says],
         );
     }
     let eval = out.path().join("eval");
@@ -456,17 +454,15 @@ fn classify_trains_predicts_and_evaluates_room_small() {
         serde_json::from_str(&std::fs::read_to_string(eval.join("metrics.json")).unwrap()).unwrap();
     assert!(m["mean_recall"].as_f64().unwrap() > 0.95);
     // A dataset without multispectral captures is refused by name.
-    let o = run(&[
-        "classify",
-        "train",
-        ws.join("datasets/rail-iwr6843").to_str().unwrap(),
-        "--out",
-        "x.json",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("multispectral"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "classify",
+            "train",
+            ws.join("datasets/rail-iwr6843").to_str().unwrap(),
+            "--out",
+            "x.json",
+        ],
+        &["multispectral"],
     );
 }
 
@@ -490,17 +486,15 @@ fn calibrate_intrinsics_writes_opencv_yaml() {
     let cam = fusemap_io::camera_yaml::read_camera_yaml(&yaml).unwrap();
     assert!((cam.fx / 600.0 - 1.0).abs() < 0.005, "{cam:?}");
     assert!(out.path().join("rgb.json").is_file());
-    let o = run(&[
-        "calibrate",
-        "intrinsics",
-        ws.join("datasets/corridor-odometry").to_str().unwrap(),
-        "--out",
-        "x.yaml",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("no rgb captures"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "calibrate",
+            "intrinsics",
+            ws.join("datasets/corridor-odometry").to_str().unwrap(),
+            "--out",
+            "x.yaml",
+        ],
+        &["no rgb captures"],
     );
 }
 
@@ -541,17 +535,15 @@ fn calibrate_lidar_camera_refines_the_initial_guess() {
     // Two stations of a room fix every axis, and the fit ends nearer the edges than it began.
     assert_eq!(m["warnings"], serde_json::json!([]), "{}", m["warnings"]);
     assert!(m["uncertainty"]["rotation_deg"][0].as_f64().unwrap() < 0.1);
-    let o = run(&[
-        "calibrate",
-        "lidar-camera",
-        ws.join("datasets/chessboard").to_str().unwrap(),
-        "--out",
-        out.path().join("x").to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("no lidar sensor"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "calibrate",
+            "lidar-camera",
+            ws.join("datasets/chessboard").to_str().unwrap(),
+            "--out",
+            out.path().join("x").to_str().unwrap(),
+        ],
+        &["no lidar sensor"],
     );
 }
 
@@ -735,31 +727,27 @@ fn calibrate_radar_lidar_pairs_the_four_reflectors() {
         assert!(p["radar_error_m"].as_f64().unwrap() < 0.005, "{p}");
         assert!(p["leave_one_out_m"].as_f64().unwrap() < 0.01, "{p}");
     }
-    let o = run(&[
-        "calibrate",
-        "radar-lidar",
-        ws.join("datasets/chessboard").to_str().unwrap(),
-        "--out",
-        out.path().join("x").to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("no capture has a lidar scan"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "calibrate",
+            "radar-lidar",
+            ws.join("datasets/chessboard").to_str().unwrap(),
+            "--out",
+            out.path().join("x").to_str().unwrap(),
+        ],
+        &["no capture has a lidar scan"],
     );
-    let o = run(&[
-        "calibrate",
-        "radar-lidar",
-        data.to_str().unwrap(),
-        "--calibration",
-        "/nonexistent/cal.json",
-        "--out",
-        out.path().join("y").to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("/nonexistent/cal.json"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "calibrate",
+            "radar-lidar",
+            data.to_str().unwrap(),
+            "--calibration",
+            "/nonexistent/cal.json",
+            "--out",
+            out.path().join("y").to_str().unwrap(),
+        ],
+        &["/nonexistent/cal.json"],
     );
 }
 
@@ -855,18 +843,16 @@ fn odometry_and_eval_on_the_corridor() {
         m["mode"] == "Spatial" && m["ate_m"]["rmse"].as_f64().unwrap() < 0.3,
         "{m}"
     );
-    let o = run(&[
-        "odometry",
-        data.to_str().unwrap(),
-        "--mode",
-        "4d",
-        "--out",
-        "x",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("--mode 4d"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "odometry",
+            data.to_str().unwrap(),
+            "--mode",
+            "4d",
+            "--out",
+            "x",
+        ],
+        &["--mode 4d"],
     );
     let truth = data.join("truth/radar_odometry_poses.tum");
     // The same frames as the dataset's MCAP of foxglove.PointCloud messages.
@@ -917,26 +903,22 @@ fn odometry_and_eval_on_the_corridor() {
         "{}",
         text(&o)
     );
-    let o = run(&[
-        "odometry",
-        data.to_str().unwrap(),
-        "--method",
-        "gicp",
-        "--out",
-        "x",
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("--method gicp"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "odometry",
+            data.to_str().unwrap(),
+            "--method",
+            "gicp",
+            "--out",
+            "x",
+        ],
+        &["--method gicp"],
     );
     let empty = out.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    let o = run(&["odometry", empty.to_str().unwrap(), "--out", "x"]);
-    assert!(
-        !o.status.success() && text(&o).contains("no .csv"),
-        "{}",
-        text(&o)
+    refuses(
+        &["odometry", empty.to_str().unwrap(), "--out", "x"],
+        &["no .csv"],
     );
     let shuffled = out.path().join("shuffled.tum");
     std::fs::write(
@@ -944,16 +926,14 @@ fn odometry_and_eval_on_the_corridor() {
         "2.0 0 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n3.0 2 0 0 0 0 0 1\n",
     )
     .unwrap();
-    let o = run(&[
-        "eval",
-        "ate",
-        shuffled.to_str().unwrap(),
-        truth.to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("shuffled.tum"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "eval",
+            "ate",
+            shuffled.to_str().unwrap(),
+            truth.to_str().unwrap(),
+        ],
+        &["shuffled.tum"],
     );
 }
 
@@ -973,18 +953,16 @@ fn run_prints_its_configuration_and_refuses_unknown_keys() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let o = run(&[
-        "run",
-        workspace().join("datasets/room-small").to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(
-        !o.status.success() && text(&o).contains("neighbours"),
-        "{}",
-        text(&o)
+    refuses(
+        &[
+            "run",
+            workspace().join("datasets/room-small").to_str().unwrap(),
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["neighbours"],
     );
     assert!(!out.join("map.glb").exists());
 }

@@ -61,7 +61,7 @@ pub enum Thresholds {
     /// errors under a new illuminant or shading are mostly losses of brightness, a darkened
     /// sample of the brighter class stays in it: under the simulator's 5500 K illuminant the
     /// cement of room-small is darker than under the 3000 K it trains on, and midway
-    /// thresholds label 68-100 % of it cement depending on the seed, `a` 100 %.
+    /// thresholds label 68-100 % of it cement over seeds 1-6, `a` 100 % on every one.
     #[default]
     LeftValue,
     /// Midway, `(a + b) / 2`, as scikit-learn's trees: the most margin on either side.
@@ -80,7 +80,7 @@ impl Thresholds {
 }
 
 /// Training settings; the defaults are scikit-learn's but for `max_depth`, 12 here (the model
-/// behind the material classifier's figures: its leaves are a fifth of an unbounded tree's).
+/// behind the material classifier's figures), and `thresholds` (see [`Thresholds`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ForestSettings {
     pub trees: usize,
@@ -427,7 +427,7 @@ impl Forest {
     fn add_leaf_proba(&self, t: usize, x: &[f32], sums: &mut [f32]) {
         let tree = &self.trees[t];
         let mut i = 0usize;
-        let mut steps = 0;
+        // Each step moves to a higher index, so the walk ends within the tree's length.
         let leaf = loop {
             let Some(n) = tree.get(i) else { break None };
             if n.feature == LEAF {
@@ -435,8 +435,7 @@ impl Forest {
             }
             let next = n.left as usize
                 + usize::from(x.get(n.feature as usize).is_some_and(|v| *v > n.threshold));
-            steps += 1;
-            if next <= i || steps > tree.len() {
+            if next <= i {
                 break Some(n);
             }
             i = next;

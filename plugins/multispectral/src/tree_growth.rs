@@ -146,11 +146,12 @@ pub(crate) fn grow(
             );
             continue;
         };
-        let column = &lists[split.feature][lo..hi];
-        for e in column {
-            goes_left[e.sample as usize] = e.value <= split.threshold;
+        let mut mid = lo;
+        for e in &lists[split.feature][lo..hi] {
+            let left = e.value <= split.threshold;
+            goes_left[e.sample as usize] = left;
+            mid += usize::from(left);
         }
-        let mid = lo + column.iter().filter(|e| e.value <= split.threshold).count();
         for list in &mut lists {
             partition(&mut list[lo..hi], &goes_left, &mut scratch);
         }
