@@ -5,6 +5,8 @@
 //!     forest_benchmark TRAIN.csv TEST.csv TREES MAX_DEPTH WIDTH HEIGHT [SEED]
 //!
 //! `MAX_DEPTH` 0 grows the trees without a depth limit; `SEED` (default 1) seeds the forest.
+//! `REPEAT=N` in the environment classifies the cube N times and reports the fastest (for
+//! comparing builds on a noisy machine; the side-by-side script runs each side once).
 
 use anyhow::{Context, Result};
 use fusemap_multispectral::forest::{Forest, ForestSettings, Samples};
@@ -63,9 +65,17 @@ fn main() -> Result<()> {
         .cycle()
         .take(w * h * test.bands)
         .collect();
-    let start = Instant::now();
-    let labels = forest.predict_rows(&cube);
-    let predict_seconds = start.elapsed().as_secs_f64();
+    let mut predict_seconds = f64::INFINITY;
+    let mut labels = Vec::new();
+    for _ in 0..std::env::var("REPEAT")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(1)
+    {
+        let start = Instant::now();
+        labels = forest.predict_rows(&cube);
+        predict_seconds = predict_seconds.min(start.elapsed().as_secs_f64());
+    }
     println!(
         "{}",
         serde_json::json!({

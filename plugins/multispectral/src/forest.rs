@@ -454,7 +454,7 @@ impl Forest {
     /// another, so a tree's nodes stay in cache while the block's rows walk it
     /// ([`crate::forest_walk`]).
     pub fn predict_rows(&self, values: &[f32]) -> Vec<Option<(u16, f32)>> {
-        const BLOCK: usize = 1024;
+        const BLOCK: usize = 16384;
         let f = self.features.max(1);
         let c = self.classes.max(1);
         let trees = self.trees.len().max(1) as f32;
@@ -466,7 +466,7 @@ impl Forest {
             .map(|(t, tree)| pack(tree, self.leaf_proba.get(t).unwrap_or(&empty), f, c))
             .collect();
         let Some(packed) = packed.filter(|_| self.features >= 1) else {
-            // A tree too big for 24-bit indices (a model from elsewhere): the plain walk.
+            // A tree too big for 21-bit indices (a model from elsewhere): the plain walk.
             return values
                 .par_chunks(f)
                 .map(|x| x.iter().all(|v| v.is_finite()).then(|| self.predict(x)))
@@ -559,8 +559,9 @@ mod tests {
         assert!(conf > 0.8 && conf <= 1.0);
         assert!(pred.iter().all(|p| p.is_some()));
         // The packed, blocked prediction agrees with the plain walk, remainder rows included
-        // (3000 rows are 5 blocks of 512 and 440, and 440 is not a multiple of 16).
-        for (x, p) in tx.chunks_exact(4).zip(&pred) {
+        // (17,003 rows are a block of 16,384 and one of 619, not a whole number of groups).
+        let tiled: Vec<f32> = tx.iter().copied().cycle().take(17_003 * 4).collect();
+        for (x, p) in tiled.chunks_exact(4).zip(&f.predict_rows(&tiled)) {
             assert_eq!(Some(f.predict(x)), *p);
         }
         assert!(f.predict_rows(&[f32::NAN, 0.0, 0.0, 0.0])[0].is_none());
