@@ -9,7 +9,7 @@ Two sets, both planar (Open3D gets z = 0):
 Times are medians of five runs (three for the slow ones); labels are compared by the adjusted
 Rand index against scikit-learn's.
 
-    cargo build --release -p fusemap-radar-odometry --example dbscan_timing
+    cargo build --release -p fusemap-radar-odometry --features linfa-reference --example dbscan_timing
     bench/.venv/bin/python bench/dbscan_vs_sklearn.py
 """
 import os, subprocess, tempfile, time

@@ -207,7 +207,17 @@ fn room_small_model_meets_its_checks() {
             .iter()
             .any(|f| f.starts_with(".fusemap-staging"))
     );
-    identify_in_a_second_recording(&out.join("scattering_library.json"), dir.path());
+    // Simulating a second recording and running the job on it takes two thirds of this test
+    // binary's time (about 65 of its 118 CPU-seconds), so the plain `cargo test` leaves it to
+    // `.ci/run`, which sets FUSEMAP_SLOW_TESTS.
+    if std::env::var_os("FUSEMAP_SLOW_TESTS").is_some() {
+        identify_in_a_second_recording(&out.join("scattering_library.json"), dir.path());
+    } else {
+        eprintln!(
+            "skipped: matching a second recording against this run's curve library (set \
+             FUSEMAP_SLOW_TESTS=1 to run it; .ci/run does)"
+        );
+    }
 }
 
 /// Seed 002 section 7.2: a library collected first, then a new recording's curves matched
