@@ -42,10 +42,11 @@ const LEAF_NAN: u32 = 0x7FC0_0000;
 pub(crate) const MAX_PACKED_NODES: usize = 1 << (32 - OFFSET_BITS);
 
 /// Packs `tree` for `f` features and `c` classes with its leaves' distributions `proba` (empty:
-/// each leaf votes for its class alone); `None` when it has more nodes than
-/// [`MAX_PACKED_NODES`] or more than 256 features. Whatever the tree holds, every index and feature of the result lies inside it (a
-/// split whose children are out of range or behind it, or whose feature is, becomes a leaf),
-/// which the unchecked walk relies on.
+/// each leaf votes for its class alone); `None` when it is empty or has more nodes than
+/// [`MAX_PACKED_NODES`], or for no features or more than 256. A leaf's row fits the NaN's 22
+/// low bits, there being fewer leaves than nodes. Whatever the tree holds, every index and
+/// feature of the result lies inside it (a split whose children are out of range or behind
+/// it, or whose feature is, becomes a leaf), which the unchecked walk relies on.
 pub(crate) fn pack(tree: &[Node], proba: &[f32], f: usize, c: usize) -> Option<Packed> {
     if tree.len() > MAX_PACKED_NODES || tree.is_empty() || f == 0 || f > 256 {
         return None;
@@ -90,7 +91,6 @@ pub(crate) fn proba_sums(trees: &[Packed], block: &[f32], f: usize, c: usize) ->
     let mut sums = vec![0f32; rows * c];
     let mut leaves = vec![0u32; rows.next_multiple_of(LANES)];
     for tree in trees {
-        assert_eq!(tree.features, f, "a tree packed for another width");
         leaves_of(tree, &lanes, f, &mut leaves);
         for (sum, &leaf) in sums.chunks_exact_mut(c).zip(&leaves) {
             let row = (tree.nodes[leaf as usize][0] & !LEAF_NAN) as usize * c;
@@ -142,13 +142,14 @@ unsafe fn step(nodes: &[[u32; 2]], x: &[f32], at: &mut [u32; LANES]) -> u32 {
 /// The leaf each row of a block reaches in `tree`, from its interleaved values `lanes`: a
 /// group steps until none of its lanes moves.
 fn leaves_of(tree: &Packed, lanes: &[f32], f: usize, leaves: &mut [u32]) {
+    assert_eq!(tree.features, f, "a tree packed for another width");
     for (out, x) in leaves
         .chunks_exact_mut(LANES)
         .zip(lanes.chunks_exact(f * LANES))
     {
         let mut at = [0u32; LANES];
-        // SAFETY: the tree was packed for `f` features (checked by the caller), `x` holds a
-        // group's `f` features and node 0 exists (a packed tree is never empty).
+        // SAFETY: the tree was packed for `f` features (asserted above), `x` holds a group's
+        // `f` features and node 0 exists (a packed tree is never empty).
         while unsafe { step(&tree.nodes, x, &mut at) } != 0 {}
         out.copy_from_slice(&at);
     }
