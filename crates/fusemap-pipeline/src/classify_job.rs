@@ -362,20 +362,26 @@ pub struct TrainingSet {
     pub classes: Vec<MaterialClass>,
 }
 
+impl TrainingSet {
+    /// A model trained on this set with `settings`' forest and held-out fraction.
+    pub fn train(&self, settings: &ClassifySettings) -> Result<MaterialModel> {
+        Ok(MaterialModel::train(
+            &self.spectra,
+            &self.bands_nm,
+            &self.classes,
+            settings.forest,
+            settings.held_out,
+        )?)
+    }
+}
+
 /// Trains a model on the LabelMe polygons of the given captures, balanced across classes.
 pub fn train_model(
     root: &Path,
     captures: &[usize],
     settings: &ClassifySettings,
 ) -> Result<MaterialModel> {
-    let set = training_set(root, captures, settings)?;
-    Ok(MaterialModel::train(
-        &set.spectra,
-        &set.bands_nm,
-        &set.classes,
-        settings.forest,
-        settings.held_out,
-    )?)
+    training_set(root, captures, settings)?.train(settings)
 }
 
 /// Collects the [`TrainingSet`] of the given captures.
@@ -440,13 +446,7 @@ pub fn train(
 ) -> Result<MaterialModel> {
     let settings = ClassifySettings::from_params(params)?;
     let set = training_set(root, &[index], &settings)?;
-    let model = MaterialModel::train(
-        &set.spectra,
-        &set.bands_nm,
-        &set.classes,
-        settings.forest,
-        settings.held_out,
-    )?;
+    let model = set.train(&settings)?;
     if let Some(path) = samples_out {
         let names: Vec<String> = set.bands_nm.iter().map(|nm| format!("{nm}nm")).collect();
         let csv = fusemap_multispectral::training::to_csv(&set.spectra, &names);

@@ -16,18 +16,19 @@ use crate::forest::{LEAF, Node};
 
 /// Rows walked through a tree together: their descents are independent, so the processor
 /// overlaps the node loads where one row's walk is a chain of dependent loads.
-pub(crate) const LANES: usize = 8;
+const LANES: usize = 8;
 
-/// A tree packed for the walk.
+/// A tree packed for the walk. Its fields are private: the unchecked walk relies on what
+/// [`pack`] puts in them.
 pub(crate) struct Packed {
     /// `[threshold bits, left << OFFSET_BITS | feature * LANES]` per split; a leaf is
     /// `[LEAF_NAN | its row of `proba`, its own index << OFFSET_BITS]`: no value exceeds a
     /// NaN, so a row at a leaf stays there.
-    pub(crate) nodes: Vec<[u32; 2]>,
+    nodes: Vec<[u32; 2]>,
     /// The features its offsets were made for.
     features: usize,
     /// Class probabilities of the leaves, `classes` values a row.
-    pub(crate) proba: Vec<f32>,
+    proba: Vec<f32>,
 }
 
 /// Low bits of a node's second word: the feature's offset in a group of interleaved rows,
@@ -39,7 +40,7 @@ const OFFSET_MASK: u32 = (1 << OFFSET_BITS) - 1;
 const LEAF_NAN: u32 = 0x7FC0_0000;
 
 /// Nodes a packed tree may hold: `left` has the word's other 21 bits.
-pub(crate) const MAX_PACKED_NODES: usize = 1 << (32 - OFFSET_BITS);
+const MAX_PACKED_NODES: usize = 1 << (32 - OFFSET_BITS);
 
 /// Packs `tree` for `f` features and `c` classes with its leaves' distributions `proba` (empty:
 /// each leaf votes for its class alone); `None` when it is empty or has more nodes than

@@ -1,9 +1,9 @@
 //! fusemap's multispectral material classifier (role `material.classifier`) and the processing
 //! around it (seed 002 section 4.2): reflectance calibration of a snapshot mosaic
 //! ([`reflectance`]), demosaicking ([`demosaic`]), training samples from LabelMe polygons,
-//! masks or CSV spectra ([`training`]), a random forest ([`forest`], grown by exact CART), material regions
-//! ([`regions`]), labels carried onto the map's points ([`projection`]) and reports
-//! ([`report`]).
+//! masks or CSV spectra ([`training`]), a random forest grown by exact CART ([`forest`]),
+//! material regions ([`regions`]), labels carried onto the map's points ([`projection`]) and
+//! reports ([`report`]).
 
 pub mod demosaic;
 pub mod forest;

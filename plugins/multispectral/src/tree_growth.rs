@@ -19,14 +19,14 @@ use rand::Rng;
 
 /// A sample in a feature's sorted list: its value of that feature and its index.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Entry {
-    pub(crate) value: f32,
-    pub(crate) sample: u32,
+struct Entry {
+    value: f32,
+    sample: u32,
 }
 
 /// Each feature's samples sorted by value, `[feature][rank]`.
 pub(crate) struct SortedColumns {
-    pub(crate) columns: Vec<Vec<Entry>>,
+    columns: Vec<Vec<Entry>>,
 }
 
 impl SortedColumns {
@@ -257,7 +257,7 @@ fn midway(a: f32, b: f32) -> f32 {
 }
 
 /// `n G = n - sum_c n_c^2 / n`: the weighted Gini impurity of a node with these class weights.
-pub(crate) fn gini_sum(counts: &[f64], n: f64) -> f64 {
+fn gini_sum(counts: &[f64], n: f64) -> f64 {
     if n <= 0.0 {
         return 0.0;
     }
@@ -278,7 +278,7 @@ fn gini_sum_right(counts: &[f64], left: &[f64], n: f64) -> f64 {
 }
 
 /// A leaf of class `class` whose distribution is row `row` of the tree's `proba`.
-pub(crate) fn leaf(class: u16, row: usize) -> Node {
+fn leaf(class: u16, row: usize) -> Node {
     Node {
         feature: LEAF,
         class,
