@@ -383,7 +383,7 @@ fn raw_stamps(path: &Path) -> Result<Vec<u64>> {
 
 /// `YYYY-MM-DD HH:MM:SS[.fraction]` as nanoseconds since 1970-01-01 (days by Howard
 /// Hinnant's `days_from_civil`).
-fn parse_stamp(s: &str) -> Option<u64> {
+pub fn parse_stamp(s: &str) -> Option<u64> {
     let (date, time) = s.split_once(' ')?;
     let d: Vec<i64> = date
         .split('-')
@@ -416,26 +416,4 @@ fn parse_stamp(s: &str) -> Option<u64> {
         digits.parse::<u64>().ok()? * 10u64.pow(9 - digits.len() as u32)
     };
     Some(((days * 24 + hh) * 60 + mm) * 60_000_000_000 + ss * 1_000_000_000 + ns)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn raw_time_stamps_are_nanoseconds_since_1970() {
-        // 2011-09-26 is day 15243 of the Unix epoch.
-        let ns = parse_stamp("2011-09-26 13:02:25.964389445").unwrap();
-        assert_eq!(
-            ns,
-            ((15_243 * 24 + 13) * 60 + 2) * 60_000_000_000 + 25_964_389_445
-        );
-        assert_eq!(parse_stamp("1970-01-01 00:00:00"), Some(0));
-        assert_eq!(
-            parse_stamp("2000-03-01 00:00:00.5"),
-            Some(951_868_800_500_000_000)
-        );
-        assert!(parse_stamp("2011-13-26 13:02:25.9").is_none());
-        assert!(parse_stamp("yesterday").is_none());
-    }
 }

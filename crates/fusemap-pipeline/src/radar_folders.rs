@@ -64,7 +64,7 @@ pub fn radar_folders(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 /// A name split into text and numbers, so that `radar2` sorts before `radar10`.
-fn natural_key(name: &str) -> Vec<(String, u64)> {
+pub fn natural_key(name: &str) -> Vec<(String, u64)> {
     let mut out = Vec::new();
     let mut text = String::new();
     let mut chars = name.chars().peekable();
@@ -277,16 +277,4 @@ pub fn load_radar_folders(
     }
     truth.sort_by_key(|s| s.stamp_ns);
     Ok((radars, truth))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn names_sort_naturally() {
-        let mut v = vec!["radar10", "radar2", "radar1", "front"];
-        v.sort_by_key(|n| natural_key(n));
-        assert_eq!(v, ["front", "radar1", "radar2", "radar10"]);
-    }
 }

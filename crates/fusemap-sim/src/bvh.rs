@@ -190,7 +190,7 @@ fn build(tris: &mut [Triangle], start: usize, end: usize, nodes: &mut Vec<Node>)
 }
 
 /// Moller-Trumbore ray-triangle intersection: solves `o + t d = v0 + u e1 + v e2`.
-fn intersect(tri: &Triangle, o: &Point3<f64>, d: &Vector3<f64>) -> Option<f64> {
+pub fn intersect(tri: &Triangle, o: &Point3<f64>, d: &Vector3<f64>) -> Option<f64> {
     let e1 = tri.v[1] - tri.v[0];
     let e2 = tri.v[2] - tri.v[0];
     let p = d.cross(&e2);
@@ -211,83 +211,4 @@ fn intersect(tri: &Triangle, o: &Point3<f64>, d: &Vector3<f64>) -> Option<f64> {
     }
     let t = e2.dot(&q) * inv;
     (t > 1e-9).then_some(t)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Scene;
-
-    fn room() -> Bvh {
-        let text = r#"
-name = "box room"
-[[materials]]
-id = 1
-name = "cement"
-class = "concrete"
-colour = [1, 1, 1]
-albedo = [0.5, 0.5, 0.5]
-[[materials]]
-id = 2
-name = "oak"
-class = "wood"
-colour = [1, 1, 1]
-albedo = [0.4, 0.3, 0.2]
-[room]
-size = [6.0, 4.0, 3.0]
-floor = "cement"
-ceiling = "cement"
-walls = "cement"
-[[room.regions]]
-wall = "x-"
-material = "oak"
-u = [1.0, 2.0]
-v = [0.0, 2.0]
-[[boxes]]
-material = "oak"
-min = [4.0, 1.0, 0.0]
-max = [5.0, 2.0, 0.8]
-"#;
-        Bvh::new(&Geometry::of_scene(&Scene::parse(text, "t").unwrap()))
-    }
-
-    #[test]
-    fn rays_hit_the_nearest_surface() {
-        let bvh = room();
-        let o = Point3::new(3.0, 1.5, 1.0);
-        let hit = bvh.cast(&o, &Vector3::new(-1.0, 0.0, 0.0), 100.0).unwrap();
-        // The oak door region sits 1 mm in front of the x = 0 wall.
-        assert!((hit.t - 2.999).abs() < 1e-9 && hit.material == 2);
-        assert!((hit.normal - Vector3::x()).norm() < 1e-12);
-        let up = bvh.cast(&o, &Vector3::z(), 100.0).unwrap();
-        assert!((up.t - 2.0).abs() < 1e-9 && up.material == 1);
-        // Towards the box top from above.
-        let down = bvh
-            .cast(&Point3::new(4.5, 1.5, 2.0), &-Vector3::z(), 100.0)
-            .unwrap();
-        assert!((down.t - 1.2).abs() < 1e-9 && down.material == 2);
-        assert!(bvh.cast(&o, &Vector3::z(), 1.5).is_none());
-    }
-
-    #[test]
-    fn brute_force_agrees() {
-        let bvh = room();
-        let o = Point3::new(2.0, 2.0, 1.5);
-        for k in 0..500 {
-            let a = k as f64 * 0.37;
-            let b = (k as f64 * 0.11).sin();
-            let d = Vector3::new(
-                a.cos() * (1.0 - b * b).sqrt(),
-                a.sin() * (1.0 - b * b).sqrt(),
-                b,
-            );
-            let fast = bvh.cast(&o, &d, 100.0).map(|h| h.t);
-            let slow = bvh
-                .triangles
-                .iter()
-                .filter_map(|t| intersect(t, &o, &d))
-                .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))));
-            assert_eq!(fast, slow, "ray {k}");
-        }
-    }
 }

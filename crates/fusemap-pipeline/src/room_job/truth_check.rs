@@ -91,7 +91,7 @@ impl Truth {
 }
 
 /// The point of triangle `t` nearest to `p` (Ericson, Real-Time Collision Detection, 5.1.5).
-fn closest_on_triangle(p: &Point3<f64>, t: &Triangle) -> Point3<f64> {
+pub fn closest_on_triangle(p: &Point3<f64>, t: &Triangle) -> Point3<f64> {
     let [a, b, c] = t.v;
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
@@ -122,34 +122,4 @@ fn closest_on_triangle(p: &Point3<f64>, t: &Triangle) -> Point3<f64> {
     }
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn closest_points_on_a_triangle() {
-        let t = Triangle {
-            v: [
-                Point3::new(0.0, 0.0, 0.0),
-                Point3::new(1.0, 0.0, 0.0),
-                Point3::new(0.0, 1.0, 0.0),
-            ],
-            material: 1,
-            object: 0,
-        };
-        let cases = [
-            ([0.2, 0.2, 0.5], [0.2, 0.2, 0.0]),
-            ([-1.0, -1.0, 0.0], [0.0, 0.0, 0.0]),
-            ([2.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
-            ([0.5, -2.0, 0.0], [0.5, 0.0, 0.0]),
-            ([1.0, 1.0, 0.0], [0.5, 0.5, 0.0]),
-            ([-3.0, 0.5, 0.0], [0.0, 0.5, 0.0]),
-        ];
-        for (p, want) in cases {
-            let got = closest_on_triangle(&Point3::from(p), &t);
-            assert!((got - Point3::from(want)).norm() < 1e-12, "{p:?} -> {got}");
-        }
-    }
 }
