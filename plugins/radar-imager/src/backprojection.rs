@@ -92,10 +92,13 @@ impl BackProjection {
 }
 
 /// One TX-RX pair at one scan position: antenna positions and its range profile.
-struct Channel {
-    tx: [f32; 3],
-    rx: [f32; 3],
-    profile: Vec<Complex32>,
+pub struct Channel {
+    /// The transmitter's position, m.
+    pub tx: [f32; 3],
+    /// The receiver's position, m.
+    pub rx: [f32; 3],
+    /// The range-compressed samples, weighted.
+    pub profile: Vec<Complex32>,
 }
 
 /// Every (position, TX-RX pair) with its range profile, weighted by the aperture taper and,
@@ -156,18 +159,24 @@ fn channels(
 /// whether the spreading `R_tx R_rx` is undone (1) or not (0), and the element pattern's
 /// exponent `q` with the smallest cosine product it compensates.
 #[derive(Debug, Clone, Copy)]
-struct Focus {
-    bins_per_metre: f32,
-    pa: f32,
-    pb: f32,
-    spread: f32,
-    pattern: f32,
-    min_cos: f32,
+pub struct Focus {
+    /// Profile bins per metre of path.
+    pub bins_per_metre: f32,
+    /// `pa` of the matched phase, turns per metre.
+    pub pa: f32,
+    /// `pb` of the matched phase, turns per square metre.
+    pub pb: f32,
+    /// 1 where the spreading is undone, 0 where not.
+    pub spread: f32,
+    /// The element pattern's exponent `q`.
+    pub pattern: f32,
+    /// The smallest cosine product the pattern compensates.
+    pub min_cos: f32,
 }
 
 /// Per-thread buffers: the task's voxel centres, and each voxel's profile bin and matched
 /// weight for the current channel.
-struct Scratch {
+pub struct Scratch {
     x: Vec<f32>,
     y: Vec<f32>,
     z: Vec<f32>,
@@ -177,7 +186,8 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(n: usize) -> Self {
+    /// Buffers for `n` voxels.
+    pub fn new(n: usize) -> Self {
         let v = vec![0f32; n];
         Scratch {
             x: v.clone(),
@@ -190,7 +200,7 @@ impl Scratch {
     }
 
     /// The first `n` voxel centres, to fill.
-    fn voxels(&mut self, n: usize) -> impl Iterator<Item = ((&mut f32, &mut f32), &mut f32)> {
+    pub fn voxels(&mut self, n: usize) -> impl Iterator<Item = ((&mut f32, &mut f32), &mut f32)> {
         self.x[..n]
             .iter_mut()
             .zip(self.y[..n].iter_mut())
@@ -204,7 +214,7 @@ impl Scratch {
 impl Build {
     /// The pattern-free first pass stays as lean as before; the pattern's power is its own
     /// instance.
-    fn accumulate(
+    pub fn accumulate(
         self,
         chans: &[Channel],
         focus: Focus,
@@ -435,76 +445,5 @@ impl RadarImager for BackProjection {
             grid.centre_at(voxels[v])
         });
         RadarVolume::sparse(*grid, voxels, values)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every build this CPU runs sums what the portable one sums, on 203 voxels (not a whole
-    /// number of vectors), some of whose paths fall outside the profiles, with and without the
-    /// element pattern.
-    #[test]
-    fn every_build_sums_as_the_portable_one() {
-        let chans: Vec<Channel> = (0..6)
-            .map(|c| Channel {
-                tx: [0.0, 0.01 * c as f32, 0.0],
-                rx: [0.0, 0.01 * c as f32 + 0.004, 0.002],
-                profile: (0..300)
-                    .map(|k| {
-                        Complex32::from_polar(1.0 + (k % 7) as f32, 0.37 * k as f32 + c as f32)
-                    })
-                    .collect(),
-            })
-            .collect();
-        let focus = Focus {
-            bins_per_metre: 200.0,
-            pa: 201.3,
-            pb: 0.4,
-            spread: 1.0,
-            pattern: 0.0,
-            min_cos: 0.0,
-        };
-        let n = 203;
-        let patterned = Focus {
-            pattern: 1.5,
-            min_cos: 0.1f32.powf(1.0 / 1.5),
-            ..focus
-        };
-        let image = |build: Build, focus: Focus| {
-            let mut scratch = Scratch::new(n);
-            for (v, ((x, y), z)) in scratch.voxels(n).enumerate() {
-                // Paths from 0.4 m to 1.9 m: bins 80 to 380, past the profiles for the last voxels.
-                (*x, *y, *z) = (0.2 + 0.0037 * v as f32, 0.001 * (v % 11) as f32, 0.02);
-            }
-            let mut out = vec![Complex32::new(0.5, -0.5); n];
-            build.accumulate(&chans, focus, &mut scratch, &mut out);
-            out
-        };
-        for focus in [focus, patterned] {
-            let want = image(Build::Portable, focus);
-            assert!(
-                want.iter().any(|v| *v == Complex32::new(0.5, -0.5)),
-                "some voxels see nothing"
-            );
-            let mut builds = vec![Build::detect()];
-            #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                builds.push(Build::Avx2);
-            }
-            for &build in &builds {
-                let got = image(build, focus);
-                for (v, (g, w)) in got.iter().zip(&want).enumerate() {
-                    // FMA rounds once where the portable build rounds twice; the phase polynomial
-                    // is good to 4e-6 either way: relative 1e-4 of a sum of 6 unit-size terms.
-                    assert!(
-                        (g - w).norm() < 1e-4 * (1.0 + w.norm()),
-                        "{build:?} voxel {v}: {g} vs {w}"
-                    );
-                }
-                println!("{build:?} agrees");
-            }
-        }
     }
 }

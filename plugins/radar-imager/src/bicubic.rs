@@ -36,21 +36,3 @@ pub fn refine_peak(f: &[f32], rows: usize, cols: usize, r: usize, c: usize) -> (
     }
     (best.0, best.1)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_sampled_paraboloid_peaks_between_samples() {
-        let (rows, cols) = (8, 8);
-        let f: Vec<f32> = (0..rows * cols)
-            .map(|n| {
-                let (r, c) = ((n / cols) as f64, (n % cols) as f64);
-                (10.0 - (r - 3.3).powi(2) - 0.5 * (c - 4.6).powi(2)) as f32
-            })
-            .collect();
-        let (r, c) = refine_peak(&f, rows, cols, 3, 5);
-        assert!((r - 3.3).abs() < 0.02 && (c - 4.6).abs() < 0.02, "{r} {c}");
-    }
-}

@@ -21,18 +21,3 @@ pub fn equalisation_weights(elements: &[Point3<f64>], tol: f64) -> Vec<f32> {
         .map(|p| 1.0 / count[&key(p)] as f32)
         .collect()
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_cascade_weighs_each_of_its_134_places_once() {
-        let array = fusemap_core::radar_arrays::mmwcas();
-        let v = array.virtual_channels();
-        let w = equalisation_weights(&v, 1e-5);
-        let total: f32 = w.iter().sum();
-        assert!((total - 134.0).abs() < 1e-3, "{total}");
-        assert!(w.iter().any(|&x| x < 1.0) && w.contains(&1.0));
-    }
-}

@@ -5,7 +5,7 @@
 
 /// A build of the inner loops.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Build {
+pub enum Build {
     Portable,
     /// AVX2 with FMA.
     #[cfg(target_arch = "x86_64")]
@@ -17,7 +17,7 @@ pub(crate) enum Build {
 
 impl Build {
     /// The widest build this CPU runs.
-    pub(crate) fn detect() -> Build {
+    pub fn detect() -> Build {
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {

@@ -29,7 +29,7 @@ const TAPER: f64 = 1.0;
 /// The wavenumbers along one aperture axis that reach the grid: passed whole up to `pass`,
 /// tapered to zero at `stop` (rad/m).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct AxisBand {
+pub struct AxisBand {
     pub pass: f64,
     pub stop: f64,
 }
@@ -39,7 +39,7 @@ impl AxisBand {
     /// spanning `nodes`, the nearest voxel `near` metres in front of the aperture, and the
     /// sweep's largest wavenumber `k_max` (rad/m). A grid that reaches the aperture plane
     /// holds every angle, so the band is the whole visible one, `2 k_max`.
-    pub(crate) fn new(voxels: (f64, f64), nodes: (f64, f64), near: f64, k_max: f64) -> Self {
+    pub fn new(voxels: (f64, f64), nodes: (f64, f64), near: f64, k_max: f64) -> Self {
         let visible = 2.0 * k_max;
         if near <= 0.0 {
             return AxisBand::visible(k_max);
@@ -68,7 +68,7 @@ impl AxisBand {
     }
 
     /// Every propagating wavenumber, `|k_axis| <= 2 k_max`, untapered.
-    pub(crate) fn visible(k_max: f64) -> Self {
+    pub fn visible(k_max: f64) -> Self {
         AxisBand {
             pass: 2.0 * k_max,
             stop: 2.0 * k_max,
@@ -76,7 +76,7 @@ impl AxisBand {
     }
 
     /// The weight of wavenumber `k`: 1 in the pass band, a raised cosine down to 0 at `stop`.
-    pub(crate) fn weight(&self, k: f64) -> f64 {
+    pub fn weight(&self, k: f64) -> f64 {
         let k = k.abs();
         if k <= self.pass {
             1.0
@@ -84,62 +84,6 @@ impl AxisBand {
             0.0
         } else {
             0.5 * (1.0 + (std::f64::consts::PI * (k - self.pass) / (self.stop - self.pass)).cos())
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Seed 001's vertical case: nodes over 8.75 mm, a grid from -4 to +4 cm at 0.5 m. The
-    /// steepest line runs from the highest node to the bottom of the widened grid, and the
-    /// margin holds three lengths of the cut's kernel.
-    #[test]
-    fn the_band_is_the_steepest_line_from_a_node_to_the_widened_grid() {
-        let k_max = 1697.0;
-        let band = AxisBand::new((-0.04, 0.04), (0.0, 0.00875), 0.5, k_max);
-        let sine = band.pass / (2.0 * k_max);
-        let offset = 0.5 * sine / (1.0 - sine * sine).sqrt();
-        let margin = offset - 0.04 - 0.00875;
-        let kernel = std::f64::consts::TAU / (band.stop - band.pass);
-        assert!((margin - 3.0 * kernel).abs() < 1e-9, "{margin} {kernel}");
-        assert!((band.stop - 2.0 * band.pass).abs() < 1e-9);
-        assert!(band.stop < 0.45 * 2.0 * k_max, "{band:?}");
-        // Nodes above the grid: the line from the highest node to the grid's bottom is the
-        // steeper; a thin grid (one height) is widened by the kernel alone, whatever its
-        // voxel.
-        let high = AxisBand::new((-0.04, 0.04), (0.1, 0.2), 0.5, k_max);
-        assert!(high.pass > band.pass);
-        let thin = AxisBand::new((-0.0012, -0.0012), (0.0, 0.00875), 0.9, k_max);
-        let sine = thin.pass / (2.0 * k_max);
-        let margin = 0.9 * sine / (1.0 - sine * sine).sqrt() - 0.00995;
-        assert!(margin > 0.03, "{thin:?}: {margin}");
-    }
-
-    #[test]
-    fn a_grid_at_the_aperture_or_far_off_axis_keeps_the_visible_band() {
-        let at_plane = AxisBand::new((-0.1, 0.1), (0.0, 0.01), 0.0, 1000.0);
-        assert_eq!((at_plane.pass, at_plane.stop), (2000.0, 2000.0));
-        let wide = AxisBand::new((-5.0, 5.0), (0.0, 0.01), 0.5, 1000.0);
-        assert!(wide.pass > 1980.0 && wide.stop == 2000.0, "{wide:?}");
-    }
-
-    #[test]
-    fn the_taper_falls_smoothly_from_the_pass_band_to_the_stop() {
-        let band = AxisBand {
-            pass: 100.0,
-            stop: 150.0,
-        };
-        assert_eq!(band.weight(-100.0), 1.0);
-        assert!((band.weight(125.0) - 0.5).abs() < 1e-12);
-        assert_eq!(band.weight(150.0), 0.0);
-        assert_eq!(band.weight(-400.0), 0.0);
-        let mut last = 1.0;
-        for i in 0..=50 {
-            let w = band.weight(100.0 + i as f64);
-            assert!(w <= last, "monotone at {i}");
-            last = w;
         }
     }
 }

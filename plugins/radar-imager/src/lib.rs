@@ -7,35 +7,46 @@
 //! compressed-sensing angle super-resolution ([`cs_amp`], seed 003 eqs 3-5). Volumes become point
 //! clouds by CFAR ([`detect`]) and pictures by maximum-intensity projection ([`mip`]).
 
+// The modules hidden from the docs are the imagers' internals (FFT passes, SIMD kernels and
+// their dispatch, parameter parsing): public only so that tests/unit/ reaches them, not a
+// stable API.
 pub mod aperture_taper;
-mod axis_fft;
+#[doc(hidden)]
+pub mod axis_fft;
 pub mod backprojection;
 #[cfg(target_arch = "x86_64")]
-mod backprojection_x86;
+#[doc(hidden)]
+pub mod backprojection_x86;
 pub mod bicubic;
 pub mod calibration;
 pub mod cfar;
 pub mod channel_equalisation;
-mod cpu;
+#[doc(hidden)]
+pub mod cpu;
 pub mod cs_amp;
 pub mod detect;
-mod fastmath;
-mod font;
+#[doc(hidden)]
+pub mod fastmath;
+#[doc(hidden)]
+pub mod font;
 pub mod frame_angle;
 pub mod frame_detect;
 pub mod grid;
-mod grid_band;
+#[doc(hidden)]
+pub mod grid_band;
 pub mod interp;
 pub mod l1_reference;
 pub mod mip;
 pub mod monostatic;
-mod params;
+#[doc(hidden)]
+pub mod params;
 pub mod range;
 pub mod range_azimuth;
 pub mod range_azimuth_peaks;
 pub mod range_doppler;
 pub mod rma;
-mod stolt;
+#[doc(hidden)]
+pub mod stolt;
 pub mod window;
 
 use fusemap_core::Registry;

@@ -37,7 +37,7 @@ pub struct MonostaticGrid {
 
 /// The regular axis through sorted coordinates: first value, spacing and count, if every value
 /// lies within `tol` of a node.
-pub(crate) fn regular_axis(values: &[f64], tol: f64) -> Option<(f64, f64, usize)> {
+pub fn regular_axis(values: &[f64], tol: f64) -> Option<(f64, f64, usize)> {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     let mut unique: Vec<f64> = Vec::new();
@@ -148,21 +148,4 @@ pub fn to_monostatic(capture: &SarCapture, reference_distance: f64) -> Result<Mo
         data,
         multiplicity,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn regular_axes_are_found_and_irregular_ones_refused() {
-        let v: Vec<f64> = (0..10)
-            .flat_map(|i| [i as f64 * 0.002, i as f64 * 0.002])
-            .collect();
-        let (a, d, n) = regular_axis(&v, 1e-4).unwrap();
-        assert_eq!((n, a), (10, 0.0));
-        assert!((d - 0.002).abs() < 1e-12);
-        assert!(regular_axis(&[0.0, 0.002, 0.0035], 1e-4).is_none());
-        assert_eq!(regular_axis(&[0.1, 0.1], 1e-4), Some((0.1, 0.0, 1)));
-    }
 }

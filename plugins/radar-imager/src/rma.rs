@@ -120,7 +120,7 @@ fn prepare(
 
 /// The largest phase step, radians per kept sample, of a gated and demodulated wavenumber line:
 /// Keys cubic interpolation of a tone that turns this fast errs by at most 0.4 %.
-const MAX_LINE_STEP: f64 = 0.6;
+pub const MAX_LINE_STEP: f64 = 0.6;
 
 /// How many wavenumber samples to step between kept ones. Gated to `[r0, r1]` and demodulated
 /// to their centre, the lines turn by at most `2 dk (r1 - r0) / 2` radians per sample, far
@@ -128,7 +128,7 @@ const MAX_LINE_STEP: f64 = 0.6;
 /// less than one): keeping every `step`-th sample with that turn under [`MAX_LINE_STEP`] cuts
 /// the z transform and the Stolt mapping's reads by `step`, and leaves at least four samples
 /// for the cubic interpolation.
-fn line_step(samples: usize, dk: f64, half_gate: f64) -> usize {
+pub fn line_step(samples: usize, dk: f64, half_gate: f64) -> usize {
     let step = (MAX_LINE_STEP / (2.0 * half_gate * dk.abs()).max(1e-12)).floor() as usize;
     step.clamp(1, (samples.saturating_sub(1) / 3).max(1))
 }
@@ -427,37 +427,5 @@ impl RadarImager for Rma {
             }
         });
         RadarVolume::new(*grid, data)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::interp::cubic;
-
-    /// The step kept along the sweep holds the gate's fastest tone under [`MAX_LINE_STEP`] per
-    /// kept sample, where cubic interpolation of it errs by under 0.4 %; at least four
-    /// samples remain.
-    #[test]
-    fn kept_wavenumbers_interpolate_the_gated_lines() {
-        let dk = 0.326;
-        for half_gate in [0.05, 0.19, 0.44] {
-            let step = line_step(256, dk, half_gate);
-            let turn = 2.0 * half_gate * dk * step as f64;
-            assert!(turn <= MAX_LINE_STEP, "{half_gate}: step {step}");
-            assert!(256usize.div_ceil(step) >= 4);
-            let tone: Vec<Complex32> = (0..32)
-                .map(|i| Complex32::from_polar(1.0, (turn * i as f64) as f32))
-                .collect();
-            for f in 0..50 {
-                let t = 10.0 + f as f32 / 50.0;
-                let want = Complex32::from_polar(1.0, (turn * f64::from(t)) as f32);
-                let got = cubic(&tone, t).unwrap();
-                assert!((got - want).norm() < 0.004, "{half_gate} at {t}: {got}");
-            }
-        }
-        assert_eq!(line_step(256, dk, 0.44), 2, "seed 001's benchmark gate");
-        assert_eq!(line_step(8, dk, 0.001), 2, "four samples of eight kept");
-        assert_eq!(line_step(256, dk, 2.0), 1, "a gate too wide to thin");
     }
 }
