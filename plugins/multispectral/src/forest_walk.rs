@@ -20,7 +20,7 @@ const LANES: usize = 8;
 
 /// A tree packed for the walk. Its fields are private: the unchecked walk relies on what
 /// [`pack`] puts in them.
-pub(crate) struct Packed {
+pub struct Packed {
     /// `[threshold bits, left << OFFSET_BITS | feature * LANES]` per split; a leaf is
     /// `[LEAF_NAN | its row of `proba`, its own index << OFFSET_BITS]`: no value exceeds a
     /// NaN, so a row at a leaf stays there.
@@ -48,7 +48,7 @@ const MAX_PACKED_NODES: usize = 1 << (32 - OFFSET_BITS);
 /// low bits, there being fewer leaves than nodes. Whatever the tree holds, every index and
 /// feature of the result lies inside it (a split whose children are out of range or behind
 /// it, or whose feature is, becomes a leaf), which the unchecked walk relies on.
-pub(crate) fn pack(tree: &[Node], proba: &[f32], f: usize, c: usize) -> Option<Packed> {
+pub fn pack(tree: &[Node], proba: &[f32], f: usize, c: usize) -> Option<Packed> {
     if tree.len() > MAX_PACKED_NODES || tree.is_empty() || f == 0 || f > 256 {
         return None;
     }
@@ -86,7 +86,7 @@ pub(crate) fn pack(tree: &[Node], proba: &[f32], f: usize, c: usize) -> Option<P
 
 /// Every tree's class probabilities summed for the rows of `block` (`f` values each),
 /// `[row][class]`.
-pub(crate) fn proba_sums(trees: &[Packed], block: &[f32], f: usize, c: usize) -> Vec<f32> {
+pub fn proba_sums(trees: &[Packed], block: &[f32], f: usize, c: usize) -> Vec<f32> {
     let rows = block.len() / f;
     let lanes = interleave(block, f);
     let mut sums = vec![0f32; rows * c];

@@ -7,7 +7,8 @@
 
 pub mod demosaic;
 pub mod forest;
-mod forest_walk;
+#[doc(hidden)]
+pub mod forest_walk;
 pub mod model;
 pub mod mosaic;
 pub mod projection;
@@ -15,7 +16,8 @@ pub mod reflectance;
 pub mod regions;
 pub mod report;
 pub mod training;
-mod tree_growth;
+#[doc(hidden)]
+pub mod tree_growth;
 
 use fusemap_core::Registry;
 use fusemap_core::plugin::MaterialClassifierRole;

@@ -25,12 +25,12 @@ struct Entry {
 }
 
 /// Each feature's samples sorted by value, `[feature][rank]`.
-pub(crate) struct SortedColumns {
+pub struct SortedColumns {
     columns: Vec<Vec<Entry>>,
 }
 
 impl SortedColumns {
-    pub(crate) fn new(s: &Samples) -> Self {
+    pub fn new(s: &Samples) -> Self {
         use rayon::prelude::*;
         let (n, f) = (s.labels.len(), s.features);
         let columns = (0..f)
@@ -52,19 +52,19 @@ impl SortedColumns {
 
 /// What bounds a tree's growth.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Limits {
-    pub(crate) max_depth: Option<usize>,
-    pub(crate) min_samples_split: usize,
-    pub(crate) min_samples_leaf: usize,
-    pub(crate) mtry: usize,
-    pub(crate) thresholds: Thresholds,
+pub struct Limits {
+    pub max_depth: Option<usize>,
+    pub min_samples_split: usize,
+    pub min_samples_leaf: usize,
+    pub mtry: usize,
+    pub thresholds: Thresholds,
 }
 
 /// A grown tree: its nodes (a split's children at `left` and `left + 1`; a leaf's `left` is its
 /// row in `proba`) and each leaf's class distribution, `classes` values a leaf.
-pub(crate) struct GrownTree {
-    pub(crate) nodes: Vec<Node>,
-    pub(crate) proba: Vec<f32>,
+pub struct GrownTree {
+    pub nodes: Vec<Node>,
+    pub proba: Vec<f32>,
 }
 
 /// The best split of a node found so far.
@@ -77,7 +77,7 @@ struct Split {
 
 /// Grows one tree on the samples with a positive `weight` (bootstrap count times class
 /// weight); `labels[i]` is sample `i`'s class.
-pub(crate) fn grow(
+pub fn grow(
     sorted: &SortedColumns,
     labels: &[u16],
     weight: &[f32],

@@ -50,7 +50,7 @@ use fusemap_core::{CoreError, Result};
 use nalgebra::SVector;
 
 /// Checks a fit's pairs: as many of each, at least `min`, all finite (`what` names the fit).
-fn check_pairs<const D: usize>(
+pub fn check_pairs<const D: usize>(
     x: &[SVector<f64, D>],
     y: &[SVector<f64, D>],
     min: usize,

@@ -16,22 +16,23 @@ use nalgebra::{DMatrix, DVector, Translation3, UnitQuaternion, Vector6};
 use std::collections::VecDeque;
 
 /// Iterates remembered.
-pub(crate) const MEMORY: usize = 5;
+pub const MEMORY: usize = 5;
 
 /// The recent iterates and their images.
 #[derive(Debug, Default)]
-pub(crate) struct Anderson {
-    history: VecDeque<(Vector6<f64>, Vector6<f64>)>,
+pub struct Anderson {
+    /// Oldest first: each iterate with its image under the fixed-point map.
+    pub history: VecDeque<(Vector6<f64>, Vector6<f64>)>,
 }
 
 /// A pose as a 6-vector: rotation vector (radians), then translation (metres).
-fn to_vector(p: &Pose) -> Vector6<f64> {
+pub fn to_vector(p: &Pose) -> Vector6<f64> {
     let w = p.rotation.scaled_axis();
     let t = p.translation.vector;
     Vector6::new(w.x, w.y, w.z, t.x, t.y, t.z)
 }
 
-fn to_pose(v: &Vector6<f64>) -> Pose {
+pub fn to_pose(v: &Vector6<f64>) -> Pose {
     Pose::from_parts(
         Translation3::new(v[3], v[4], v[5]),
         UnitQuaternion::from_scaled_axis(v.fixed_rows::<3>(0).into_owned()),
@@ -41,7 +42,7 @@ fn to_pose(v: &Vector6<f64>) -> Pose {
 impl Anderson {
     /// The accelerated next pose from the iterate `x` and its image `g = G(x)`; `g` itself
     /// until two iterates are known, or when the fit is degenerate.
-    pub(crate) fn step(&mut self, x: &Pose, g: &Pose) -> Pose {
+    pub fn step(&mut self, x: &Pose, g: &Pose) -> Pose {
         let (xv, gv) = (to_vector(x), to_vector(g));
         self.history.push_back((xv, gv));
         while self.history.len() > MEMORY + 1 {
@@ -71,59 +72,7 @@ impl Anderson {
     }
 
     /// Forgets the history (after a rejected step).
-    pub(crate) fn reset(&mut self) {
+    pub fn reset(&mut self) {
         self.history.clear();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::Vector3;
-
-    /// A linear contraction towards a fixed pose, slow along one axis (factor 0.95): plain
-    /// iteration needs 360 steps to get within 1e-9, the accelerated one 16 (five remembered
-    /// differences in six dimensions: not the exact solve six would give, but close).
-    #[test]
-    fn a_slow_linear_contraction_is_solved_in_a_few_steps() {
-        let fixed = Vector6::new(0.1, -0.05, 0.2, 0.3, -0.2, 0.1);
-        let rates = Vector6::new(0.95, 0.5, 0.3, 0.9, 0.6, 0.2);
-        let map = |x: &Pose| {
-            let v = to_vector(x);
-            to_pose(&(fixed + (v - fixed).component_mul(&rates)))
-        };
-        let start = to_pose(&Vector6::zeros());
-        let error = |p: &Pose| (to_vector(p) - fixed).norm();
-        let (mut plain, mut plain_steps) = (start, 0);
-        while error(&plain) > 1e-9 {
-            plain = map(&plain);
-            plain_steps += 1;
-        }
-        let (mut aa, mut x, mut steps) = (Anderson::default(), start, 0);
-        while error(&x) > 1e-9 && steps < 50 {
-            let g = map(&x);
-            x = aa.step(&x, &g);
-            steps += 1;
-        }
-        assert!(error(&x) <= 1e-9, "{}", error(&x));
-        assert!(
-            plain_steps > 300 && steps <= 20,
-            "{plain_steps} plain, {steps} accelerated"
-        );
-    }
-
-    #[test]
-    fn poses_round_trip_through_vectors() {
-        let p = Pose::from_parts(
-            Translation3::new(0.3, -1.0, 2.0),
-            UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.7)),
-        );
-        let back = to_pose(&to_vector(&p));
-        assert!((back.translation.vector - p.translation.vector).norm() < 1e-12);
-        assert!(back.rotation.angle_to(&p.rotation) < 1e-12);
-        let mut aa = Anderson::default();
-        assert_eq!(aa.step(&p, &back), back, "the first step is the plain one");
-        aa.reset();
-        assert!(aa.history.is_empty());
     }
 }

@@ -9,20 +9,23 @@
 //! ([`odometry`]); and the absolute and relative trajectory errors as evo computes them
 //! ([`trajectory_error`], with the [`umeyama`] alignment).
 
-mod anderson;
+#[doc(hidden)]
+pub mod anderson;
 pub mod dbscan;
 pub mod divergence;
 pub mod ego_velocity;
 pub mod frames;
 pub mod frames_csv;
-mod gicp;
+#[doc(hidden)]
+pub mod gicp;
 pub mod icp;
 pub mod icp3d;
 pub mod icp3d_prior;
 pub mod landmark_match;
 pub mod landmarks;
 pub mod ndt;
-mod nearest_memory;
+#[doc(hidden)]
+pub mod nearest_memory;
 pub mod odometry;
 mod odometry3d;
 pub mod platform;

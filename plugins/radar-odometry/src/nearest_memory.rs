@@ -14,23 +14,24 @@ use nalgebra::Point;
 /// Nearest target points remembered per source point: fewer make each query cheaper, more let
 /// a point skip more of them (with the accelerated steps on the Open3D benchmark's scans: 4
 /// took 0.47-0.55 s, 8 took 0.54 s, 2 and 3 were slower).
-pub(crate) const CANDIDATES: usize = 4;
+pub const CANDIDATES: usize = 4;
 
 /// A point's nearest target points at its last tree query (`count` of them), the distance to
 /// the farthest of them then, and where the point was.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Memory<const D: usize> {
+pub struct Memory<const D: usize> {
     items: [u32; CANDIDATES],
     count: usize,
     bound: f64,
-    at: Point<f64, D>,
+    /// Where the point was at that query.
+    pub at: Point<f64, D>,
 }
 
 /// The index of the target point nearest `q` and its squared distance, when it lies within
 /// `max_d`. `target(i)` is the target point `i` of `tree`, which holds `len` points;
 /// `memory` is this query point's last answer, used when it still decides and refreshed
 /// when it does not.
-pub(crate) fn nearest_within<const D: usize>(
+pub fn nearest_within<const D: usize>(
     tree: &ImmutableKdTree<f64, D>,
     len: usize,
     target: impl Fn(usize) -> Point<f64, D>,
@@ -84,52 +85,4 @@ pub(crate) fn nearest_within<const D: usize>(
         }
     };
     (squared <= max_d * max_d).then_some((item, squared))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::Point2;
-
-    /// A point walked in small and large steps through a scattered target gets, at every
-    /// step, the answer of a brute-force search, and skips the tree on most small steps.
-    #[test]
-    fn remembered_answers_are_a_full_searchs() {
-        let target: Vec<Point2<f64>> = (0..400)
-            .map(|i| {
-                let a = i as f64 * 0.37;
-                Point2::new(
-                    a.cos() * (1.0 + 0.01 * i as f64),
-                    a.sin() * (0.5 + 0.02 * i as f64),
-                )
-            })
-            .collect();
-        let xy: Vec<[f64; 2]> = target.iter().map(|p| [p.x, p.y]).collect();
-        let tree = ImmutableKdTree::<f64, 2>::new_from_slice(&xy).unwrap();
-        let mut memory = None;
-        let mut queries = 0;
-        for step in 0..300 {
-            let s = step as f64;
-            // Mostly millimetre moves, with a jump every 50 steps.
-            let q = Point2::new(0.001 * s + (step / 50) as f64, 0.3 - 0.0007 * s);
-            let before = memory.map(|m: Memory<2>| m.at);
-            for max_d in [0.05, 10.0] {
-                let got =
-                    nearest_within(&tree, target.len(), |i| target[i], &q, max_d, &mut memory);
-                let (best, squared) = target
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| (i, (q - p).norm_squared()))
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .unwrap();
-                let want = (squared <= max_d * max_d).then_some((best, squared));
-                assert_eq!(got, want, "step {step}, max_d {max_d}");
-            }
-            if memory.map(|m| m.at) != before {
-                queries += 1;
-            }
-        }
-        // The jumps and the candidates running out force queries; most steps need none.
-        assert!(queries < 150, "{queries} tree queries in 300 steps");
-    }
 }

@@ -5,6 +5,7 @@
 mod aperture_taper;
 mod axis_fft;
 mod backprojection;
+#[cfg(target_arch = "x86_64")]
 mod backprojection_x86;
 mod bicubic;
 mod channel_equalisation;
