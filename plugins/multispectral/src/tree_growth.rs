@@ -53,17 +53,24 @@ impl SortedColumns {
 /// What bounds a tree's growth.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
+    /// Deepest node (root = 0); `None`: no limit.
     pub max_depth: Option<usize>,
+    /// Nodes with fewer (distinct, in-bag) samples become leaves.
     pub min_samples_split: usize,
+    /// Each side of a split keeps at least this many samples.
     pub min_samples_leaf: usize,
+    /// Features tried per split (already resolved: at least 1).
     pub mtry: usize,
+    /// Where the split thresholds come from.
     pub thresholds: Thresholds,
 }
 
 /// A grown tree: its nodes (a split's children at `left` and `left + 1`; a leaf's `left` is its
 /// row in `proba`) and each leaf's class distribution, `classes` values a leaf.
 pub struct GrownTree {
+    /// The nodes, the root first.
     pub nodes: Vec<Node>,
+    /// The leaves' class distributions, one row a leaf.
     pub proba: Vec<f32>,
 }
 
