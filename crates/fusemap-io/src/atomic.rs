@@ -23,7 +23,7 @@ where
         .prefix(".fusemap-")
         .suffix(".tmp")
         .tempfile_in(dir)
-        .map_err(|e| IoError::os(path, e))?;
+        .map_err(|e| IoError::os(path, folder_error(dir, e)))?;
     {
         let mut w = BufWriter::with_capacity(BUFFER, tmp.as_file_mut());
         write(&mut w)?;
@@ -41,6 +41,19 @@ where
     tmp.as_file().sync_all().map_err(|e| IoError::os(path, e))?;
     tmp.persist(path).map_err(|e| IoError::os(path, e.error))?;
     Ok(())
+}
+
+/// Why no temporary file could be made in `dir`, in terms of the folder the user named:
+/// tempfile's own error names the temporary file, which the user never asked for.
+fn folder_error(dir: &Path, e: std::io::Error) -> std::io::Error {
+    let what = if !dir.exists() {
+        format!("the folder {} does not exist", dir.display())
+    } else if !dir.is_dir() {
+        format!("{} is not a folder", dir.display())
+    } else {
+        format!("no file can be created in {} ({})", dir.display(), e.kind())
+    };
+    std::io::Error::new(e.kind(), what)
 }
 
 #[cfg(unix)]
@@ -62,6 +75,25 @@ pub fn os_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A missing folder or a file in the folder's place is named, and the temporary file's
+    /// name (which the user never chose) is not.
+    #[test]
+    fn a_missing_folder_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |path: &Path| write_atomic(path, |w| w.write_all(b"x").map_err(os_err(path)));
+        let missing = dir.path().join("missing/map.ply");
+        let message = write(&missing).unwrap_err().to_string();
+        assert!(message.contains("missing/map.ply"), "{message}");
+        assert!(message.contains("does not exist"), "{message}");
+        assert!(!message.contains(".fusemap-"), "{message}");
+        std::fs::write(dir.path().join("file"), b"").unwrap();
+        let message = write(&dir.path().join("file/map.ply"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("is not a folder"), "{message}");
+        assert!(!message.contains(".fusemap-"), "{message}");
+    }
 
     #[test]
     fn a_failed_write_keeps_the_old_file() {
