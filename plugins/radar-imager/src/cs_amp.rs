@@ -10,7 +10,7 @@
 //! the dynamic threshold `tau_t = kappa ||v_t|| / sqrt M`. Because neighbouring atoms of a
 //! finely gridded Fourier dictionary are strongly correlated, plain AMP diverges there; the
 //! estimate is damped, `x <- d x_new + (1 - d) x`, which keeps its fixed points. A fixed point
-//! solves the LASSO of eq 4 with `epsilon = tau (1 - b)` ([`crate::l1_reference`] checks this).
+//! solves the LASSO of eq 4 with `epsilon = tau (1 - b)` (tests/angle/l1_reference.rs checks this).
 
 use crate::range::{RangeCompressor, RangeOptions};
 use crate::range_azimuth::{

@@ -35,7 +35,6 @@ pub mod grid;
 #[doc(hidden)]
 pub mod grid_band;
 pub mod interp;
-pub mod l1_reference;
 pub mod mip;
 pub mod monostatic;
 #[doc(hidden)]

@@ -1,17 +1,19 @@
 //! Angle processing: bicubic range-azimuth peaks (seed 000) and CS-AMP super-resolution
 //! (seed 003) with its clarabel reference.
 
+#[path = "../common/mod.rs"]
 mod common;
+mod l1_reference;
 
 use common::*;
 use fusemap_core::radar::Aperture;
 use fusemap_radar_imager::cs_amp::cs_map;
 use fusemap_radar_imager::cs_amp::{Amp, AmpSettings};
-use fusemap_radar_imager::l1_reference::lasso;
 use fusemap_radar_imager::range::{RangeCompressor, RangeOptions};
 use fusemap_radar_imager::range_azimuth::{linear_snapshot, range_azimuth_map};
 use fusemap_radar_imager::window::Window;
 use fusemap_sim::radar::arrays::iwr6843isk_azimuth;
+use l1_reference::lasso;
 use nalgebra::Point3;
 use num_complex::{Complex32, Complex64};
 use rand::{Rng, SeedableRng};
