@@ -362,3 +362,30 @@ fn empty_scans_are_an_error() {
     assert!(e.to_string().contains("no points"), "{e}");
     assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
 }
+
+/// An unknown imager or a bad imager parameter is refused before any stage runs and before the
+/// output folder is made, naming the imager and the ones there are.
+#[test]
+fn a_bad_imager_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut config = RunConfig::default();
+    config.radar.imager = "nope".into();
+    let mut events = 0;
+    let e = run_room(&room_small(), &config, &out, |_| events += 1).unwrap_err();
+    assert!(e.to_string().contains("'nope'"), "{e}");
+    assert!(e.to_string().contains("backprojection"), "{e}");
+    assert_eq!(events, 0, "a stage ran");
+    assert!(!out.exists());
+    let mut config = RunConfig::default();
+    config
+        .radar
+        .params
+        .insert("window".into(), "no-such-window".into());
+    let e = run_room(&room_small(), &config, &out, |_| events += 1).unwrap_err();
+    assert!(
+        e.to_string().contains("window") && e.to_string().contains("hann"),
+        "{e}"
+    );
+    assert_eq!(events, 0, "a stage ran");
+}

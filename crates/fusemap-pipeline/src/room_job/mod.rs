@@ -36,7 +36,7 @@ use curve_shape::{CurveShape, curve_shape};
 use fusemap_core::labelled_map::MapMetadata;
 use fusemap_core::{LabelledMap, MapPoints, Pose, Provenance, Trajectory};
 use fusemap_io::manifest::{DatasetManifest, read_manifest};
-use radar_layer::{RadarStats, attach_radar, radar_extrinsic};
+use radar_layer::{RadarStats, attach_radar, radar_extrinsic, radar_imager};
 use serde::Serialize;
 use stations::{Stations, load_stations};
 use std::collections::BTreeMap;
@@ -288,6 +288,9 @@ fn run_room_reporting_to(
     progress: &mut dyn FnMut(Event),
 ) -> Result<RoomMetrics> {
     let started = Instant::now();
+    // Built before any work (and before the output folder is touched): an unknown imager or a
+    // bad parameter is refused at once.
+    let imager = radar_imager(&config.radar)?;
     let staging = Staging::new(out, "run")?;
     let mut stages = Stages {
         progress,
@@ -481,6 +484,7 @@ fn run_room_reporting_to(
                 &stations,
                 &mut points,
                 &config.radar,
+                imager.as_ref(),
                 &t,
                 &staging.path("plots"),
             )

@@ -19,7 +19,7 @@ use super::stations::Stations;
 use crate::assembly::neighbours::Neighbours;
 use crate::radar_job::load_capture;
 use crate::{PipelineError, Result};
-use fusemap_core::plugin::{RadarImagerRole, VoxelGrid};
+use fusemap_core::plugin::{RadarImager, RadarImagerRole, VoxelGrid};
 use fusemap_core::{MapPoints, Pose, RadarReturns, Registry};
 use fusemap_io::manifest::DatasetManifest;
 use nalgebra::{Point3, Vector3};
@@ -179,24 +179,31 @@ pub struct RadarLayer {
     pub returns: Vec<RadarReturns>,
 }
 
+/// The configured imager, built from its registry name and parameters: the room job builds it
+/// before any work, so an unknown name or a bad parameter is refused at once.
+pub fn radar_imager(cfg: &RadarConfig) -> Result<Box<dyn RadarImager>> {
+    let mut registry = Registry::new();
+    fusemap_radar_imager::register(&mut registry);
+    Ok(registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?)
+}
+
 /// Images every radar scan of the dataset (at a LiDAR station or at a radar-only capture,
 /// placed by [`Stations::t_map_head_of`]), writes its MIPs into `plots`, and attaches the
 /// returns to `points`.
+#[allow(clippy::too_many_arguments)]
 pub fn attach_radar(
     root: &Path,
     m: &DatasetManifest,
     stations: &Stations,
     points: &mut MapPoints,
     cfg: &RadarConfig,
+    imager: &dyn RadarImager,
     t_head_radar: &Pose,
     plots: &Path,
 ) -> Result<RadarLayer> {
     crate::outputs::create_dir(plots)?;
     let mut mips = Vec::new();
     let mut warnings = Vec::new();
-    let mut registry = Registry::new();
-    fusemap_radar_imager::register(&mut registry);
-    let imager = registry.build::<RadarImagerRole>(&cfg.imager, &cfg.params)?;
     let mut imaged = Vec::new();
     for (capture, c) in m.captures.iter().enumerate() {
         let scans = c
