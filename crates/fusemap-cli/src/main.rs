@@ -133,7 +133,7 @@ enum Command {
         /// column), an MCAP of foxglove.PointCloud or ROS 2 PointCloud2 detections, or a rig
         /// .toml of several mounted radars.
         input: PathBuf,
-        /// landmark-icp (DBSCAN landmarks, seed 003), doppler-window (Doppler fused with
+        /// landmark-icp (clusters of detections matched by their shape, then ICP), doppler-window (Doppler fused with
         /// scan-to-map matching in a sliding window), doppler-icp (point-to-line onto a local
         /// map), icp or ndt (scan-to-scan baselines) or doppler (dead reckoning).
         #[arg(long, default_value = "landmark-icp")]
@@ -415,7 +415,7 @@ enum CalibrateJob {
         /// Dataset directory (captures with a lidar scan and a camera image).
         dataset: PathBuf,
         /// LiDAR-pixel pairs picked in both (CSV id,x_m,y_m,z_m,u_px,v_px; LiDAR frame, at
-        /// least 6, not coplanar): their DLT starts the edge refinement (seed 002 section 5.1).
+        /// least 6, not coplanar): a DLT fit to them is where the edge refinement starts.
         #[arg(long)]
         pairs: Option<PathBuf>,
         /// The camera sensor's name (an RGB camera, or a multispectral one, whose edges are
@@ -430,8 +430,8 @@ enum CalibrateJob {
         #[arg(long)]
         out: PathBuf,
     },
-    /// The radar's extrinsic to the LiDAR from corner reflectors seen by both (seed 002
-    /// section 6): writes extrinsic.toml, reflectors.csv, radar MIPs, metrics.json.
+    /// The radar's extrinsic to the LiDAR from corner reflectors seen by both (a weighted
+    /// rigid fit of their centres): writes extrinsic.toml, reflectors.csv, radar MIPs, metrics.json.
     RadarLidar {
         /// Dataset directory (a lidar scan and a radar scan capture).
         dataset: PathBuf,

@@ -164,6 +164,8 @@ fn a_failed_convert_leaves_the_existing_output_untouched() {
     );
 }
 
+/// Every subcommand has help, in users' words: it names no section of the project's source
+/// documents ("seed 002 section 5.1" means nothing to a user).
 #[test]
 fn every_subcommand_has_help() {
     for sub in [
@@ -185,6 +187,7 @@ fn every_subcommand_has_help() {
         &["calibrate", "radar-lidar"],
         &["odometry"],
         &["register"],
+        &["import", "kitti"],
         &["eval", "ate"],
         &["eval", "rpe"],
     ] {
@@ -194,6 +197,7 @@ fn every_subcommand_has_help() {
             "{sub:?}: {}",
             text(&o)
         );
+        assert!(!text(&o).contains("seed 0"), "{sub:?}: {}", text(&o));
     }
     let o = run(&["frobnicate"]);
     assert!(!o.status.success());
