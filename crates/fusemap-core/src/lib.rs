@@ -5,6 +5,7 @@
 //! of the child frame into the parent frame. This crate knows no file formats: `fusemap-io` does.
 
 pub mod camera;
+pub mod csv_fields;
 pub mod error;
 pub mod frame_tree;
 pub mod image;

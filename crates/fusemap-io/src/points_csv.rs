@@ -4,6 +4,8 @@
 //! numbers (the board poses of `calibrate radar-board`).
 
 use crate::{IoError, Result};
+use fusemap_core::csv_fields::csv_fields;
+use std::borrow::Cow;
 use std::path::Path;
 
 /// Points by id, all of one dimension (2 or 3).
@@ -44,7 +46,7 @@ pub fn read_id_table(path: &Path, headers: &[&[&str]]) -> Result<(usize, IdRows)
     let (hl, header) = rows
         .next()
         .ok_or_else(|| IoError::format(path, format!("no header ({})", named.join(" or "))))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    let cols: Vec<Cow<str>> = csv_fields(header);
     let found = headers
         .iter()
         .position(|h| *h == cols.as_slice())
@@ -57,7 +59,7 @@ pub fn read_id_table(path: &Path, headers: &[&[&str]]) -> Result<(usize, IdRows)
     let width = headers[found].len();
     let mut points: IdRows = Vec::new();
     for (n, line) in rows {
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let f = csv_fields(line);
         if f.len() != width {
             return Err(bad(n, format!("{} fields, {width} expected", f.len())));
         }
@@ -71,7 +73,7 @@ pub fn read_id_table(path: &Path, headers: &[&[&str]]) -> Result<(usize, IdRows)
                     format!("'{line}' holds a value that is not a finite number"),
                 )
             })?;
-        if points.iter().any(|(id, _)| id == f[0]) {
+        if points.iter().any(|(id, _)| *id == f[0]) {
             return Err(bad(n, format!("id {} appears twice", f[0])));
         }
         points.push((f[0].to_string(), v));
@@ -98,6 +100,14 @@ mod tests {
         assert_eq!(s.points[1], ("1".into(), vec![0.3, -0.1]));
         let (_d, p) = file("id,x_m,y_m,z_m\na,1,2,3\n");
         assert_eq!(read_points_csv(&p).unwrap().dims, 3);
+    }
+
+    /// A header and ids in quotes, as pandas and spreadsheets write them, read as plain ones.
+    #[test]
+    fn quoted_fields_are_read() {
+        let (_d, p) = file("\"id\",\"x_m\",\"y_m\"\n\"post, left\",0.25,0.12\n");
+        let s = read_points_csv(&p).unwrap();
+        assert_eq!(s.points[0], ("post, left".into(), vec![0.25, 0.12]));
     }
 
     #[test]

@@ -6,6 +6,7 @@
 
 use crate::outputs::write_json;
 use crate::{PipelineError, Result};
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::image::{Image, PixelData, SpectralImage};
 use fusemap_core::plugin::{MaterialClassifier, MaterialImage};
 use fusemap_core::visibility::Visibility;
@@ -164,12 +165,12 @@ impl Materials {
             .filter(|l| !l.trim().is_empty())
             .enumerate()
         {
-            let c: Vec<&str> = line.split(',').map(str::trim).collect();
+            let c = csv_fields(line);
             let id = c.first().and_then(|v| v.parse::<u16>().ok());
             let byte = |i: usize| c.get(i).and_then(|v| v.parse::<u8>().ok());
             match (id, c.get(1), byte(3), byte(4), byte(5)) {
                 (Some(id), Some(name), Some(r), Some(g), Some(b)) => {
-                    out.push((id, (*name).to_owned(), [r, g, b]))
+                    out.push((id, name.to_string(), [r, g, b]))
                 }
                 _ => {
                     return Err(PipelineError::Invalid(format!(

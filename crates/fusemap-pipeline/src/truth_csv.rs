@@ -5,8 +5,10 @@
 //! keeps a reference's; stamps must not decrease once sorted by the caller.
 
 use crate::{PipelineError, Result};
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::{Pose, TrajectorySample};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// A CSV table: its header and its rows' fields.
@@ -29,7 +31,7 @@ pub fn read_truth_rows(path: &Path) -> Result<Rows> {
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let fields: Vec<String> = line.split(',').map(|f| f.trim().to_owned()).collect();
+        let fields: Vec<String> = csv_fields(line).into_iter().map(Cow::into_owned).collect();
         match &header {
             None => header = Some(fields),
             Some(h) if h.len() != fields.len() => {

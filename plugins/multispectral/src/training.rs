@@ -2,6 +2,7 @@
 //! or spectra from a CSV file (one sample a row: a class name, then one reflectance per band),
 //! balanced across classes and split into training and held-out parts.
 
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::image::SpectralImage;
 use fusemap_core::{CoreError, Result};
 use rand::SeedableRng;
@@ -226,7 +227,7 @@ pub fn from_csv(text: &str, source: &str) -> Result<LabelledSpectra> {
     let header = lines
         .next()
         .ok_or_else(|| CoreError::invalid(source, "empty CSV: a header and rows are needed"))?;
-    let bands = header.split(',').count().saturating_sub(1);
+    let bands = csv_fields(header).len().saturating_sub(1);
     if bands == 0 {
         return Err(CoreError::invalid(
             source,
@@ -238,7 +239,7 @@ pub fn from_csv(text: &str, source: &str) -> Result<LabelledSpectra> {
         ..Default::default()
     };
     for (k, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let cells = csv_fields(line);
         if cells.len() != bands + 1 {
             return Err(CoreError::invalid(
                 source,
@@ -260,7 +261,7 @@ pub fn from_csv(text: &str, source: &str) -> Result<LabelledSpectra> {
                     format!("row {}: a band value is not a finite number", k + 1),
                 )
             })?;
-        out.push(&values, cells[0]);
+        out.push(&values, &cells[0]);
     }
     Ok(out)
 }

@@ -11,6 +11,7 @@
 //! missing columns, and every bad row is named by file and line.
 
 use crate::frames::{Detection, Frame, in_time_order};
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::{CoreError, Result};
 use nalgebra::Point3;
 use std::path::Path;
@@ -169,7 +170,7 @@ enum Position {
 
 impl Layout {
     fn of(header: &str, c: &Columns, what: &str) -> Result<Layout> {
-        let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+        let cols = csv_fields(header);
         let own = Columns::default();
         let exact = |name: &str| cols.iter().position(|h| *h == name);
         // The mapped name, or where it is fusemap's own, the first alias the header has.
@@ -257,7 +258,7 @@ fn read_rows(path: &Path, c: &Columns) -> Result<(Option<u64>, Layout, Vec<Row>)
             layout = Some(Layout::of(line, c, &what)?);
             continue;
         };
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let fields = csv_fields(line);
         if fields.len() != l.width {
             return Err(at(
                 n,
@@ -286,7 +287,7 @@ fn read_rows(path: &Path, c: &Columns) -> Result<(Option<u64>, Layout, Vec<Row>)
         let stamp_ns = l
             .stamp
             .map(|i| {
-                parse_stamp(fields[i], c.stamp_seconds)
+                parse_stamp(&fields[i], c.stamp_seconds)
                     .ok_or_else(|| at(n, format!("bad stamp '{}'", fields[i])))
             })
             .transpose()?;
@@ -296,7 +297,7 @@ fn read_rows(path: &Path, c: &Columns) -> Result<(Option<u64>, Layout, Vec<Row>)
                 num(l.velocity)?,
                 l.intensity.map_or(Ok(0.0), num)?,
             ),
-            frame: l.frame.map(|i| fields[i].to_owned()),
+            frame: l.frame.map(|i| fields[i].to_string()),
             stamp_ns,
         });
     }

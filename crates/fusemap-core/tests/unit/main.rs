@@ -3,6 +3,7 @@
 //! for `cargo test` (docs/benchmarks.md, issue 35).
 
 mod camera;
+mod csv_fields;
 mod frame_tree;
 mod image;
 mod labelled_map;

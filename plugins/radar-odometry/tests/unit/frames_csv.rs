@@ -63,6 +63,20 @@ fn polar_and_cartesian_frames_read_alike() {
 
 /// A recording in a driver's own names: degrees, seconds, SNR for intensity, a frame
 /// column, and a column fusemap does not use.
+/// A quoted header, as pandas and spreadsheets write it, reads as a plain one.
+#[test]
+fn a_quoted_header_is_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = write(
+        tmp.path(),
+        "q.csv",
+        "# stamp_ns 10\n\"x_m\",\"y_m\",\"z_m\",\"radial_velocity_mps\"\n1,2,0,0.5\n",
+    );
+    let f = read_frame(&p, &Columns::default()).unwrap();
+    assert_eq!(f.detections[0].position, Point3::new(1.0, 2.0, 0.0));
+    assert_eq!(f.detections[0].radial_velocity, 0.5);
+}
+
 #[test]
 fn a_recording_with_mapped_columns() {
     let tmp = tempfile::tempdir().unwrap();
