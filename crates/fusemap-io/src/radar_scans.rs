@@ -8,6 +8,7 @@ use crate::mcap_file::out::{Out, stamp};
 use crate::{IoError, Result};
 use foxglove::Decode;
 use foxglove::schemas::{PackedElementField, PointCloud};
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::radar::{Detection, RadarScan};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -55,15 +56,15 @@ pub fn read_scan_csv(path: &Path) -> Result<RadarScan> {
             continue;
         }
         if !header {
-            if line.trim() != HEADER {
+            if csv_fields(line) != HEADER.split(',').collect::<Vec<_>>() {
                 return Err(bad(format!("expected the header '{HEADER}'")));
             }
             header = true;
             continue;
         }
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|x| x.trim().parse::<f64>())
+        let v: Vec<f64> = csv_fields(line)
+            .iter()
+            .map(|x| x.parse::<f64>())
             .collect::<std::result::Result<_, _>>()
             .map_err(|_| bad("not five numbers".into()))?;
         let [range, azimuth, elevation, radial_velocity, intensity] = v[..] else {
@@ -377,6 +378,13 @@ mod tests {
         let back = read_scan_csv(&f).unwrap();
         assert_eq!(back.stamp_ns, 42);
         assert!((back.detections[0].azimuth - 0.3).abs() < 1e-6);
+        // The header in quotes, as a spreadsheet saves it, reads alike.
+        let text = std::fs::read_to_string(&f).unwrap();
+        let quoted = text.replace(HEADER, &format!("\"{}\"", HEADER.replace(',', "\",\"")));
+        assert_ne!(quoted, text);
+        let q = dir.path().join("quoted.csv");
+        std::fs::write(&q, quoted).unwrap();
+        assert_eq!(read_scan_csv(&q).unwrap().detections, back.detections);
         let m = dir.path().join("scans.mcap");
         write_scans_mcap(&m, &[scan(1), scan(2_000_000_000)]).unwrap();
         let back = read_scans_mcap(&m).unwrap();

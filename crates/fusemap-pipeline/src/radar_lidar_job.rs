@@ -11,6 +11,7 @@ use crate::outputs::{write_json, write_toml};
 use crate::radar_job::{load_capture, write_mips};
 use crate::truth::{PoseError, truth_extrinsic};
 use crate::{PipelineError, Result};
+use fusemap_core::csv_fields::csv_fields;
 use fusemap_core::plugin::{RadarImager, RadarImagerRole, VoxelGrid};
 use fusemap_core::radar::SarCapture;
 use fusemap_core::{AttributeColumn, Pose, PoseRecord, Registry};
@@ -379,7 +380,10 @@ impl Truth {
             .lines()
             .filter(|l| !l.starts_with('#') && !l.starts_with("id"))
             .filter_map(|l| {
-                let v: Vec<f64> = l.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+                let v: Vec<f64> = csv_fields(l)
+                    .iter()
+                    .filter_map(|x| x.parse().ok())
+                    .collect();
                 (v.len() >= 4).then(|| Point3::new(v[1], v[2], v[3]))
             })
             .collect();
